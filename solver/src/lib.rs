@@ -1,0 +1,14 @@
+//! Physics of discrete interlocking materials (DIM), after "Beyond Chainmail".
+//!
+//! The modules follow the paper's pipeline: element `geometry` and the `material`
+//! specification, `contact` potentials and CCD, affine `bodies`, the `newton`
+//! minimizer, the deformation `scenarios` (periodic cell, paraboloid patch, finite
+//! patch), `sampling` plans, strain-space `boundary` meshes, limit `metrics` and
+//! `plots`, and the macro-scale `shell`.
+//!
+//! Units: lengths in millimetres, forces in newtons, energies in N·mm, unless a
+//! module says otherwise (the macro-scale shell works in SI units).
+
+pub mod geometry;
+
+pub use nalgebra::{Matrix3, Vector2, Vector3};
