@@ -2,8 +2,8 @@
 
 use nalgebra::Vector3;
 
-/// The rest shape of one element, in its own frame (millimetres), centred so that
-/// its centre of mass is the origin.
+/// The rest shape of one element, in its own frame (millimetres): the frame the
+/// material specification places with an instance's `position` and `rotation`.
 ///
 /// A shape is a set of contact primitives, each with a thickness radius:
 /// - round tubes are centreline polylines whose vertices and edges carry the tube
@@ -27,4 +27,6 @@ pub struct ElementShape {
     pub faces: Vec<[usize; 3]>,
     /// Solid volume (mm³).
     pub volume: f64,
+    /// Centre of mass in the element frame (mm), for uniform density.
+    pub center_of_mass: Vector3<f64>,
 }
