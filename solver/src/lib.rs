@@ -9,7 +9,9 @@
 //! Units: lengths in millimetres, forces in newtons, energies in N·mm, unless a
 //! module says otherwise (the macro-scale shell works in SI units).
 
+pub mod bodies;
 pub mod geometry;
 pub mod mesh_io;
+pub mod newton;
 
 pub use nalgebra::{Matrix3, Vector2, Vector3};

@@ -1,0 +1,110 @@
+//! `dim bench native`: timings of the native-scale solver.
+//!
+//! Figures: contact energy + gradient + Hessian per active pair, one uniaxial stretch probe of
+//! the square 4-in-1 (median of repeats), and a finite patch of about 61 elements under a
+//! 0.5 N point load to equilibrium.
+
+use crate::material_file::load_material;
+use nalgebra::{DMatrix, DVector, Vector3};
+use solver::sampling::{ProbeSettings, Sign};
+use solver::scenarios::finite_patch::{solve_patch, PatchLoads};
+use solver::scenarios::periodic_cell::{cell_system, run_cell_probe, CellProbe};
+use solver::scenarios::tiling::disk_patch_bodies;
+use solver::scenarios::Target;
+use std::path::Path;
+use std::time::Instant;
+
+fn median(mut values: Vec<f64>) -> f64 {
+    values.sort_by(f64::total_cmp);
+    values[values.len() / 2]
+}
+
+/// Runs the native benchmarks on `material_path` (the square 4-in-1 by default).
+pub fn run(material_path: &Path, repeats: usize) -> Result<(), String> {
+    let material = load_material(material_path)?;
+    let settings = ProbeSettings::default();
+    let stretch = CellProbe {
+        theta: 0.0,
+        principal: settings.far_stretch_target(Sign::Positive),
+        orthogonal: Target::Free,
+        hold_principal: false,
+        orthogonal_fixed: false,
+    };
+
+    // 1. Contact evaluation at a state with contacts: the end of a stretch probe.
+    let probed = run_cell_probe(&material, &stretch, settings.contact.clone(), &settings.newton());
+    let system = cell_system(&material, 0.0, settings.contact.clone());
+    let active = system.active_pairs(&probed.dofs);
+    let n = system.dofs();
+    let evaluations = 200;
+    let mut samples = Vec::new();
+    for _ in 0..repeats.max(3) {
+        let start = Instant::now();
+        for _ in 0..evaluations {
+            let mut g = DVector::zeros(n);
+            let mut h = DMatrix::zeros(n, n);
+            std::hint::black_box(system.contact(&probed.dofs, Some((&mut g, &mut h))));
+        }
+        samples.push(start.elapsed().as_secs_f64() / evaluations as f64);
+    }
+    let per_evaluation = median(samples);
+    println!(
+        "contact E+∇E+∇²E: {:.1} µs per evaluation with {} active pairs ({} dofs): {:.2} µs per active pair (broad phase and assembly included)",
+        per_evaluation * 1e6,
+        active,
+        n,
+        per_evaluation * 1e6 / active.max(1) as f64
+    );
+
+    // 2. One uniaxial stretch probe.
+    let mut seconds = Vec::new();
+    let mut iterations = 0;
+    let mut strain = 0.0;
+    for _ in 0..repeats {
+        let r = run_cell_probe(&material, &stretch, settings.contact.clone(), &settings.newton());
+        seconds.push(r.stats.seconds);
+        iterations = r.stats.newton_iterations;
+        strain = r.lambda_p - 1.0;
+    }
+    println!(
+        "uniaxial stretch probe θ = 0 of {}: median {:.3} s over {} runs (min {:.3}, max {:.3}), {} Newton iterations, limit strain {:+.5}",
+        material.name,
+        median(seconds.clone()),
+        repeats,
+        seconds.iter().cloned().fold(f64::INFINITY, f64::min),
+        seconds.iter().cloned().fold(0.0, f64::max),
+        iterations,
+        strain
+    );
+
+    // 3. A disk patch of about 61 elements, rim clamped, 0.5 N at the centre element.
+    let shortest = material.lattice[0].norm().min(material.lattice[1].norm());
+    let mut radius = shortest;
+    while disk_patch_bodies(&material, radius).len() < 61 {
+        radius += 0.05 * shortest;
+    }
+    let bodies = disk_patch_bodies(&material, radius);
+    let center = material.instances[0].position.xy();
+    let distance = |b: &solver::system::Body| (b.rest_center.xy() - center).norm();
+    let loaded = (0..bodies.len()).min_by(|&a, &b| distance(&bodies[a]).total_cmp(&distance(&bodies[b]))).unwrap();
+    let clamped: Vec<usize> = (0..bodies.len()).filter(|&b| distance(&bodies[b]) > 0.75 * radius).collect();
+    let count = bodies.len();
+    let rest = bodies[loaded].rest_center;
+    let loads = PatchLoads {
+        point_loads: vec![(loaded, Vector3::new(0.0, 0.0, -0.5))],
+        clamped: clamped.clone(),
+        ..PatchLoads::default()
+    };
+    let result = solve_patch(bodies, &loads, settings.contact.clone(), &settings.newton());
+    println!(
+        "finite patch: {} elements ({} clamped), 0.5 N point load: {:.2} s, {} Newton iterations, {}, loaded element moved {:.3} mm, {} interpenetrating pairs",
+        count,
+        clamped.len(),
+        result.stats.seconds,
+        result.stats.newton_iterations,
+        if result.stats.converged { "converged" } else { "NOT converged" },
+        (result.centers[loaded] - rest).norm(),
+        result.stats.intersecting_pairs
+    );
+    Ok(())
+}

@@ -1,0 +1,107 @@
+//! `dim probe`: one uniaxial in-plane probe of a material's periodic cell.
+
+use crate::material_file::load_material;
+use clap::{Args, ValueEnum};
+use solver::sampling::{ProbeSettings, Sign};
+use solver::scenarios::periodic_cell::{cell_system, run_cell_probe, CellProbe};
+use solver::scenarios::Target;
+use std::path::PathBuf;
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Direction {
+    Stretch,
+    Compress,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Orthogonal {
+    /// The orthogonal stretch is an unknown (uniaxial stress).
+    Free,
+    /// The orthogonal stretch stays 1 (uniaxial strain).
+    Fixed,
+}
+
+#[derive(Args, Debug)]
+pub struct ProbeArgs {
+    /// Material specification (JSON).
+    pub material: PathBuf,
+    /// Principal direction θ in degrees, material frame.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub theta: f64,
+    #[arg(long, value_enum)]
+    pub direction: Direction,
+    #[arg(long, value_enum, default_value_t = Orthogonal::Free)]
+    pub orthogonal: Orthogonal,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Write the deformed cell (all bodies) as OBJ.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+pub fn run(args: &ProbeArgs) -> Result<(), String> {
+    if !args.theta.is_finite() {
+        return Err(format!("--theta must be a finite angle in degrees, got {}", args.theta));
+    }
+    let material = load_material(&args.material)?;
+    let settings = ProbeSettings::default();
+    let sign = match args.direction {
+        Direction::Stretch => Sign::Positive,
+        Direction::Compress => Sign::Negative,
+    };
+    let theta = args.theta.to_radians();
+    let probe = CellProbe {
+        theta,
+        principal: settings.far_stretch_target(sign),
+        orthogonal: Target::Free,
+        hold_principal: false,
+        orthogonal_fixed: matches!(args.orthogonal, Orthogonal::Fixed),
+    };
+    let result = run_cell_probe(&material, &probe, settings.contact.clone(), &settings.newton());
+    if let Some(path) = &args.out {
+        let system = cell_system(&material, theta, settings.contact.clone());
+        let cell: Vec<usize> = (0..system.bodies.len()).collect();
+        let (mesh, groups) = system.surfaces(&result.dofs, &cell);
+        std::fs::write(path, solver::mesh_io::write_obj(&mesh, &groups)).map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    let stats = &result.stats;
+    if args.json {
+        let value = serde_json::json!({
+            "material": material.name,
+            "theta_deg": args.theta,
+            "direction": format!("{:?}", args.direction).to_lowercase(),
+            "orthogonal": format!("{:?}", args.orthogonal).to_lowercase(),
+            "principal_strain": result.lambda_p - 1.0,
+            "orthogonal_strain": result.lambda_o - 1.0,
+            "green_strain": [result.green_strain.x, result.green_strain.y, result.green_strain.z],
+            "newton_iterations": stats.newton_iterations,
+            "converged": stats.converged,
+            "min_distance": stats.min_distance,
+            "intersecting_pairs": stats.intersecting_pairs,
+            "seconds": stats.seconds,
+        });
+        println!("{value}");
+    } else {
+        println!(
+            "{} θ = {}°, {:?}: principal strain {:+.5}, orthogonal strain {:+.5}, Green strain [{:.5}, {:.5}, {:.5}]",
+            material.name, args.theta, args.direction, result.lambda_p - 1.0, result.lambda_o - 1.0,
+            result.green_strain.x, result.green_strain.y, result.green_strain.z
+        );
+        println!(
+            "{} Newton iterations ({}), min distance {:.2e} mm, {} interpenetrating pairs, {:.3} s",
+            stats.newton_iterations,
+            if stats.converged { "converged" } else { "NOT converged" },
+            stats.min_distance,
+            stats.intersecting_pairs,
+            stats.seconds
+        );
+    }
+    if stats.intersecting_pairs > 0 {
+        return Err(format!("the final state has {} interpenetrating body pairs", stats.intersecting_pairs));
+    }
+    if !stats.converged {
+        return Err("the probe did not converge; the limit above is not trustworthy".into());
+    }
+    Ok(())
+}

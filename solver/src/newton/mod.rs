@@ -1,0 +1,206 @@
+//! Newton's method with CCD-filtered backtracking line search, for energies whose
+//! Hessians are assembled from PSD-projected pieces (IPC-style minimization).
+//!
+//! Stopping rule: the Newton step, scaled per dof into millimetres by
+//! [`Objective::dof_scales`], is below `step_tolerance` in the ∞-norm (Li et al. 2020,
+//! §4.4 use the same "Newton decrement in length units" criterion). Every accepted step
+//! stays within the largest step the objective certifies as intersection-free
+//! ([`Objective::max_step`]) and decreases the energy.
+
+use nalgebra::{DMatrix, DVector};
+use std::time::Instant;
+
+/// An energy to minimize over a dof vector `q`.
+pub trait Objective {
+    /// Number of dofs.
+    fn dofs(&self) -> usize;
+    /// Energy at `q` (may be `+∞` for inadmissible states).
+    fn energy(&mut self, q: &DVector<f64>) -> f64;
+    /// Energy, gradient and a PSD Hessian approximation at `q`.
+    fn energy_gradient_hessian(&mut self, q: &DVector<f64>) -> (f64, DVector<f64>, DMatrix<f64>);
+    /// Largest `α ∈ (0, 1]` such that the straight path `q + t·dq`, `t ∈ [0, α]`, is certified
+    /// admissible (intersection-free), including the safety margin.
+    fn max_step(&mut self, q: &DVector<f64>, dq: &DVector<f64>) -> f64;
+    /// Length scale of each dof (mm per unit change), for the stopping rule.
+    fn dof_scales(&self) -> DVector<f64>;
+    /// Dofs held fixed (clamps).
+    fn fixed(&self) -> Vec<bool> {
+        vec![false; self.dofs()]
+    }
+}
+
+/// Newton settings.
+#[derive(Clone, Debug)]
+pub struct NewtonSettings {
+    pub max_iterations: usize,
+    /// Stop when the scaled Newton step is below this (mm).
+    pub step_tolerance: f64,
+    /// Armijo sufficient-decrease constant.
+    pub armijo: f64,
+    /// Smallest line-search step before the solve is declared stalled.
+    pub min_step: f64,
+}
+
+impl Default for NewtonSettings {
+    fn default() -> Self {
+        Self { max_iterations: 400, step_tolerance: 1e-5, armijo: 1e-6, min_step: 1e-12 }
+    }
+}
+
+/// How a minimization ended.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Termination {
+    Converged,
+    MaxIterations,
+    /// The line search found no decrease along the Newton direction.
+    Stalled,
+}
+
+/// What a minimization did.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct NewtonReport {
+    pub termination: Termination,
+    pub iterations: usize,
+    pub energy: f64,
+    /// Energy after each accepted iteration (non-increasing), starting with the initial energy.
+    pub energy_history: Vec<f64>,
+    /// Final scaled step norm (mm).
+    pub last_step: f64,
+    pub seconds: f64,
+}
+
+/// Minimizes `objective` from `q` (modified in place).
+pub fn minimize(objective: &mut dyn Objective, q: &mut DVector<f64>, settings: &NewtonSettings) -> NewtonReport {
+    let start = Instant::now();
+    let n = objective.dofs();
+    let fixed = objective.fixed();
+    let scales = objective.dof_scales();
+    let mut shift = 0.0_f64;
+    let mut history = Vec::new();
+    let mut last_step = f64::INFINITY;
+    let mut termination = Termination::MaxIterations;
+    let mut iterations = 0;
+    while iterations < settings.max_iterations {
+        let (energy, mut gradient, mut hessian) = objective.energy_gradient_hessian(q);
+        if history.is_empty() {
+            history.push(energy);
+        }
+        for i in (0..n).filter(|&i| fixed[i]) {
+            gradient[i] = 0.0;
+            hessian.row_mut(i).fill(0.0);
+            hessian.column_mut(i).fill(0.0);
+            hessian[(i, i)] = 1.0;
+        }
+        let step = solve_shifted(&hessian, &gradient, &mut shift);
+        last_step = step.iter().zip(scales.iter()).map(|(d, s)| (d * s).abs()).fold(0.0, f64::max);
+        if last_step < settings.step_tolerance {
+            termination = Termination::Converged;
+            break;
+        }
+        iterations += 1;
+        let descent = gradient.dot(&step);
+        let mut alpha = objective.max_step(q, &step).min(1.0);
+        let mut accepted = None;
+        while alpha > settings.min_step {
+            let trial = &*q + alpha * &step;
+            let trial_energy = objective.energy(&trial);
+            if trial_energy <= energy + settings.armijo * alpha * descent {
+                accepted = Some((trial, trial_energy));
+                break;
+            }
+            alpha *= 0.5;
+        }
+        match accepted {
+            Some((trial, trial_energy)) => {
+                *q = trial;
+                history.push(trial_energy);
+                // A full step means the quadratic model is good: relax the shift.
+                if alpha > 0.99 {
+                    shift *= 0.1;
+                }
+            }
+            None => {
+                // No decrease: the model is poor (e.g. a nearly singular Hessian); damp harder
+                // and try again, unless damping is already dominant.
+                if shift > 1e12 {
+                    termination = Termination::Stalled;
+                    break;
+                }
+                shift = (shift * 100.0).max(1e-6);
+            }
+        }
+    }
+    NewtonReport {
+        termination,
+        iterations,
+        energy: *history.last().unwrap_or(&f64::NAN),
+        energy_history: history,
+        last_step,
+        seconds: start.elapsed().as_secs_f64(),
+    }
+}
+
+/// Solves `(H + μI) d = −g`, raising the shift μ until the Cholesky factorization succeeds.
+/// H is PSD by construction but may be singular (free rigid motions in the slack regime).
+fn solve_shifted(hessian: &DMatrix<f64>, gradient: &DVector<f64>, shift: &mut f64) -> DVector<f64> {
+    let n = gradient.len();
+    let scale = (0..n).map(|i| hessian[(i, i)].abs()).fold(0.0, f64::max).max(1.0);
+    let mut mu = shift.max(1e-10 * scale);
+    loop {
+        let mut shifted = hessian.clone();
+        for i in 0..n {
+            shifted[(i, i)] += mu;
+        }
+        if let Some(cholesky) = shifted.cholesky() {
+            *shift = (*shift).min(mu);
+            return -cholesky.solve(gradient);
+        }
+        mu *= 10.0;
+        *shift = mu;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A convex quartic bowl with a wall at x₀ = 1 enforced through `max_step`.
+    struct Bowl;
+
+    impl Objective for Bowl {
+        fn dofs(&self) -> usize {
+            2
+        }
+        fn energy(&mut self, q: &DVector<f64>) -> f64 {
+            if q[0] >= 1.0 {
+                return f64::INFINITY;
+            }
+            (q[0] - 3.0).powi(2) + (q[1] + 1.0).powi(4) - 1e-3 * (1.0 - q[0]).ln()
+        }
+        fn energy_gradient_hessian(&mut self, q: &DVector<f64>) -> (f64, DVector<f64>, DMatrix<f64>) {
+            let gap = 1.0 - q[0];
+            let g = DVector::from_vec(vec![2.0 * (q[0] - 3.0) + 1e-3 / gap, 4.0 * (q[1] + 1.0).powi(3)]);
+            let h = DMatrix::from_diagonal(&DVector::from_vec(vec![2.0 + 1e-3 / (gap * gap), 12.0 * (q[1] + 1.0).powi(2)]));
+            (self.energy(q), g, h)
+        }
+        fn max_step(&mut self, q: &DVector<f64>, dq: &DVector<f64>) -> f64 {
+            if dq[0] > 0.0 { (0.9 * (1.0 - q[0]) / dq[0]).min(1.0) } else { 1.0 }
+        }
+        fn dof_scales(&self) -> DVector<f64> {
+            DVector::from_element(2, 1.0)
+        }
+    }
+
+    #[test]
+    fn converges_to_the_barrier_limited_minimum_with_decreasing_energy() {
+        let mut q = DVector::from_vec(vec![0.0, 0.0]);
+        let report = minimize(&mut Bowl, &mut q, &NewtonSettings::default());
+        assert_eq!(report.termination, Termination::Converged);
+        // Stationarity in x: 2(x − 3) + 1e-3/(1 − x) = 0 → x = 1 − ε with ε ≈ 2.5e-4.
+        let x = q[0];
+        assert!((2.0 * (x - 3.0) + 1e-3 / (1.0 - x)).abs() < 1e-6, "x = {x}");
+        assert!(x < 1.0 && (q[1] + 1.0).abs() < 1e-2);
+        assert!(report.energy_history.windows(2).all(|w| w[1] <= w[0]));
+    }
+}

@@ -1,0 +1,138 @@
+//! Running one probe job on the native-scale model.
+
+use super::plan::{Probe, ProbeKind, Sign, Space};
+use crate::material::Material;
+use crate::newton::NewtonSettings;
+use crate::scenarios::paraboloid_patch::{run_bend_probe, BendProbe};
+use crate::scenarios::periodic_cell::{run_cell_probe, CellProbe};
+use crate::scenarios::{SolveStats, Target};
+use crate::system::ContactParams;
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+/// How probes are run.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ProbeSettings {
+    pub contact: ContactParams,
+    /// Weight w of the far targets `½w(λ − λ̂)²` (N·mm per unit² of λ or of κ·mm).
+    pub target_weight: f64,
+    /// Weight that holds a level (stiff: the level is feasible).
+    pub hold_weight: f64,
+    /// Far stretch targets are λ̂ = 1 ± this.
+    pub stretch_reach: f64,
+    /// Far curvature targets are κ̂ = ± this / (shortest lattice vector) (1/mm).
+    pub bend_reach: f64,
+    /// Bending patch radius, in shortest lattice vectors.
+    pub patch_radius_cells: f64,
+    /// Height tie stiffness of the bending patch (N/mm per body).
+    pub tie_stiffness: f64,
+    pub newton_max_iterations: usize,
+    /// Newton stopping tolerance on the scaled step (mm).
+    pub step_tolerance: f64,
+}
+
+impl Default for ProbeSettings {
+    fn default() -> Self {
+        Self {
+            contact: ContactParams::default(),
+            target_weight: 1.0,
+            hold_weight: 1e3,
+            stretch_reach: 0.8,
+            bend_reach: 1.0,
+            patch_radius_cells: 1.6,
+            tie_stiffness: 10.0,
+            newton_max_iterations: 300,
+            step_tolerance: 1e-5,
+        }
+    }
+}
+
+/// The boundary point a probe found.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ProbeValue {
+    /// The point in its strain space: Green strain (Exx, Eyy, Exy), or curvature
+    /// (κxx, κyy, κxy) in 1/mm; material frame.
+    pub point: Vector3<f64>,
+    /// Principal value reached: strain λp − 1, or κp (1/mm).
+    pub principal: f64,
+    /// Orthogonal value reached: λo − 1, or κo (1/mm).
+    pub orthogonal: f64,
+    pub newton_iterations: usize,
+    pub converged: bool,
+    pub min_distance: f64,
+    pub seconds: f64,
+}
+
+impl ProbeSettings {
+    /// The Newton settings of a probe.
+    pub fn newton(&self) -> NewtonSettings {
+        NewtonSettings { max_iterations: self.newton_max_iterations, step_tolerance: self.step_tolerance, ..NewtonSettings::default() }
+    }
+
+    /// The far target on a principal stretch λ toward `sign`.
+    pub fn far_stretch_target(&self, sign: Sign) -> Target {
+        Target::Toward { value: 1.0 + sign.factor() * self.stretch_reach, weight: self.target_weight }
+    }
+}
+
+fn shortest_cell_vector(material: &Material) -> f64 {
+    material.lattice[0].norm().min(material.lattice[1].norm())
+}
+
+/// Runs one probe from the rest state. An error says why no boundary point was found
+/// (the solve did not converge, or left bodies interpenetrating).
+pub fn run_probe(material: &Material, probe: &Probe, settings: &ProbeSettings) -> Result<ProbeValue, String> {
+    let newton = settings.newton();
+    let far = |sign: Sign, center: f64, reach: f64| Target::Toward { value: center + sign.factor() * reach, weight: settings.target_weight };
+    let (principal_reach, center) = match probe.space {
+        Space::Stretch => (settings.stretch_reach, 1.0),
+        Space::Bend => (settings.bend_reach / shortest_cell_vector(material), 0.0),
+    };
+    let (principal, orthogonal, hold) = match probe.kind {
+        ProbeKind::Uniaxial { direction } => (far(direction, center, principal_reach), Target::Free, false),
+        ProbeKind::Level { level, direction, .. } => {
+            // Levels are principal strains (λ − 1) or curvatures; the dof is λ or κ.
+            let held = Target::Toward { value: level + center, weight: settings.hold_weight };
+            (held, far(direction, center, principal_reach), true)
+        }
+    };
+    let (point, principal_value, orthogonal_value, stats): (Vector3<f64>, f64, f64, SolveStats) = match probe.space {
+        Space::Stretch => {
+            let cell = CellProbe { theta: probe.theta, principal, orthogonal, hold_principal: hold, orthogonal_fixed: false };
+            let r = run_cell_probe(material, &cell, settings.contact.clone(), &newton);
+            (r.green_strain, r.lambda_p - 1.0, r.lambda_o - 1.0, r.stats)
+        }
+        Space::Bend => {
+            let bend = BendProbe {
+                theta: probe.theta,
+                principal,
+                orthogonal,
+                hold_principal: hold,
+                patch_radius: settings.patch_radius_cells * shortest_cell_vector(material),
+                tie_stiffness: settings.tie_stiffness,
+            };
+            let r = run_bend_probe(material, &bend, settings.contact.clone(), &newton);
+            (r.curvature, r.kappa_p, r.kappa_o, r.stats)
+        }
+    };
+    if stats.intersecting_pairs > 0 {
+        return Err(format!("probe {} ended with {} interpenetrating body pairs", probe.key(), stats.intersecting_pairs));
+    }
+    if !stats.converged {
+        return Err(format!(
+            "probe {} did not converge in {} Newton iterations",
+            probe.key(),
+            stats.newton_iterations
+        ));
+    }
+    Ok(ProbeValue {
+        point,
+        principal: principal_value,
+        orthogonal: orthogonal_value,
+        newton_iterations: stats.newton_iterations,
+        converged: stats.converged,
+        min_distance: stats.min_distance,
+        seconds: stats.seconds,
+    })
+}

@@ -1,0 +1,99 @@
+//! A finite patch of elements under gravity, point loads and clamps, to static
+//! equilibrium (the native-scale side of the paper's Fig. 9 comparison).
+
+use super::objective::{ExtraEnergy, ScenarioObjective};
+use super::tiling::all_pairs;
+use super::SolveStats;
+use crate::bodies::affine::{self, DOFS_PER_BODY};
+use crate::newton::{minimize, NewtonSettings};
+use crate::system::{Body, ContactParams, ContactSystem, Copy};
+use nalgebra::{DMatrix, DVector, Vector3};
+use std::time::Instant;
+
+/// Loads and supports of a finite patch.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct PatchLoads {
+    /// Gravitational acceleration (m/s², i.e. N/kg).
+    pub gravity: Vector3<f64>,
+    /// Density of the element material (kg/mm³); 1.0e-6 ≈ printed nylon (PA12).
+    pub density: f64,
+    /// `(body, force in N)` applied at the body's centre of mass.
+    pub point_loads: Vec<(usize, Vector3<f64>)>,
+    /// Bodies held fixed in their rest placement.
+    pub clamped: Vec<usize>,
+    /// Individual dofs held fixed (body·12 + k), e.g. to constrain a test to one axis.
+    pub fixed_dofs: Vec<usize>,
+}
+
+impl Default for PatchLoads {
+    fn default() -> Self {
+        Self {
+            gravity: Vector3::new(0.0, 0.0, -9.81),
+            density: 1.0e-6,
+            point_loads: Vec::new(),
+            clamped: Vec::new(),
+            fixed_dofs: Vec::new(),
+        }
+    }
+}
+
+/// The equilibrium of a finite patch.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct PatchResult {
+    /// Body centres of mass at equilibrium (mm).
+    pub centers: Vec<Vector3<f64>>,
+    #[serde(skip)]
+    pub dofs: DVector<f64>,
+    pub stats: SolveStats,
+}
+
+/// The potential of the loads, `Σ −m·g·p − f·p`: linear in the dofs.
+struct LoadPotential {
+    /// The constant gradient.
+    gradient: DVector<f64>,
+}
+
+impl ExtraEnergy for LoadPotential {
+    fn extra(&self, q: &DVector<f64>, derivatives: Option<(&mut DVector<f64>, &mut DMatrix<f64>)>) -> f64 {
+        if let Some((g, _)) = derivatives {
+            *g += &self.gradient;
+        }
+        self.gradient.dot(q)
+    }
+}
+
+/// The contact system of a finite patch: every body once, every pair may touch.
+pub fn patch_system(bodies: Vec<Body>, params: ContactParams) -> ContactSystem {
+    let copies = (0..bodies.len()).map(|body| Copy { body, shift: Vec::new() }).collect();
+    ContactSystem { copy_pairs: all_pairs(bodies.len()), bodies, copies, extra_dofs: 0, params }
+}
+
+/// Solves for the static equilibrium of `bodies` under `loads`, starting at rest.
+pub fn solve_patch(bodies: Vec<Body>, loads: &PatchLoads, params: ContactParams, settings: &NewtonSettings) -> PatchResult {
+    let start = Instant::now();
+    let system = patch_system(bodies, params);
+    let n = system.dofs();
+    let mut gradient = DVector::zeros(n);
+    for (b, body) in system.bodies.iter().enumerate() {
+        let mass = loads.density * body.shape.volume;
+        gradient.fixed_rows_mut::<3>(DOFS_PER_BODY * b).axpy(-mass, &loads.gravity, 1.0);
+    }
+    for (b, force) in &loads.point_loads {
+        gradient.fixed_rows_mut::<3>(DOFS_PER_BODY * b).axpy(-1.0, force, 1.0);
+    }
+    let mut fixed = vec![false; n];
+    for &b in &loads.clamped {
+        fixed[DOFS_PER_BODY * b..DOFS_PER_BODY * (b + 1)].fill(true);
+    }
+    for &d in &loads.fixed_dofs {
+        fixed[d] = true;
+    }
+    let loads_potential = LoadPotential { gradient };
+    let mut objective =
+        ScenarioObjective { system: &system, targets: Vec::new(), extra: &loads_potential, fixed, extra_scales: Vec::new() };
+    let mut q = system.rest_dofs();
+    let report = minimize(&mut objective, &mut q, settings);
+    let centers = (0..system.bodies.len()).map(|b| affine::translation(system.body_dofs(&q, b))).collect();
+    let stats = SolveStats::finish(vec![report], &system, &q, start);
+    PatchResult { centers, dofs: q, stats }
+}

@@ -1,0 +1,91 @@
+//! The total energy of a scenario: contact + orthogonality + scenario-specific terms.
+
+use crate::newton::Objective;
+use crate::system::ContactSystem;
+use nalgebra::{DMatrix, DVector};
+
+/// A target on one scalar dof: `½·w·(q − q̂)²` pulls it toward `q̂`; a free dof has none.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum Target {
+    Free,
+    Toward { value: f64, weight: f64 },
+}
+
+impl Target {
+    fn add(&self, dof: usize, q: &DVector<f64>, derivatives: Option<(&mut DVector<f64>, &mut DMatrix<f64>)>) -> f64 {
+        match *self {
+            Target::Free => 0.0,
+            Target::Toward { value, weight } => {
+                let r = q[dof] - value;
+                if let Some((g, h)) = derivatives {
+                    g[dof] += weight * r;
+                    h[(dof, dof)] += weight;
+                }
+                0.5 * weight * r * r
+            }
+        }
+    }
+}
+
+/// Extra energy terms a scenario adds to the contact system.
+pub trait ExtraEnergy {
+    /// Energy, and its derivatives added into `g`/`h` when given (Hessian PSD-projected).
+    fn extra(&self, q: &DVector<f64>, derivatives: Option<(&mut DVector<f64>, &mut DMatrix<f64>)>) -> f64;
+}
+
+/// A contact system plus targets on extra dofs plus scenario terms, as a Newton objective.
+pub struct ScenarioObjective<'a> {
+    pub system: &'a ContactSystem,
+    pub targets: Vec<(usize, Target)>,
+    pub extra: &'a dyn ExtraEnergy,
+    pub fixed: Vec<bool>,
+    pub extra_scales: Vec<f64>,
+}
+
+impl ScenarioObjective<'_> {
+    fn total(&self, q: &DVector<f64>, mut derivatives: Option<(&mut DVector<f64>, &mut DMatrix<f64>)>) -> f64 {
+        let contact = self.system.contact(q, derivatives.as_mut().map(|(g, h)| (&mut **g, &mut **h)));
+        if !contact.is_finite() {
+            return f64::INFINITY;
+        }
+        let mut energy = contact + self.system.orthogonality(q, derivatives.as_mut().map(|(g, h)| (&mut **g, &mut **h)));
+        for (dof, target) in &self.targets {
+            energy += target.add(*dof, q, derivatives.as_mut().map(|(g, h)| (&mut **g, &mut **h)));
+        }
+        energy + self.extra.extra(q, derivatives)
+    }
+}
+
+impl Objective for ScenarioObjective<'_> {
+    fn dofs(&self) -> usize {
+        self.system.dofs()
+    }
+    fn energy(&mut self, q: &DVector<f64>) -> f64 {
+        self.total(q, None)
+    }
+    fn energy_gradient_hessian(&mut self, q: &DVector<f64>) -> (f64, DVector<f64>, DMatrix<f64>) {
+        let n = self.dofs();
+        let mut g = DVector::zeros(n);
+        let mut h = DMatrix::zeros(n, n);
+        let e = self.total(q, Some((&mut g, &mut h)));
+        (e, g, h)
+    }
+    fn max_step(&mut self, q: &DVector<f64>, dq: &DVector<f64>) -> f64 {
+        self.system.max_step(q, dq)
+    }
+    fn dof_scales(&self) -> DVector<f64> {
+        self.system.dof_scales(&self.extra_scales)
+    }
+    fn fixed(&self) -> Vec<bool> {
+        self.fixed.clone()
+    }
+}
+
+/// No extra terms.
+pub struct NoExtra;
+
+impl ExtraEnergy for NoExtra {
+    fn extra(&self, _: &DVector<f64>, _: Option<(&mut DVector<f64>, &mut DMatrix<f64>)>) -> f64 {
+        0.0
+    }
+}

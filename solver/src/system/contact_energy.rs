@@ -1,0 +1,94 @@
+//! The IPC barrier energy of a contact system, its CCD step bound and its gaps.
+
+use super::assembly::add_pair_derivatives;
+use super::candidates::{gather_candidates, Candidate};
+use super::{ContactSystem, VertexJacobian};
+use crate::contact::{edge_edge_ccd, pair_distance_squared, pair_potential, point_triangle_ccd, PairKind};
+use nalgebra::{DMatrix, DVector, Vector3};
+
+impl ContactSystem {
+    fn pair_kind(&self, candidate: &Candidate) -> PairKind {
+        match *candidate {
+            Candidate::PointTriangle { .. } => PairKind::PointTriangle,
+            Candidate::EdgeEdge { .. } => {
+                // ε = 1e-3·‖ēa‖²‖ēb‖² on rest edges (Li et al. 2020, §4.3).
+                let [a0, a1, b0, b1] = candidate.vertices(self).map(|(c, v)| self.bodies[self.copies[c].body].rest_offsets[v]);
+                PairKind::EdgeEdge { mollifier_eps: 1e-3 * (a1 - a0).norm_squared() * (b1 - b0).norm_squared() }
+            }
+        }
+    }
+
+    fn pair_positions(candidate: &Candidate, system: &ContactSystem, positions: &[Vec<Vector3<f64>>]) -> [Vector3<f64>; 4] {
+        candidate.vertices(system).map(|(c, v)| positions[c][v])
+    }
+
+    /// Barrier energy `Σ κ·m·b(d² − d_min², ŝ)` over active pairs; `+∞` if any pair is at
+    /// or below its minimum distance. Adds PSD-projected derivatives when asked.
+    pub fn contact(&self, q: &DVector<f64>, mut derivatives: Option<(&mut DVector<f64>, &mut DMatrix<f64>)>) -> f64 {
+        let positions = self.all_copy_vertices(q);
+        let p = &self.params;
+        let mut energy = 0.0;
+        for candidate in gather_candidates(self, &positions, None, p.d_hat) {
+            let x = Self::pair_positions(&candidate, self, &positions);
+            let kind = self.pair_kind(&candidate);
+            let d_min = candidate.min_distance(self);
+            if pair_distance_squared(&kind, &x) <= d_min * d_min {
+                return f64::INFINITY;
+            }
+            let Some(eval) = pair_potential(&kind, &x, d_min, p.d_hat, p.barrier_stiffness, p.project_hessians) else {
+                continue;
+            };
+            energy += eval.energy;
+            if let Some((gradient, hessian)) = derivatives.as_mut() {
+                let jacobians: [VertexJacobian; 4] = candidate.vertices(self).map(|(c, v)| self.vertex_jacobian(c, v));
+                add_pair_derivatives(&jacobians, &eval.gradient, &eval.hessian, gradient, hessian);
+            }
+        }
+        energy
+    }
+
+    /// Largest step fraction `α ≤ 1` along `dq` that CCD certifies keeps every pair above its
+    /// minimum distance, times the safety fraction.
+    pub fn max_step(&self, q: &DVector<f64>, dq: &DVector<f64>) -> f64 {
+        let start = self.all_copy_vertices(q);
+        let end = self.all_copy_vertices(&(q + dq));
+        let mut t = 1.0_f64;
+        for candidate in gather_candidates(self, &start, Some(&end), 0.0) {
+            let x0 = Self::pair_positions(&candidate, self, &start);
+            let x1 = Self::pair_positions(&candidate, self, &end);
+            let d_min = candidate.min_distance(self);
+            let toi = match candidate {
+                Candidate::PointTriangle { .. } => point_triangle_ccd(&x0, &x1, d_min, t),
+                Candidate::EdgeEdge { .. } => edge_edge_ccd(&x0, &x1, d_min, t),
+            };
+            t = t.min(toi);
+        }
+        if t >= 1.0 { 1.0 } else { self.params.ccd_fraction * t }
+    }
+
+    /// The smallest gap `d − d_min` over primitive pairs within `reach` (mm) of each other,
+    /// or `reach` if no pair is that close.
+    pub fn min_gap(&self, q: &DVector<f64>, reach: f64) -> f64 {
+        let positions = self.all_copy_vertices(q);
+        gather_candidates(self, &positions, None, reach)
+            .iter()
+            .map(|c| {
+                let x = Self::pair_positions(c, self, &positions);
+                pair_distance_squared(&self.pair_kind(c), &x).sqrt() - c.min_distance(self)
+            })
+            .fold(reach, f64::min)
+    }
+}
+
+impl ContactSystem {
+    /// Number of primitive pairs within the barrier's reach at `q`.
+    pub fn active_pairs(&self, q: &DVector<f64>) -> usize {
+        let positions = self.all_copy_vertices(q);
+        let reach = |c: &Candidate| {
+            let d_min = c.min_distance(self);
+            let x = Self::pair_positions(c, self, &positions);
+            pair_distance_squared(&self.pair_kind(c), &x) < (d_min + self.params.d_hat).powi(2)
+        };
+        gather_candidates(self, &positions, None, self.params.d_hat).iter().filter(|c| reach(c)).count()
+    }
+}

@@ -1,0 +1,11 @@
+//! Shared helpers of the native-scale integration tests.
+#![allow(dead_code)] // each test binary uses a different subset
+
+use solver::material::{Material, MaterialSpec};
+
+/// A material from `examples/`, validated.
+pub fn example(name: &str) -> Material {
+    let path = format!("{}/../examples/{name}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    MaterialSpec::from_json(&text).unwrap().validate().unwrap()
+}
