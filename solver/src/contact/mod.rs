@@ -22,6 +22,7 @@ pub mod barrier;
 mod cross_product;
 pub mod distance;
 pub mod mollifier;
+pub mod pair_potential;
 pub mod psd;
 #[cfg(test)]
 mod test_support;

@@ -7,7 +7,7 @@
 //! Vertex derivatives are in the order `[ea0, ea1, eb0, eb1]`.
 
 use crate::contact::cross_product::{cross_product_curvature, cross_product_jacobian};
-use crate::contact::vertex_jacobian::block_jacobian;
+use crate::contact::vertex_jacobian::{pull_back_gradient, pull_back_hessian};
 use nalgebra::{SMatrix, SVector, Vector3};
 
 /// (u, v) = (ea1 − ea0, eb1 − eb0) from (ea0, ea1, eb0, eb1).
@@ -73,25 +73,38 @@ pub fn edge_edge_mollifier(
     mollifier(edge_edge_cross_squared_norm(ea0, ea1, eb0, eb1), eps)
 }
 
-/// x and its gradient (12) and Hessian (12×12) with respect to the four vertices:
-/// with n = u × v, ∂x/∂n = 2n and ∂²x/∂n² = 2I, pulled back through n(u, v).
-fn cross_squared_norm_derivatives(
+/// m, ∇m and ∇²m over `[ea0, ea1, eb0, eb1]` when the mollifier is active (x < ε),
+/// else `None` (m = 1 with vanishing derivatives).
+///
+/// With n = u × v, x = ‖n‖² has ∂x/∂n = 2n and ∂²x/∂n² = 2I, pulled back through
+/// n(u, v); then ∇m = m′∇x and ∇²m = m″∇x∇xᵀ + m′∇²x.
+pub(crate) fn edge_edge_mollifier_derivatives(
     ea0: &Vector3<f64>,
     ea1: &Vector3<f64>,
     eb0: &Vector3<f64>,
     eb1: &Vector3<f64>,
-) -> (f64, SVector<f64, 12>, SMatrix<f64, 12, 12>) {
+    eps: f64,
+) -> Option<(f64, SVector<f64, 12>, SMatrix<f64, 12, 12>)> {
     let (u, v) = (ea1 - ea0, eb1 - eb0);
     let n = u.cross(&v);
-    let to_vertices: SMatrix<f64, 6, 12> = block_jacobian(&EDGE_VECTORS);
-    let jacobian = cross_product_jacobian(&u, &v) * to_vertices;
-    let gradient = jacobian.transpose() * (2.0 * n);
-    let local_curvature = cross_product_curvature(&(2.0 * n));
-    let hessian = 2.0 * jacobian.transpose() * jacobian + to_vertices.transpose() * local_curvature * to_vertices;
-    (n.norm_squared(), gradient, hessian)
+    let x = n.norm_squared();
+    if x >= eps {
+        return None;
+    }
+    let jacobian = cross_product_jacobian(&u, &v);
+    let x_gradient: SVector<f64, 6> = jacobian.transpose() * (2.0 * n);
+    let x_hessian = 2.0 * jacobian.transpose() * jacobian + cross_product_curvature(&(2.0 * n));
+    let (first, second) = (mollifier_first_derivative(x, eps), mollifier_second_derivative(x, eps));
+    let local_gradient = first * x_gradient;
+    let local_hessian = second * x_gradient * x_gradient.transpose() + first * x_hessian;
+    Some((
+        mollifier(x, eps),
+        pull_back_gradient(&EDGE_VECTORS, &local_gradient),
+        pull_back_hessian(&EDGE_VECTORS, &local_hessian),
+    ))
 }
 
-/// ∇m = m′(x) ∇x over `[ea0, ea1, eb0, eb1]` (mm⁻¹); zero when x ≥ ε.
+/// ∇m over `[ea0, ea1, eb0, eb1]` (mm⁻¹); zero when x ≥ ε.
 pub fn edge_edge_mollifier_gradient(
     ea0: &Vector3<f64>,
     ea1: &Vector3<f64>,
@@ -99,15 +112,10 @@ pub fn edge_edge_mollifier_gradient(
     eb1: &Vector3<f64>,
     eps: f64,
 ) -> SVector<f64, 12> {
-    let x = edge_edge_cross_squared_norm(ea0, ea1, eb0, eb1);
-    if x >= eps {
-        return SVector::zeros();
-    }
-    let (_, gradient, _) = cross_squared_norm_derivatives(ea0, ea1, eb0, eb1);
-    mollifier_first_derivative(x, eps) * gradient
+    edge_edge_mollifier_derivatives(ea0, ea1, eb0, eb1, eps).map_or(SVector::zeros(), |(_, gradient, _)| gradient)
 }
 
-/// ∇²m = m″(x) ∇x ∇xᵀ + m′(x) ∇²x over `[ea0, ea1, eb0, eb1]` (mm⁻²); zero when x ≥ ε.
+/// ∇²m over `[ea0, ea1, eb0, eb1]` (mm⁻²); zero when x ≥ ε.
 pub fn edge_edge_mollifier_hessian(
     ea0: &Vector3<f64>,
     ea1: &Vector3<f64>,
@@ -115,12 +123,7 @@ pub fn edge_edge_mollifier_hessian(
     eb1: &Vector3<f64>,
     eps: f64,
 ) -> SMatrix<f64, 12, 12> {
-    let x = edge_edge_cross_squared_norm(ea0, ea1, eb0, eb1);
-    if x >= eps {
-        return SMatrix::zeros();
-    }
-    let (_, gradient, hessian) = cross_squared_norm_derivatives(ea0, ea1, eb0, eb1);
-    mollifier_second_derivative(x, eps) * gradient * gradient.transpose() + mollifier_first_derivative(x, eps) * hessian
+    edge_edge_mollifier_derivatives(ea0, ea1, eb0, eb1, eps).map_or(SMatrix::zeros(), |(_, _, hessian)| hessian)
 }
 
 #[cfg(test)]

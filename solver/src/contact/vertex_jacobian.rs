@@ -3,20 +3,46 @@
 
 use nalgebra::{SMatrix, SVector};
 
-/// The Jacobian of variables that are linear combinations of vertices:
-/// variable `i` = Σⱼ `coefficients[i][j]` · vertex `j`, each a 3-vector, so the
-/// result is `coefficients ⊗ I₃` (R = 3·BR rows, C = 3·BC columns).
-pub(crate) fn block_jacobian<const R: usize, const C: usize, const BR: usize, const BC: usize>(
-    coefficients: &[[f64; BC]; BR],
-) -> SMatrix<f64, R, C> {
-    const { assert!(R == 3 * BR && C == 3 * BC) };
-    SMatrix::<f64, R, C>::from_fn(|row, column| {
-        if row % 3 == column % 3 {
-            coefficients[row / 3][column / 3]
-        } else {
-            0.0
+/// Pulls a gradient over variables yᵢ = Σⱼ cᵢⱼ xⱼ (3-vectors: vertex differences)
+/// back to the vertices: ∂f/∂xⱼ = Σᵢ cᵢⱼ ∂f/∂yᵢ. Skips zero coefficients, so it is
+/// cheaper than multiplying by the dense Jacobian c ⊗ I₃.
+pub(crate) fn pull_back_gradient<const NY: usize, const NX: usize, const BY: usize, const BX: usize>(
+    coefficients: &[[f64; BX]; BY],
+    local: &SVector<f64, NY>,
+) -> SVector<f64, NX> {
+    const { assert!(NY == 3 * BY && NX == 3 * BX) };
+    let mut gradient = SVector::<f64, NX>::zeros();
+    for (i, row) in coefficients.iter().enumerate() {
+        for (j, &c) in row.iter().enumerate() {
+            if c != 0.0 {
+                let mut block = gradient.fixed_rows_mut::<3>(3 * j);
+                block += c * local.fixed_rows::<3>(3 * i);
+            }
         }
-    })
+    }
+    gradient
+}
+
+/// Pulls a Hessian over the same variables back to the vertices:
+/// ∂²f/∂xⱼ∂xₖ = Σᵢ Σₗ cᵢⱼ cₗₖ ∂²f/∂yᵢ∂yₗ (the product Jᵀ H J, skipping zeros).
+pub(crate) fn pull_back_hessian<const NY: usize, const NX: usize, const BY: usize, const BX: usize>(
+    coefficients: &[[f64; BX]; BY],
+    local: &SMatrix<f64, NY, NY>,
+) -> SMatrix<f64, NX, NX> {
+    const { assert!(NY == 3 * BY && NX == 3 * BX) };
+    let mut hessian = SMatrix::<f64, NX, NX>::zeros();
+    for (i, row_i) in coefficients.iter().enumerate() {
+        for (l, row_l) in coefficients.iter().enumerate() {
+            let local_block = local.fixed_view::<3, 3>(3 * i, 3 * l);
+            for (j, &c_ij) in row_i.iter().enumerate().filter(|(_, c)| **c != 0.0) {
+                for (k, &c_lk) in row_l.iter().enumerate().filter(|(_, c)| **c != 0.0) {
+                    let mut block = hessian.fixed_view_mut::<3, 3>(3 * j, 3 * k);
+                    block += (c_ij * c_lk) * local_block;
+                }
+            }
+        }
+    }
+    hessian
 }
 
 /// Places the gradient over K of the pair's vertices (local order) into the
@@ -55,15 +81,21 @@ pub(crate) fn scatter_hessian<const N: usize, const K: usize>(
 mod tests {
     use super::*;
 
+    /// The dense Jacobian c ⊗ I₃, as a reference for the pull-backs.
+    fn dense_jacobian<const NY: usize, const NX: usize>(coefficients: &[[f64; 4]; 3]) -> SMatrix<f64, NY, NX> {
+        SMatrix::<f64, NY, NX>::from_fn(|r, c| if r % 3 == c % 3 { coefficients[r / 3][c / 3] } else { 0.0 })
+    }
+
     #[test]
-    fn block_jacobian_applies_coefficients_per_coordinate() {
-        let jacobian: SMatrix<f64, 6, 9> = block_jacobian(&[[1.0, -1.0, 0.0], [0.0, -1.0, 1.0]]);
-        let x = SVector::<f64, 9>::from_fn(|i, _| (i * i) as f64);
-        let y = jacobian * x;
-        for c in 0..3 {
-            assert_eq!(y[c], x[c] - x[3 + c]);
-            assert_eq!(y[3 + c], x[6 + c] - x[3 + c]);
-        }
+    fn pull_backs_equal_dense_jacobian_products() {
+        let coefficients = [[-1.0, 0.0, 1.0, 0.0], [-1.0, 1.0, 0.0, 0.0], [0.0, 0.0, -2.0, 1.0]];
+        let jacobian: SMatrix<f64, 9, 12> = dense_jacobian(&coefficients);
+        let local_gradient = SVector::<f64, 9>::from_fn(|i, _| (i as f64).sin());
+        let local_hessian = SMatrix::<f64, 9, 9>::from_fn(|i, j| ((i * 9 + j) as f64).cos());
+        let gradient: SVector<f64, 12> = pull_back_gradient(&coefficients, &local_gradient);
+        let hessian: SMatrix<f64, 12, 12> = pull_back_hessian(&coefficients, &local_hessian);
+        assert!((gradient - jacobian.transpose() * local_gradient).norm() < 1e-14);
+        assert!((hessian - jacobian.transpose() * local_hessian * jacobian).norm() < 1e-13);
     }
 
     #[test]

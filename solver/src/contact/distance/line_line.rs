@@ -6,7 +6,7 @@
 //! not be parallel (the distance-type selection guarantees it).
 
 use super::normal_projection::{normal_projection, normal_projection_gradient, normal_projection_hessian};
-use crate::contact::vertex_jacobian::block_jacobian;
+use crate::contact::vertex_jacobian::{pull_back_gradient, pull_back_hessian};
 use nalgebra::{SMatrix, SVector, Vector3};
 
 /// (r, u, v) = (eb0 − ea0, ea1 − ea0, eb1 − eb0) from (ea0, ea1, eb0, eb1).
@@ -24,8 +24,7 @@ pub fn line_line_distance_gradient(
     eb0: &Vector3<f64>,
     eb1: &Vector3<f64>,
 ) -> SVector<f64, 12> {
-    let jacobian: SMatrix<f64, 9, 12> = block_jacobian(&DIFFERENCES);
-    jacobian.transpose() * normal_projection_gradient(&(eb0 - ea0), &(ea1 - ea0), &(eb1 - eb0))
+    pull_back_gradient(&DIFFERENCES, &normal_projection_gradient(&(eb0 - ea0), &(ea1 - ea0), &(eb1 - eb0)))
 }
 
 /// Hessian of [`line_line_distance`] (dimensionless), order `[ea0, ea1, eb0, eb1]`.
@@ -35,8 +34,7 @@ pub fn line_line_distance_hessian(
     eb0: &Vector3<f64>,
     eb1: &Vector3<f64>,
 ) -> SMatrix<f64, 12, 12> {
-    let jacobian: SMatrix<f64, 9, 12> = block_jacobian(&DIFFERENCES);
-    jacobian.transpose() * normal_projection_hessian(&(eb0 - ea0), &(ea1 - ea0), &(eb1 - eb0)) * jacobian
+    pull_back_hessian(&DIFFERENCES, &normal_projection_hessian(&(eb0 - ea0), &(ea1 - ea0), &(eb1 - eb0)))
 }
 
 #[cfg(test)]

@@ -6,7 +6,7 @@
 //! Derivatives are taken in (r, e) and pulled back through the constant Jacobian.
 //! The edge must have non-zero length (the distance-type selection guarantees it).
 
-use crate::contact::vertex_jacobian::block_jacobian;
+use crate::contact::vertex_jacobian::{pull_back_gradient, pull_back_hessian};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 /// (r, e) = (p − e0, e1 − e0) from (p, e0, e1).
@@ -28,8 +28,7 @@ pub fn point_line_distance_gradient(p: &Vector3<f64>, e0: &Vector3<f64>, e1: &Ve
     let mut local = SVector::<f64, 6>::zeros();
     local.fixed_rows_mut::<3>(0).copy_from(&g_r);
     local.fixed_rows_mut::<3>(3).copy_from(&g_e);
-    let jacobian: SMatrix<f64, 6, 9> = block_jacobian(&DIFFERENCES);
-    jacobian.transpose() * local
+    pull_back_gradient(&DIFFERENCES, &local)
 }
 
 /// Hessian of [`point_line_distance`] (dimensionless), order `[p, e0, e1]`.
@@ -50,8 +49,7 @@ pub fn point_line_distance_hessian(p: &Vector3<f64>, e0: &Vector3<f64>, e1: &Vec
     local.fixed_view_mut::<3, 3>(0, 3).copy_from(&h_re);
     local.fixed_view_mut::<3, 3>(3, 0).copy_from(&h_re.transpose());
     local.fixed_view_mut::<3, 3>(3, 3).copy_from(&h_ee);
-    let jacobian: SMatrix<f64, 6, 9> = block_jacobian(&DIFFERENCES);
-    jacobian.transpose() * local * jacobian
+    pull_back_hessian(&DIFFERENCES, &local)
 }
 
 #[cfg(test)]

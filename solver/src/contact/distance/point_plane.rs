@@ -6,7 +6,7 @@
 //! non-degenerate (the distance-type selection guarantees it).
 
 use super::normal_projection::{normal_projection, normal_projection_gradient, normal_projection_hessian};
-use crate::contact::vertex_jacobian::block_jacobian;
+use crate::contact::vertex_jacobian::{pull_back_gradient, pull_back_hessian};
 use nalgebra::{SMatrix, SVector, Vector3};
 
 /// (r, u, v) = (p − t0, t1 − t0, t2 − t0) from (p, t0, t1, t2).
@@ -24,8 +24,7 @@ pub fn point_plane_distance_gradient(
     t1: &Vector3<f64>,
     t2: &Vector3<f64>,
 ) -> SVector<f64, 12> {
-    let jacobian: SMatrix<f64, 9, 12> = block_jacobian(&DIFFERENCES);
-    jacobian.transpose() * normal_projection_gradient(&(p - t0), &(t1 - t0), &(t2 - t0))
+    pull_back_gradient(&DIFFERENCES, &normal_projection_gradient(&(p - t0), &(t1 - t0), &(t2 - t0)))
 }
 
 /// Hessian of [`point_plane_distance`] (dimensionless), order `[p, t0, t1, t2]`.
@@ -35,8 +34,7 @@ pub fn point_plane_distance_hessian(
     t1: &Vector3<f64>,
     t2: &Vector3<f64>,
 ) -> SMatrix<f64, 12, 12> {
-    let jacobian: SMatrix<f64, 9, 12> = block_jacobian(&DIFFERENCES);
-    jacobian.transpose() * normal_projection_hessian(&(p - t0), &(t1 - t0), &(t2 - t0)) * jacobian
+    pull_back_hessian(&DIFFERENCES, &normal_projection_hessian(&(p - t0), &(t1 - t0), &(t2 - t0)))
 }
 
 #[cfg(test)]
