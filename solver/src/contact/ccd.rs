@@ -33,8 +33,8 @@ pub const STEP_FRACTION: f64 = 0.9;
 /// Cap on advancement steps per pair.
 pub const CCD_MAX_ITERATIONS: usize = 100_000;
 
-/// Largest certified time t* ≤ t_max for point p = x[0] against triangle
-/// (x[1], x[2], x[3]) moving linearly from `x0` to `x1` (mm) with minimum separation
+/// Largest certified time t* ≤ t_max for the point `x[0]` against the triangle
+/// (`x[1]`, `x[2]`, `x[3]`) moving linearly from `x0` to `x1` (mm) with minimum separation
 /// `d_min` (mm); see the module documentation for what is guaranteed.
 pub fn point_triangle_ccd(x0: &[Vector3<f64>; 4], x1: &[Vector3<f64>; 4], d_min: f64, t_max: f64) -> f64 {
     let distance = |x: &[Vector3<f64>; 4]| {
@@ -45,8 +45,8 @@ pub fn point_triangle_ccd(x0: &[Vector3<f64>; 4], x1: &[Vector3<f64>; 4], d_min:
     additive_ccd(x0, x1, d_min, t_max, distance, speed_bound)
 }
 
-/// Largest certified time t* ≤ t_max for edge (x[0], x[1]) against edge
-/// (x[2], x[3]) moving linearly from `x0` to `x1` (mm) with minimum separation
+/// Largest certified time t* ≤ t_max for the edge (`x[0]`, `x[1]`) against the edge
+/// (`x[2]`, `x[3]`) moving linearly from `x0` to `x1` (mm) with minimum separation
 /// `d_min` (mm); see the module documentation for what is guaranteed.
 pub fn edge_edge_ccd(x0: &[Vector3<f64>; 4], x1: &[Vector3<f64>; 4], d_min: f64, t_max: f64) -> f64 {
     let distance = |x: &[Vector3<f64>; 4]| {
@@ -92,7 +92,7 @@ fn additive_ccd(
         }
         let next = (t + STEP_FRACTION * excess / l_p).min(t_max);
         let next_excess = distance(&at(next)) - d_min;
-        if !(next_excess >= gap) {
+        if next_excess.is_nan() || next_excess < gap {
             return t;
         }
         (t, excess) = (next, next_excess);
@@ -154,10 +154,12 @@ mod tests {
     /// Random trajectories: the dense-sampled exact distance stays above d_min on
     /// [0, t*], t* keeps the promised gap, and a trajectory that provably stays far
     /// gets the whole step.
+    type CcdFunction = fn(&[Vector3<f64>; 4], &[Vector3<f64>; 4], f64, f64) -> f64;
+
     /// Half the trajectories are aimed: the first `leading` vertices (the point, or
     /// edge a) are mirrored through the centroid of the other primitive.
     fn assert_no_tunnelling(
-        ccd: fn(&[Vector3<f64>; 4], &[Vector3<f64>; 4], f64, f64) -> f64,
+        ccd: CcdFunction,
         distance: fn(&[Vector3<f64>; 4]) -> f64,
         leading: usize,
         seed: u64,

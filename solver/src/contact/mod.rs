@@ -19,6 +19,7 @@
 //! data; nothing here allocates per pair.
 
 pub mod barrier;
+pub mod broad_phase;
 pub mod ccd;
 mod cross_product;
 pub mod distance;

@@ -1,0 +1,63 @@
+//! Axis-aligned bounding boxes in world space (mm).
+
+use nalgebra::Vector3;
+
+/// A closed axis-aligned box `[min, max]` (mm). The empty box has `min = +∞`,
+/// `max = −∞` and overlaps nothing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Aabb {
+    pub min: Vector3<f64>,
+    pub max: Vector3<f64>,
+}
+
+impl Aabb {
+    /// The box containing no point.
+    pub fn empty() -> Self {
+        Self { min: Vector3::repeat(f64::INFINITY), max: Vector3::repeat(f64::NEG_INFINITY) }
+    }
+
+    /// The smallest box containing the points, e.g. a primitive's vertices at the
+    /// start and end of a step (`Aabb::from_points(start.iter().chain(&end))`).
+    pub fn from_points<'a>(points: impl IntoIterator<Item = &'a Vector3<f64>>) -> Self {
+        points.into_iter().fold(Self::empty(), |aabb, point| Self { min: aabb.min.inf(point), max: aabb.max.sup(point) })
+    }
+
+    /// The box grown by `margin` (mm) on every side, e.g. by d_min + d̂.
+    pub fn inflated(&self, margin: f64) -> Self {
+        Self { min: self.min.add_scalar(-margin), max: self.max.add_scalar(margin) }
+    }
+
+    /// The smallest box containing both boxes.
+    pub fn merged(&self, other: &Aabb) -> Self {
+        Self { min: self.min.inf(&other.min), max: self.max.sup(&other.max) }
+    }
+
+    /// Whether the closed boxes share a point (touching counts).
+    pub fn overlaps(&self, other: &Aabb) -> bool {
+        (0..3).all(|axis| self.min[axis] <= other.max[axis] && other.min[axis] <= self.max[axis])
+    }
+
+    /// The centre (mm); meaningless for the empty box.
+    pub fn center(&self) -> Vector3<f64> {
+        (self.min + self.max) / 2.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn boxes_bound_points_inflate_and_overlap() {
+        let points = [Vector3::new(1.0, -2.0, 0.5), Vector3::new(-1.0, 3.0, 0.0)];
+        let aabb = Aabb::from_points(&points);
+        assert_eq!(aabb.min, Vector3::new(-1.0, -2.0, 0.0));
+        assert_eq!(aabb.max, Vector3::new(1.0, 3.0, 0.5));
+        let far = Aabb::from_points(&[Vector3::new(1.5, 0.0, 0.0)]);
+        assert!(!aabb.overlaps(&far));
+        assert!(aabb.inflated(0.5).overlaps(&far), "touching after inflation counts");
+        assert!(!aabb.inflated(0.49).overlaps(&far));
+        assert!(!Aabb::empty().overlaps(&aabb));
+        assert_eq!(aabb.merged(&far).max.x, 1.5);
+    }
+}
