@@ -10,8 +10,14 @@
 //! module says otherwise (the macro-scale shell works in SI units).
 
 pub mod bodies;
+pub mod contact;
 pub mod geometry;
+pub mod material;
 pub mod mesh_io;
 pub mod newton;
+pub mod sampling;
+pub mod scenarios;
+pub mod strain;
+pub mod system;
 
 pub use nalgebra::{Matrix3, Vector2, Vector3};
