@@ -1,4 +1,38 @@
-//! Element geometry: the rest shape of one quasi-rigid element.
+//! Element geometry: the rest shape of one quasi-rigid element, its
+//! constructors (tori, swept tubes, hexagonal plates, composites, uploaded
+//! meshes), and exact proximity queries between posed shapes.
+//!
+//! Frames and units: every shape lives in its own element frame, in mm; the
+//! material specification places that frame with an instance's position and
+//! rotation.
+
+pub mod aabb;
+pub mod composite;
+pub mod curve;
+pub mod distance;
+pub mod error;
+pub mod exact;
+pub mod frames;
+pub mod hex_plate;
+pub mod intersect;
+pub mod linking;
+mod loops;
+pub mod mass;
+pub mod mesh_element;
+pub mod polyline;
+mod surface;
+pub mod torus;
+pub mod tube;
+
+pub use composite::{composite, Part};
+pub use curve::ClosedCurve;
+pub use error::{ParameterProblem, ShapeError};
+pub use hex_plate::hex_plate;
+pub use intersect::{clearance, shapes_intersect, PosedShape};
+pub use linking::linking_number;
+pub use mesh_element::mesh_shape;
+pub use torus::{default_torus_segments, torus};
+pub use tube::{tube, CrossSection};
 
 use nalgebra::Vector3;
 
