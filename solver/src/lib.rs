@@ -9,6 +9,7 @@
 //! Units: lengths in millimetres, forces in newtons, energies in N·mm, unless a
 //! module says otherwise (the macro-scale shell works in SI units).
 
+pub mod boundary;
 pub mod geometry;
 pub mod mesh_io;
 pub mod strain;
