@@ -13,6 +13,7 @@ pub mod boundary;
 pub mod geometry;
 pub mod mesh_io;
 pub mod metrics;
+pub mod plots;
 pub mod strain;
 
 pub use nalgebra::{Matrix3, Vector2, Vector3};

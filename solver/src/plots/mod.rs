@@ -1,0 +1,79 @@
+//! SVG pictures of a material's characterization: polar plots of directional limits
+//! (paper Fig. 6 b–d) and projections of strain-space boundaries (Fig. 4). Plain
+//! data in, SVG text out.
+
+mod polar;
+mod projections;
+mod svg;
+#[cfg(test)]
+mod tests;
+#[cfg(test)]
+mod xml_check;
+
+pub use polar::polar_plot_svg;
+pub use projections::projections_svg;
+
+use crate::metrics::LimitsReport;
+
+/// The limit plots of a report as (file name, SVG text): `stretch_polar.svg`
+/// (stretch and compression limits and the range c, Fig. 6 b),
+/// `bend_principal_polar.svg` (principal curvature at the + and − bending limits,
+/// Fig. 6 c) and `bend_orthogonal_polar.svg` (the orthogonal curvature there,
+/// Fig. 6 d).
+pub fn limits_svgs(report: &LimitsReport) -> Vec<(String, String)> {
+    let in_plane = |value: fn(&crate::metrics::InPlaneRow) -> f64| -> Vec<(f64, f64)> {
+        report
+            .in_plane
+            .iter()
+            .map(|r| (r.theta, value(r)))
+            .collect()
+    };
+    let bending = |value: fn(&crate::metrics::BendingRow) -> f64| -> Vec<(f64, f64)> {
+        report.bending.iter().map(|r| (r.theta, value(r))).collect()
+    };
+    let stretch = polar_plot_svg(
+        "In-plane limits under uniaxial stretch (orthogonal free)",
+        &[
+            ("stretch limit εs".to_string(), in_plane(|r| r.stretch)),
+            ("compression limit εc".to_string(), in_plane(|r| r.compress)),
+            (
+                "range c = (εs − εc)/(1 + εc)".to_string(),
+                in_plane(|r| r.cauchy_range),
+            ),
+        ],
+        report.in_plane_units,
+    );
+    let principal = polar_plot_svg(
+        "Principal curvature limits under uniaxial bending",
+        &[
+            (
+                "positive bending limit".to_string(),
+                bending(|r| r.positive_principal),
+            ),
+            (
+                "negative bending limit".to_string(),
+                bending(|r| r.negative_principal),
+            ),
+        ],
+        report.bending_units,
+    );
+    let orthogonal = polar_plot_svg(
+        "Orthogonal curvature at the uniaxial bending limits",
+        &[
+            (
+                "at the positive limit".to_string(),
+                bending(|r| r.positive_orthogonal),
+            ),
+            (
+                "at the negative limit".to_string(),
+                bending(|r| r.negative_orthogonal),
+            ),
+        ],
+        report.bending_units,
+    );
+    vec![
+        ("stretch_polar.svg".to_string(), stretch),
+        ("bend_principal_polar.svg".to_string(), principal),
+        ("bend_orthogonal_polar.svg".to_string(), orthogonal),
+    ]
+}
