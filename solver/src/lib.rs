@@ -10,11 +10,14 @@
 //! module says otherwise (the macro-scale shell works in SI units).
 
 pub mod bodies;
+pub mod boundary;
 pub mod contact;
 pub mod geometry;
 pub mod material;
 pub mod mesh_io;
+pub mod metrics;
 pub mod newton;
+pub mod plots;
 pub mod sampling;
 pub mod scenarios;
 pub mod strain;
