@@ -11,6 +11,7 @@
 
 pub mod bodies;
 pub mod boundary;
+pub mod characterization;
 pub mod contact;
 pub mod geometry;
 pub mod material;

@@ -14,7 +14,7 @@ const RADIUS: f64 = 0.5;
 /// Ring A in the xy plane at the origin (clamped), ring B in the xz plane at (R, 0, 0),
 /// pushed or pulled along x; `axis_only` leaves B only its x translation.
 fn separation(force_x: f64, axis_only: bool) -> (f64, usize, usize) {
-    let shape = Arc::new(torus(R, RADIUS, solver::geometry::DEFAULT_TORUS_SEGMENTS).unwrap());
+    let shape = Arc::new(torus(R, RADIUS, solver::geometry::default_torus_segments(R, RADIUS)).unwrap());
     let quarter_turn = Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2).into_inner();
     let bodies = vec![
         Body::placed(shape.clone(), &Vector3::zeros(), &Matrix3::identity()),

@@ -77,3 +77,29 @@ pub fn limits_svgs(report: &LimitsReport) -> Vec<(String, String)> {
         ("bend_orthogonal_polar.svg".to_string(), orthogonal),
     ]
 }
+
+/// Several SVG documents side by side in one document (each keeps its own size).
+pub fn side_by_side_svg(documents: &[String]) -> String {
+    let size = |doc: &str, attribute: &str| -> f64 {
+        let key = format!("{attribute}=\"");
+        doc.find(&key)
+            .and_then(|at| doc[at + key.len()..].split('"').next())
+            .and_then(|value| value.parse().ok())
+            .unwrap_or(0.0)
+    };
+    let width: f64 = documents.iter().map(|d| size(d, "width")).sum();
+    let height = documents.iter().map(|d| size(d, "height")).fold(0.0, f64::max);
+    let mut out = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{width}\" height=\"{height}\" viewBox=\"0 0 {width} {height}\">\n"
+    );
+    let mut x = 0.0;
+    for doc in documents {
+        let body = doc.trim_start().strip_prefix("<?xml").map_or(doc.as_str(), |rest| rest.split_once("?>").map_or(rest, |(_, r)| r));
+        // A nested <svg> is positioned by its x attribute.
+        out.push_str(&body.trim_start().replacen("<svg ", &format!("<svg x=\"{x}\" "), 1));
+        out.push('\n');
+        x += size(doc, "width");
+    }
+    out.push_str("</svg>\n");
+    out
+}

@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 /// In-plane translation of lattice offset `(m, n)`: `m·t̄1 + n·t̄2` (z = 0).
 pub fn lattice_translation(material: &Material, offset: [i32; 2]) -> Vector3<f64> {
-    let t: Vector2<f64> = offset[0] as f64 * material.lattice[0] + offset[1] as f64 * material.lattice[1];
+    let t: Vector2<f64> = material.lattice[0] * offset[0] as f64 + material.lattice[1] * offset[1] as f64;
     Vector3::new(t.x, t.y, 0.0)
 }
 

@@ -2,7 +2,7 @@
 //! reach (or, for CCD, may meet along a step).
 
 use super::ContactSystem;
-use crate::contact::{Aabb, Bvh};
+use crate::contact::broad_phase::{Aabb, Bvh};
 use nalgebra::Vector3;
 
 /// A primitive pair: point–triangle (the point from `copies.0`) or edge–edge.
@@ -61,7 +61,7 @@ fn copy_boxes(system: &ContactSystem, c: usize, start: &[Vector3<f64>], end: Opt
     let vertices: Vec<Aabb> = (0..start.len()).map(|v| swept(&[v], shape.vertex_radius[v])).collect();
     let edges: Vec<Aabb> = shape.edges.iter().zip(&shape.edge_radius).map(|(e, r)| swept(e, *r)).collect();
     let faces: Vec<Aabb> = shape.faces.iter().map(|f| swept(f, 0.0)).collect();
-    let whole = vertices.iter().fold(vertices[0], |acc, b| acc.union(b));
+    let whole = vertices.iter().fold(vertices[0], |acc, b| acc.merged(b));
     CopyBoxes {
         whole,
         edge_tree: Bvh::build(&edges),
@@ -88,12 +88,12 @@ pub fn gather_candidates(
             }
         }
         let (boxes_a, boxes_b) = (boxes[a].as_ref().unwrap(), boxes[b].as_ref().unwrap());
-        if !boxes_a.whole.inflated(margin).intersects(&boxes_b.whole) {
+        if !boxes_a.whole.inflated(margin).overlaps(&boxes_b.whole) {
             continue;
         }
         for (edge_a, box_a) in boxes_a.edges.iter().enumerate() {
             let query = box_a.inflated(margin);
-            if !query.intersects(&boxes_b.whole) {
+            if !query.overlaps(&boxes_b.whole) {
                 continue;
             }
             boxes_b.edge_tree.for_each_overlap(&query, |edge_b| {
@@ -106,7 +106,7 @@ pub fn gather_candidates(
             let Some(face_tree) = &triangles.face_tree else { continue };
             for (vertex, box_v) in points.vertices.iter().enumerate() {
                 let query = box_v.inflated(margin);
-                if !query.intersects(&triangles.whole) {
+                if !query.overlaps(&triangles.whole) {
                     continue;
                 }
                 face_tree.for_each_overlap(&query, |face| {

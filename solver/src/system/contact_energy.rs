@@ -3,7 +3,8 @@
 use super::assembly::add_pair_derivatives;
 use super::candidates::{gather_candidates, Candidate};
 use super::{ContactSystem, VertexJacobian};
-use crate::contact::{edge_edge_ccd, pair_distance_squared, pair_potential, point_triangle_ccd, PairKind};
+use crate::contact::ccd::{edge_edge_ccd, point_triangle_ccd};
+use crate::contact::pair_potential::{pair_distance_squared, pair_potential, PairKind};
 use nalgebra::{DMatrix, DVector, Vector3};
 
 impl ContactSystem {

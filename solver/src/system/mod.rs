@@ -28,7 +28,8 @@ pub struct ContactParams {
     pub barrier_stiffness: f64,
     /// Orthogonality stiffness κ_o (N/mm²), multiplied by each body's volume.
     pub orthogonality_stiffness: f64,
-    /// Fraction of the CCD time of impact a step may take.
+    /// Fraction of the CCD-certified time a step may take (additive CCD already keeps a
+    /// tenth of each pair's gap at the certified time, see [`crate::contact::ccd`]).
     pub ccd_fraction: f64,
     /// Project per-primitive Hessians to PSD (Newton needs it; derivative checks turn it off).
     #[serde(default = "project_by_default")]

@@ -1,0 +1,116 @@
+//! From probe results to a material's characterization: strain-space boundary meshes,
+//! directional limits and their pictures (paper §3.3, §4.1). Plain data in, file
+//! contents out; writing them is the caller's business.
+
+use crate::boundary::{build_boundary, BoundaryMesh, StrainSpace};
+use crate::metrics::{limits_report, BendingLimit, InPlaneLimit, LimitsReport};
+use crate::sampling::{Probe, ProbeKind, ProbeValue, Sampling, Sign, Space};
+use nalgebra::Vector3;
+
+/// A space's boundary needs at least this fraction of its probes to have succeeded.
+pub const MIN_SUCCESS_FRACTION: f64 = 0.75;
+
+/// Everything a characterization produces.
+#[derive(Clone, Debug)]
+pub struct Characterization {
+    pub stretch: Option<BoundaryMesh>,
+    pub bend: Option<BoundaryMesh>,
+    pub limits: LimitsReport,
+    /// Probes that failed, with their reasons (their points are not used).
+    pub failed: Vec<(String, String)>,
+}
+
+/// One output file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OutputFile {
+    pub name: String,
+    pub content_type: &'static str,
+    pub body: String,
+}
+
+fn space_of(space: Space) -> StrainSpace {
+    match space {
+        Space::Stretch => StrainSpace::Stretch,
+        Space::Bend => StrainSpace::Bend,
+    }
+}
+
+/// Builds the characterization from every probe's outcome. Fails when a sampled space has
+/// too few successful probes or its points give no valid boundary.
+pub fn characterize(sampling: &Sampling, outcomes: &[(Probe, Result<ProbeValue, String>)]) -> Result<Characterization, String> {
+    let failed: Vec<(String, String)> =
+        outcomes.iter().filter_map(|(p, r)| r.as_ref().err().map(|e| (p.key(), e.clone()))).collect();
+    let mut meshes = [None, None];
+    for &space in &sampling.spaces {
+        let of_space: Vec<&(Probe, Result<ProbeValue, String>)> = outcomes.iter().filter(|(p, _)| p.space == space).collect();
+        let points: Vec<Vector3<f64>> = of_space.iter().filter_map(|(_, r)| r.as_ref().ok().map(|v| v.point)).collect();
+        let fraction = points.len() as f64 / of_space.len().max(1) as f64;
+        let name = space_of(space).name();
+        if fraction < MIN_SUCCESS_FRACTION {
+            return Err(format!(
+                "only {} of {} {name} probes succeeded (at least {:.0} % are needed); first failure: {}",
+                points.len(),
+                of_space.len(),
+                100.0 * MIN_SUCCESS_FRACTION,
+                failed.first().map_or("none".to_string(), |(k, e)| format!("{k}: {e}"))
+            ));
+        }
+        let mesh = build_boundary(space_of(space), &points).map_err(|e| format!("{name} boundary: {e}"))?;
+        meshes[space as usize] = Some(mesh);
+    }
+    let limits = limits_report(&in_plane_limits(sampling, outcomes), &bending_limits(sampling, outcomes))
+        .map_err(|e| format!("limits: {e}"))?;
+    let [stretch, bend] = meshes;
+    Ok(Characterization { stretch, bend, limits, failed })
+}
+
+/// The uniaxial value of `space`, direction `i`, toward `sign`: (principal, orthogonal).
+fn uniaxial(outcomes: &[(Probe, Result<ProbeValue, String>)], space: Space, i: usize, sign: Sign) -> Option<(f64, f64)> {
+    outcomes.iter().find_map(|(p, r)| {
+        let matches = p.space == space && p.direction_index == i && p.kind == ProbeKind::Uniaxial { direction: sign };
+        matches.then(|| r.as_ref().ok().map(|v| (v.principal, v.orthogonal))).flatten()
+    })
+}
+
+fn in_plane_limits(sampling: &Sampling, outcomes: &[(Probe, Result<ProbeValue, String>)]) -> Vec<InPlaneLimit> {
+    (0..sampling.directions)
+        .filter_map(|i| {
+            let (stretch, _) = uniaxial(outcomes, Space::Stretch, i, Sign::Positive)?;
+            let (compress, _) = uniaxial(outcomes, Space::Stretch, i, Sign::Negative)?;
+            Some(InPlaneLimit { theta: sampling.theta(i), stretch, compress })
+        })
+        .collect()
+}
+
+fn bending_limits(sampling: &Sampling, outcomes: &[(Probe, Result<ProbeValue, String>)]) -> Vec<BendingLimit> {
+    (0..sampling.directions)
+        .filter_map(|i| {
+            let (positive_principal, positive_orthogonal) = uniaxial(outcomes, Space::Bend, i, Sign::Positive)?;
+            let (negative_principal, negative_orthogonal) = uniaxial(outcomes, Space::Bend, i, Sign::Negative)?;
+            Some(BendingLimit { theta: sampling.theta(i), positive_principal, positive_orthogonal, negative_principal, negative_orthogonal })
+        })
+        .collect()
+}
+
+impl Characterization {
+    /// The output files: `{stretch,bend}.{obj,ply,json}`, `limits.json`, the polar plots
+    /// (`*_polar.svg`, and all three in `limits.svg`) and the boundary projections
+    /// (`{stretch,bend}_projections.svg`).
+    pub fn files(&self) -> Vec<OutputFile> {
+        let file = |name: String, content_type: &'static str, body: String| OutputFile { name, content_type, body };
+        let mut files = Vec::new();
+        for mesh in [&self.stretch, &self.bend].into_iter().flatten() {
+            let name = mesh.space.name();
+            files.push(file(format!("{name}.obj"), "model/obj", mesh.to_obj()));
+            files.push(file(format!("{name}.ply"), "application/ply", mesh.to_ply()));
+            files.push(file(format!("{name}.json"), "application/json", mesh.to_json().to_string()));
+            files.push(file(format!("{name}_projections.svg"), "image/svg+xml", crate::plots::projections_svg(mesh)));
+        }
+        let limits = serde_json::json!({ "limits": &self.limits, "failed_probes": &self.failed });
+        files.push(file("limits.json".into(), "application/json", serde_json::to_string_pretty(&limits).unwrap_or_default()));
+        let polar = crate::plots::limits_svgs(&self.limits);
+        files.push(file("limits.svg".into(), "image/svg+xml", crate::plots::side_by_side_svg(&polar.iter().map(|(_, s)| s.clone()).collect::<Vec<_>>())));
+        files.extend(polar.into_iter().map(|(name, svg)| file(name, "image/svg+xml", svg)));
+        files
+    }
+}
