@@ -10,6 +10,7 @@
 //! module says otherwise (the macro-scale shell works in SI units).
 
 pub mod geometry;
+pub mod material;
 pub mod mesh_io;
 
 pub use nalgebra::{Matrix3, Vector2, Vector3};

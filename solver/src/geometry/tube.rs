@@ -21,6 +21,11 @@ pub enum CrossSection {
 }
 
 impl CrossSection {
+    /// The tube is a triangle mesh (2 × segments × segments_around triangles).
+    pub fn is_elliptical(&self) -> bool {
+        matches!(self, CrossSection::Ellipse { .. })
+    }
+
     /// The largest distance from the centre curve to the tube surface (mm).
     pub fn outer_radius(&self) -> f64 {
         match *self {
