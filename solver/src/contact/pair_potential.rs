@@ -10,10 +10,10 @@ use super::barrier::{barrier, barrier_first_derivative, barrier_second_derivativ
 use super::distance::{
     edge_edge_distance, edge_edge_distance_gradient, edge_edge_distance_hessian, edge_edge_distance_type,
     point_triangle_distance, point_triangle_distance_gradient, point_triangle_distance_hessian,
-    point_triangle_distance_type,
+    point_triangle_distance_type, EdgeEdgeDistanceType, PointTriangleDistanceType,
 };
 use super::mollifier::edge_edge_mollifier_derivatives;
-use super::psd::project_to_psd;
+use super::psd::project_pair_hessian_to_psd;
 use nalgebra::{SMatrix, SVector, Vector3};
 
 /// The kind of primitive pair, fixing the meaning of the four points.
@@ -62,38 +62,45 @@ pub fn validate_barrier_parameters(d_min: f64, d_hat: f64, kappa: f64) -> Result
     Ok(())
 }
 
-/// The squared distance (mm²) of the pair's closest features: the point–triangle
-/// or segment–segment distance, for minimum-distance reports and activity tests.
-pub fn pair_distance_squared(kind: &PairKind, x: &[Vector3<f64>; 4]) -> f64 {
-    let [a, b, c, d] = x;
-    match kind {
-        PairKind::PointTriangle => point_triangle_distance(a, b, c, d, point_triangle_distance_type(a, b, c, d)),
-        PairKind::EdgeEdge { .. } => edge_edge_distance(a, b, c, d, edge_edge_distance_type(a, b, c, d)),
+/// The closest-feature type of a pair, chosen once per evaluation and passed down.
+#[derive(Clone, Copy)]
+enum PairDistanceType {
+    PointTriangle(PointTriangleDistanceType),
+    EdgeEdge(EdgeEdgeDistanceType),
+}
+
+impl PairDistanceType {
+    fn of(kind: &PairKind, x: &[Vector3<f64>; 4]) -> Self {
+        let [a, b, c, d] = x;
+        match kind {
+            PairKind::PointTriangle => Self::PointTriangle(point_triangle_distance_type(a, b, c, d)),
+            PairKind::EdgeEdge { .. } => Self::EdgeEdge(edge_edge_distance_type(a, b, c, d)),
+        }
+    }
+
+    fn distance(self, x: &[Vector3<f64>; 4]) -> f64 {
+        let [a, b, c, d] = x;
+        match self {
+            Self::PointTriangle(ty) => point_triangle_distance(a, b, c, d, ty),
+            Self::EdgeEdge(ty) => edge_edge_distance(a, b, c, d, ty),
+        }
+    }
+
+    fn gradient_and_hessian(self, x: &[Vector3<f64>; 4]) -> (SVector<f64, 12>, SMatrix<f64, 12, 12>) {
+        let [a, b, c, d] = x;
+        match self {
+            Self::PointTriangle(ty) => {
+                (point_triangle_distance_gradient(a, b, c, d, ty), point_triangle_distance_hessian(a, b, c, d, ty))
+            }
+            Self::EdgeEdge(ty) => (edge_edge_distance_gradient(a, b, c, d, ty), edge_edge_distance_hessian(a, b, c, d, ty)),
+        }
     }
 }
 
-/// The pair's squared distance with its gradient and Hessian, for the type chosen
-/// once at `x`.
-fn distance_derivatives(kind: &PairKind, x: &[Vector3<f64>; 4]) -> (f64, SVector<f64, 12>, SMatrix<f64, 12, 12>) {
-    let [a, b, c, d] = x;
-    match kind {
-        PairKind::PointTriangle => {
-            let ty = point_triangle_distance_type(a, b, c, d);
-            (
-                point_triangle_distance(a, b, c, d, ty),
-                point_triangle_distance_gradient(a, b, c, d, ty),
-                point_triangle_distance_hessian(a, b, c, d, ty),
-            )
-        }
-        PairKind::EdgeEdge { .. } => {
-            let ty = edge_edge_distance_type(a, b, c, d);
-            (
-                edge_edge_distance(a, b, c, d, ty),
-                edge_edge_distance_gradient(a, b, c, d, ty),
-                edge_edge_distance_hessian(a, b, c, d, ty),
-            )
-        }
-    }
+/// The squared distance (mm²) of the pair's closest features: the point–triangle
+/// or segment–segment distance, for minimum-distance reports and activity tests.
+pub fn pair_distance_squared(kind: &PairKind, x: &[Vector3<f64>; 4]) -> f64 {
+    PairDistanceType::of(kind, x).distance(x)
 }
 
 /// The barrier potential E = κ · m(x) · b(d² − d_min², (d_min + d̂)² − d_min²) of
@@ -114,14 +121,15 @@ pub fn pair_potential(
 ) -> Option<PairEvaluation> {
     let d_min_squared = d_min * d_min;
     let s_hat = (d_min + d_hat) * (d_min + d_hat) - d_min_squared;
-    if pair_distance_squared(kind, x) - d_min_squared >= s_hat {
+    let ty = PairDistanceType::of(kind, x);
+    let s = ty.distance(x) - d_min_squared;
+    if s >= s_hat {
         return None;
     }
-    let (distance_squared, distance_gradient, distance_hessian) = distance_derivatives(kind, x);
-    let s = distance_squared - d_min_squared;
     if s <= 0.0 {
         return Some(PairEvaluation { energy: f64::INFINITY, gradient: SVector::zeros(), hessian: SMatrix::zeros() });
     }
+    let (distance_gradient, distance_hessian) = ty.gradient_and_hessian(x);
     let (b, db, d2b) = (barrier(s, s_hat), barrier_first_derivative(s, s_hat), barrier_second_derivative(s, s_hat));
     // Barrier of s(x): ∇b = b′∇s, ∇²b = b″∇s∇sᵀ + b′∇²s, with ∇s = ∇d², ∇²s = ∇²d².
     let mut energy = b;
@@ -141,7 +149,7 @@ pub fn pair_potential(
     gradient *= kappa;
     hessian *= kappa;
     if project_hessian_to_psd {
-        hessian = project_to_psd(&hessian);
+        hessian = project_pair_hessian_to_psd(&hessian);
     }
     Some(PairEvaluation { energy, gradient, hessian })
 }
@@ -259,6 +267,15 @@ mod tests {
         assert!(matches!(validate_barrier_parameters(0.1, 0.01, f64::NAN), Err(BarrierParameterError::Stiffness(_))));
     }
 
+    /// CPU time of this thread (ns) from Linux's schedstat, so that timings are not
+    /// inflated by other processes; wall-clock time elsewhere.
+    fn thread_cpu_nanoseconds(wall: &std::time::Instant) -> f64 {
+        std::fs::read_to_string("/proc/thread-self/schedstat")
+            .ok()
+            .and_then(|text| text.split_whitespace().next()?.parse::<f64>().ok())
+            .unwrap_or_else(|| wall.elapsed().as_nanos() as f64)
+    }
+
     /// Timing of energy + gradient + Hessian per active pair (run with `--ignored --nocapture`).
     #[test]
     #[ignore]
@@ -270,7 +287,8 @@ mod tests {
         for (name, pairs) in [("point-triangle", &point_triangle), ("edge-edge", &edge_edge), ("edge-edge mollified", &mollified)] {
             for project in [false, true] {
                 let rounds = 200;
-                let start = std::time::Instant::now();
+                let wall = std::time::Instant::now();
+                let start = thread_cpu_nanoseconds(&wall);
                 let mut sum = 0.0;
                 for _ in 0..rounds {
                     for (kind, x) in pairs.iter() {
@@ -278,7 +296,7 @@ mod tests {
                         sum += evaluation.energy + evaluation.hessian[(0, 0)];
                     }
                 }
-                let nanoseconds = start.elapsed().as_nanos() as f64 / (rounds * pairs.len()) as f64;
+                let nanoseconds = (thread_cpu_nanoseconds(&wall) - start) / (rounds * pairs.len()) as f64;
                 println!("{name:>20} psd={project:<5}: {nanoseconds:8.1} ns/pair (checksum {sum:e})");
             }
         }

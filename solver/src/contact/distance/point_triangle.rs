@@ -47,6 +47,9 @@ pub fn point_triangle_distance_type(
 ) -> PointTriangleDistanceType {
     use PointTriangleDistanceType as T;
     let (ab, ac) = (t1 - t0, t2 - t0);
+    if ab.cross(&ac).norm_squared() <= DEGENERATE_TRIANGLE_TOLERANCE * ab.norm_squared() * ac.norm_squared() {
+        return nearest_edge_type(p, t0, t1, t2);
+    }
     let (ap, bp, cp) = (p - t0, p - t1, p - t2);
     let (d1, d2) = (ab.dot(&ap), ac.dot(&ap));
     if d1 <= 0.0 && d2 <= 0.0 {
@@ -73,9 +76,6 @@ pub fn point_triangle_distance_type(
     let va = d3 * d6 - d5 * d4;
     if va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0 {
         return T::P_E1;
-    }
-    if ab.cross(&ac).norm_squared() <= DEGENERATE_TRIANGLE_TOLERANCE * ab.norm_squared() * ac.norm_squared() {
-        return nearest_edge_type(p, t0, t1, t2);
     }
     T::P_T
 }
@@ -248,5 +248,12 @@ mod tests {
         assert!(d.is_finite() && (d - 1.0).abs() < 1e-12, "{ty:?} gives {d}");
         let point_triangle = point_triangle_distance_type(&p, &t0, &t0, &t0);
         assert_eq!(point_triangle_distance(&p, &t0, &t0, &t0, point_triangle), p.norm_squared());
+        // A zero-length edge must not be used as a line.
+        let (q, far) = (Vector3::new(0.5, 1.0, 0.0), Vector3::new(1.0, 0.0, 0.0));
+        for (a, b, c) in [(t0, t0, far), (t0, far, t0), (far, t0, t0)] {
+            let ty = point_triangle_distance_type(&q, &a, &b, &c);
+            let d = point_triangle_distance(&q, &a, &b, &c, ty);
+            assert!((d - 1.0).abs() < 1e-12, "{ty:?} gives {d}");
+        }
     }
 }
