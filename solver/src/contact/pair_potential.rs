@@ -31,8 +31,11 @@ pub enum PairKind {
 /// four points in world space, in the order of [`PairKind`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PairEvaluation {
+    /// E (N·mm).
     pub energy: f64,
+    /// ∇E over the four points, three coordinates each (N).
     pub gradient: SVector<f64, 12>,
+    /// ∇²E (N/mm), symmetric.
     pub hessian: SMatrix<f64, 12, 12>,
 }
 
@@ -110,7 +113,9 @@ pub fn pair_distance_squared(kind: &PairKind, x: &[Vector3<f64>; 4]) -> f64 {
 /// or inside its minimum distance (d ≤ d_min) the state is infeasible: the energy
 /// is +∞ and the derivatives are zero, so a line search rejects the state. With
 /// `project_hessian_to_psd` the Hessian is replaced by its nearest PSD matrix.
-/// Parameters are assumed valid (see [`validate_barrier_parameters`]).
+/// Parameters are assumed valid (see [`validate_barrier_parameters`]): d_min and
+/// d̂ in mm, κ in N/mm³ (b has units of mm⁴). Non-finite positions give a
+/// non-finite evaluation.
 pub fn pair_potential(
     kind: &PairKind,
     x: &[Vector3<f64>; 4],
