@@ -31,7 +31,9 @@ fn separation(force_x: f64, axis_only: bool) -> (f64, usize, usize) {
     assert!(result.stats.converged, "{:?}", result.stats.stages.last().map(|s| &s.termination));
     let history = &result.stats.stages[0].energy_history;
     assert!(history.windows(2).all(|w| w[1] <= w[0]), "energy must decrease");
-    ((result.centers[1] - result.centers[0]).norm(), result.stats.intersecting_pairs, result.stats.newton_iterations)
+    let d = (result.centers[1] - result.centers[0]).norm();
+    eprintln!("force {force_x}, axis_only {axis_only}: distance {d}, {} iterations, min gap {}", result.stats.newton_iterations, result.stats.min_distance);
+    (d, result.stats.intersecting_pairs, result.stats.newton_iterations)
 }
 
 fn assert_within_one_percent(value: f64, expected: f64) {

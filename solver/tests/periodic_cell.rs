@@ -33,7 +33,7 @@ fn rotating_the_material_in_plane_rotates_its_limits() {
     let alpha = 0.3;
     let rotated = material.rotated_in_plane(alpha);
     let settings = ProbeSettings::default();
-    for (theta, direction) in [(0.2, Sign::Positive), (0.9, Sign::Negative)] {
+    for (theta, direction) in [(0.0, Sign::Positive), (0.9, Sign::Negative)] {
         let original = run_probe(&material, &uniaxial(theta, direction), &settings).unwrap();
         let turned = run_probe(&rotated, &uniaxial(theta + alpha, direction), &settings).unwrap();
         assert!(

@@ -3,9 +3,14 @@
 //!
 //! Stopping rule: the Newton step, scaled per dof into millimetres by
 //! [`Objective::dof_scales`], is below `step_tolerance` in the ∞-norm (Li et al. 2020,
-//! §4.4 use the same "Newton decrement in length units" criterion). Every accepted step
+//! §4.4 use the same criterion in length units), or the Newton decrement `−g·d` (twice the
+//! energy the quadratic model still expects to gain) is below `decrement_tolerance`: in the
+//! slack regime bodies can creep along nearly neutral contacts for thousands of tiny steps
+//! that change nothing measurable. Every accepted step
 //! stays within the largest step the objective certifies as intersection-free
-//! ([`Objective::max_step`]) and decreases the energy.
+//! ([`Objective::max_step`]) and decreases the energy. Trial points may be retracted
+//! onto a manifold the energy prefers (Riemannian-style Newton: for affine bodies, back
+//! to rigid motions), which lets one step rotate a body by a large angle.
 
 use nalgebra::{DMatrix, DVector};
 use std::time::Instant;
@@ -23,6 +28,12 @@ pub trait Objective {
     fn max_step(&mut self, q: &DVector<f64>, dq: &DVector<f64>) -> f64;
     /// Length scale of each dof (mm per unit change), for the stopping rule.
     fn dof_scales(&self) -> DVector<f64>;
+    /// A retraction onto the constraint manifold the energy prefers (e.g. projecting affine
+    /// bodies back to rigid), applied to each trial point of the line search when the
+    /// objective certifies the path to it (`max_step`). `None`: no retraction.
+    fn retract(&mut self, _q: &DVector<f64>) -> Option<DVector<f64>> {
+        None
+    }
     /// Dofs held fixed (clamps).
     fn fixed(&self) -> Vec<bool> {
         vec![false; self.dofs()]
@@ -35,6 +46,8 @@ pub struct NewtonSettings {
     pub max_iterations: usize,
     /// Stop when the scaled Newton step is below this (mm).
     pub step_tolerance: f64,
+    /// Stop when the Newton decrement −g·d is below this (N·mm).
+    pub decrement_tolerance: f64,
     /// Armijo sufficient-decrease constant.
     pub armijo: f64,
     /// Smallest line-search step before the solve is declared stalled.
@@ -43,7 +56,7 @@ pub struct NewtonSettings {
 
 impl Default for NewtonSettings {
     fn default() -> Self {
-        Self { max_iterations: 400, step_tolerance: 1e-5, armijo: 1e-6, min_step: 1e-12 }
+        Self { max_iterations: 1000, step_tolerance: 1e-4, decrement_tolerance: 1e-8, armijo: 1e-6, min_step: 1e-12 }
     }
 }
 
@@ -76,7 +89,12 @@ pub fn minimize(objective: &mut dyn Objective, q: &mut DVector<f64>, settings: &
     let n = objective.dofs();
     let fixed = objective.fixed();
     let scales = objective.dof_scales();
-    let mut shift = 0.0_f64;
+    // Levenberg–Marquardt damping μ (N/mm) in the metric of the dof scales: the step solves
+    // (H + μ·diag(s²)) d = −g. It grows when CCD or the line search cuts a step short (a
+    // nearly free body would otherwise take a huge step that blocks all others) and shrinks
+    // after full steps, so the end game is plain Newton.
+    let metric: DVector<f64> = scales.map(|s| s * s);
+    let mut damping = 0.0_f64;
     let mut history = Vec::new();
     let mut last_step = f64::INFINITY;
     let mut termination = Termination::MaxIterations;
@@ -92,19 +110,29 @@ pub fn minimize(objective: &mut dyn Objective, q: &mut DVector<f64>, settings: &
             hessian.column_mut(i).fill(0.0);
             hessian[(i, i)] = 1.0;
         }
-        let step = solve_shifted(&hessian, &gradient, &mut shift);
+        let step = solve_damped(&hessian, &gradient, &metric, &mut damping);
         last_step = step.iter().zip(scales.iter()).map(|(d, s)| (d * s).abs()).fold(0.0, f64::max);
-        if last_step < settings.step_tolerance {
+        let descent = gradient.dot(&step);
+        if last_step < settings.step_tolerance || -descent < settings.decrement_tolerance {
             termination = Termination::Converged;
             break;
         }
         iterations += 1;
-        let descent = gradient.dot(&step);
         let mut alpha = objective.max_step(q, &step).min(1.0);
         let mut accepted = None;
         while alpha > settings.min_step {
-            let trial = &*q + alpha * &step;
-            let trial_energy = objective.energy(&trial);
+            let mut trial = &*q + alpha * &step;
+            let mut trial_energy = objective.energy(&trial);
+            // Keep the retracted point only where it is certified and lower: far from a
+            // minimum it allows large rotations, near one the plain Newton iterate is better.
+            if let Some(retracted) = objective.retract(&trial) {
+                if objective.max_step(&trial, &(&retracted - &trial)) >= 1.0 {
+                    let retracted_energy = objective.energy(&retracted);
+                    if retracted_energy < trial_energy {
+                        (trial, trial_energy) = (retracted, retracted_energy);
+                    }
+                }
+            }
             if trial_energy <= energy + settings.armijo * alpha * descent {
                 accepted = Some((trial, trial_energy));
                 break;
@@ -115,19 +143,19 @@ pub fn minimize(objective: &mut dyn Objective, q: &mut DVector<f64>, settings: &
             Some((trial, trial_energy)) => {
                 *q = trial;
                 history.push(trial_energy);
-                // A full step means the quadratic model is good: relax the shift.
-                if alpha > 0.99 {
-                    shift *= 0.1;
+                damping = if alpha > 0.99 { damping * 0.1 } else if alpha < 0.1 { (damping * 10.0).max(MIN_DAMPING) } else { damping };
+                if damping < MIN_DAMPING {
+                    damping = 0.0;
                 }
             }
             None => {
-                // No decrease: the model is poor (e.g. a nearly singular Hessian); damp harder
-                // and try again, unless damping is already dominant.
-                if shift > 1e12 {
+                // No decrease along the direction at all: damp harder, unless damping
+                // already dominates every curvature.
+                if damping > 1e12 {
                     termination = Termination::Stalled;
                     break;
                 }
-                shift = (shift * 100.0).max(1e-6);
+                damping = (damping * 100.0).max(MIN_DAMPING);
             }
         }
     }
@@ -141,23 +169,26 @@ pub fn minimize(objective: &mut dyn Objective, q: &mut DVector<f64>, settings: &
     }
 }
 
-/// Solves `(H + μI) d = −g`, raising the shift μ until the Cholesky factorization succeeds.
+/// Smallest nonzero damping (N/mm).
+const MIN_DAMPING: f64 = 1e-6;
+
+/// Solves `(H + μ·diag(m)) d = −g`, raising μ until the Cholesky factorization succeeds.
 /// H is PSD by construction but may be singular (free rigid motions in the slack regime).
-fn solve_shifted(hessian: &DMatrix<f64>, gradient: &DVector<f64>, shift: &mut f64) -> DVector<f64> {
+fn solve_damped(hessian: &DMatrix<f64>, gradient: &DVector<f64>, metric: &DVector<f64>, damping: &mut f64) -> DVector<f64> {
     let n = gradient.len();
     let scale = (0..n).map(|i| hessian[(i, i)].abs()).fold(0.0, f64::max).max(1.0);
-    let mut mu = shift.max(1e-10 * scale);
+    // A singular H needs some shift to factor; 1e-12 of its largest pivot changes no
+    // well-determined direction.
+    let mut extra = 1e-12 * scale;
     loop {
         let mut shifted = hessian.clone();
         for i in 0..n {
-            shifted[(i, i)] += mu;
+            shifted[(i, i)] += *damping * metric[i] + extra;
         }
         if let Some(cholesky) = shifted.cholesky() {
-            *shift = (*shift).min(mu);
             return -cholesky.solve(gradient);
         }
-        mu *= 10.0;
-        *shift = mu;
+        extra *= 100.0;
     }
 }
 

@@ -42,8 +42,8 @@ impl Default for ProbeSettings {
             bend_reach: 1.0,
             patch_radius_cells: 1.6,
             tie_stiffness: 10.0,
-            newton_max_iterations: 300,
-            step_tolerance: 1e-5,
+            newton_max_iterations: 1000,
+            step_tolerance: 1e-4,
         }
     }
 }

@@ -79,6 +79,16 @@ impl Objective for ScenarioObjective<'_> {
     fn fixed(&self) -> Vec<bool> {
         self.fixed.clone()
     }
+    fn retract(&mut self, q: &DVector<f64>) -> Option<DVector<f64>> {
+        let mut projected = self.system.rigid_projection(q);
+        // Clamped bodies stay exactly where they are.
+        for (i, fixed) in self.fixed.iter().enumerate() {
+            if *fixed {
+                projected[i] = q[i];
+            }
+        }
+        Some(projected)
+    }
 }
 
 /// No extra terms.

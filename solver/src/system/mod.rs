@@ -42,7 +42,7 @@ fn project_by_default() -> bool {
 
 impl Default for ContactParams {
     fn default() -> Self {
-        Self { d_hat: 5e-3, barrier_stiffness: 1e2, orthogonality_stiffness: 1e4, ccd_fraction: 0.9, project_hessians: true }
+        Self { d_hat: 5e-3, barrier_stiffness: 10.0, orthogonality_stiffness: 1e4, ccd_fraction: 0.9, project_hessians: true }
     }
 }
 
@@ -217,3 +217,22 @@ impl ContactSystem {
 
 /// Facets around a tube's cross-section in output surfaces.
 const SURFACE_SEGMENTS_AROUND: usize = 12;
+
+impl ContactSystem {
+    /// `q` with every body's linear part replaced by its nearest rotation (polar
+    /// decomposition), which leaves the body exactly rigid.
+    pub fn rigid_projection(&self, q: &DVector<f64>) -> DVector<f64> {
+        let mut projected = q.clone();
+        for b in 0..self.bodies.len() {
+            let a = affine::linear_part(self.body_dofs(q, b));
+            let svd = a.svd(true, true);
+            let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else { continue };
+            let rotation = u * v_t;
+            if rotation.determinant() < 0.0 {
+                continue; // an inverted body has no nearby rotation; leave it to the energy
+            }
+            projected.rows_mut(DOFS_PER_BODY * b + 3, 9).copy_from_slice(rotation.as_slice());
+        }
+        projected
+    }
+}
