@@ -1,1 +1,21 @@
-//! Job queue and worker pool.
+//! Job queue and worker pool of the characterization service.
+//!
+//! A submitted material becomes plan, probe and finish jobs in a SQLite database (`db`,
+//! `queue`); worker pools (`pool`) claim them under leases and run them through a
+//! [`Pipeline`], the queue's only view of the physics. `trivial` is a physics-free pipeline
+//! for benchmarks; `boundary_artifacts` writes boundary meshes in the formats the API serves.
+
+pub mod boundary_artifacts;
+pub mod db;
+pub mod error;
+pub mod pipeline;
+pub mod pool;
+pub mod queue;
+pub mod time;
+pub mod trivial;
+
+pub use db::Database;
+pub use error::QueueError;
+pub use pipeline::{Artifact, FieldError, Pipeline, ProbeOutcome};
+pub use pool::{PoolConfig, PoolReport, WorkerPool};
+pub use queue::{Queue, QueueConfig};

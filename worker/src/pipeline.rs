@@ -1,0 +1,67 @@
+//! The contract between the queue and the physics.
+//!
+//! The queue only moves JSON payloads around; what a material spec, a sampling resolution, a
+//! probe job or a probe result contain is the pipeline's business. This keeps the queue, the
+//! worker pool and the HTTP API independent of the solver.
+
+use serde_json::Value;
+
+/// What the queue needs from the physics. Payloads are JSON so that the queue stays generic.
+pub trait Pipeline: Send + Sync + 'static {
+    /// Validates a submitted material spec; Ok(canonical spec JSON) or every problem found.
+    fn validate(&self, spec: &Value) -> Result<Value, Vec<FieldError>>;
+    /// Validates a sampling resolution (e.g. `{"directions": 16, "levels": 4}`); Ok(canonical).
+    fn validate_sampling(&self, sampling: &Value) -> Result<Value, Vec<FieldError>>;
+    /// The probe jobs of `stage` (0, 1, …) given all finished results of earlier stages;
+    /// an empty list means there is no such stage and the material is ready to finish.
+    fn plan(
+        &self,
+        spec: &Value,
+        sampling: &Value,
+        stage: u32,
+        earlier: &[ProbeOutcome],
+    ) -> Result<Vec<Value>, String>;
+    /// Runs one probe job (CPU-heavy, blocking: call it on a blocking thread).
+    fn run(&self, spec: &Value, job: &Value) -> Result<Value, String>;
+    /// Builds the finished artifacts from all results (boundary meshes, limits, plots).
+    fn finish(
+        &self,
+        spec: &Value,
+        sampling: &Value,
+        results: &[ProbeOutcome],
+    ) -> Result<Vec<Artifact>, String>;
+}
+
+/// One problem with a submitted document: `field` is a dotted path into it (e.g.
+/// `elements.0.radius`), `message` says what is wrong in words a user understands.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct FieldError {
+    pub field: String,
+    pub message: String,
+}
+
+impl FieldError {
+    /// A problem with `field`, described by `message`.
+    pub fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
+        Self { field: field.into(), message: message.into() }
+    }
+}
+
+/// A finished probe: its job payload and either its result or, after the last retry, its error.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProbeOutcome {
+    pub job: Value,
+    pub result: Result<Value, String>,
+}
+
+/// One finished file of a material, served by the API under `name`.
+///
+/// Names used by the API: `stretch.obj`, `stretch.ply`, `stretch.json`, `bend.obj`, `bend.ply`,
+/// `bend.json`, `limits.json`, `limits.svg`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Artifact {
+    pub name: String,
+    /// A MIME type, e.g. `model/obj`.
+    pub content_type: String,
+    pub body: Vec<u8>,
+}

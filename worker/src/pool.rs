@@ -1,0 +1,242 @@
+//! The worker pool: N slots in one process, each claiming a job, running it on a blocking
+//! thread while renewing its lease every lease/3, and storing the outcome.
+
+use crate::error::QueueError;
+use crate::pipeline::{Pipeline, ProbeOutcome};
+use crate::queue::{ClaimedJob, JobKind, JobOutput, Queue};
+use crate::time::now_millis;
+use serde_json::Value;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+use tokio::sync::watch;
+use tokio::task::JoinHandle;
+use tokio::time::Instant;
+
+/// How a pool runs.
+#[derive(Debug, Clone)]
+pub struct PoolConfig {
+    /// Jobs run at once (one blocking thread each).
+    pub threads: usize,
+    /// Lease length; renewed every third of it.
+    pub lease: Duration,
+    /// Pause after finding no job.
+    pub poll_interval: Duration,
+    /// On shutdown, how long running jobs may still finish before their leases are released.
+    pub shutdown_grace: Duration,
+    /// Prefix of the lease owner names, unique per process (host and process id by default).
+    pub name: String,
+}
+
+impl PoolConfig {
+    /// `threads` slots, 30 s leases, 100 ms polling, 30 s shutdown grace.
+    pub fn new(threads: usize) -> Self {
+        let host = std::env::var("HOSTNAME").unwrap_or_else(|_| "worker".into());
+        Self {
+            threads,
+            lease: Duration::from_secs(30),
+            poll_interval: Duration::from_millis(100),
+            shutdown_grace: Duration::from_secs(30),
+            name: format!("{host}-{}-{:x}", std::process::id(), now_millis()),
+        }
+    }
+}
+
+/// What a pool did, summed over its slots.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct PoolReport {
+    /// Jobs completed successfully.
+    pub completed: u64,
+    /// Failed attempts recorded (retried or final).
+    pub failed: u64,
+    /// Leases given back at shutdown.
+    pub released: u64,
+    /// Jobs whose lease was lost (reclaimed elsewhere or cancelled); their work was dropped.
+    pub lost: u64,
+}
+
+impl PoolReport {
+    fn add(&mut self, other: PoolReport) {
+        self.completed += other.completed;
+        self.failed += other.failed;
+        self.released += other.released;
+        self.lost += other.lost;
+    }
+}
+
+struct Context {
+    queue: Queue,
+    pipeline: Arc<dyn Pipeline>,
+    config: PoolConfig,
+    inputs: Mutex<HashMap<String, Arc<(Value, Value)>>>,
+}
+
+/// Specs kept in memory per pool before the cache is emptied.
+const INPUT_CACHE_SIZE: usize = 256;
+
+/// A running pool; stop it with [`WorkerPool::shutdown`].
+pub struct WorkerPool {
+    stop: watch::Sender<bool>,
+    slots: Vec<JoinHandle<PoolReport>>,
+}
+
+impl WorkerPool {
+    /// Starts `config.threads` slots on the current Tokio runtime.
+    pub fn start(queue: Queue, pipeline: Arc<dyn Pipeline>, config: PoolConfig) -> Self {
+        let (stop, stopped) = watch::channel(false);
+        let threads = config.threads;
+        let context = Arc::new(Context { queue, pipeline, config, inputs: Mutex::new(HashMap::new()) });
+        let slots = (0..threads)
+            .map(|index| tokio::spawn(run_slot(context.clone(), index, stopped.clone())))
+            .collect();
+        Self { stop, slots }
+    }
+
+    /// Stops claiming, lets running jobs finish within the grace period (releasing the
+    /// leases of those that do not), and returns what the pool did.
+    pub async fn shutdown(self) -> PoolReport {
+        let _ = self.stop.send(true);
+        let mut report = PoolReport::default();
+        for slot in self.slots {
+            match slot.await {
+                Ok(slot_report) => report.add(slot_report),
+                Err(error) => tracing::error!("worker slot panicked: {error}"),
+            }
+        }
+        report
+    }
+}
+
+async fn idle(stopped: &mut watch::Receiver<bool>, pause: Duration) {
+    tokio::select! {
+        _ = tokio::time::sleep(pause) => {}
+        _ = stopped.changed() => {}
+    }
+}
+
+async fn run_slot(context: Arc<Context>, index: usize, mut stopped: watch::Receiver<bool>) -> PoolReport {
+    let owner = format!("{}#{index}", context.config.name);
+    let lease_ms = i64::try_from(context.config.lease.as_millis()).unwrap_or(i64::MAX);
+    let mut report = PoolReport::default();
+    while !*stopped.borrow() {
+        match context.queue.claim(&owner, lease_ms, now_millis()).await {
+            Ok(Some(job)) => report.add(run_job(&context, job, &mut stopped).await),
+            Ok(None) => {
+                if let Err(error) = context.queue.fail_exhausted_leases(now_millis()).await {
+                    tracing::warn!("could not fail exhausted leases: {error}");
+                }
+                idle(&mut stopped, context.config.poll_interval).await;
+            }
+            Err(error) => {
+                tracing::warn!("claim failed: {error}");
+                idle(&mut stopped, context.config.poll_interval).await;
+            }
+        }
+    }
+    report
+}
+
+impl Context {
+    async fn inputs(&self, material_id: &str) -> Result<Option<Arc<(Value, Value)>>, QueueError> {
+        if let Some(found) = self.inputs.lock().map_err(|_| poisoned())?.get(material_id) {
+            return Ok(Some(found.clone()));
+        }
+        let Some(inputs) = self.queue.inputs(material_id).await? else {
+            return Ok(None);
+        };
+        let inputs = Arc::new(inputs);
+        let mut cache = self.inputs.lock().map_err(|_| poisoned())?;
+        if cache.len() >= INPUT_CACHE_SIZE {
+            cache.clear();
+        }
+        cache.insert(material_id.to_owned(), inputs.clone());
+        Ok(Some(inputs))
+    }
+}
+
+fn poisoned() -> QueueError {
+    QueueError::Corrupt("the worker's spec cache was poisoned by a panic".into())
+}
+
+/// Runs the pipeline step a job asks for (on a blocking thread).
+fn execute(
+    pipeline: &dyn Pipeline,
+    job: &ClaimedJob,
+    inputs: &(Value, Value),
+    outcomes: &[ProbeOutcome],
+) -> Result<JobOutput, String> {
+    let (spec, sampling) = inputs;
+    match job.kind {
+        JobKind::Plan => pipeline.plan(spec, sampling, job.stage, outcomes).map(JobOutput::Plan),
+        JobKind::Probe => pipeline.run(spec, &job.payload).map(JobOutput::Probe),
+        JobKind::Finish => pipeline.finish(spec, sampling, outcomes).map(JobOutput::Finish),
+    }
+}
+
+/// Everything a blocking thread needs, loaded while still async.
+async fn prepare(context: &Context, job: &ClaimedJob) -> Result<(Arc<(Value, Value)>, Vec<ProbeOutcome>), String> {
+    let inputs = context
+        .inputs(&job.material_id)
+        .await
+        .map_err(|e| e.to_string())?
+        .ok_or_else(|| format!("material {} is not in the database", job.material_id))?;
+    let outcomes = match job.kind {
+        JobKind::Plan => context.queue.outcomes(&job.material_id, Some(job.stage)).await,
+        JobKind::Finish => context.queue.outcomes(&job.material_id, None).await,
+        JobKind::Probe => Ok(Vec::new()),
+    }
+    .map_err(|e| e.to_string())?;
+    Ok((inputs, outcomes))
+}
+
+async fn run_job(context: &Arc<Context>, job: ClaimedJob, stopped: &mut watch::Receiver<bool>) -> PoolReport {
+    let lease_ms = i64::try_from(context.config.lease.as_millis()).unwrap_or(i64::MAX);
+    let result = match prepare(context, &job).await {
+        Err(error) => Err(error),
+        Ok((inputs, outcomes)) => {
+            let mut work = {
+                let context = context.clone();
+                let job = job.clone();
+                tokio::task::spawn_blocking(move || execute(context.pipeline.as_ref(), &job, &inputs, &outcomes))
+            };
+            let mut beat = tokio::time::interval(context.config.lease / 3);
+            beat.tick().await;
+            let mut deadline: Option<Instant> = None;
+            loop {
+                tokio::select! {
+                    joined = &mut work => {
+                        break joined.unwrap_or_else(|panic| Err(format!("the job panicked: {panic}")));
+                    }
+                    _ = beat.tick() => match context.queue.heartbeat(&job, lease_ms, now_millis()).await {
+                        Ok(_) => {}
+                        Err(QueueError::LeaseLost { .. }) => return PoolReport { lost: 1, ..Default::default() },
+                        Err(error) => tracing::warn!("heartbeat of job {} failed: {error}", job.id),
+                    },
+                    _ = stopped.changed(), if deadline.is_none() => {
+                        deadline = Some(Instant::now() + context.config.shutdown_grace);
+                    }
+                    _ = tokio::time::sleep_until(deadline.unwrap_or_else(Instant::now)), if deadline.is_some() => {
+                        return match context.queue.release(&job).await {
+                            Ok(()) => PoolReport { released: 1, ..Default::default() },
+                            Err(error) => {
+                                tracing::warn!("could not release job {}: {error}", job.id);
+                                PoolReport { lost: 1, ..Default::default() }
+                            }
+                        };
+                    }
+                }
+            }
+        }
+    };
+    let now = now_millis();
+    let stored = match result {
+        Ok(output) => context.queue.complete(&job, output, now).await.map(|()| PoolReport { completed: 1, ..Default::default() }),
+        Err(error) => context.queue.fail(&job, &error, now).await.map(|()| PoolReport { failed: 1, ..Default::default() }),
+    };
+    stored.unwrap_or_else(|error| {
+        if !matches!(error, QueueError::LeaseLost { .. }) {
+            tracing::warn!("could not store the outcome of job {}: {error}", job.id);
+        }
+        PoolReport { lost: 1, ..Default::default() }
+    })
+}

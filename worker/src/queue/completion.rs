@@ -1,0 +1,201 @@
+//! Completing and failing leased jobs, and the stage transitions they trigger.
+
+use super::model::{ClaimedJob, JobKind, JobOutput};
+use super::{Queue, BEGIN_WRITE};
+use crate::error::QueueError;
+use crate::pipeline::Artifact;
+use serde_json::Value;
+use sqlx::{Sqlite, Transaction};
+
+type Tx = Transaction<'static, Sqlite>;
+
+/// Enqueues the plan job of the next stage once no probe of `stage` is unfinished. The unique
+/// key makes a second insert a no-op, so the transition happens once.
+const PLAN_NEXT_STAGE: &str = "INSERT INTO jobs (material_id, kind, stage, seq, payload, state, max_attempts, available_at) \
+     SELECT $1, 'plan', $2, 0, '{}', 'queued', $3, $4 \
+     WHERE NOT EXISTS (SELECT 1 FROM jobs WHERE material_id = $1 AND kind = 'probe' AND stage = $5 \
+                       AND state IN ('queued', 'running')) \
+     ON CONFLICT (material_id, kind, stage, seq) DO NOTHING";
+
+fn mismatch(job: &ClaimedJob, output: &JobOutput) -> QueueError {
+    QueueError::Corrupt(format!("job {} is a {} job but was completed with {output:?}", job.id, job.kind.as_str()))
+}
+
+impl Queue {
+    /// Completes `job` with `output` if the caller still holds its lease, and makes the stage
+    /// transition this completion triggers, all in one transaction. A stale lease gives
+    /// [`QueueError::LeaseLost`] and changes nothing.
+    pub async fn complete(&self, job: &ClaimedJob, output: JobOutput, now: i64) -> Result<(), QueueError> {
+        let mut tx = self.db.writer().begin_with(BEGIN_WRITE).await?;
+        let taken = sqlx::query(
+            "UPDATE jobs SET state = 'done', lease_owner = NULL, lease_token = NULL, lease_expires_at = NULL, \
+             last_error = NULL WHERE id = $1 AND lease_token = $2 AND state = 'running'",
+        )
+        .bind(job.id)
+        .bind(&job.lease_token)
+        .execute(&mut *tx)
+        .await?
+        .rows_affected();
+        if taken != 1 {
+            tx.rollback().await?;
+            return Err(QueueError::LeaseLost { job_id: job.id });
+        }
+        match (job.kind, output) {
+            (JobKind::Probe, JobOutput::Probe(result)) => {
+                store_result(&mut tx, job, "ok", &result.to_string(), now).await?;
+                self.plan_next_stage(&mut tx, job, now).await?;
+            }
+            (JobKind::Plan, JobOutput::Plan(probes)) => self.enqueue_stage(&mut tx, job, &probes, now).await?,
+            (JobKind::Finish, JobOutput::Finish(artifacts)) => store_artifacts(&mut tx, job, &artifacts, now).await?,
+            (_, output) => {
+                tx.rollback().await?;
+                return Err(mismatch(job, &output));
+            }
+        }
+        tx.commit().await?;
+        Ok(())
+    }
+
+    /// Records a failed attempt of `job` (if the caller holds its lease): the job is queued
+    /// again after the backoff delay, or, after its last attempt, failed with `error` kept. A
+    /// finally failed probe stores its error as its result and counts as finished for the
+    /// stage; a finally failed plan or finish job fails the material.
+    pub async fn fail(&self, job: &ClaimedJob, error: &str, now: i64) -> Result<(), QueueError> {
+        let retry_at = now.saturating_add(self.config.backoff_ms(job.attempt));
+        let mut tx = self.db.writer().begin_with(BEGIN_WRITE).await?;
+        let state: Option<String> = sqlx::query_scalar(
+            "UPDATE jobs SET state = CASE WHEN attempts >= max_attempts THEN 'failed' ELSE 'queued' END, \
+             available_at = $1, last_error = $2, lease_owner = NULL, lease_token = NULL, lease_expires_at = NULL \
+             WHERE id = $3 AND lease_token = $4 AND state = 'running' RETURNING state",
+        )
+        .bind(retry_at)
+        .bind(error)
+        .bind(job.id)
+        .bind(&job.lease_token)
+        .fetch_optional(&mut *tx)
+        .await?;
+        match state.as_deref() {
+            None => {
+                tx.rollback().await?;
+                return Err(QueueError::LeaseLost { job_id: job.id });
+            }
+            Some("failed") if job.kind == JobKind::Probe => {
+                store_result(&mut tx, job, "error", error, now).await?;
+                self.plan_next_stage(&mut tx, job, now).await?;
+            }
+            Some("failed") => fail_material(&mut tx, &job.material_id, error, now).await?,
+            Some(_) => {}
+        }
+        tx.commit().await?;
+        Ok(())
+    }
+
+    async fn plan_next_stage(&self, tx: &mut Tx, job: &ClaimedJob, now: i64) -> Result<(), QueueError> {
+        sqlx::query(PLAN_NEXT_STAGE)
+            .bind(&job.material_id)
+            .bind(i64::from(job.stage) + 1)
+            .bind(i64::from(self.config.max_attempts))
+            .bind(now)
+            .bind(i64::from(job.stage))
+            .execute(&mut **tx)
+            .await?;
+        Ok(())
+    }
+
+    /// Enqueues the probes a plan job produced, or the finish job when there are none.
+    async fn enqueue_stage(&self, tx: &mut Tx, job: &ClaimedJob, probes: &[Value], now: i64) -> Result<(), QueueError> {
+        let max_attempts = i64::from(self.config.max_attempts);
+        if probes.is_empty() {
+            sqlx::query(
+                "INSERT INTO jobs (material_id, kind, stage, seq, payload, state, max_attempts, available_at) \
+                 VALUES ($1, 'finish', $2, 0, '{}', 'queued', $3, $4) \
+                 ON CONFLICT (material_id, kind, stage, seq) DO NOTHING",
+            )
+            .bind(&job.material_id)
+            .bind(i64::from(job.stage))
+            .bind(max_attempts)
+            .bind(now)
+            .execute(&mut **tx)
+            .await?;
+        }
+        for (seq, probe) in probes.iter().enumerate() {
+            sqlx::query(
+                "INSERT INTO jobs (material_id, kind, stage, seq, payload, state, max_attempts, available_at) \
+                 VALUES ($1, 'probe', $2, $3, $4, 'queued', $5, $6) \
+                 ON CONFLICT (material_id, kind, stage, seq) DO NOTHING",
+            )
+            .bind(&job.material_id)
+            .bind(i64::from(job.stage))
+            .bind(i64::try_from(seq).unwrap_or(i64::MAX))
+            .bind(probe.to_string())
+            .bind(max_attempts)
+            .bind(now)
+            .execute(&mut **tx)
+            .await?;
+        }
+        sqlx::query("UPDATE materials SET stage = $2, updated_at = $3 WHERE id = $1 AND status = 'running'")
+            .bind(&job.material_id)
+            .bind(i64::from(job.stage))
+            .bind(now)
+            .execute(&mut **tx)
+            .await?;
+        Ok(())
+    }
+}
+
+/// Stores a probe's result once: a repeated write for the same job is ignored.
+async fn store_result(tx: &mut Tx, job: &ClaimedJob, outcome: &str, body: &str, now: i64) -> Result<(), QueueError> {
+    sqlx::query(
+        "INSERT INTO results (job_id, material_id, outcome, body, created_at) VALUES ($1, $2, $3, $4, $5) \
+         ON CONFLICT (job_id) DO NOTHING",
+    )
+    .bind(job.id)
+    .bind(&job.material_id)
+    .bind(outcome)
+    .bind(body)
+    .bind(now)
+    .execute(&mut **tx)
+    .await?;
+    Ok(())
+}
+
+/// Stores the artifacts and marks the material done (only from running: a cancelled material
+/// stays cancelled).
+async fn store_artifacts(tx: &mut Tx, job: &ClaimedJob, artifacts: &[Artifact], now: i64) -> Result<(), QueueError> {
+    for artifact in artifacts {
+        sqlx::query(
+            "INSERT INTO artifacts (material_id, name, content_type, body) VALUES ($1, $2, $3, $4) \
+             ON CONFLICT (material_id, name) DO UPDATE SET content_type = excluded.content_type, body = excluded.body",
+        )
+        .bind(&job.material_id)
+        .bind(&artifact.name)
+        .bind(&artifact.content_type)
+        .bind(&artifact.body)
+        .execute(&mut **tx)
+        .await?;
+    }
+    sqlx::query("UPDATE materials SET status = 'done', error = NULL, updated_at = $2 WHERE id = $1 AND status = 'running'")
+        .bind(&job.material_id)
+        .bind(now)
+        .execute(&mut **tx)
+        .await?;
+    Ok(())
+}
+
+/// Marks a material failed with `error` and drops its queued jobs.
+async fn fail_material(tx: &mut Tx, material_id: &str, error: &str, now: i64) -> Result<(), QueueError> {
+    sqlx::query(
+        "UPDATE materials SET status = 'failed', error = $2, updated_at = $3 \
+         WHERE id = $1 AND status IN ('queued', 'running')",
+    )
+    .bind(material_id)
+    .bind(error)
+    .bind(now)
+    .execute(&mut **tx)
+    .await?;
+    sqlx::query("DELETE FROM jobs WHERE material_id = $1 AND state = 'queued'")
+        .bind(material_id)
+        .execute(&mut **tx)
+        .await?;
+    Ok(())
+}

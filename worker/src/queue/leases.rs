@@ -1,0 +1,148 @@
+//! Claiming jobs under a lease, renewing and releasing leases, and failing jobs whose workers
+//! keep dying.
+
+use super::model::{ClaimedJob, JobKind};
+use super::{stage_from_db, Queue, BEGIN_WRITE};
+use crate::error::QueueError;
+use sqlx::sqlite::SqliteRow;
+use sqlx::Row;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Claims made by this process, to make lease tokens unique.
+static CLAIMS: AtomicU64 = AtomicU64::new(0);
+
+fn new_lease_token(owner: &str, now: i64) -> String {
+    let claim = CLAIMS.fetch_add(1, Ordering::Relaxed);
+    format!("{owner}/{now:x}/{claim:x}")
+}
+
+/// Reclaims the job whose lease expired first. Postgres: add `FOR UPDATE SKIP LOCKED` to the
+/// subquery so that concurrent claimers skip each other's candidate rows; the outer conditions
+/// re-check the row either way.
+const RECLAIM_EXPIRED: &str = "UPDATE jobs SET lease_owner = $1, lease_token = $2, lease_expires_at = $3, \
+     attempts = attempts + 1 \
+     WHERE id = (SELECT id FROM jobs WHERE state = 'running' AND lease_expires_at <= $4 \
+                 AND attempts < max_attempts ORDER BY lease_expires_at LIMIT 1) \
+       AND state = 'running' AND lease_expires_at <= $4 \
+     RETURNING id, material_id, kind, stage, payload, attempts";
+
+/// Claims the oldest ready queued job. Postgres: `FOR UPDATE SKIP LOCKED` in the subquery.
+const CLAIM_QUEUED: &str = "UPDATE jobs SET state = 'running', lease_owner = $1, lease_token = $2, \
+     lease_expires_at = $3, attempts = attempts + 1 \
+     WHERE id = (SELECT id FROM jobs WHERE state = 'queued' AND available_at <= $4 ORDER BY id LIMIT 1) \
+       AND state = 'queued' \
+     RETURNING id, material_id, kind, stage, payload, attempts";
+
+fn claimed_from_row(row: &SqliteRow, lease_token: String, lease_expires_at: i64) -> Result<ClaimedJob, QueueError> {
+    let payload: String = row.try_get("payload")?;
+    let attempts: i64 = row.try_get("attempts")?;
+    Ok(ClaimedJob {
+        id: row.try_get("id")?,
+        material_id: row.try_get("material_id")?,
+        kind: JobKind::parse(row.try_get("kind")?)?,
+        stage: stage_from_db(row.try_get("stage")?)?,
+        payload: serde_json::from_str(&payload).map_err(|e| QueueError::Corrupt(format!("job payload: {e}")))?,
+        attempt: u32::try_from(attempts).map_err(|_| QueueError::Corrupt(format!("attempts {attempts}")))?,
+        lease_token,
+        lease_expires_at,
+    })
+}
+
+impl Queue {
+    /// Claims one job for `owner` (a name unique to the worker thread) with a lease of
+    /// `lease_ms` milliseconds: first a job whose lease expired, else the oldest ready queued
+    /// job. One atomic `UPDATE … RETURNING` sets owner, token and expiry. `None` when there is
+    /// nothing to do.
+    pub async fn claim(&self, owner: &str, lease_ms: i64, now: i64) -> Result<Option<ClaimedJob>, QueueError> {
+        let token = new_lease_token(owner, now);
+        let expires_at = now.saturating_add(lease_ms);
+        let mut tx = self.db.writer().begin_with(BEGIN_WRITE).await?;
+        let mut row = None;
+        for statement in [RECLAIM_EXPIRED, CLAIM_QUEUED] {
+            row = sqlx::query(statement)
+                .bind(owner)
+                .bind(&token)
+                .bind(expires_at)
+                .bind(now)
+                .fetch_optional(&mut *tx)
+                .await?;
+            if row.is_some() {
+                break;
+            }
+        }
+        let Some(row) = row else {
+            tx.rollback().await?;
+            return Ok(None);
+        };
+        let job = claimed_from_row(&row, token, expires_at)?;
+        sqlx::query("UPDATE materials SET status = 'running', updated_at = $2 WHERE id = $1 AND status = 'queued'")
+            .bind(&job.material_id)
+            .bind(now)
+            .execute(&mut *tx)
+            .await?;
+        tx.commit().await?;
+        Ok(Some(job))
+    }
+
+    /// Renews the lease of `job` until `now + lease_ms`; returns the new expiry, or
+    /// [`QueueError::LeaseLost`] when the lease is no longer this worker's.
+    pub async fn heartbeat(&self, job: &ClaimedJob, lease_ms: i64, now: i64) -> Result<i64, QueueError> {
+        let expires_at = now.saturating_add(lease_ms);
+        let renewed = sqlx::query(
+            "UPDATE jobs SET lease_expires_at = $1 WHERE id = $2 AND lease_token = $3 AND state = 'running'",
+        )
+        .bind(expires_at)
+        .bind(job.id)
+        .bind(&job.lease_token)
+        .execute(self.db.writer())
+        .await?
+        .rows_affected();
+        if renewed == 1 {
+            Ok(expires_at)
+        } else {
+            Err(QueueError::LeaseLost { job_id: job.id })
+        }
+    }
+
+    /// Gives `job` back without counting the attempt (a worker shutting down).
+    pub async fn release(&self, job: &ClaimedJob) -> Result<(), QueueError> {
+        let released = sqlx::query(
+            "UPDATE jobs SET state = 'queued', attempts = attempts - 1, lease_owner = NULL, \
+             lease_token = NULL, lease_expires_at = NULL WHERE id = $1 AND lease_token = $2 AND state = 'running'",
+        )
+        .bind(job.id)
+        .bind(&job.lease_token)
+        .execute(self.db.writer())
+        .await?
+        .rows_affected();
+        if released == 1 {
+            Ok(())
+        } else {
+            Err(QueueError::LeaseLost { job_id: job.id })
+        }
+    }
+
+    /// Fails for good every job whose lease expired after its last allowed attempt (its
+    /// workers died every time), with stage transitions as for any final failure. Returns how
+    /// many jobs it failed.
+    pub async fn fail_exhausted_leases(&self, now: i64) -> Result<usize, QueueError> {
+        let rows = sqlx::query(
+            "SELECT id, material_id, kind, stage, payload, attempts, lease_token FROM jobs \
+             WHERE state = 'running' AND lease_expires_at <= $1 AND attempts >= max_attempts",
+        )
+        .bind(now)
+        .fetch_all(self.db.writer())
+        .await?;
+        let mut failed = 0;
+        for row in &rows {
+            let job = claimed_from_row(row, row.try_get("lease_token")?, now)?;
+            let error = format!("the worker running this job stopped responding ({} attempts)", job.attempt);
+            match self.fail(&job, &error, now).await {
+                Ok(()) => failed += 1,
+                Err(QueueError::LeaseLost { .. }) => {}
+                Err(other) => return Err(other),
+            }
+        }
+        Ok(failed)
+    }
+}

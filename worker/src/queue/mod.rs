@@ -1,0 +1,97 @@
+//! The job queue over the database: materials, their plan/probe/finish jobs, leases, results
+//! and artifacts.
+//!
+//! A material moves through stages. Submission enqueues a *plan* job for stage 0. A worker that
+//! completes a plan job enqueues that stage's *probe* jobs, or a *finish* job when the pipeline
+//! plans none. The completion of the last probe of stage k enqueues the plan job of stage k + 1.
+//! The finish job stores the artifacts and marks the material done. Every transition is made by
+//! the one transaction that completes (or finally fails) the job that ends a stage, and the
+//! unique key `(material_id, kind, stage, seq)` makes a repeated insert a no-op, so transitions
+//! happen exactly once however many workers race. Jobs are executed at least once; their
+//! effects are stored once (completion needs the current lease token; results are unique per job).
+//!
+//! Every write transaction starts with `BEGIN IMMEDIATE` so that SQLite takes the write lock
+//! up front (and waits for it with the busy timeout) instead of failing a lock upgrade half
+//! way. On Postgres a plain `BEGIN` does, plus `FOR UPDATE SKIP LOCKED` in the claim.
+
+mod completion;
+mod leases;
+mod materials;
+mod model;
+mod outcomes;
+
+pub use model::{
+    CancelOutcome, ClaimedJob, JobKind, JobOutput, MaterialState, MaterialStatus, Progress,
+    ProbeError, StoredArtifact, Submitted, PROBE_ERRORS_SHOWN,
+};
+
+use crate::db::Database;
+
+/// SQLite's way to open a write transaction holding the write lock (Postgres: `BEGIN`).
+const BEGIN_WRITE: &str = "BEGIN IMMEDIATE";
+
+/// Retry policy of the queue.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct QueueConfig {
+    /// Claims a job gets before it fails for good (counting reclaims after lost leases).
+    pub max_attempts: u32,
+    /// Delay before the first retry, in milliseconds; doubled for every further retry.
+    pub backoff_base_ms: i64,
+    /// Upper bound of the retry delay, in milliseconds.
+    pub backoff_max_ms: i64,
+}
+
+impl Default for QueueConfig {
+    fn default() -> Self {
+        Self { max_attempts: 3, backoff_base_ms: 1_000, backoff_max_ms: 60_000 }
+    }
+}
+
+impl QueueConfig {
+    /// Delay before retrying after failed attempt number `attempt` (1-based):
+    /// `min(base · 2^(attempt−1), max)` milliseconds.
+    pub fn backoff_ms(&self, attempt: u32) -> i64 {
+        let doublings = attempt.saturating_sub(1).min(40);
+        self.backoff_base_ms.saturating_mul(1_i64 << doublings).min(self.backoff_max_ms)
+    }
+}
+
+/// The queue: cheap to clone (the connections are shared).
+#[derive(Debug, Clone)]
+pub struct Queue {
+    db: Database,
+    config: QueueConfig,
+}
+
+impl Queue {
+    /// A queue over `db` with retry policy `config`.
+    pub fn new(db: Database, config: QueueConfig) -> Self {
+        Self { db, config }
+    }
+
+    /// The underlying database.
+    pub fn database(&self) -> &Database {
+        &self.db
+    }
+
+    /// The retry policy.
+    pub fn config(&self) -> QueueConfig {
+        self.config
+    }
+}
+
+fn stage_from_db(stage: i64) -> Result<u32, crate::error::QueueError> {
+    u32::try_from(stage).map_err(|_| crate::error::QueueError::Corrupt(format!("stage {stage}")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn backoff_doubles_up_to_the_cap() {
+        let config = QueueConfig { max_attempts: 5, backoff_base_ms: 100, backoff_max_ms: 350 };
+        let delays: Vec<i64> = (1..=4).map(|attempt| config.backoff_ms(attempt)).collect();
+        assert_eq!(delays, [100, 200, 350, 350]);
+    }
+}
