@@ -1,0 +1,126 @@
+//! A fake pipeline and a scratch database for the queue tests.
+#![allow(dead_code)] // each test binary uses a different part of this module
+
+use serde_json::{json, Value};
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use std::time::Duration;
+use worker::{Artifact, FieldError, Pipeline, ProbeOutcome};
+
+/// A database file removed (with its WAL files) when dropped.
+pub struct ScratchDb {
+    pub path: PathBuf,
+}
+
+impl ScratchDb {
+    pub fn new(name: &str) -> Self {
+        static NEXT: AtomicUsize = AtomicUsize::new(0);
+        let path = std::env::temp_dir().join(format!(
+            "dim-{name}-{}-{}-{}.db",
+            std::process::id(),
+            worker::time::now_millis(),
+            NEXT.fetch_add(1, Ordering::Relaxed)
+        ));
+        Self { path }
+    }
+
+    pub fn url(&self) -> String {
+        format!("sqlite://{}", self.path.display())
+    }
+}
+
+impl Drop for ScratchDb {
+    fn drop(&mut self) {
+        for suffix in ["", "-wal", "-shm"] {
+            let _ = std::fs::remove_file(format!("{}{suffix}", self.path.display()));
+        }
+    }
+}
+
+/// Spec `{"size": x}` with x > 0. Sampling `{"stages": s, "jobs": n}`. Probe `i` of any stage
+/// fails when `i` is in `failing`; probes sleep `sleep`. Counts calls per (kind, stage).
+#[derive(Default)]
+pub struct FakePipeline {
+    pub failing: Vec<u64>,
+    pub sleep: Duration,
+    pub fail_plan: bool,
+    pub calls: Mutex<HashMap<String, usize>>,
+}
+
+impl FakePipeline {
+    fn count(&self, key: String) {
+        *self.calls.lock().unwrap().entry(key).or_default() += 1;
+    }
+
+    pub fn calls(&self, key: &str) -> usize {
+        self.calls.lock().unwrap().get(key).copied().unwrap_or(0)
+    }
+}
+
+impl Pipeline for FakePipeline {
+    fn validate(&self, spec: &Value) -> Result<Value, Vec<FieldError>> {
+        match spec["size"].as_f64() {
+            Some(size) if size > 0.0 => Ok(json!({ "size": size, "name": spec["name"] })),
+            _ => Err(vec![FieldError::new("size", "must be a positive number of millimetres")]),
+        }
+    }
+
+    fn validate_sampling(&self, sampling: &Value) -> Result<Value, Vec<FieldError>> {
+        let stages = sampling["stages"].as_u64().unwrap_or(2);
+        let jobs = sampling["jobs"].as_u64().unwrap_or(3);
+        if jobs == 0 || jobs > 10_000 {
+            return Err(vec![FieldError::new("jobs", "must be from 1 to 10000")]);
+        }
+        Ok(json!({ "stages": stages, "jobs": jobs }))
+    }
+
+    fn plan(&self, spec: &Value, sampling: &Value, stage: u32, earlier: &[ProbeOutcome]) -> Result<Vec<Value>, String> {
+        self.count(format!("plan{stage}:{}", spec["name"]));
+        if self.fail_plan {
+            return Err("planning refused".into());
+        }
+        let jobs = sampling["jobs"].as_u64().unwrap();
+        // Each stage sees every earlier stage's outcomes.
+        if earlier.len() as u64 != jobs * u64::from(stage) {
+            return Err(format!("stage {stage} saw {} earlier outcomes", earlier.len()));
+        }
+        if u64::from(stage) >= sampling["stages"].as_u64().unwrap() {
+            return Ok(Vec::new());
+        }
+        Ok((0..jobs).map(|i| json!({ "stage": stage, "i": i })).collect())
+    }
+
+    fn run(&self, _spec: &Value, job: &Value) -> Result<Value, String> {
+        std::thread::sleep(self.sleep);
+        let i = job["i"].as_u64().unwrap();
+        if self.failing.contains(&i) {
+            return Err(format!("probe {i} diverged"));
+        }
+        Ok(json!({ "square": i * i }))
+    }
+
+    fn finish(&self, spec: &Value, _sampling: &Value, results: &[ProbeOutcome]) -> Result<Vec<Artifact>, String> {
+        self.count(format!("finish:{}", spec["name"]));
+        let ok = results.iter().filter(|r| r.result.is_ok()).count();
+        let mesh = solver::mesh_io::TriangleMesh {
+            vertices: vec![
+                nalgebra::Vector3::new(1.0, 0.0, 0.0),
+                nalgebra::Vector3::new(0.0, 1.0, 0.0),
+                nalgebra::Vector3::new(0.0, 0.0, 1.0),
+                nalgebra::Vector3::new(-1.0, -1.0, -1.0),
+            ],
+            triangles: vec![[0, 1, 2], [0, 3, 1], [1, 3, 2], [2, 3, 0]],
+        };
+        let mut artifacts = worker::boundary_artifacts::boundary_artifacts("stretch", &mesh);
+        artifacts.extend(worker::boundary_artifacts::boundary_artifacts("bend", &mesh));
+        artifacts.push(Artifact {
+            name: "limits.json".into(),
+            content_type: "application/json".into(),
+            body: json!({ "ok": ok, "total": results.len() }).to_string().into_bytes(),
+        });
+        artifacts.push(Artifact { name: "limits.svg".into(), content_type: "image/svg+xml".into(), body: b"<svg/>".to_vec() });
+        Ok(artifacts)
+    }
+}

@@ -1,0 +1,194 @@
+//! Leases, retries, stage transitions and cancellation, driven step by step with explicit time.
+
+mod common;
+
+use common::{FakePipeline, ScratchDb};
+use serde_json::{json, Value};
+use worker::queue::{CancelOutcome, ClaimedJob, JobKind, JobOutput, MaterialState};
+use worker::{Database, Pipeline, Queue, QueueConfig, QueueError};
+
+const LEASE: i64 = 1_000;
+
+async fn queue(db: &ScratchDb, config: QueueConfig) -> Queue {
+    Queue::new(Database::open(&db.url()).await.unwrap(), config)
+}
+
+fn config() -> QueueConfig {
+    QueueConfig { max_attempts: 3, backoff_base_ms: 100, backoff_max_ms: 10_000 }
+}
+
+async fn submit(queue: &Queue, jobs: u64, stages: u64) -> String {
+    let pipeline = FakePipeline::default();
+    let spec = pipeline.validate(&json!({ "size": 2.0, "name": "a" })).unwrap();
+    let sampling = pipeline.validate_sampling(&json!({ "jobs": jobs, "stages": stages })).unwrap();
+    queue.submit(&spec, &sampling, 0).await.unwrap().material.id
+}
+
+/// Claims and completes a plan job as the fake pipeline would plan it.
+async fn plan(queue: &Queue, job: &ClaimedJob, jobs: u64, stages: u64, now: i64) {
+    assert_eq!(job.kind, JobKind::Plan);
+    let probes: Vec<Value> = if u64::from(job.stage) < stages {
+        (0..jobs).map(|i| json!({ "stage": job.stage, "i": i })).collect()
+    } else {
+        Vec::new()
+    };
+    queue.complete(job, JobOutput::Plan(probes), now).await.unwrap();
+}
+
+#[tokio::test]
+async fn expired_lease_is_reclaimed_and_the_stale_holder_is_refused() {
+    let db = ScratchDb::new("reclaim");
+    let queue = queue(&db, config()).await;
+    submit(&queue, 2, 1).await;
+    let first = queue.claim("a", LEASE, 0).await.unwrap().unwrap();
+    assert_eq!(first.attempt, 1);
+    assert!(queue.claim("b", LEASE, 999).await.unwrap().is_none(), "lease still valid");
+    let second = queue.claim("b", LEASE, 1_000).await.unwrap().unwrap();
+    assert_eq!((second.id, second.attempt), (first.id, 2));
+    assert_ne!(second.lease_token, first.lease_token);
+    let stale = queue.complete(&first, JobOutput::Plan(vec![json!({"i": 0})]), 1_001).await;
+    assert!(matches!(stale, Err(QueueError::LeaseLost { .. })));
+    assert!(matches!(queue.heartbeat(&first, LEASE, 1_001).await, Err(QueueError::LeaseLost { .. })));
+    // The refused completion changed nothing: no probes were planned.
+    assert!(queue.claim("c", LEASE, 1_002).await.unwrap().is_none());
+    plan(&queue, &second, 2, 1, 1_003).await;
+    assert_eq!(queue.claim("c", LEASE, 1_004).await.unwrap().unwrap().kind, JobKind::Probe);
+}
+
+#[tokio::test]
+async fn heartbeats_keep_the_lease() {
+    let db = ScratchDb::new("heartbeat");
+    let queue = queue(&db, config()).await;
+    submit(&queue, 1, 1).await;
+    let job = queue.claim("a", LEASE, 0).await.unwrap().unwrap();
+    assert_eq!(queue.heartbeat(&job, LEASE, 900).await.unwrap(), 1_900);
+    assert!(queue.claim("b", LEASE, 1_500).await.unwrap().is_none());
+    assert!(queue.claim("b", LEASE, 1_900).await.unwrap().is_some());
+}
+
+#[tokio::test]
+async fn failures_back_off_then_fail_with_the_error_kept() {
+    let db = ScratchDb::new("retry");
+    let queue = queue(&db, config()).await;
+    let id = submit(&queue, 1, 1).await;
+    let planner = queue.claim("a", LEASE, 0).await.unwrap().unwrap();
+    plan(&queue, &planner, 1, 1, 0).await;
+    let mut now = 10;
+    for attempt in 1..=3 {
+        let probe = queue.claim("a", LEASE, now).await.unwrap().unwrap();
+        assert_eq!((probe.kind, probe.attempt), (JobKind::Probe, attempt));
+        queue.fail(&probe, &format!("diverged {attempt}"), now).await.unwrap();
+        let delay = config().backoff_ms(attempt);
+        if attempt < 3 {
+            assert!(queue.claim("a", LEASE, now + delay - 1).await.unwrap().is_none(), "backoff honoured");
+            assert_eq!(queue.material(&id).await.unwrap().unwrap().progress.queued, 1);
+        }
+        now += delay;
+    }
+    let material = queue.material(&id).await.unwrap().unwrap();
+    assert_eq!((material.progress.failed, material.progress.done), (1, 0));
+    assert_eq!(material.probe_errors[0].error, "diverged 3");
+    // The failed probe still ends its stage: the next plan job is queued.
+    let next = queue.claim("a", LEASE, now).await.unwrap().unwrap();
+    assert_eq!((next.kind, next.stage), (JobKind::Plan, 1));
+    let outcomes = queue.outcomes(&id, None).await.unwrap();
+    assert_eq!(outcomes.len(), 1);
+    assert_eq!(outcomes[0].result, Err("diverged 3".to_string()));
+}
+
+#[tokio::test]
+async fn stages_run_in_order_and_finish_stores_artifacts() {
+    let db = ScratchDb::new("stages");
+    let queue = queue(&db, config()).await;
+    let id = submit(&queue, 2, 2).await;
+    let pipeline = FakePipeline::default();
+    let (spec, sampling) = queue.inputs(&id).await.unwrap().unwrap();
+    let mut now = 0;
+    let mut kinds = Vec::new();
+    while let Some(job) = queue.claim("a", LEASE, now).await.unwrap() {
+        kinds.push((job.kind, job.stage));
+        let output = match job.kind {
+            JobKind::Plan => {
+                let earlier = queue.outcomes(&id, Some(job.stage)).await.unwrap();
+                JobOutput::Plan(pipeline.plan(&spec, &sampling, job.stage, &earlier).unwrap())
+            }
+            JobKind::Probe => JobOutput::Probe(pipeline.run(&spec, &job.payload).unwrap()),
+            JobKind::Finish => {
+                let all = queue.outcomes(&id, None).await.unwrap();
+                JobOutput::Finish(pipeline.finish(&spec, &sampling, &all).unwrap())
+            }
+        };
+        if job.kind == JobKind::Probe && now == 1 {
+            assert_eq!(queue.material(&id).await.unwrap().unwrap().status, MaterialState::Running);
+        }
+        queue.complete(&job, output, now).await.unwrap();
+        now += 1;
+    }
+    use JobKind::*;
+    assert_eq!(kinds, [(Plan, 0), (Probe, 0), (Probe, 0), (Plan, 1), (Probe, 1), (Probe, 1), (Plan, 2), (Finish, 2)]);
+    let material = queue.material(&id).await.unwrap().unwrap();
+    assert_eq!(material.status, MaterialState::Done);
+    assert_eq!((material.progress.total, material.progress.done), (4, 4));
+    let limits = queue.artifact(&id, "limits.json").await.unwrap().unwrap();
+    assert_eq!(serde_json::from_slice::<Value>(&limits.body).unwrap(), json!({"ok": 4, "total": 4}));
+    assert!(queue.artifact(&id, "nope.obj").await.unwrap().is_none());
+}
+
+#[tokio::test]
+async fn a_plan_that_keeps_failing_fails_the_material() {
+    let db = ScratchDb::new("planfail");
+    let queue = queue(&db, QueueConfig { max_attempts: 1, ..config() }).await;
+    let id = submit(&queue, 1, 1).await;
+    let job = queue.claim("a", LEASE, 0).await.unwrap().unwrap();
+    queue.fail(&job, "planning refused", 0).await.unwrap();
+    let material = queue.material(&id).await.unwrap().unwrap();
+    assert_eq!(material.status, MaterialState::Failed);
+    assert_eq!(material.error.as_deref(), Some("planning refused"));
+    assert!(queue.claim("a", LEASE, 1_000_000).await.unwrap().is_none());
+}
+
+#[tokio::test]
+async fn leases_lost_on_every_attempt_end_in_failure() {
+    let db = ScratchDb::new("exhausted");
+    let queue = queue(&db, QueueConfig { max_attempts: 2, ..config() }).await;
+    let id = submit(&queue, 1, 1).await;
+    queue.claim("a", LEASE, 0).await.unwrap().unwrap();
+    queue.claim("b", LEASE, LEASE).await.unwrap().unwrap();
+    assert!(queue.claim("c", LEASE, 2 * LEASE).await.unwrap().is_none(), "no third attempt");
+    assert_eq!(queue.fail_exhausted_leases(2 * LEASE).await.unwrap(), 1);
+    let material = queue.material(&id).await.unwrap().unwrap();
+    assert_eq!(material.status, MaterialState::Failed);
+    assert!(material.error.unwrap().contains("stopped responding"));
+}
+
+#[tokio::test]
+async fn cancel_removes_queued_jobs_and_refuses_running_ones() {
+    let db = ScratchDb::new("cancel");
+    let queue = queue(&db, config()).await;
+    let id = submit(&queue, 3, 1).await;
+    let planner = queue.claim("a", LEASE, 0).await.unwrap().unwrap();
+    plan(&queue, &planner, 3, 1, 0).await;
+    let running = queue.claim("a", LEASE, 1).await.unwrap().unwrap();
+    let CancelOutcome::Cancelled(material) = queue.cancel(&id, 2).await.unwrap() else { panic!("not cancelled") };
+    assert_eq!(material.status, MaterialState::Cancelled);
+    assert_eq!(material.progress.total, 0);
+    let refused = queue.complete(&running, JobOutput::Probe(json!(1)), 3).await;
+    assert!(matches!(refused, Err(QueueError::LeaseLost { .. })));
+    assert!(queue.claim("b", LEASE, 10_000).await.unwrap().is_none());
+    assert!(matches!(queue.cancel(&id, 4).await.unwrap(), CancelOutcome::Cancelled(_)));
+    assert_eq!(queue.cancel("0123", 4).await.unwrap(), CancelOutcome::NotFound);
+}
+
+#[tokio::test]
+async fn identical_submissions_return_the_same_material() {
+    let db = ScratchDb::new("dedupe");
+    let queue = queue(&db, config()).await;
+    let spec = json!({ "size": 1.0 });
+    let first = queue.submit(&spec, &json!({"jobs": 1}), 0).await.unwrap();
+    let again = queue.submit(&spec, &json!({"jobs": 1}), 5).await.unwrap();
+    let other = queue.submit(&spec, &json!({"jobs": 2}), 6).await.unwrap();
+    assert!(first.created && !again.created && other.created);
+    assert_eq!(first.material.id, again.material.id);
+    assert_ne!(first.material.id, other.material.id);
+    assert_eq!(queue.materials(10).await.unwrap().len(), 2);
+}
