@@ -1,0 +1,52 @@
+//! The HTTP API: a thin edge over the queue. Handlers parse, call the queue or the pipeline's
+//! validation, and map the result; every failure is an [`error::ApiError`].
+
+pub mod artifacts;
+pub mod auth;
+pub mod error;
+pub mod health;
+pub mod json_body;
+pub mod materials;
+pub mod routes;
+
+use axum::extract::DefaultBodyLimit;
+use axum::http::StatusCode;
+use axum::Router;
+use error::ApiError;
+use std::sync::Arc;
+use worker::{Pipeline, Queue};
+
+/// Largest request body accepted: 8 MiB (uploaded element meshes included). Larger bodies
+/// get 413 `body_too_large`.
+pub const BODY_LIMIT_BYTES: usize = 8 * 1024 * 1024;
+
+/// What the handlers share.
+#[derive(Clone)]
+pub struct AppState {
+    pub queue: Queue,
+    /// Used only to validate submissions; workers run the jobs.
+    pub pipeline: Arc<dyn Pipeline>,
+    /// When set, mutating routes need `Authorization: Bearer <token>`.
+    pub token: Option<String>,
+}
+
+async fn unknown_route() -> ApiError {
+    ApiError::new(StatusCode::NOT_FOUND, "not_found", "no such route")
+}
+
+async fn wrong_method() -> ApiError {
+    ApiError::new(StatusCode::METHOD_NOT_ALLOWED, "method_not_allowed", "this route does not take that method")
+}
+
+/// The API router over `state`, built from [`routes::route_table`].
+pub fn router(state: AppState) -> Router {
+    let router = routes::route_table()
+        .into_iter()
+        .fold(Router::new(), |router, route| router.route(route.path, route.handler));
+    router
+        .fallback(unknown_route)
+        .method_not_allowed_fallback(wrong_method)
+        .layer(axum::middleware::from_fn_with_state(state.clone(), auth::require_token))
+        .layer(DefaultBodyLimit::max(BODY_LIMIT_BYTES))
+        .with_state(state)
+}

@@ -1,0 +1,43 @@
+//! `dim worker`: a worker process pulling jobs from a shared queue database until stopped.
+
+use crate::pipeline_choice::default_pipeline;
+use std::time::Duration;
+use worker::{Database, PoolConfig, Queue, QueueConfig, WorkerPool};
+
+/// Arguments of `dim worker`.
+#[derive(Debug, clap::Args)]
+pub struct WorkerArgs {
+    /// Queue database: a file path or sqlite:// URL shared with the server.
+    #[arg(long)]
+    pub db: String,
+    /// Solver threads. Default: all cores.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Lease length in seconds (renewed every third of it).
+    #[arg(long, default_value_t = 30)]
+    pub lease_secs: u64,
+}
+
+/// Runs the pool until SIGTERM or ctrl-c, then stops claiming, lets running jobs finish
+/// within the grace period (releasing the rest) and returns.
+pub fn run(args: WorkerArgs) -> Result<(), String> {
+    if args.lease_secs == 0 {
+        return Err("--lease-secs must be at least 1".into());
+    }
+    let threads = args.threads.unwrap_or_else(crate::runtime::cores);
+    if threads == 0 {
+        return Err("--threads must be at least 1".into());
+    }
+    crate::runtime::block_on(async move {
+        let db = Database::open(&args.db).await.map_err(|e| format!("cannot open {}: {e}", args.db))?;
+        let queue = Queue::new(db, QueueConfig::default());
+        let config = PoolConfig { lease: Duration::from_secs(args.lease_secs), ..PoolConfig::new(threads) };
+        let pool = WorkerPool::start(queue.clone(), default_pipeline(), config);
+        tracing::info!("worker running {threads} threads on {}", args.db);
+        crate::shutdown::signal().await;
+        let report = pool.shutdown().await;
+        queue.database().close().await;
+        tracing::info!("worker stopped: {report:?}");
+        Ok(())
+    })?
+}
