@@ -56,10 +56,22 @@ pub fn parse<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
     }
     let mut deserializer = serde_json::Deserializer::from_slice(bytes);
     serde_path_to_error::deserialize(&mut deserializer).map_err(|error| {
+        let message = error.inner().to_string();
         let path = error.path().to_string();
-        let field = if path == "." { String::new() } else { path };
-        ApiError::new(StatusCode::UNPROCESSABLE_ENTITY, "wrong_type", error.inner().to_string()).with_field(field)
+        let field = match (path.as_str(), missing_field(&message)) {
+            (".", Some(missing)) => missing.to_owned(),
+            (".", None) => String::new(),
+            (_, Some(missing)) => format!("{path}.{missing}"),
+            (_, None) => path,
+        };
+        ApiError::new(StatusCode::UNPROCESSABLE_ENTITY, "wrong_type", message).with_field(field)
     })
+}
+
+/// The field serde reports missing ("missing field `spec` at …"), which the path leaves out.
+fn missing_field(message: &str) -> Option<&str> {
+    let rest = message.strip_prefix("missing field `")?;
+    rest.split('`').next()
 }
 
 #[cfg(test)]
@@ -85,6 +97,8 @@ mod tests {
         let wrong = parse::<Body>(b"{\"spec\": {\"size\": \"big\"}}").unwrap_err();
         assert_eq!((wrong.status, wrong.field.as_deref()), (StatusCode::UNPROCESSABLE_ENTITY, Some("spec.size")));
         assert_eq!(parse::<Body>(b"{\"spec\": {\"size\": 1}, \"x\": 1}").unwrap_err().code, "wrong_type");
+        assert_eq!(parse::<Body>(b"{\"spec\": {}}").unwrap_err().field.as_deref(), Some("spec.size"));
+        assert_eq!(parse::<Body>(b"{}").unwrap_err().field.as_deref(), Some("spec"));
         assert_eq!(parse::<Body>(b"{\"spec\": {\"size\": 1}}").unwrap().spec.size, 1.0);
         assert!(is_json("application/json; charset=utf-8") && !is_json("text/plain"));
     }

@@ -39,7 +39,8 @@ impl Drop for ScratchDb {
     }
 }
 
-/// Spec `{"size": x}` with x > 0. Sampling `{"stages": s, "jobs": n}`. Probe `i` of any stage
+/// Spec `{"size": x, "overlap": false}` with x > 0 (`overlap: true` stands for an
+/// interpenetrating rest state). Sampling `{"stages": s, "jobs": n}`. Probe `i` of any stage
 /// fails when `i` is in `failing`; probes sleep `sleep`. Counts calls per (kind, stage).
 #[derive(Default)]
 pub struct FakePipeline {
@@ -61,13 +62,25 @@ impl FakePipeline {
 
 impl Pipeline for FakePipeline {
     fn validate(&self, spec: &Value) -> Result<Value, Vec<FieldError>> {
-        match spec["size"].as_f64() {
-            Some(size) if size > 0.0 => Ok(json!({ "size": size, "name": spec["name"] })),
-            _ => Err(vec![FieldError::new("size", "must be a positive number of millimetres")]),
+        let mut errors = Vec::new();
+        let size = spec["size"].as_f64().unwrap_or(-1.0);
+        if size <= 0.0 {
+            errors.push(FieldError::new("size", "must be a positive number of millimetres"));
+        }
+        if spec["overlap"] == json!(true) {
+            errors.push(FieldError::new("elements", "the rest state interpenetrates"));
+        }
+        if errors.is_empty() {
+            Ok(json!({ "size": size, "name": spec["name"] }))
+        } else {
+            Err(errors)
         }
     }
 
     fn validate_sampling(&self, sampling: &Value) -> Result<Value, Vec<FieldError>> {
+        if !sampling.is_object() {
+            return Err(vec![FieldError::new("", "must be an object")]);
+        }
         let stages = sampling["stages"].as_u64().unwrap_or(2);
         let jobs = sampling["jobs"].as_u64().unwrap_or(3);
         if jobs == 0 || jobs > 10_000 {
@@ -106,10 +119,10 @@ impl Pipeline for FakePipeline {
         let ok = results.iter().filter(|r| r.result.is_ok()).count();
         let mesh = solver::mesh_io::TriangleMesh {
             vertices: vec![
-                nalgebra::Vector3::new(1.0, 0.0, 0.0),
-                nalgebra::Vector3::new(0.0, 1.0, 0.0),
-                nalgebra::Vector3::new(0.0, 0.0, 1.0),
-                nalgebra::Vector3::new(-1.0, -1.0, -1.0),
+                solver::Vector3::new(1.0, 0.0, 0.0),
+                solver::Vector3::new(0.0, 1.0, 0.0),
+                solver::Vector3::new(0.0, 0.0, 1.0),
+                solver::Vector3::new(-1.0, -1.0, -1.0),
             ],
             triangles: vec![[0, 1, 2], [0, 3, 1], [1, 3, 2], [2, 3, 0]],
         };
