@@ -183,7 +183,7 @@ components:
       description: Required on POST and DELETE when the server has DIM_API_TOKEN set.
   headers:
     Location:
-      description: The material's status URL, `/v1/materials/{id}`.
+      description: 'The material''s status URL, `/v1/materials/{id}`.'
       schema: { type: string }
   parameters:
     Id:
@@ -200,10 +200,10 @@ components:
       properties:
         spec:
           type: object
-          description: The material spec, as `dim validate` takes it.
+          description: 'The material spec, as `dim validate` takes it.'
         sampling:
           type: object
-          description: The sampling resolution (e.g. `{"directions": 16, "levels": 4}`); pipeline defaults when omitted.
+          description: 'The sampling resolution (e.g. `{"directions": 16, "levels": 4}`); pipeline defaults when omitted.'
     Progress:
       type: object
       required: [total, queued, running, done, failed]
@@ -213,7 +213,7 @@ components:
         queued: { type: integer, minimum: 0 }
         running: { type: integer, minimum: 0 }
         done: { type: integer, minimum: 0 }
-        failed: { type: integer, minimum: 0, description: Probes that failed after their last retry. }
+        failed: { type: integer, minimum: 0, description: "Probes that failed after their last retry." }
     Material:
       type: object
       required: [id, status, stage, progress, error, probe_errors, created_at, updated_at, links]
@@ -222,7 +222,7 @@ components:
         status: { type: string, enum: [queued, running, done, failed, cancelled] }
         stage: { type: integer, minimum: 0 }
         progress: { $ref: "#/components/schemas/Progress" }
-        error: { type: [string, "null"], description: Why planning or finishing failed. }
+        error: { type: [string, "null"], description: "Why planning or finishing failed." }
         probe_errors:
           type: array
           description: The first 20 failed probes (empty in listings).
@@ -230,10 +230,10 @@ components:
             type: object
             required: [job, error]
             properties:
-              job: { description: The probe job. }
+              job: { description: "The probe job." }
               error: { type: string }
-        created_at: { type: integer, description: Milliseconds since the Unix epoch. }
-        updated_at: { type: integer, description: Milliseconds since the Unix epoch. }
+        created_at: { type: integer, description: "Milliseconds since the Unix epoch." }
+        updated_at: { type: integer, description: "Milliseconds since the Unix epoch." }
         links:
           type: object
           properties:
@@ -261,9 +261,9 @@ components:
           type: object
           required: [code, message, field]
           properties:
-            code: { type: string, description: A stable machine-readable word. }
+            code: { type: string, description: "A stable machine-readable word." }
             message: { type: string }
-            field: { type: [string, "null"], description: The offending JSON path, parameter or header. }
+            field: { type: [string, "null"], description: "The offending JSON path, parameter or header." }
             details:
               type: array
               description: Every problem, when validation found several.

@@ -1,0 +1,82 @@
+//! A real `dim worker` process killed with SIGKILL in the middle of a probe; a second worker
+//! process finishes the material, and every probe has exactly one stored result.
+
+mod support;
+
+use serde_json::json;
+use sqlx::Row;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+use support::fake::ScratchDb;
+use worker::queue::MaterialState;
+use worker::time::now_millis;
+use worker::{Database, Queue, QueueConfig};
+
+fn spawn_worker(db: &ScratchDb) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_dim"))
+        .args(["worker", "--db", &db.url(), "--threads", "2", "--lease-secs", "1"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start dim worker")
+}
+
+async fn running_probes(queue: &Queue) -> i64 {
+    sqlx::query_scalar("SELECT COUNT(*) FROM jobs WHERE kind = 'probe' AND state = 'running'")
+        .fetch_one(queue.database().reader())
+        .await
+        .unwrap()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[ignore = "submits a TrivialPipeline material (probes that sleep work_ms); enable once \
+            default_pipeline() is the SolverPipeline, with a coarse real material instead"]
+async fn a_killed_worker_loses_nothing() {
+    let db = ScratchDb::new("crash");
+    let queue = Queue::new(Database::open(&db.url()).await.unwrap(), QueueConfig::default());
+    let pipeline = server::pipeline_choice::default_pipeline();
+    let spec = pipeline.validate(&json!({ "name": "crash" })).unwrap();
+    let sampling = pipeline.validate_sampling(&json!({ "jobs": 8, "stages": 1, "work_ms": 400 })).unwrap();
+    let id = queue.submit(&spec, &sampling, now_millis()).await.unwrap().material.id;
+
+    let mut doomed = spawn_worker(&db);
+    let start = Instant::now();
+    while running_probes(&queue).await == 0 {
+        assert!(start.elapsed() < Duration::from_secs(30), "the worker never started a probe");
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+    doomed.kill().expect("SIGKILL"); // std sends SIGKILL on Unix
+    doomed.wait().unwrap();
+
+    let mut survivor = spawn_worker(&db);
+    let start = Instant::now();
+    let status = loop {
+        let status = queue.material(&id).await.unwrap().unwrap().status;
+        if status.is_terminal() || start.elapsed() > Duration::from_secs(60) {
+            break status;
+        }
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    };
+    let terminated = Command::new("kill").args(["-TERM", &survivor.id().to_string()]).status().unwrap();
+    assert!(terminated.success());
+    assert!(survivor.wait().unwrap().success(), "SIGTERM gives a clean exit");
+    assert_eq!(status, MaterialState::Done);
+
+    let row = sqlx::query(
+        "SELECT COUNT(*) AS probes, \
+                SUM(CASE WHEN r.job_id IS NULL THEN 1 ELSE 0 END) AS missing, \
+                MAX(j.attempts) AS attempts \
+         FROM jobs j LEFT JOIN results r ON r.job_id = j.id WHERE j.material_id = $1 AND j.kind = 'probe'",
+    )
+    .bind(&id)
+    .fetch_one(queue.database().reader())
+    .await
+    .unwrap();
+    let results: i64 = sqlx::query_scalar("SELECT COUNT(*) FROM results WHERE material_id = $1")
+        .bind(&id)
+        .fetch_one(queue.database().reader())
+        .await
+        .unwrap();
+    assert_eq!((row.get::<i64, _>("probes"), row.get::<i64, _>("missing"), results), (8, 0, 8));
+    assert!(row.get::<i64, _>("attempts") >= 2, "the killed worker's probes were reclaimed");
+}
