@@ -13,6 +13,19 @@ use worker::{Database, Pipeline, Queue, QueueConfig, QueueError};
 pub enum BenchCommand {
     /// Jobs per second through claim + heartbeat + store on a fresh SQLite file.
     Queue(QueueBenchArgs),
+    /// Native-scale solver: contact evaluation, one probe, a 61-element patch.
+    Native(NativeBenchArgs),
+}
+
+/// Arguments of `dim bench native`.
+#[derive(Debug, clap::Args)]
+pub struct NativeBenchArgs {
+    /// Material to benchmark.
+    #[arg(long, default_value = "examples/square-4in1.json")]
+    pub material: std::path::PathBuf,
+    /// Repeats of each timing (the median is reported).
+    #[arg(long, default_value_t = 5)]
+    pub repeats: usize,
 }
 
 /// Arguments of `dim bench queue`.
@@ -96,7 +109,10 @@ pub async fn bench_queue(queue: &Queue, jobs: u64, threads: usize) -> Result<Que
 
 /// Runs a benchmark command and prints its figures.
 pub fn run(command: BenchCommand) -> Result<(), String> {
-    let BenchCommand::Queue(args) = command;
+    let args = match command {
+        BenchCommand::Queue(args) => args,
+        BenchCommand::Native(args) => return crate::bench_native::run(&args.material, args.repeats),
+    };
     let scratch = std::env::temp_dir().join(format!("dim-bench-{}-{:x}.db", std::process::id(), now_millis()));
     let path = args.db.clone().unwrap_or_else(|| scratch.display().to_string());
     let report = crate::runtime::block_on(async {

@@ -1,8 +1,13 @@
-//! The `dim` service: the HTTP API (`api`), and the `serve`, `worker` and `bench` commands.
+//! The `dim` service and command line: the HTTP API (`api`), and the `serve`, `worker`,
+//! `probe`, `validate`, `characterize` and `bench` commands.
 //! `main.rs` only parses the command line and dispatches here.
 
 pub mod api;
 pub mod bench;
+mod bench_native;
+pub mod material_file;
+pub mod probe;
+pub mod validate;
 pub mod pipeline_choice;
 pub mod runtime;
 pub mod serve;

@@ -1,7 +1,7 @@
 //! The `dim` command line: parses arguments and dispatches to the command modules.
 
 use clap::{Parser, Subcommand};
-use server::{bench, serve, worker_command};
+use server::{bench, probe, serve, validate, worker_command};
 use std::process::ExitCode;
 
 #[derive(Debug, Parser)]
@@ -13,6 +13,10 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Run one uniaxial in-plane probe of a material's periodic cell.
+    Probe(probe::ProbeArgs),
+    /// Report every problem of a material specification.
+    Validate(validate::ValidateArgs),
     /// Serve the HTTP API (and run a worker pool unless --workers 0).
     Serve(serve::ServeArgs),
     /// Run a worker process on a shared queue database.
@@ -25,6 +29,8 @@ enum Command {
 fn main() -> ExitCode {
     tracing_subscriber::fmt().with_writer(std::io::stderr).init();
     let result = match Cli::parse().command {
+        Command::Probe(args) => probe::run(&args),
+        Command::Validate(args) => validate::run(&args),
         Command::Serve(args) => serve::run(args),
         Command::Worker(args) => worker_command::run(args),
         Command::Bench(command) => bench::run(command),

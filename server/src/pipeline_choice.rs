@@ -1,11 +1,11 @@
 //! The one place the `dim` binary gets its pipeline from.
 
+use solver::sampling::ProbeSettings;
 use std::sync::Arc;
-use worker::trivial::TrivialPipeline;
+use worker::solver_pipeline::SolverPipeline;
 use worker::Pipeline;
 
-/// The pipeline `dim serve` and `dim worker` run: the echo pipeline until the solver pipeline
-/// (`worker::solver_pipeline::SolverPipeline`) is wired in here.
+/// The pipeline `dim serve`, `dim worker` and `dim characterize` run: native-scale probes.
 pub fn default_pipeline() -> Arc<dyn Pipeline> {
-    Arc::new(TrivialPipeline)
+    Arc::new(SolverPipeline::new(ProbeSettings::default()))
 }

@@ -10,6 +10,7 @@ pub mod db;
 pub mod error;
 pub mod pipeline;
 pub mod pool;
+pub mod solver_pipeline;
 pub mod queue;
 pub mod time;
 pub mod trivial;

@@ -1,0 +1,116 @@
+//! The physics pipeline: material specs validated by the solver, the two-stage sampling
+//! plan, native-scale probes, and the characterization built from their results.
+
+use crate::pipeline::{Artifact, FieldError, Pipeline, ProbeOutcome};
+use serde_json::Value;
+use solver::characterization::characterize;
+use solver::material::{Material, MaterialSpec};
+use solver::sampling::{level_probes, run_probe, uniaxial_probes, Probe, ProbeKind, ProbeSettings, ProbeValue, Sampling};
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+
+/// Runs probes with `settings`; validated materials are cached by their canonical spec,
+/// since every probe job of a material needs the same one.
+pub struct SolverPipeline {
+    settings: ProbeSettings,
+    materials: Mutex<HashMap<String, Arc<Material>>>,
+}
+
+/// Materials kept in the cache; a worker rarely serves more at once.
+const CACHED_MATERIALS: usize = 16;
+
+impl SolverPipeline {
+    pub fn new(settings: ProbeSettings) -> Self {
+        Self { settings, materials: Mutex::new(HashMap::new()) }
+    }
+
+    fn material(&self, spec: &Value) -> Result<Arc<Material>, String> {
+        let key = spec.to_string();
+        if let Some(material) = self.materials.lock().map_err(|e| e.to_string())?.get(&key) {
+            return Ok(material.clone());
+        }
+        let parsed = MaterialSpec::from_json(&key).map_err(|e| e.to_string())?;
+        let material = Arc::new(parsed.validate().map_err(|e| e.to_string())?);
+        let mut cache = self.materials.lock().map_err(|e| e.to_string())?;
+        if cache.len() >= CACHED_MATERIALS {
+            cache.clear();
+        }
+        cache.insert(key, material.clone());
+        Ok(material)
+    }
+}
+
+fn sampling_of(sampling: &Value) -> Result<Sampling, String> {
+    serde_json::from_value(sampling.clone()).map_err(|e| format!("sampling: {e}"))
+}
+
+fn probe_of(job: &Value) -> Result<Probe, String> {
+    serde_json::from_value(job.clone()).map_err(|e| format!("probe job: {e}"))
+}
+
+/// The typed outcomes of finished probe jobs (unreadable ones count as failed).
+fn outcomes(results: &[ProbeOutcome]) -> Vec<(Probe, Result<ProbeValue, String>)> {
+    results
+        .iter()
+        .filter_map(|outcome| {
+            let probe = probe_of(&outcome.job).ok()?;
+            let value = match &outcome.result {
+                Ok(v) => serde_json::from_value(v.clone()).map_err(|e| format!("probe result: {e}")),
+                Err(e) => Err(e.clone()),
+            };
+            Some((probe, value))
+        })
+        .collect()
+}
+
+impl Pipeline for SolverPipeline {
+    fn validate(&self, spec: &Value) -> Result<Value, Vec<FieldError>> {
+        let parsed = MaterialSpec::from_json(&spec.to_string()).map_err(|e| vec![FieldError::new("material", e.to_string())])?;
+        parsed.validate().map_err(|errors| {
+            errors.0.into_iter().map(|e| FieldError::new(format!("material.{}", e.field), e.message)).collect::<Vec<_>>()
+        })?;
+        serde_json::from_str(&parsed.to_json()).map_err(|e| vec![FieldError::new("material", e.to_string())])
+    }
+
+    fn validate_sampling(&self, sampling: &Value) -> Result<Value, Vec<FieldError>> {
+        let parsed: Sampling =
+            serde_json::from_value(sampling.clone()).map_err(|e| vec![FieldError::new("sampling", e.to_string())])?;
+        let problems = parsed.problems();
+        if !problems.is_empty() {
+            return Err(problems.into_iter().map(|(f, m)| FieldError::new(format!("sampling.{f}"), m)).collect());
+        }
+        serde_json::to_value(parsed).map_err(|e| vec![FieldError::new("sampling", e.to_string())])
+    }
+
+    fn plan(&self, _spec: &Value, sampling: &Value, stage: u32, earlier: &[ProbeOutcome]) -> Result<Vec<Value>, String> {
+        let sampling = sampling_of(sampling)?;
+        let probes = match stage {
+            0 => uniaxial_probes(&sampling),
+            1 => {
+                let reached: Vec<(Probe, f64)> = outcomes(earlier)
+                    .into_iter()
+                    .filter(|(p, _)| matches!(p.kind, ProbeKind::Uniaxial { .. }))
+                    .filter_map(|(p, r)| r.ok().map(|v| (p, v.principal)))
+                    .collect();
+                level_probes(&sampling, &reached)
+            }
+            _ => Vec::new(),
+        };
+        probes.iter().map(|p| serde_json::to_value(p).map_err(|e| e.to_string())).collect()
+    }
+
+    fn run(&self, spec: &Value, job: &Value) -> Result<Value, String> {
+        let material = self.material(spec)?;
+        let value = run_probe(&material, &probe_of(job)?, &self.settings)?;
+        serde_json::to_value(value).map_err(|e| e.to_string())
+    }
+
+    fn finish(&self, _spec: &Value, sampling: &Value, results: &[ProbeOutcome]) -> Result<Vec<Artifact>, String> {
+        let characterization = characterize(&sampling_of(sampling)?, &outcomes(results))?;
+        Ok(characterization
+            .files()
+            .into_iter()
+            .map(|f| Artifact { name: f.name, content_type: f.content_type.to_string(), body: f.body.into_bytes() })
+            .collect())
+    }
+}
