@@ -43,7 +43,11 @@ fn bounded_integer(
             _ => {
                 errors.push(FieldError::new(
                     field,
-                    format!("must be an integer from {} to {}", range.start(), range.end()),
+                    format!(
+                        "must be an integer from {} to {}",
+                        range.start(),
+                        range.end()
+                    ),
                 ));
                 default
             }
@@ -62,10 +66,19 @@ fn octahedron(radius: f64) -> TriangleMesh {
     ];
     // Counter-clockwise seen from outside, so normals point away from the origin.
     let triangles = vec![
-        [0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4],
-        [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5],
+        [0, 2, 4],
+        [2, 1, 4],
+        [1, 3, 4],
+        [3, 0, 4],
+        [2, 0, 5],
+        [1, 2, 5],
+        [3, 1, 5],
+        [0, 3, 5],
     ];
-    TriangleMesh { vertices, triangles }
+    TriangleMesh {
+        vertices,
+        triangles,
+    }
 }
 
 fn circle_svg(radius: f64) -> String {
@@ -88,7 +101,10 @@ impl Pipeline for TrivialPipeline {
 
     fn validate_sampling(&self, sampling: &Value) -> Result<Value, Vec<FieldError>> {
         let Some(fields) = sampling.as_object() else {
-            return Err(vec![FieldError::new("", "the sampling must be a JSON object")]);
+            return Err(vec![FieldError::new(
+                "",
+                "the sampling must be a JSON object",
+            )]);
         };
         let mut errors = Vec::new();
         for name in fields.keys() {
@@ -114,13 +130,17 @@ impl Pipeline for TrivialPipeline {
         _earlier: &[ProbeOutcome],
     ) -> Result<Vec<Value>, String> {
         let count = |field: &str| {
-            sampling[field].as_u64().ok_or_else(|| format!("sampling.{field} is not canonical"))
+            sampling[field]
+                .as_u64()
+                .ok_or_else(|| format!("sampling.{field} is not canonical"))
         };
         let (jobs, stages, work_ms) = (count("jobs")?, count("stages")?, count("work_ms")?);
         if u64::from(stage) >= stages {
             return Ok(Vec::new());
         }
-        Ok((0..jobs).map(|index| json!({ "stage": stage, "index": index, "work_ms": work_ms })).collect())
+        Ok((0..jobs)
+            .map(|index| json!({ "stage": stage, "index": index, "work_ms": work_ms }))
+            .collect())
     }
 
     fn run(&self, _spec: &Value, job: &Value) -> Result<Value, String> {
@@ -140,7 +160,10 @@ impl Pipeline for TrivialPipeline {
         if results.is_empty() {
             return Err("no probe results to build boundaries from".into());
         }
-        let succeeded = results.iter().filter(|outcome| outcome.result.is_ok()).count();
+        let succeeded = results
+            .iter()
+            .filter(|outcome| outcome.result.is_ok())
+            .count();
         let fraction = succeeded as f64 / results.len() as f64;
         let mesh = octahedron(fraction);
         let mut artifacts = boundary_artifacts("stretch", &mesh);
@@ -183,15 +206,32 @@ mod tests {
     #[test]
     fn plans_the_requested_stages_then_none() {
         let sampling = json!({ "jobs": 3, "stages": 2, "work_ms": 0 });
-        assert_eq!(TrivialPipeline.plan(&json!({}), &sampling, 1, &[]).unwrap().len(), 3);
-        assert!(TrivialPipeline.plan(&json!({}), &sampling, 2, &[]).unwrap().is_empty());
+        assert_eq!(
+            TrivialPipeline
+                .plan(&json!({}), &sampling, 1, &[])
+                .unwrap()
+                .len(),
+            3
+        );
+        assert!(TrivialPipeline
+            .plan(&json!({}), &sampling, 2, &[])
+            .unwrap()
+            .is_empty());
     }
 
     #[test]
     fn finish_scales_the_octahedron_by_the_success_fraction() {
-        let ok = ProbeOutcome { job: json!(1), result: Ok(json!(1)) };
-        let failed = ProbeOutcome { job: json!(2), result: Err("x".into()) };
-        let artifacts = TrivialPipeline.finish(&json!({}), &json!({}), &[ok, failed]).unwrap();
+        let ok = ProbeOutcome {
+            job: json!(1),
+            result: Ok(json!(1)),
+        };
+        let failed = ProbeOutcome {
+            job: json!(2),
+            result: Err("x".into()),
+        };
+        let artifacts = TrivialPipeline
+            .finish(&json!({}), &json!({}), &[ok, failed])
+            .unwrap();
         assert_eq!(artifacts.len(), 8);
         let stretch: Value = serde_json::from_slice(&artifacts[2].body).unwrap();
         assert_eq!(stretch["vertices"][0], json!([0.5, 0.0, 0.0]));

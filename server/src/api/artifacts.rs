@@ -50,8 +50,12 @@ impl MeshFormat {
 pub fn choose_format(format: Option<&str>, accept: Option<&str>) -> Result<MeshFormat, ApiError> {
     if let Some(name) = format {
         return MeshFormat::from_name(name).ok_or_else(|| {
-            ApiError::new(StatusCode::BAD_REQUEST, "invalid_parameter", format!("format must be obj, ply or json, not {name:?}"))
-                .with_field("format")
+            ApiError::new(
+                StatusCode::BAD_REQUEST,
+                "invalid_parameter",
+                format!("format must be obj, ply or json, not {name:?}"),
+            )
+            .with_field("format")
         });
     }
     let Some(accept) = accept.filter(|a| !a.trim().is_empty()) else {
@@ -62,26 +66,45 @@ pub fn choose_format(format: Option<&str>, accept: Option<&str>) -> Result<MeshF
         .filter_map(|item| MeshFormat::from_media_type(item.split(';').next().unwrap_or("").trim()))
         .next()
         .ok_or_else(|| {
-            ApiError::new(StatusCode::NOT_ACCEPTABLE, "not_acceptable", "boundaries come as model/obj, application/ply or application/json")
-                .with_field("Accept")
+            ApiError::new(
+                StatusCode::NOT_ACCEPTABLE,
+                "not_acceptable",
+                "boundaries come as model/obj, application/ply or application/json",
+            )
+            .with_field("Accept")
         })
 }
 
 /// Serves artifact `name` of material `id`: 404 unknown id, 409 not done yet.
 async fn serve_artifact(state: &AppState, id: &str, name: &str) -> Result<Response, ApiError> {
-    let material = state.queue.material(id).await?.ok_or_else(|| ApiError::unknown_material(id))?;
-    if material.status != MaterialState::Done {
+    let status = state
+        .queue
+        .status(id)
+        .await?
+        .ok_or_else(|| ApiError::unknown_material(id))?;
+    if status != MaterialState::Done {
         return Err(ApiError::new(
             StatusCode::CONFLICT,
             "not_ready",
-            format!("material {id} is {}; results exist once it is done", material.status.as_str()),
+            format!(
+                "material {id} is {}; results exist once it is done",
+                status.as_str()
+            ),
         )
         .with_field("id"));
     }
     let artifact = state.queue.artifact(id, name).await?.ok_or_else(|| {
-        ApiError::new(StatusCode::NOT_FOUND, "not_found", format!("material {id} has no {name}"))
+        ApiError::new(
+            StatusCode::NOT_FOUND,
+            "not_found",
+            format!("material {id} has no {name}"),
+        )
     })?;
-    Ok(([(header::CONTENT_TYPE, artifact.content_type)], artifact.body).into_response())
+    Ok((
+        [(header::CONTENT_TYPE, artifact.content_type)],
+        artifact.body,
+    )
+        .into_response())
 }
 
 /// `GET /v1/materials/{id}/boundaries/{space}?format=obj|ply|json` (or by `Accept`).
@@ -92,12 +115,20 @@ pub async fn boundary(
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
     if space != "stretch" && space != "bend" {
-        return Err(ApiError::new(StatusCode::BAD_REQUEST, "invalid_parameter", format!("space must be stretch or bend, not {space:?}"))
-            .with_field("space"));
+        return Err(ApiError::new(
+            StatusCode::BAD_REQUEST,
+            "invalid_parameter",
+            format!("space must be stretch or bend, not {space:?}"),
+        )
+        .with_field("space"));
     }
     if let Some(unknown) = params.keys().find(|key| key.as_str() != "format") {
-        return Err(ApiError::new(StatusCode::BAD_REQUEST, "unknown_parameter", format!("unknown query parameter {unknown:?}"))
-            .with_field(unknown.clone()));
+        return Err(ApiError::new(
+            StatusCode::BAD_REQUEST,
+            "unknown_parameter",
+            format!("unknown query parameter {unknown:?}"),
+        )
+        .with_field(unknown.clone()));
     }
     let accept = headers.get(header::ACCEPT).and_then(|v| v.to_str().ok());
     let format = choose_format(params.get("format").map(String::as_str), accept)?;
@@ -105,12 +136,18 @@ pub async fn boundary(
 }
 
 /// `GET /v1/materials/{id}/limits`: directional limits as JSON.
-pub async fn limits(State(state): State<AppState>, Path(id): Path<String>) -> Result<Response, ApiError> {
+pub async fn limits(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Response, ApiError> {
     serve_artifact(&state, &id, "limits.json").await
 }
 
 /// `GET /v1/materials/{id}/limits.svg`: the polar plots.
-pub async fn limits_svg(State(state): State<AppState>, Path(id): Path<String>) -> Result<Response, ApiError> {
+pub async fn limits_svg(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Response, ApiError> {
     serve_artifact(&state, &id, "limits.svg").await
 }
 
@@ -120,11 +157,23 @@ mod tests {
 
     #[test]
     fn format_query_wins_then_accept_order_then_json() {
-        assert_eq!(choose_format(Some("ply"), Some("model/obj")).unwrap(), MeshFormat::Ply);
-        assert_eq!(choose_format(None, Some("text/html, model/obj;q=0.9, application/json")).unwrap(), MeshFormat::Obj);
+        assert_eq!(
+            choose_format(Some("ply"), Some("model/obj")).unwrap(),
+            MeshFormat::Ply
+        );
+        assert_eq!(
+            choose_format(None, Some("text/html, model/obj;q=0.9, application/json")).unwrap(),
+            MeshFormat::Obj
+        );
         assert_eq!(choose_format(None, None).unwrap(), MeshFormat::Json);
         assert_eq!(choose_format(None, Some("*/*")).unwrap(), MeshFormat::Json);
-        assert_eq!(choose_format(Some("stl"), None).unwrap_err().status, StatusCode::BAD_REQUEST);
-        assert_eq!(choose_format(None, Some("image/png")).unwrap_err().status, StatusCode::NOT_ACCEPTABLE);
+        assert_eq!(
+            choose_format(Some("stl"), None).unwrap_err().status,
+            StatusCode::BAD_REQUEST
+        );
+        assert_eq!(
+            choose_format(None, Some("image/png")).unwrap_err().status,
+            StatusCode::NOT_ACCEPTABLE
+        );
     }
 }
