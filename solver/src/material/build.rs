@@ -176,7 +176,8 @@ fn decode_stl(encoded: &str) -> Result<TriangleMesh, String> {
     parse_stl(&bytes).map_err(|e| e.to_string())
 }
 
-fn closed_curve(spec: &CurveSpec) -> ClosedCurve {
+/// The geometric curve a curve spec describes.
+pub(crate) fn closed_curve(spec: &CurveSpec) -> ClosedCurve {
     match *spec {
         CurveSpec::Circle { radius } => ClosedCurve::Circle { radius },
         CurveSpec::TorusKnot { p, q, radius, winding_radius } => {
