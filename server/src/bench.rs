@@ -64,15 +64,8 @@ async fn drain(queue: Queue, owner: String, spec: Value, sampling: Value) -> Res
     let pipeline = TrivialPipeline;
     let mut probes = 0;
     let text = |e: QueueError| e.to_string();
-    while let Some(job) = queue
-        .claim(&owner, LEASE_MS, now_millis())
-        .await
-        .map_err(text)?
-    {
-        queue
-            .heartbeat(&job, LEASE_MS, now_millis())
-            .await
-            .map_err(text)?;
+    while let Some(job) = queue.claim(&owner, LEASE_MS, now_millis()).await.map_err(text)? {
+        queue.heartbeat(&job, LEASE_MS, now_millis()).await.map_err(text)?;
         let output = match job.kind {
             JobKind::Probe => {
                 probes += 1;
@@ -84,62 +77,35 @@ async fn drain(queue: Queue, owner: String, spec: Value, sampling: Value) -> Res
                 JobOutput::Finish(pipeline.finish(&spec, &sampling, &outcomes)?)
             }
         };
-        queue
-            .complete(&job, output, now_millis())
-            .await
-            .map_err(text)?;
+        queue.complete(&job, output, now_millis()).await.map_err(text)?;
     }
     Ok(probes)
 }
 
 /// Submits one trivial material of `jobs` probes to `queue`, plans it, then times `threads`
 /// claimers draining it.
-pub async fn bench_queue(
-    queue: &Queue,
-    jobs: u64,
-    threads: usize,
-) -> Result<QueueBenchReport, String> {
+pub async fn bench_queue(queue: &Queue, jobs: u64, threads: usize) -> Result<QueueBenchReport, String> {
     let pipeline = TrivialPipeline;
     let spec = serde_json::json!({ "bench": "queue" });
     let sampling = pipeline
         .validate_sampling(&serde_json::json!({ "jobs": jobs, "stages": 1 }))
         .map_err(|errors| format!("invalid --jobs: {}", errors[0].message))?;
-    let material = queue
-        .submit(&spec, &sampling, now_millis())
-        .await
-        .map_err(|e| e.to_string())?
-        .material;
-    let planner = queue
-        .claim("bench-planner", LEASE_MS, now_millis())
-        .await
-        .map_err(|e| e.to_string())?;
+    let material = queue.submit(&spec, &sampling, now_millis()).await.map_err(|e| e.to_string())?.material;
+    let planner = queue.claim("bench-planner", LEASE_MS, now_millis()).await.map_err(|e| e.to_string())?;
     let planner = planner
         .filter(|job| job.kind == JobKind::Plan && job.material_id == material.id)
         .ok_or("the benchmark needs a fresh database")?;
     let probes = pipeline.plan(&spec, &sampling, 0, &[])?;
-    queue
-        .complete(&planner, JobOutput::Plan(probes), now_millis())
-        .await
-        .map_err(|e| e.to_string())?;
+    queue.complete(&planner, JobOutput::Plan(probes), now_millis()).await.map_err(|e| e.to_string())?;
     let start = Instant::now();
     let claimers: Vec<_> = (0..threads.max(1))
-        .map(|i| {
-            tokio::spawn(drain(
-                queue.clone(),
-                format!("bench-{i}"),
-                spec.clone(),
-                sampling.clone(),
-            ))
-        })
+        .map(|i| tokio::spawn(drain(queue.clone(), format!("bench-{i}"), spec.clone(), sampling.clone())))
         .collect();
     let mut done = 0;
     for claimer in claimers {
         done += claimer.await.map_err(|e| e.to_string())??;
     }
-    Ok(QueueBenchReport {
-        jobs: done,
-        elapsed: start.elapsed(),
-    })
+    Ok(QueueBenchReport { jobs: done, elapsed: start.elapsed() })
 }
 
 /// Runs a benchmark command and prints its figures.
@@ -151,9 +117,7 @@ pub fn run(command: BenchCommand) -> Result<(), String> {
     let scratch = std::env::temp_dir().join(format!("dim-bench-{}-{:x}.db", std::process::id(), now_millis()));
     let path = args.db.clone().unwrap_or_else(|| scratch.display().to_string());
     let report = crate::runtime::block_on(async {
-        let db = Database::open(&path)
-            .await
-            .map_err(|e| format!("cannot open {path}: {e}"))?;
+        let db = Database::open(&path).await.map_err(|e| format!("cannot open {path}: {e}"))?;
         let queue = Queue::new(db, QueueConfig::default());
         let report = bench_queue(&queue, args.jobs, args.threads).await;
         queue.database().close().await;

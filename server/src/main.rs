@@ -27,9 +27,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    tracing_subscriber::fmt()
-        .with_writer(std::io::stderr)
-        .init();
+    tracing_subscriber::fmt().with_writer(std::io::stderr).init();
     let result = match Cli::parse().command {
         Command::Probe(args) => probe::run(&args),
         Command::Validate(args) => validate::run(&args),

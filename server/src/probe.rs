@@ -63,7 +63,8 @@ pub fn run(args: &ProbeArgs) -> Result<(), String> {
         let system = cell_system(&material, theta, settings.contact.clone());
         let cell: Vec<usize> = (0..system.bodies.len()).collect();
         let (mesh, groups) = system.surfaces(&result.dofs, &cell);
-        std::fs::write(path, solver::mesh_io::write_obj(&mesh, &groups)).map_err(|e| format!("{}: {e}", path.display()))?;
+        std::fs::write(path, solver::mesh_io::write_obj(&mesh, &groups))
+            .map_err(|e| format!("{}: {e}", path.display()))?;
     }
     let stats = &result.stats;
     if args.json {
@@ -85,8 +86,14 @@ pub fn run(args: &ProbeArgs) -> Result<(), String> {
     } else {
         println!(
             "{} θ = {}°, {:?}: principal strain {:+.5}, orthogonal strain {:+.5}, Green strain [{:.5}, {:.5}, {:.5}]",
-            material.name, args.theta, args.direction, result.lambda_p - 1.0, result.lambda_o - 1.0,
-            result.green_strain.x, result.green_strain.y, result.green_strain.z
+            material.name,
+            args.theta,
+            args.direction,
+            result.lambda_p - 1.0,
+            result.lambda_o - 1.0,
+            result.green_strain.x,
+            result.green_strain.y,
+            result.green_strain.z
         );
         println!(
             "{} Newton iterations ({}), min distance {:.2e} mm, {} interpenetrating pairs, {:.3} s",

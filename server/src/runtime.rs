@@ -18,7 +18,5 @@ pub fn block_on<F: Future>(future: F) -> Result<F::Output, String> {
 
 /// The machine's cores (1 when unknown): the default number of solver threads.
 pub fn cores() -> usize {
-    std::thread::available_parallelism()
-        .map(|n| n.get())
-        .unwrap_or(1)
+    std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
 }

@@ -45,25 +45,14 @@ pub struct RunningServer {
 }
 
 /// Opens the database, binds, and serves in the background on the current runtime.
-pub async fn start(
-    config: ServerConfig,
-    pipeline: Arc<dyn Pipeline>,
-) -> Result<RunningServer, String> {
-    let db = Database::open(&config.db_url)
-        .await
-        .map_err(|e| format!("cannot open {}: {e}", config.db_url))?;
+pub async fn start(config: ServerConfig, pipeline: Arc<dyn Pipeline>) -> Result<RunningServer, String> {
+    let db = Database::open(&config.db_url).await.map_err(|e| format!("cannot open {}: {e}", config.db_url))?;
     let queue = Queue::new(db, config.queue);
     let listener = tokio::net::TcpListener::bind(config.addr)
         .await
         .map_err(|e| format!("cannot listen on {}: {e}", config.addr))?;
-    let addr = listener
-        .local_addr()
-        .map_err(|e| format!("cannot read the bound address: {e}"))?;
-    let state = AppState {
-        queue: queue.clone(),
-        pipeline: pipeline.clone(),
-        token: config.token.clone(),
-    };
+    let addr = listener.local_addr().map_err(|e| format!("cannot read the bound address: {e}"))?;
+    let state = AppState { queue: queue.clone(), pipeline: pipeline.clone(), token: config.token.clone() };
     let (stop, stopped) = oneshot::channel::<()>();
     let http = tokio::spawn(async move {
         axum::serve(listener, router(state))
@@ -72,15 +61,8 @@ pub async fn start(
             })
             .await
     });
-    let pool = (config.pool.threads > 0)
-        .then(|| WorkerPool::start(queue.clone(), pipeline, config.pool.clone()));
-    Ok(RunningServer {
-        addr,
-        queue,
-        stop,
-        http,
-        pool,
-    })
+    let pool = (config.pool.threads > 0).then(|| WorkerPool::start(queue.clone(), pipeline, config.pool.clone()));
+    Ok(RunningServer { addr, queue, stop, http, pool })
 }
 
 impl RunningServer {
@@ -102,14 +84,9 @@ impl RunningServer {
 
 /// Runs `dim serve` until SIGTERM or ctrl-c.
 pub fn run(args: ServeArgs) -> Result<(), String> {
-    let token = std::env::var("DIM_API_TOKEN")
-        .ok()
-        .filter(|t| !t.is_empty());
+    let token = std::env::var("DIM_API_TOKEN").ok().filter(|t| !t.is_empty());
     if !args.addr.ip().is_loopback() && token.is_none() {
-        tracing::warn!(
-            "listening on {} without DIM_API_TOKEN: anyone who can reach it may submit",
-            args.addr
-        );
+        tracing::warn!("listening on {} without DIM_API_TOKEN: anyone who can reach it may submit", args.addr);
     }
     let threads = args.workers.unwrap_or_else(crate::runtime::cores);
     let config = ServerConfig {
@@ -121,10 +98,7 @@ pub fn run(args: ServeArgs) -> Result<(), String> {
     };
     crate::runtime::block_on(async move {
         let server = start(config, default_pipeline()).await?;
-        tracing::info!(
-            "serving on http://{} with {threads} worker threads",
-            server.addr
-        );
+        tracing::info!("serving on http://{} with {threads} worker threads", server.addr);
         crate::shutdown::signal().await;
         let report = server.stop().await?;
         tracing::info!("stopped: {report:?}");

@@ -29,14 +29,9 @@ pub fn run(args: WorkerArgs) -> Result<(), String> {
         return Err("--threads must be at least 1".into());
     }
     crate::runtime::block_on(async move {
-        let db = Database::open(&args.db)
-            .await
-            .map_err(|e| format!("cannot open {}: {e}", args.db))?;
+        let db = Database::open(&args.db).await.map_err(|e| format!("cannot open {}: {e}", args.db))?;
         let queue = Queue::new(db, QueueConfig::default());
-        let config = PoolConfig {
-            lease: Duration::from_secs(args.lease_secs),
-            ..PoolConfig::new(threads)
-        };
+        let config = PoolConfig { lease: Duration::from_secs(args.lease_secs), ..PoolConfig::new(threads) };
         let pool = WorkerPool::start(queue.clone(), default_pipeline(), config);
         tracing::info!("worker running {threads} threads on {}", args.db);
         crate::shutdown::signal().await;

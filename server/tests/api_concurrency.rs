@@ -17,22 +17,12 @@ const MATERIALS_PER_CLIENT: usize = 3;
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
 async fn many_clients_and_two_worker_pools() {
     let db = ScratchDb::new("concurrency");
-    let pipeline = Arc::new(FakePipeline {
-        sleep: Duration::from_millis(1),
-        ..Default::default()
-    });
+    let pipeline = Arc::new(FakePipeline { sleep: Duration::from_millis(1), ..Default::default() });
     let server = serve(&db.url(), 0, pipeline.clone(), None).await;
     let mut pools = Vec::new();
     for name in ["one", "two"] {
-        let queue = Queue::new(
-            Database::open(&db.url()).await.unwrap(),
-            QueueConfig::default(),
-        );
-        let config = PoolConfig {
-            poll_interval: Duration::from_millis(5),
-            name: name.into(),
-            ..PoolConfig::new(2)
-        };
+        let queue = Queue::new(Database::open(&db.url()).await.unwrap(), QueueConfig::default());
+        let config = PoolConfig { poll_interval: Duration::from_millis(5), name: name.into(), ..PoolConfig::new(2) };
         pools.push(WorkerPool::start(queue, pipeline.clone(), config));
     }
     let addr = server.addr;

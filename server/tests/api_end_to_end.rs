@@ -11,16 +11,12 @@ use support::{get, parse_ply, poll_until_terminal, post_json, send, serve};
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
 async fn submit_poll_and_fetch_every_format() {
     let db = ScratchDb::new("e2e");
-    let pipeline = Arc::new(FakePipeline {
-        sleep: Duration::from_millis(15),
-        ..Default::default()
-    });
+    let pipeline = Arc::new(FakePipeline { sleep: Duration::from_millis(15), ..Default::default() });
     let server = serve(&db.url(), 2, pipeline, None).await;
     let addr = server.addr;
     assert_eq!(get(addr, "/healthz").await.json(), json!({"status": "ok"}));
 
-    let submission =
-        json!({ "spec": { "size": 3.0, "name": "e2e" }, "sampling": { "jobs": 8, "stages": 2 } });
+    let submission = json!({ "spec": { "size": 3.0, "name": "e2e" }, "sampling": { "jobs": 8, "stages": 2 } });
     let reply = post_json(addr, "/v1/materials", &submission, None).await;
     assert_eq!(reply.status, 202, "{}", reply.text());
     let location = reply.headers["location"].clone();
@@ -33,110 +29,59 @@ async fn submit_poll_and_fetch_every_format() {
 
     let (seen, last) = poll_until_terminal(addr, &location, Duration::from_secs(30)).await;
     assert_eq!(last["status"], "done", "{last}");
-    assert!(
-        seen.windows(2).all(|w| w[0] <= w[1]),
-        "progress never goes back: {seen:?}"
-    );
-    assert!(
-        seen.iter().any(|&d| d > 0 && d < 16),
-        "progress seen rising: {seen:?}"
-    );
-    assert_eq!(
-        last["progress"],
-        json!({"total": 16, "queued": 0, "running": 0, "done": 16, "failed": 0})
-    );
+    assert!(seen.windows(2).all(|w| w[0] <= w[1]), "progress never goes back: {seen:?}");
+    assert!(seen.iter().any(|&d| d > 0 && d < 16), "progress seen rising: {seen:?}");
+    assert_eq!(last["progress"], json!({"total": 16, "queued": 0, "running": 0, "done": 16, "failed": 0}));
 
     for space in ["stretch", "bend"] {
         let base = format!("{location}/boundaries/{space}");
         let obj = get(addr, &format!("{base}?format=obj")).await;
-        assert_eq!(
-            (obj.status, obj.headers["content-type"].as_str()),
-            (200, "model/obj")
-        );
+        assert_eq!((obj.status, obj.headers["content-type"].as_str()), (200, "model/obj"));
         let obj = solver::mesh_io::parse_obj(&obj.text()).unwrap();
         let ply = get(addr, &format!("{base}?format=ply")).await;
         assert_eq!(ply.status, 200);
         let (ply_vertices, ply_triangles) = parse_ply(&ply.text());
         let json = get(addr, &format!("{base}?format=json")).await.json();
         assert_eq!(obj.triangles, ply_triangles);
-        assert_eq!(
-            json["triangles"].as_array().unwrap().len(),
-            obj.triangles.len()
-        );
+        assert_eq!(json["triangles"].as_array().unwrap().len(), obj.triangles.len());
         for (i, v) in obj.vertices.iter().enumerate() {
             assert_eq!([v.x, v.y, v.z], ply_vertices[i]);
             assert_eq!(json["vertices"][i], json!([v.x, v.y, v.z]));
         }
         let by_accept = send(addr, "GET", &base, &[("Accept", "application/ply")], None).await;
-        assert_eq!(
-            by_accept.text(),
-            get(addr, &format!("{base}?format=ply")).await.text()
-        );
-        assert_eq!(
-            get(addr, &base).await.headers["content-type"],
-            "application/json"
-        );
+        assert_eq!(by_accept.text(), get(addr, &format!("{base}?format=ply")).await.text());
+        assert_eq!(get(addr, &base).await.headers["content-type"], "application/json");
     }
-    assert_eq!(
-        get(addr, &format!("{location}/limits")).await.json(),
-        json!({"ok": 16, "total": 16})
-    );
+    assert_eq!(get(addr, &format!("{location}/limits")).await.json(), json!({"ok": 16, "total": 16}));
     let svg = get(addr, &format!("{location}/limits.svg")).await;
-    assert_eq!(
-        (svg.status, svg.headers["content-type"].as_str()),
-        (200, "image/svg+xml")
-    );
+    assert_eq!((svg.status, svg.headers["content-type"].as_str()), (200, "image/svg+xml"));
 
     // Identical submission: the same material, 200.
     let again = post_json(addr, "/v1/materials", &submission, None).await;
-    assert_eq!(
-        (again.status, again.json()["id"].as_str()),
-        (200, Some(id.as_str()))
-    );
+    assert_eq!((again.status, again.json()["id"].as_str()), (200, Some(id.as_str())));
     let listed = get(addr, "/v1/materials").await.json();
     assert_eq!(listed["materials"].as_array().unwrap().len(), 1);
 
     // Done materials cannot be cancelled; unknown ones are 404.
     let cancel = send(addr, "DELETE", &location, &[], None).await;
-    assert_eq!(
-        (cancel.status, cancel.error().0.as_str()),
-        (409, "finished")
-    );
+    assert_eq!((cancel.status, cancel.error().0.as_str()), (409, "finished"));
     let unknown = get(addr, "/v1/materials/feedface/boundaries/bend").await;
-    assert_eq!(
-        (unknown.status, unknown.error()),
-        (404, ("not_found".into(), Some("id".into())))
-    );
+    assert_eq!((unknown.status, unknown.error()), (404, ("not_found".into(), Some("id".into()))));
     server.stop().await.unwrap();
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn cancelling_a_running_material() {
     let db = ScratchDb::new("cancel-http");
-    let pipeline = Arc::new(FakePipeline {
-        sleep: Duration::from_millis(50),
-        ..Default::default()
-    });
+    let pipeline = Arc::new(FakePipeline { sleep: Duration::from_millis(50), ..Default::default() });
     let server = serve(&db.url(), 1, pipeline, None).await;
     let submission = json!({ "spec": { "size": 1.0 }, "sampling": { "jobs": 50, "stages": 1 } });
-    let location = post_json(server.addr, "/v1/materials", &submission, None)
-        .await
-        .headers["location"]
-        .clone();
+    let location = post_json(server.addr, "/v1/materials", &submission, None).await.headers["location"].clone();
     let cancelled = send(server.addr, "DELETE", &location, &[], None).await;
-    assert_eq!(
-        (cancelled.status, cancelled.json()["status"].as_str()),
-        (200, Some("cancelled"))
-    );
+    assert_eq!((cancelled.status, cancelled.json()["status"].as_str()), (200, Some("cancelled")));
     tokio::time::sleep(Duration::from_millis(200)).await;
     let body = get(server.addr, &location).await.json();
-    assert_eq!(
-        (body["status"].as_str(), body["progress"]["queued"].as_u64()),
-        (Some("cancelled"), Some(0))
-    );
-    assert_eq!(
-        get(server.addr, &format!("{location}/limits")).await.status,
-        409
-    );
+    assert_eq!((body["status"].as_str(), body["progress"]["queued"].as_u64()), (Some("cancelled"), Some(0)));
+    assert_eq!(get(server.addr, &format!("{location}/limits")).await.status, 409);
     server.stop().await.unwrap();
 }

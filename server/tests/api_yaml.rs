@@ -19,12 +19,7 @@ fn documented_routes(yaml: &str) -> BTreeSet<(String, String)> {
             continue;
         }
         let indent = line.len() - line.trim_start().len();
-        let key = line
-            .trim()
-            .split(':')
-            .next()
-            .unwrap_or("")
-            .trim_matches('"');
+        let key = line.trim().split(':').next().unwrap_or("").trim_matches('"');
         match indent {
             2 if line.trim_end().ends_with(':') => path = Some(key.to_owned()),
             4 if METHODS.contains(&key) => {
@@ -39,8 +34,7 @@ fn documented_routes(yaml: &str) -> BTreeSet<(String, String)> {
 
 #[test]
 fn api_yaml_matches_the_route_table() {
-    let yaml =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../api.yaml")).unwrap();
+    let yaml = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../api.yaml")).unwrap();
     assert!(yaml.starts_with("openapi: 3.1."));
     let documented = documented_routes(&yaml);
     let served: BTreeSet<(String, String)> = server::api::routes::route_table()
@@ -55,12 +49,5 @@ fn the_scanner_reads_paths_and_methods() {
     let yaml = "paths:\n  /a/{id}:\n    parameters: []\n    get:\n      x: 1\n    delete:\n  /b:\n    post:\ncomponents:\n  /c:\n    get:\n";
     let routes: Vec<_> = documented_routes(yaml).into_iter().collect();
     let expect = |m: &str, p: &str| (m.to_owned(), p.to_owned());
-    assert_eq!(
-        routes,
-        [
-            expect("DELETE", "/a/{id}"),
-            expect("GET", "/a/{id}"),
-            expect("POST", "/b")
-        ]
-    );
+    assert_eq!(routes, [expect("DELETE", "/a/{id}"), expect("GET", "/a/{id}"), expect("POST", "/b")]);
 }

@@ -14,15 +14,7 @@ use worker::{Database, Queue, QueueConfig};
 
 fn spawn_worker(db: &ScratchDb) -> Child {
     Command::new(env!("CARGO_BIN_EXE_dim"))
-        .args([
-            "worker",
-            "--db",
-            &db.url(),
-            "--threads",
-            "2",
-            "--lease-secs",
-            "1",
-        ])
+        .args(["worker", "--db", &db.url(), "--threads", "2", "--lease-secs", "1"])
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
@@ -41,29 +33,16 @@ async fn running_probes(queue: &Queue) -> i64 {
             default_pipeline() is the SolverPipeline, with a coarse real material instead"]
 async fn a_killed_worker_loses_nothing() {
     let db = ScratchDb::new("crash");
-    let queue = Queue::new(
-        Database::open(&db.url()).await.unwrap(),
-        QueueConfig::default(),
-    );
+    let queue = Queue::new(Database::open(&db.url()).await.unwrap(), QueueConfig::default());
     let pipeline = server::pipeline_choice::default_pipeline();
     let spec = pipeline.validate(&json!({ "name": "crash" })).unwrap();
-    let sampling = pipeline
-        .validate_sampling(&json!({ "jobs": 8, "stages": 1, "work_ms": 400 }))
-        .unwrap();
-    let id = queue
-        .submit(&spec, &sampling, now_millis())
-        .await
-        .unwrap()
-        .material
-        .id;
+    let sampling = pipeline.validate_sampling(&json!({ "jobs": 8, "stages": 1, "work_ms": 400 })).unwrap();
+    let id = queue.submit(&spec, &sampling, now_millis()).await.unwrap().material.id;
 
     let mut doomed = spawn_worker(&db);
     let start = Instant::now();
     while running_probes(&queue).await == 0 {
-        assert!(
-            start.elapsed() < Duration::from_secs(30),
-            "the worker never started a probe"
-        );
+        assert!(start.elapsed() < Duration::from_secs(30), "the worker never started a probe");
         tokio::time::sleep(Duration::from_millis(10)).await;
     }
     doomed.kill().expect("SIGKILL"); // std sends SIGKILL on Unix
@@ -78,15 +57,9 @@ async fn a_killed_worker_loses_nothing() {
         }
         tokio::time::sleep(Duration::from_millis(50)).await;
     };
-    let terminated = Command::new("kill")
-        .args(["-TERM", &survivor.id().to_string()])
-        .status()
-        .unwrap();
+    let terminated = Command::new("kill").args(["-TERM", &survivor.id().to_string()]).status().unwrap();
     assert!(terminated.success());
-    assert!(
-        survivor.wait().unwrap().success(),
-        "SIGTERM gives a clean exit"
-    );
+    assert!(survivor.wait().unwrap().success(), "SIGTERM gives a clean exit");
     assert_eq!(status, MaterialState::Done);
 
     let row = sqlx::query(
@@ -104,16 +77,6 @@ async fn a_killed_worker_loses_nothing() {
         .fetch_one(queue.database().reader())
         .await
         .unwrap();
-    assert_eq!(
-        (
-            row.get::<i64, _>("probes"),
-            row.get::<i64, _>("missing"),
-            results
-        ),
-        (8, 0, 8)
-    );
-    assert!(
-        row.get::<i64, _>("attempts") >= 2,
-        "the killed worker's probes were reclaimed"
-    );
+    assert_eq!((row.get::<i64, _>("probes"), row.get::<i64, _>("missing"), results), (8, 0, 8));
+    assert!(row.get::<i64, _>("attempts") >= 2, "the killed worker's probes were reclaimed");
 }

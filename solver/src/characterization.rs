@@ -37,12 +37,16 @@ fn space_of(space: Space) -> StrainSpace {
 
 /// Builds the characterization from every probe's outcome. Fails when a sampled space has
 /// too few successful probes or its points give no valid boundary.
-pub fn characterize(sampling: &Sampling, outcomes: &[(Probe, Result<ProbeValue, String>)]) -> Result<Characterization, String> {
+pub fn characterize(
+    sampling: &Sampling,
+    outcomes: &[(Probe, Result<ProbeValue, String>)],
+) -> Result<Characterization, String> {
     let failed: Vec<(String, String)> =
         outcomes.iter().filter_map(|(p, r)| r.as_ref().err().map(|e| (p.key(), e.clone()))).collect();
     let mut meshes = [None, None];
     for &space in &sampling.spaces {
-        let of_space: Vec<&(Probe, Result<ProbeValue, String>)> = outcomes.iter().filter(|(p, _)| p.space == space).collect();
+        let of_space: Vec<&(Probe, Result<ProbeValue, String>)> =
+            outcomes.iter().filter(|(p, _)| p.space == space).collect();
         let points: Vec<Vector3<f64>> = of_space.iter().filter_map(|(_, r)| r.as_ref().ok().map(|v| v.point)).collect();
         let fraction = points.len() as f64 / of_space.len().max(1) as f64;
         let name = space_of(space).name();
@@ -65,7 +69,12 @@ pub fn characterize(sampling: &Sampling, outcomes: &[(Probe, Result<ProbeValue, 
 }
 
 /// The uniaxial value of `space`, direction `i`, toward `sign`: (principal, orthogonal).
-fn uniaxial(outcomes: &[(Probe, Result<ProbeValue, String>)], space: Space, i: usize, sign: Sign) -> Option<(f64, f64)> {
+fn uniaxial(
+    outcomes: &[(Probe, Result<ProbeValue, String>)],
+    space: Space,
+    i: usize,
+    sign: Sign,
+) -> Option<(f64, f64)> {
     outcomes.iter().find_map(|(p, r)| {
         let matches = p.space == space && p.direction_index == i && p.kind == ProbeKind::Uniaxial { direction: sign };
         matches.then(|| r.as_ref().ok().map(|v| (v.principal, v.orthogonal))).flatten()
@@ -87,7 +96,13 @@ fn bending_limits(sampling: &Sampling, outcomes: &[(Probe, Result<ProbeValue, St
         .filter_map(|i| {
             let (positive_principal, positive_orthogonal) = uniaxial(outcomes, Space::Bend, i, Sign::Positive)?;
             let (negative_principal, negative_orthogonal) = uniaxial(outcomes, Space::Bend, i, Sign::Negative)?;
-            Some(BendingLimit { theta: sampling.theta(i), positive_principal, positive_orthogonal, negative_principal, negative_orthogonal })
+            Some(BendingLimit {
+                theta: sampling.theta(i),
+                positive_principal,
+                positive_orthogonal,
+                negative_principal,
+                negative_orthogonal,
+            })
         })
         .collect()
 }
@@ -107,9 +122,17 @@ impl Characterization {
             files.push(file(format!("{name}_projections.svg"), "image/svg+xml", crate::plots::projections_svg(mesh)));
         }
         let limits = serde_json::json!({ "limits": &self.limits, "failed_probes": &self.failed });
-        files.push(file("limits.json".into(), "application/json", serde_json::to_string_pretty(&limits).unwrap_or_default()));
+        files.push(file(
+            "limits.json".into(),
+            "application/json",
+            serde_json::to_string_pretty(&limits).unwrap_or_default(),
+        ));
         let polar = crate::plots::limits_svgs(&self.limits);
-        files.push(file("limits.svg".into(), "image/svg+xml", crate::plots::side_by_side_svg(&polar.iter().map(|(_, s)| s.clone()).collect::<Vec<_>>())));
+        files.push(file(
+            "limits.svg".into(),
+            "image/svg+xml",
+            crate::plots::side_by_side_svg(&polar.iter().map(|(_, s)| s.clone()).collect::<Vec<_>>()),
+        ));
         files.extend(polar.into_iter().map(|(name, svg)| file(name, "image/svg+xml", svg)));
         files
     }

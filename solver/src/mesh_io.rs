@@ -28,9 +28,7 @@ fn line_error(line: usize, message: impl Into<String>) -> MeshReadError {
 
 fn parse_finite(token: Option<&str>, line: usize, what: &str) -> Result<f64, MeshReadError> {
     let token = token.ok_or_else(|| line_error(line, format!("missing {what}")))?;
-    let value: f64 = token
-        .parse()
-        .map_err(|_| line_error(line, format!("{what} '{token}' is not a number")))?;
+    let value: f64 = token.parse().map_err(|_| line_error(line, format!("{what} '{token}' is not a number")))?;
     if value.is_finite() {
         Ok(value)
     } else {
@@ -219,14 +217,8 @@ mod tests {
 
     #[test]
     fn obj_errors_name_the_line() {
-        assert_eq!(
-            parse_obj("v 0 0 0\nv 1 0 nan\n").unwrap_err(),
-            line_error(2, "z 'nan' is not finite")
-        );
-        assert_eq!(
-            parse_obj("v 0 0 0\nf 1 2 3\n").unwrap_err(),
-            line_error(2, "face index 2 refers to no vertex")
-        );
+        assert_eq!(parse_obj("v 0 0 0\nv 1 0 nan\n").unwrap_err(), line_error(2, "z 'nan' is not finite"));
+        assert_eq!(parse_obj("v 0 0 0\nf 1 2 3\n").unwrap_err(), line_error(2, "face index 2 refers to no vertex"));
     }
 
     #[test]

@@ -44,11 +44,7 @@ pub struct PrincipalCurvatures {
 /// The symmetric tensor `R diag(p, o) Rᵀ` with `R = [dp do]`, as (xx, yy, xy).
 fn rotate_diagonal(theta: f64, p: f64, o: f64) -> Vector3<f64> {
     let (s, c) = theta.sin_cos();
-    Vector3::new(
-        c * c * p + s * s * o,
-        s * s * p + c * c * o,
-        c * s * (p - o),
-    )
+    Vector3::new(c * c * p + s * s * o, s * s * p + c * c * o, c * s * (p - o))
 }
 
 /// Eigen-decomposition of the symmetric tensor (xx, yy, xy): the angle in [0, π) of
@@ -82,11 +78,7 @@ fn check_finite(tensor: &Vector3<f64>, names: [&'static str; 3]) -> Result<(), S
 /// `F = λp·dp dpᵀ + λo·do doᵀ` (DESIGN §4, paper eq. 2): `E = ½(FᵀF − I)`.
 pub fn green_strain(theta: f64, lambda_p: f64, lambda_o: f64) -> Vector3<f64> {
     // F is symmetric with eigenvalues λp, λo, so FᵀF = R diag(λp², λo²) Rᵀ.
-    rotate_diagonal(
-        theta,
-        0.5 * (lambda_p * lambda_p - 1.0),
-        0.5 * (lambda_o * lambda_o - 1.0),
-    )
+    rotate_diagonal(theta, 0.5 * (lambda_p * lambda_p - 1.0), 0.5 * (lambda_o * lambda_o - 1.0))
 }
 
 /// Curvature tensor `(κxx, κyy, κxy)` (1/mm, material frame) with principal curvature
@@ -98,33 +90,21 @@ pub fn curvature_tensor(theta: f64, kappa_p: f64, kappa_o: f64) -> Vector3<f64> 
 
 /// The inverse of [`green_strain`]: the zero-shear principal frame of a Green strain
 /// `(Exx, Eyy, Exy)`, with `lambda_p ≥ lambda_o` (λ = √(1 + 2E) per principal value).
-pub fn principal_from_green_strain(
-    strain: &Vector3<f64>,
-) -> Result<PrincipalStretches, StrainError> {
+pub fn principal_from_green_strain(strain: &Vector3<f64>) -> Result<PrincipalStretches, StrainError> {
     check_finite(strain, ["Exx", "Eyy", "Exy"])?;
     let (theta, larger, smaller) = principal_axes(strain);
     if 1.0 + 2.0 * smaller <= 0.0 {
         return Err(StrainError::NoRealStretch(smaller));
     }
-    Ok(PrincipalStretches {
-        theta,
-        lambda_p: (1.0 + 2.0 * larger).sqrt(),
-        lambda_o: (1.0 + 2.0 * smaller).sqrt(),
-    })
+    Ok(PrincipalStretches { theta, lambda_p: (1.0 + 2.0 * larger).sqrt(), lambda_o: (1.0 + 2.0 * smaller).sqrt() })
 }
 
 /// The inverse of [`curvature_tensor`]: principal curvatures of `(κxx, κyy, κxy)` with
 /// `kappa_p ≥ kappa_o`.
-pub fn principal_from_curvature(
-    curvature: &Vector3<f64>,
-) -> Result<PrincipalCurvatures, StrainError> {
+pub fn principal_from_curvature(curvature: &Vector3<f64>) -> Result<PrincipalCurvatures, StrainError> {
     check_finite(curvature, ["kxx", "kyy", "kxy"])?;
     let (theta, kappa_p, kappa_o) = principal_axes(curvature);
-    Ok(PrincipalCurvatures {
-        theta,
-        kappa_p,
-        kappa_o,
-    })
+    Ok(PrincipalCurvatures { theta, kappa_p, kappa_o })
 }
 
 /// The 2×2 tensor of strain-space components (xx, yy, xy).
@@ -155,40 +135,25 @@ mod tests {
     fn green_strain_hand_cases() {
         // θ = 0: stretch 1.2 along x, 0.9 along y.
         let e = green_strain(0.0, 1.2, 0.9);
-        assert!(close(
-            &e,
-            &Vector3::new(0.5 * (1.44 - 1.0), 0.5 * (0.81 - 1.0), 0.0)
-        ));
+        assert!(close(&e, &Vector3::new(0.5 * (1.44 - 1.0), 0.5 * (0.81 - 1.0), 0.0)));
         // θ = 90°: the principal axis is y.
         let e = green_strain(0.5 * PI, 1.2, 0.9);
-        assert!(close(
-            &e,
-            &Vector3::new(0.5 * (0.81 - 1.0), 0.5 * (1.44 - 1.0), 0.0)
-        ));
+        assert!(close(&e, &Vector3::new(0.5 * (0.81 - 1.0), 0.5 * (1.44 - 1.0), 0.0)));
         // θ = 30°, λp = 1.1, λo = 1: Ep = 0.105; Exx = Ep cos², Eyy = Ep sin², Exy = Ep cos sin.
         let e = green_strain(PI / 6.0, 1.1, 1.0);
         let ep = 0.105;
-        assert!(close(
-            &e,
-            &Vector3::new(ep * 0.75, ep * 0.25, ep * 3f64.sqrt() / 4.0)
-        ));
+        assert!(close(&e, &Vector3::new(ep * 0.75, ep * 0.25, ep * 3f64.sqrt() / 4.0)));
         // θ = 135°: dp = (−1, 1)/√2, so Exx = Eyy = (Ep + Eo)/2 and Exy = −(Ep − Eo)/2.
         let e = green_strain(0.75 * PI, 1.2, 0.9);
         let (ep, eo) = (0.22, -0.095);
-        assert!(close(
-            &e,
-            &Vector3::new(0.5 * (ep + eo), 0.5 * (ep + eo), -0.5 * (ep - eo))
-        ));
+        assert!(close(&e, &Vector3::new(0.5 * (ep + eo), 0.5 * (ep + eo), -0.5 * (ep - eo))));
     }
 
     #[test]
     fn green_strain_matches_its_definition() {
         for &theta in &[0.0, 0.3, PI / 6.0, 0.5 * PI, 0.75 * PI, 3.0] {
             for &(lp, lo) in &[(1.2, 0.9), (0.8, 1.05), (1.0, 1.0)] {
-                assert!(close(
-                    &green_strain(theta, lp, lo),
-                    &green_by_definition(theta, lp, lo)
-                ));
+                assert!(close(&green_strain(theta, lp, lo), &green_by_definition(theta, lp, lo)));
             }
         }
     }
@@ -196,20 +161,11 @@ mod tests {
     #[test]
     fn curvature_hand_cases() {
         // Cylinder z = x²/2 · κ bending about y: θ = 0 gives κxx = κ.
-        assert!(close(
-            &curvature_tensor(0.0, 0.1, 0.0),
-            &Vector3::new(0.1, 0.0, 0.0)
-        ));
-        assert!(close(
-            &curvature_tensor(0.5 * PI, 0.1, -0.05),
-            &Vector3::new(-0.05, 0.1, 0.0)
-        ));
+        assert!(close(&curvature_tensor(0.0, 0.1, 0.0), &Vector3::new(0.1, 0.0, 0.0)));
+        assert!(close(&curvature_tensor(0.5 * PI, 0.1, -0.05), &Vector3::new(-0.05, 0.1, 0.0)));
         // θ = 30°: κxx = ¾κp + ¼κo, κyy = ¼κp + ¾κo, κxy = (√3/4)(κp − κo).
         let k = curvature_tensor(PI / 6.0, 0.2, -0.1);
-        assert!(close(
-            &k,
-            &Vector3::new(0.125, -0.025, 3f64.sqrt() / 4.0 * 0.3)
-        ));
+        assert!(close(&k, &Vector3::new(0.125, -0.025, 3f64.sqrt() / 4.0 * 0.3)));
         // θ = 135°, κp = −κo = κ: the saddle z = −κ xy, i.e. C = κxy = −κ.
         let k = curvature_tensor(0.75 * PI, 0.1, -0.1);
         assert!(close(&k, &Vector3::new(0.0, 0.0, -0.1)));
@@ -250,14 +206,8 @@ mod tests {
 
     #[test]
     fn principal_errors() {
-        assert_eq!(
-            principal_from_green_strain(&Vector3::new(0.0, f64::NAN, 0.0)),
-            Err(StrainError::NotFinite("Eyy"))
-        );
-        assert_eq!(
-            principal_from_green_strain(&Vector3::new(-0.6, 0.0, 0.0)),
-            Err(StrainError::NoRealStretch(-0.6))
-        );
+        assert_eq!(principal_from_green_strain(&Vector3::new(0.0, f64::NAN, 0.0)), Err(StrainError::NotFinite("Eyy")));
+        assert_eq!(principal_from_green_strain(&Vector3::new(-0.6, 0.0, 0.0)), Err(StrainError::NoRealStretch(-0.6)));
         assert_eq!(
             principal_from_curvature(&Vector3::new(0.0, 0.0, f64::INFINITY)),
             Err(StrainError::NotFinite("kxy"))

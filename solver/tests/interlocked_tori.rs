@@ -32,7 +32,10 @@ fn separation(force_x: f64, axis_only: bool) -> (f64, usize, usize) {
     let history = &result.stats.stages[0].energy_history;
     assert!(history.windows(2).all(|w| w[1] <= w[0]), "energy must decrease");
     let d = (result.centers[1] - result.centers[0]).norm();
-    eprintln!("force {force_x}, axis_only {axis_only}: distance {d}, {} iterations, min gap {}", result.stats.newton_iterations, result.stats.min_distance);
+    eprintln!(
+        "force {force_x}, axis_only {axis_only}: distance {d}, {} iterations, min gap {}",
+        result.stats.newton_iterations, result.stats.min_distance
+    );
     (d, result.stats.intersecting_pairs, result.stats.newton_iterations)
 }
 

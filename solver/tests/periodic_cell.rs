@@ -82,7 +82,8 @@ fn cell_energy_derivatives_match_finite_differences() {
         qm[i] -= step;
         let fd = (objective.energy(&qp) - objective.energy(&qm)) / (2.0 * step);
         assert!((fd - gradient[i]).abs() <= 1e-4 * gradient.amax().max(1.0), "gradient {i}: {fd} vs {}", gradient[i]);
-        let column = (objective.energy_gradient_hessian(&qp).1 - objective.energy_gradient_hessian(&qm).1) / (2.0 * step);
+        let column =
+            (objective.energy_gradient_hessian(&qp).1 - objective.energy_gradient_hessian(&qm).1) / (2.0 * step);
         for j in 0..system.dofs() {
             assert!(
                 (column[j] - hessian[(j, i)]).abs() <= 1e-4 * hessian.amax().max(1.0),

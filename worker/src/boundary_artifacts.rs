@@ -44,11 +44,7 @@ mod tests {
     #[test]
     fn three_formats_describe_the_same_mesh() {
         let mesh = TriangleMesh {
-            vertices: vec![
-                Vector3::new(0.0, 0.0, 0.0),
-                Vector3::new(1.0, 0.0, 0.0),
-                Vector3::new(0.0, 1.0, 0.0),
-            ],
+            vertices: vec![Vector3::new(0.0, 0.0, 0.0), Vector3::new(1.0, 0.0, 0.0), Vector3::new(0.0, 1.0, 0.0)],
             triangles: vec![[0, 1, 2]],
         };
         let files = boundary_artifacts("bend", &mesh);

@@ -1,9 +1,7 @@
 //! Opening the queue database: SQLite in WAL mode, one writer connection, a read pool.
 
 use crate::error::QueueError;
-use sqlx::sqlite::{
-    SqliteConnectOptions, SqliteJournalMode, SqlitePool, SqlitePoolOptions, SqliteSynchronous,
-};
+use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePool, SqlitePoolOptions, SqliteSynchronous};
 use std::str::FromStr;
 use std::time::Duration;
 
@@ -24,14 +22,9 @@ pub struct Database {
 /// Parses `url`: `sqlite://path`, `sqlite:path` or a plain file path. In-memory databases
 /// are refused because the writer and the readers must see the same file.
 fn connect_options(url: &str) -> Result<SqliteConnectOptions, QueueError> {
-    let invalid = |message: &str| QueueError::InvalidUrl {
-        url: url.into(),
-        message: message.into(),
-    };
+    let invalid = |message: &str| QueueError::InvalidUrl { url: url.into(), message: message.into() };
     if url.contains(":memory:") || url.contains("mode=memory") {
-        return Err(invalid(
-            "in-memory databases are not supported; give a file",
-        ));
+        return Err(invalid("in-memory databases are not supported; give a file"));
     }
     if url.is_empty() {
         return Err(invalid("the URL is empty"));
@@ -112,18 +105,9 @@ mod tests {
 
     #[test]
     fn refuses_memory_and_foreign_urls() {
-        assert!(matches!(
-            connect_options("sqlite::memory:"),
-            Err(QueueError::InvalidUrl { .. })
-        ));
-        assert!(matches!(
-            connect_options("postgres://x/y"),
-            Err(QueueError::InvalidUrl { .. })
-        ));
-        assert!(matches!(
-            connect_options(""),
-            Err(QueueError::InvalidUrl { .. })
-        ));
+        assert!(matches!(connect_options("sqlite::memory:"), Err(QueueError::InvalidUrl { .. })));
+        assert!(matches!(connect_options("postgres://x/y"), Err(QueueError::InvalidUrl { .. })));
+        assert!(matches!(connect_options(""), Err(QueueError::InvalidUrl { .. })));
         assert!(connect_options("sqlite://some/file.db").is_ok());
         assert!(connect_options("some/file.db").is_ok());
     }

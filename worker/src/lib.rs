@@ -10,8 +10,8 @@ pub mod db;
 pub mod error;
 pub mod pipeline;
 pub mod pool;
-pub mod solver_pipeline;
 pub mod queue;
+pub mod solver_pipeline;
 pub mod time;
 pub mod trivial;
 

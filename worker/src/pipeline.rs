@@ -14,22 +14,11 @@ pub trait Pipeline: Send + Sync + 'static {
     fn validate_sampling(&self, sampling: &Value) -> Result<Value, Vec<FieldError>>;
     /// The probe jobs of `stage` (0, 1, …) given all finished results of earlier stages;
     /// an empty list means there is no such stage and the material is ready to finish.
-    fn plan(
-        &self,
-        spec: &Value,
-        sampling: &Value,
-        stage: u32,
-        earlier: &[ProbeOutcome],
-    ) -> Result<Vec<Value>, String>;
+    fn plan(&self, spec: &Value, sampling: &Value, stage: u32, earlier: &[ProbeOutcome]) -> Result<Vec<Value>, String>;
     /// Runs one probe job (CPU-heavy, blocking: call it on a blocking thread).
     fn run(&self, spec: &Value, job: &Value) -> Result<Value, String>;
     /// Builds the finished artifacts from all results (boundary meshes, limits, plots).
-    fn finish(
-        &self,
-        spec: &Value,
-        sampling: &Value,
-        results: &[ProbeOutcome],
-    ) -> Result<Vec<Artifact>, String>;
+    fn finish(&self, spec: &Value, sampling: &Value, results: &[ProbeOutcome]) -> Result<Vec<Artifact>, String>;
 }
 
 /// One problem with a submitted document: `field` is a dotted path into it (e.g.
@@ -43,10 +32,7 @@ pub struct FieldError {
 impl FieldError {
     /// A problem with `field`, described by `message`.
     pub fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
-        Self {
-            field: field.into(),
-            message: message.into(),
-        }
+        Self { field: field.into(), message: message.into() }
     }
 }
 

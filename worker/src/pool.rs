@@ -85,15 +85,8 @@ impl WorkerPool {
     pub fn start(queue: Queue, pipeline: Arc<dyn Pipeline>, config: PoolConfig) -> Self {
         let (stop, stopped) = watch::channel(false);
         let threads = config.threads;
-        let context = Arc::new(Context {
-            queue,
-            pipeline,
-            config,
-            inputs: Mutex::new(HashMap::new()),
-        });
-        let slots = (0..threads)
-            .map(|index| tokio::spawn(run_slot(context.clone(), index, stopped.clone())))
-            .collect();
+        let context = Arc::new(Context { queue, pipeline, config, inputs: Mutex::new(HashMap::new()) });
+        let slots = (0..threads).map(|index| tokio::spawn(run_slot(context.clone(), index, stopped.clone()))).collect();
         Self { stop, slots }
     }
 
@@ -119,11 +112,7 @@ async fn idle(stopped: &mut watch::Receiver<bool>, pause: Duration) {
     }
 }
 
-async fn run_slot(
-    context: Arc<Context>,
-    index: usize,
-    mut stopped: watch::Receiver<bool>,
-) -> PoolReport {
+async fn run_slot(context: Arc<Context>, index: usize, mut stopped: watch::Receiver<bool>) -> PoolReport {
     let owner = format!("{}#{index}", context.config.name);
     let lease_ms = i64::try_from(context.config.lease.as_millis()).unwrap_or(i64::MAX);
     let mut report = PoolReport::default();
@@ -176,33 +165,21 @@ fn execute(
 ) -> Result<JobOutput, String> {
     let (spec, sampling) = inputs;
     match job.kind {
-        JobKind::Plan => pipeline
-            .plan(spec, sampling, job.stage, outcomes)
-            .map(JobOutput::Plan),
+        JobKind::Plan => pipeline.plan(spec, sampling, job.stage, outcomes).map(JobOutput::Plan),
         JobKind::Probe => pipeline.run(spec, &job.payload).map(JobOutput::Probe),
-        JobKind::Finish => pipeline
-            .finish(spec, sampling, outcomes)
-            .map(JobOutput::Finish),
+        JobKind::Finish => pipeline.finish(spec, sampling, outcomes).map(JobOutput::Finish),
     }
 }
 
 /// Everything a blocking thread needs, loaded while still async.
-async fn prepare(
-    context: &Context,
-    job: &ClaimedJob,
-) -> Result<(Arc<(Value, Value)>, Vec<ProbeOutcome>), String> {
+async fn prepare(context: &Context, job: &ClaimedJob) -> Result<(Arc<(Value, Value)>, Vec<ProbeOutcome>), String> {
     let inputs = context
         .inputs(&job.material_id)
         .await
         .map_err(|e| e.to_string())?
         .ok_or_else(|| format!("material {} is not in the database", job.material_id))?;
     let outcomes = match job.kind {
-        JobKind::Plan => {
-            context
-                .queue
-                .outcomes(&job.material_id, Some(job.stage))
-                .await
-        }
+        JobKind::Plan => context.queue.outcomes(&job.material_id, Some(job.stage)).await,
         JobKind::Finish => context.queue.outcomes(&job.material_id, None).await,
         JobKind::Probe => Ok(Vec::new()),
     }
@@ -210,11 +187,7 @@ async fn prepare(
     Ok((inputs, outcomes))
 }
 
-async fn run_job(
-    context: &Arc<Context>,
-    job: ClaimedJob,
-    stopped: &mut watch::Receiver<bool>,
-) -> PoolReport {
+async fn run_job(context: &Arc<Context>, job: ClaimedJob, stopped: &mut watch::Receiver<bool>) -> PoolReport {
     let lease_ms = i64::try_from(context.config.lease.as_millis()).unwrap_or(i64::MAX);
     let result = match prepare(context, &job).await {
         Err(error) => Err(error),
@@ -222,9 +195,7 @@ async fn run_job(
             let mut work = {
                 let context = context.clone();
                 let job = job.clone();
-                tokio::task::spawn_blocking(move || {
-                    execute(context.pipeline.as_ref(), &job, &inputs, &outcomes)
-                })
+                tokio::task::spawn_blocking(move || execute(context.pipeline.as_ref(), &job, &inputs, &outcomes))
             };
             let mut beat = tokio::time::interval(context.config.lease / 3);
             beat.tick().await;
@@ -257,30 +228,17 @@ async fn run_job(
     };
     let now = now_millis();
     let stored = match result {
-        Ok(output) => context
-            .queue
-            .complete(&job, output, now)
-            .await
-            .map(|()| PoolReport {
-                completed: 1,
-                ..Default::default()
-            }),
-        Err(error) => context
-            .queue
-            .fail(&job, &error, now)
-            .await
-            .map(|()| PoolReport {
-                failed: 1,
-                ..Default::default()
-            }),
+        Ok(output) => {
+            context.queue.complete(&job, output, now).await.map(|()| PoolReport { completed: 1, ..Default::default() })
+        }
+        Err(error) => {
+            context.queue.fail(&job, &error, now).await.map(|()| PoolReport { failed: 1, ..Default::default() })
+        }
     };
     stored.unwrap_or_else(|error| {
         if !matches!(error, QueueError::LeaseLost { .. }) {
             tracing::warn!("could not store the outcome of job {}: {error}", job.id);
         }
-        PoolReport {
-            lost: 1,
-            ..Default::default()
-        }
+        PoolReport { lost: 1, ..Default::default() }
     })
 }

@@ -5,7 +5,9 @@ use crate::pipeline::{Artifact, FieldError, Pipeline, ProbeOutcome};
 use serde_json::Value;
 use solver::characterization::characterize;
 use solver::material::{Material, MaterialSpec};
-use solver::sampling::{level_probes, run_probe, uniaxial_probes, Probe, ProbeKind, ProbeSettings, ProbeValue, Sampling};
+use solver::sampling::{
+    level_probes, run_probe, uniaxial_probes, Probe, ProbeKind, ProbeSettings, ProbeValue, Sampling,
+};
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
@@ -65,9 +67,14 @@ fn outcomes(results: &[ProbeOutcome]) -> Vec<(Probe, Result<ProbeValue, String>)
 
 impl Pipeline for SolverPipeline {
     fn validate(&self, spec: &Value) -> Result<Value, Vec<FieldError>> {
-        let parsed = MaterialSpec::from_json(&spec.to_string()).map_err(|e| vec![FieldError::new("material", e.to_string())])?;
+        let parsed =
+            MaterialSpec::from_json(&spec.to_string()).map_err(|e| vec![FieldError::new("material", e.to_string())])?;
         parsed.validate().map_err(|errors| {
-            errors.0.into_iter().map(|e| FieldError::new(format!("material.{}", e.field), e.message)).collect::<Vec<_>>()
+            errors
+                .0
+                .into_iter()
+                .map(|e| FieldError::new(format!("material.{}", e.field), e.message))
+                .collect::<Vec<_>>()
         })?;
         serde_json::from_str(&parsed.to_json()).map_err(|e| vec![FieldError::new("material", e.to_string())])
     }
@@ -82,7 +89,13 @@ impl Pipeline for SolverPipeline {
         serde_json::to_value(parsed).map_err(|e| vec![FieldError::new("sampling", e.to_string())])
     }
 
-    fn plan(&self, _spec: &Value, sampling: &Value, stage: u32, earlier: &[ProbeOutcome]) -> Result<Vec<Value>, String> {
+    fn plan(
+        &self,
+        _spec: &Value,
+        sampling: &Value,
+        stage: u32,
+        earlier: &[ProbeOutcome],
+    ) -> Result<Vec<Value>, String> {
         let sampling = sampling_of(sampling)?;
         let probes = match stage {
             0 => uniaxial_probes(&sampling),

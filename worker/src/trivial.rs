@@ -43,11 +43,7 @@ fn bounded_integer(
             _ => {
                 errors.push(FieldError::new(
                     field,
-                    format!(
-                        "must be an integer from {} to {}",
-                        range.start(),
-                        range.end()
-                    ),
+                    format!("must be an integer from {} to {}", range.start(), range.end()),
                 ));
                 default
             }
@@ -65,20 +61,8 @@ fn octahedron(radius: f64) -> TriangleMesh {
         Vector3::new(0.0, 0.0, -radius),
     ];
     // Counter-clockwise seen from outside, so normals point away from the origin.
-    let triangles = vec![
-        [0, 2, 4],
-        [2, 1, 4],
-        [1, 3, 4],
-        [3, 0, 4],
-        [2, 0, 5],
-        [1, 2, 5],
-        [3, 1, 5],
-        [0, 3, 5],
-    ];
-    TriangleMesh {
-        vertices,
-        triangles,
-    }
+    let triangles = vec![[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4], [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]];
+    TriangleMesh { vertices, triangles }
 }
 
 fn circle_svg(radius: f64) -> String {
@@ -101,10 +85,7 @@ impl Pipeline for TrivialPipeline {
 
     fn validate_sampling(&self, sampling: &Value) -> Result<Value, Vec<FieldError>> {
         let Some(fields) = sampling.as_object() else {
-            return Err(vec![FieldError::new(
-                "",
-                "the sampling must be a JSON object",
-            )]);
+            return Err(vec![FieldError::new("", "the sampling must be a JSON object")]);
         };
         let mut errors = Vec::new();
         for name in fields.keys() {
@@ -129,18 +110,12 @@ impl Pipeline for TrivialPipeline {
         stage: u32,
         _earlier: &[ProbeOutcome],
     ) -> Result<Vec<Value>, String> {
-        let count = |field: &str| {
-            sampling[field]
-                .as_u64()
-                .ok_or_else(|| format!("sampling.{field} is not canonical"))
-        };
+        let count = |field: &str| sampling[field].as_u64().ok_or_else(|| format!("sampling.{field} is not canonical"));
         let (jobs, stages, work_ms) = (count("jobs")?, count("stages")?, count("work_ms")?);
         if u64::from(stage) >= stages {
             return Ok(Vec::new());
         }
-        Ok((0..jobs)
-            .map(|index| json!({ "stage": stage, "index": index, "work_ms": work_ms }))
-            .collect())
+        Ok((0..jobs).map(|index| json!({ "stage": stage, "index": index, "work_ms": work_ms })).collect())
     }
 
     fn run(&self, _spec: &Value, job: &Value) -> Result<Value, String> {
@@ -151,19 +126,11 @@ impl Pipeline for TrivialPipeline {
         Ok(json!({ "echo": job }))
     }
 
-    fn finish(
-        &self,
-        _spec: &Value,
-        _sampling: &Value,
-        results: &[ProbeOutcome],
-    ) -> Result<Vec<Artifact>, String> {
+    fn finish(&self, _spec: &Value, _sampling: &Value, results: &[ProbeOutcome]) -> Result<Vec<Artifact>, String> {
         if results.is_empty() {
             return Err("no probe results to build boundaries from".into());
         }
-        let succeeded = results
-            .iter()
-            .filter(|outcome| outcome.result.is_ok())
-            .count();
+        let succeeded = results.iter().filter(|outcome| outcome.result.is_ok()).count();
         let fraction = succeeded as f64 / results.len() as f64;
         let mesh = octahedron(fraction);
         let mut artifacts = boundary_artifacts("stretch", &mesh);
@@ -195,9 +162,8 @@ mod tests {
     fn sampling_defaults_and_errors() {
         let canonical = TrivialPipeline.validate_sampling(&json!({})).unwrap();
         assert_eq!(canonical, json!({ "jobs": 8, "stages": 2, "work_ms": 0 }));
-        let errors = TrivialPipeline
-            .validate_sampling(&json!({ "jobs": 0, "stages": "two", "colour": 1 }))
-            .unwrap_err();
+        let errors =
+            TrivialPipeline.validate_sampling(&json!({ "jobs": 0, "stages": "two", "colour": 1 })).unwrap_err();
         let fields: Vec<&str> = errors.iter().map(|e| e.field.as_str()).collect();
         assert_eq!(fields, ["colour", "jobs", "stages"]);
         assert!(TrivialPipeline.validate(&json!([1])).is_err());
@@ -206,32 +172,15 @@ mod tests {
     #[test]
     fn plans_the_requested_stages_then_none() {
         let sampling = json!({ "jobs": 3, "stages": 2, "work_ms": 0 });
-        assert_eq!(
-            TrivialPipeline
-                .plan(&json!({}), &sampling, 1, &[])
-                .unwrap()
-                .len(),
-            3
-        );
-        assert!(TrivialPipeline
-            .plan(&json!({}), &sampling, 2, &[])
-            .unwrap()
-            .is_empty());
+        assert_eq!(TrivialPipeline.plan(&json!({}), &sampling, 1, &[]).unwrap().len(), 3);
+        assert!(TrivialPipeline.plan(&json!({}), &sampling, 2, &[]).unwrap().is_empty());
     }
 
     #[test]
     fn finish_scales_the_octahedron_by_the_success_fraction() {
-        let ok = ProbeOutcome {
-            job: json!(1),
-            result: Ok(json!(1)),
-        };
-        let failed = ProbeOutcome {
-            job: json!(2),
-            result: Err("x".into()),
-        };
-        let artifacts = TrivialPipeline
-            .finish(&json!({}), &json!({}), &[ok, failed])
-            .unwrap();
+        let ok = ProbeOutcome { job: json!(1), result: Ok(json!(1)) };
+        let failed = ProbeOutcome { job: json!(2), result: Err("x".into()) };
+        let artifacts = TrivialPipeline.finish(&json!({}), &json!({}), &[ok, failed]).unwrap();
         assert_eq!(artifacts.len(), 8);
         let stretch: Value = serde_json::from_slice(&artifacts[2].body).unwrap();
         assert_eq!(stretch["vertices"][0], json!([0.5, 0.0, 0.0]));

@@ -13,37 +13,18 @@ use worker::time::now_millis;
 use worker::{Database, Pipeline, PoolConfig, Queue, QueueConfig, WorkerPool};
 
 async fn open(db: &ScratchDb) -> Queue {
-    Queue::new(
-        Database::open(&db.url()).await.unwrap(),
-        QueueConfig {
-            backoff_base_ms: 10,
-            ..QueueConfig::default()
-        },
-    )
+    Queue::new(Database::open(&db.url()).await.unwrap(), QueueConfig { backoff_base_ms: 10, ..QueueConfig::default() })
 }
 
 fn pool_config(threads: usize, name: &str) -> PoolConfig {
-    PoolConfig {
-        poll_interval: Duration::from_millis(5),
-        name: name.into(),
-        ..PoolConfig::new(threads)
-    }
+    PoolConfig { poll_interval: Duration::from_millis(5), name: name.into(), ..PoolConfig::new(threads) }
 }
 
 async fn submit(queue: &Queue, name: &str, jobs: u64, stages: u64) -> String {
     let pipeline = FakePipeline::default();
-    let spec = pipeline
-        .validate(&json!({ "size": 1.0, "name": name }))
-        .unwrap();
-    let sampling = pipeline
-        .validate_sampling(&json!({ "jobs": jobs, "stages": stages }))
-        .unwrap();
-    queue
-        .submit(&spec, &sampling, now_millis())
-        .await
-        .unwrap()
-        .material
-        .id
+    let spec = pipeline.validate(&json!({ "size": 1.0, "name": name })).unwrap();
+    let sampling = pipeline.validate_sampling(&json!({ "jobs": jobs, "stages": stages })).unwrap();
+    queue.submit(&spec, &sampling, now_millis()).await.unwrap().material.id
 }
 
 async fn wait_until_terminal(queue: &Queue, id: &str, limit: Duration) -> MaterialState {
@@ -74,11 +55,7 @@ async fn counts(queue: &Queue, id: &str) -> (i64, i64, i64) {
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
 async fn two_pools_transition_every_stage_exactly_once() {
     let db = ScratchDb::new("pools");
-    let pipeline = Arc::new(FakePipeline {
-        failing: vec![3],
-        sleep: Duration::from_millis(1),
-        ..Default::default()
-    });
+    let pipeline = Arc::new(FakePipeline { failing: vec![3], sleep: Duration::from_millis(1), ..Default::default() });
     let (first, second) = (open(&db).await, open(&db).await);
     let names = ["a", "b", "c", "d"];
     let mut ids = Vec::new();
@@ -90,10 +67,7 @@ async fn two_pools_transition_every_stage_exactly_once() {
         WorkerPool::start(second.clone(), pipeline.clone(), pool_config(3, "two")),
     ];
     for id in &ids {
-        assert_eq!(
-            wait_until_terminal(&first, id, Duration::from_secs(60)).await,
-            MaterialState::Done
-        );
+        assert_eq!(wait_until_terminal(&first, id, Duration::from_secs(60)).await, MaterialState::Done);
     }
     let mut completed = 0;
     for pool in pools {
@@ -103,11 +77,7 @@ async fn two_pools_transition_every_stage_exactly_once() {
     }
     for (name, id) in names.iter().zip(&ids) {
         for stage in 0..=3 {
-            assert_eq!(
-                pipeline.calls(&format!("plan{stage}:\"{name}\"")),
-                1,
-                "{name} stage {stage}"
-            );
+            assert_eq!(pipeline.calls(&format!("plan{stage}:\"{name}\"")), 1, "{name} stage {stage}");
         }
         assert_eq!(pipeline.calls(&format!("finish:\"{name}\"")), 1);
         assert_eq!(counts(&first, id).await.0, 36);
@@ -123,35 +93,15 @@ async fn two_pools_transition_every_stage_exactly_once() {
 async fn heartbeats_keep_a_long_job_leased() {
     let db = ScratchDb::new("longjob");
     let queue = open(&db).await;
-    let pipeline = Arc::new(FakePipeline {
-        sleep: Duration::from_millis(700),
-        ..Default::default()
-    });
+    let pipeline = Arc::new(FakePipeline { sleep: Duration::from_millis(700), ..Default::default() });
     let id = submit(&queue, "long", 1, 1).await;
-    let short_lease = PoolConfig {
-        lease: Duration::from_millis(300),
-        ..pool_config(1, "one")
-    };
+    let short_lease = PoolConfig { lease: Duration::from_millis(300), ..pool_config(1, "one") };
     let pools = [
         WorkerPool::start(queue.clone(), pipeline.clone(), short_lease.clone()),
-        WorkerPool::start(
-            open(&db).await,
-            pipeline.clone(),
-            PoolConfig {
-                name: "two".into(),
-                ..short_lease
-            },
-        ),
+        WorkerPool::start(open(&db).await, pipeline.clone(), PoolConfig { name: "two".into(), ..short_lease }),
     ];
-    assert_eq!(
-        wait_until_terminal(&queue, &id, Duration::from_secs(20)).await,
-        MaterialState::Done
-    );
-    assert_eq!(
-        counts(&queue, &id).await.2,
-        1,
-        "nobody reclaimed a job whose lease was renewed"
-    );
+    assert_eq!(wait_until_terminal(&queue, &id, Duration::from_secs(20)).await, MaterialState::Done);
+    assert_eq!(counts(&queue, &id).await.2, 1, "nobody reclaimed a job whose lease was renewed");
     for pool in pools {
         assert_eq!(pool.shutdown().await.lost, 0);
     }
@@ -161,15 +111,9 @@ async fn heartbeats_keep_a_long_job_leased() {
 async fn shutdown_releases_jobs_that_outlast_the_grace_period() {
     let db = ScratchDb::new("release");
     let queue = open(&db).await;
-    let pipeline = Arc::new(FakePipeline {
-        sleep: Duration::from_secs(2),
-        ..Default::default()
-    });
+    let pipeline = Arc::new(FakePipeline { sleep: Duration::from_secs(2), ..Default::default() });
     let id = submit(&queue, "slow", 2, 1).await;
-    let config = PoolConfig {
-        shutdown_grace: Duration::from_millis(50),
-        ..pool_config(2, "one")
-    };
+    let config = PoolConfig { shutdown_grace: Duration::from_millis(50), ..pool_config(2, "one") };
     let pool = WorkerPool::start(queue.clone(), pipeline, config);
     let start = Instant::now();
     while queue.material(&id).await.unwrap().unwrap().progress.running < 2 {
@@ -179,25 +123,15 @@ async fn shutdown_releases_jobs_that_outlast_the_grace_period() {
     let report = pool.shutdown().await;
     assert_eq!(report.released, 2);
     let material = queue.material(&id).await.unwrap().unwrap();
-    assert_eq!(
-        (material.progress.running, material.progress.queued),
-        (0, 2)
-    );
-    assert_eq!(
-        counts(&queue, &id).await.2,
-        1,
-        "a released claim is given back (only the plan's claim counts)"
-    );
+    assert_eq!((material.progress.running, material.progress.queued), (0, 2));
+    assert_eq!(counts(&queue, &id).await.2, 1, "a released claim is given back (only the plan's claim counts)");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn shutdown_waits_for_jobs_within_the_grace_period() {
     let db = ScratchDb::new("graceful");
     let queue = open(&db).await;
-    let pipeline = Arc::new(FakePipeline {
-        sleep: Duration::from_millis(300),
-        ..Default::default()
-    });
+    let pipeline = Arc::new(FakePipeline { sleep: Duration::from_millis(300), ..Default::default() });
     let id = submit(&queue, "short", 1, 1).await;
     let pool = WorkerPool::start(queue.clone(), pipeline, pool_config(1, "one"));
     while queue.material(&id).await.unwrap().unwrap().progress.running < 1 {
@@ -211,17 +145,11 @@ async fn shutdown_waits_for_jobs_within_the_grace_period() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_restarted_pool_resumes_on_the_same_database() {
     let db = ScratchDb::new("restart");
-    let pipeline = Arc::new(FakePipeline {
-        sleep: Duration::from_millis(20),
-        ..Default::default()
-    });
+    let pipeline = Arc::new(FakePipeline { sleep: Duration::from_millis(20), ..Default::default() });
     let id = {
         let queue = open(&db).await;
         let id = submit(&queue, "resume", 10, 2).await;
-        let config = PoolConfig {
-            shutdown_grace: Duration::ZERO,
-            ..pool_config(1, "first")
-        };
+        let config = PoolConfig { shutdown_grace: Duration::ZERO, ..pool_config(1, "first") };
         let pool = WorkerPool::start(queue.clone(), pipeline.clone(), config);
         while queue.material(&id).await.unwrap().unwrap().progress.done < 3 {
             tokio::time::sleep(Duration::from_millis(5)).await;
@@ -234,10 +162,7 @@ async fn a_restarted_pool_resumes_on_the_same_database() {
     let before = queue.material(&id).await.unwrap().unwrap();
     assert!(before.status == MaterialState::Running && before.progress.done >= 3);
     let pool = WorkerPool::start(queue.clone(), pipeline, pool_config(2, "second"));
-    assert_eq!(
-        wait_until_terminal(&queue, &id, Duration::from_secs(30)).await,
-        MaterialState::Done
-    );
+    assert_eq!(wait_until_terminal(&queue, &id, Duration::from_secs(30)).await, MaterialState::Done);
     assert_eq!(counts(&queue, &id).await.1, 20);
     pool.shutdown().await;
 }

@@ -14,21 +14,13 @@ async fn queue(db: &ScratchDb, config: QueueConfig) -> Queue {
 }
 
 fn config() -> QueueConfig {
-    QueueConfig {
-        max_attempts: 3,
-        backoff_base_ms: 100,
-        backoff_max_ms: 10_000,
-    }
+    QueueConfig { max_attempts: 3, backoff_base_ms: 100, backoff_max_ms: 10_000 }
 }
 
 async fn submit(queue: &Queue, jobs: u64, stages: u64) -> String {
     let pipeline = FakePipeline::default();
-    let spec = pipeline
-        .validate(&json!({ "size": 2.0, "name": "a" }))
-        .unwrap();
-    let sampling = pipeline
-        .validate_sampling(&json!({ "jobs": jobs, "stages": stages }))
-        .unwrap();
+    let spec = pipeline.validate(&json!({ "size": 2.0, "name": "a" })).unwrap();
+    let sampling = pipeline.validate_sampling(&json!({ "jobs": jobs, "stages": stages })).unwrap();
     queue.submit(&spec, &sampling, 0).await.unwrap().material.id
 }
 
@@ -36,16 +28,11 @@ async fn submit(queue: &Queue, jobs: u64, stages: u64) -> String {
 async fn plan(queue: &Queue, job: &ClaimedJob, jobs: u64, stages: u64, now: i64) {
     assert_eq!(job.kind, JobKind::Plan);
     let probes: Vec<Value> = if u64::from(job.stage) < stages {
-        (0..jobs)
-            .map(|i| json!({ "stage": job.stage, "i": i }))
-            .collect()
+        (0..jobs).map(|i| json!({ "stage": job.stage, "i": i })).collect()
     } else {
         Vec::new()
     };
-    queue
-        .complete(job, JobOutput::Plan(probes), now)
-        .await
-        .unwrap();
+    queue.complete(job, JobOutput::Plan(probes), now).await.unwrap();
 }
 
 #[tokio::test]
@@ -55,28 +42,17 @@ async fn expired_lease_is_reclaimed_and_the_stale_holder_is_refused() {
     submit(&queue, 2, 1).await;
     let first = queue.claim("a", LEASE, 0).await.unwrap().unwrap();
     assert_eq!(first.attempt, 1);
-    assert!(
-        queue.claim("b", LEASE, 999).await.unwrap().is_none(),
-        "lease still valid"
-    );
+    assert!(queue.claim("b", LEASE, 999).await.unwrap().is_none(), "lease still valid");
     let second = queue.claim("b", LEASE, 1_000).await.unwrap().unwrap();
     assert_eq!((second.id, second.attempt), (first.id, 2));
     assert_ne!(second.lease_token, first.lease_token);
-    let stale = queue
-        .complete(&first, JobOutput::Plan(vec![json!({"i": 0})]), 1_001)
-        .await;
+    let stale = queue.complete(&first, JobOutput::Plan(vec![json!({"i": 0})]), 1_001).await;
     assert!(matches!(stale, Err(QueueError::LeaseLost { .. })));
-    assert!(matches!(
-        queue.heartbeat(&first, LEASE, 1_001).await,
-        Err(QueueError::LeaseLost { .. })
-    ));
+    assert!(matches!(queue.heartbeat(&first, LEASE, 1_001).await, Err(QueueError::LeaseLost { .. })));
     // The refused completion changed nothing: no probes were planned.
     assert!(queue.claim("c", LEASE, 1_002).await.unwrap().is_none());
     plan(&queue, &second, 2, 1, 1_003).await;
-    assert_eq!(
-        queue.claim("c", LEASE, 1_004).await.unwrap().unwrap().kind,
-        JobKind::Probe
-    );
+    assert_eq!(queue.claim("c", LEASE, 1_004).await.unwrap().unwrap().kind, JobKind::Probe);
 }
 
 #[tokio::test]
@@ -101,24 +77,11 @@ async fn failures_back_off_then_fail_with_the_error_kept() {
     for attempt in 1..=3 {
         let probe = queue.claim("a", LEASE, now).await.unwrap().unwrap();
         assert_eq!((probe.kind, probe.attempt), (JobKind::Probe, attempt));
-        queue
-            .fail(&probe, &format!("diverged {attempt}"), now)
-            .await
-            .unwrap();
+        queue.fail(&probe, &format!("diverged {attempt}"), now).await.unwrap();
         let delay = config().backoff_ms(attempt);
         if attempt < 3 {
-            assert!(
-                queue
-                    .claim("a", LEASE, now + delay - 1)
-                    .await
-                    .unwrap()
-                    .is_none(),
-                "backoff honoured"
-            );
-            assert_eq!(
-                queue.material(&id).await.unwrap().unwrap().progress.queued,
-                1
-            );
+            assert!(queue.claim("a", LEASE, now + delay - 1).await.unwrap().is_none(), "backoff honoured");
+            assert_eq!(queue.material(&id).await.unwrap().unwrap().progress.queued, 1);
         }
         now += delay;
     }
@@ -147,11 +110,7 @@ async fn stages_run_in_order_and_finish_stores_artifacts() {
         let output = match job.kind {
             JobKind::Plan => {
                 let earlier = queue.outcomes(&id, Some(job.stage)).await.unwrap();
-                JobOutput::Plan(
-                    pipeline
-                        .plan(&spec, &sampling, job.stage, &earlier)
-                        .unwrap(),
-                )
+                JobOutput::Plan(pipeline.plan(&spec, &sampling, job.stage, &earlier).unwrap())
             }
             JobKind::Probe => JobOutput::Probe(pipeline.run(&spec, &job.payload).unwrap()),
             JobKind::Finish => {
@@ -160,50 +119,25 @@ async fn stages_run_in_order_and_finish_stores_artifacts() {
             }
         };
         if job.kind == JobKind::Probe && now == 1 {
-            assert_eq!(
-                queue.material(&id).await.unwrap().unwrap().status,
-                MaterialState::Running
-            );
+            assert_eq!(queue.material(&id).await.unwrap().unwrap().status, MaterialState::Running);
         }
         queue.complete(&job, output, now).await.unwrap();
         now += 1;
     }
     use JobKind::*;
-    assert_eq!(
-        kinds,
-        [
-            (Plan, 0),
-            (Probe, 0),
-            (Probe, 0),
-            (Plan, 1),
-            (Probe, 1),
-            (Probe, 1),
-            (Plan, 2),
-            (Finish, 2)
-        ]
-    );
+    assert_eq!(kinds, [(Plan, 0), (Probe, 0), (Probe, 0), (Plan, 1), (Probe, 1), (Probe, 1), (Plan, 2), (Finish, 2)]);
     let material = queue.material(&id).await.unwrap().unwrap();
     assert_eq!(material.status, MaterialState::Done);
     assert_eq!((material.progress.total, material.progress.done), (4, 4));
     let limits = queue.artifact(&id, "limits.json").await.unwrap().unwrap();
-    assert_eq!(
-        serde_json::from_slice::<Value>(&limits.body).unwrap(),
-        json!({"ok": 4, "total": 4})
-    );
+    assert_eq!(serde_json::from_slice::<Value>(&limits.body).unwrap(), json!({"ok": 4, "total": 4}));
     assert!(queue.artifact(&id, "nope.obj").await.unwrap().is_none());
 }
 
 #[tokio::test]
 async fn a_plan_that_keeps_failing_fails_the_material() {
     let db = ScratchDb::new("planfail");
-    let queue = queue(
-        &db,
-        QueueConfig {
-            max_attempts: 1,
-            ..config()
-        },
-    )
-    .await;
+    let queue = queue(&db, QueueConfig { max_attempts: 1, ..config() }).await;
     let id = submit(&queue, 1, 1).await;
     let job = queue.claim("a", LEASE, 0).await.unwrap().unwrap();
     queue.fail(&job, "planning refused", 0).await.unwrap();
@@ -216,21 +150,11 @@ async fn a_plan_that_keeps_failing_fails_the_material() {
 #[tokio::test]
 async fn leases_lost_on_every_attempt_end_in_failure() {
     let db = ScratchDb::new("exhausted");
-    let queue = queue(
-        &db,
-        QueueConfig {
-            max_attempts: 2,
-            ..config()
-        },
-    )
-    .await;
+    let queue = queue(&db, QueueConfig { max_attempts: 2, ..config() }).await;
     let id = submit(&queue, 1, 1).await;
     queue.claim("a", LEASE, 0).await.unwrap().unwrap();
     queue.claim("b", LEASE, LEASE).await.unwrap().unwrap();
-    assert!(
-        queue.claim("c", LEASE, 2 * LEASE).await.unwrap().is_none(),
-        "no third attempt"
-    );
+    assert!(queue.claim("c", LEASE, 2 * LEASE).await.unwrap().is_none(), "no third attempt");
     assert_eq!(queue.fail_exhausted_leases(2 * LEASE).await.unwrap(), 1);
     let material = queue.material(&id).await.unwrap().unwrap();
     assert_eq!(material.status, MaterialState::Failed);
@@ -245,24 +169,14 @@ async fn cancel_removes_queued_jobs_and_refuses_running_ones() {
     let planner = queue.claim("a", LEASE, 0).await.unwrap().unwrap();
     plan(&queue, &planner, 3, 1, 0).await;
     let running = queue.claim("a", LEASE, 1).await.unwrap().unwrap();
-    let CancelOutcome::Cancelled(material) = queue.cancel(&id, 2).await.unwrap() else {
-        panic!("not cancelled")
-    };
+    let CancelOutcome::Cancelled(material) = queue.cancel(&id, 2).await.unwrap() else { panic!("not cancelled") };
     assert_eq!(material.status, MaterialState::Cancelled);
     assert_eq!(material.progress.total, 0);
-    let refused = queue
-        .complete(&running, JobOutput::Probe(json!(1)), 3)
-        .await;
+    let refused = queue.complete(&running, JobOutput::Probe(json!(1)), 3).await;
     assert!(matches!(refused, Err(QueueError::LeaseLost { .. })));
     assert!(queue.claim("b", LEASE, 10_000).await.unwrap().is_none());
-    assert!(matches!(
-        queue.cancel(&id, 4).await.unwrap(),
-        CancelOutcome::Cancelled(_)
-    ));
-    assert_eq!(
-        queue.cancel("0123", 4).await.unwrap(),
-        CancelOutcome::NotFound
-    );
+    assert!(matches!(queue.cancel(&id, 4).await.unwrap(), CancelOutcome::Cancelled(_)));
+    assert_eq!(queue.cancel("0123", 4).await.unwrap(), CancelOutcome::NotFound);
 }
 
 #[tokio::test]

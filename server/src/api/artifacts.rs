@@ -77,34 +77,21 @@ pub fn choose_format(format: Option<&str>, accept: Option<&str>) -> Result<MeshF
 
 /// Serves artifact `name` of material `id`: 404 unknown id, 409 not done yet.
 async fn serve_artifact(state: &AppState, id: &str, name: &str) -> Result<Response, ApiError> {
-    let status = state
-        .queue
-        .status(id)
-        .await?
-        .ok_or_else(|| ApiError::unknown_material(id))?;
+    let status = state.queue.status(id).await?.ok_or_else(|| ApiError::unknown_material(id))?;
     if status != MaterialState::Done {
         return Err(ApiError::new(
             StatusCode::CONFLICT,
             "not_ready",
-            format!(
-                "material {id} is {}; results exist once it is done",
-                status.as_str()
-            ),
+            format!("material {id} is {}; results exist once it is done", status.as_str()),
         )
         .with_field("id"));
     }
-    let artifact = state.queue.artifact(id, name).await?.ok_or_else(|| {
-        ApiError::new(
-            StatusCode::NOT_FOUND,
-            "not_found",
-            format!("material {id} has no {name}"),
-        )
-    })?;
-    Ok((
-        [(header::CONTENT_TYPE, artifact.content_type)],
-        artifact.body,
-    )
-        .into_response())
+    let artifact = state
+        .queue
+        .artifact(id, name)
+        .await?
+        .ok_or_else(|| ApiError::new(StatusCode::NOT_FOUND, "not_found", format!("material {id} has no {name}")))?;
+    Ok(([(header::CONTENT_TYPE, artifact.content_type)], artifact.body).into_response())
 }
 
 /// `GET /v1/materials/{id}/boundaries/{space}?format=obj|ply|json` (or by `Accept`).
@@ -136,18 +123,12 @@ pub async fn boundary(
 }
 
 /// `GET /v1/materials/{id}/limits`: directional limits as JSON.
-pub async fn limits(
-    State(state): State<AppState>,
-    Path(id): Path<String>,
-) -> Result<Response, ApiError> {
+pub async fn limits(State(state): State<AppState>, Path(id): Path<String>) -> Result<Response, ApiError> {
     serve_artifact(&state, &id, "limits.json").await
 }
 
 /// `GET /v1/materials/{id}/limits.svg`: the polar plots.
-pub async fn limits_svg(
-    State(state): State<AppState>,
-    Path(id): Path<String>,
-) -> Result<Response, ApiError> {
+pub async fn limits_svg(State(state): State<AppState>, Path(id): Path<String>) -> Result<Response, ApiError> {
     serve_artifact(&state, &id, "limits.svg").await
 }
 
@@ -157,23 +138,11 @@ mod tests {
 
     #[test]
     fn format_query_wins_then_accept_order_then_json() {
-        assert_eq!(
-            choose_format(Some("ply"), Some("model/obj")).unwrap(),
-            MeshFormat::Ply
-        );
-        assert_eq!(
-            choose_format(None, Some("text/html, model/obj;q=0.9, application/json")).unwrap(),
-            MeshFormat::Obj
-        );
+        assert_eq!(choose_format(Some("ply"), Some("model/obj")).unwrap(), MeshFormat::Ply);
+        assert_eq!(choose_format(None, Some("text/html, model/obj;q=0.9, application/json")).unwrap(), MeshFormat::Obj);
         assert_eq!(choose_format(None, None).unwrap(), MeshFormat::Json);
         assert_eq!(choose_format(None, Some("*/*")).unwrap(), MeshFormat::Json);
-        assert_eq!(
-            choose_format(Some("stl"), None).unwrap_err().status,
-            StatusCode::BAD_REQUEST
-        );
-        assert_eq!(
-            choose_format(None, Some("image/png")).unwrap_err().status,
-            StatusCode::NOT_ACCEPTABLE
-        );
+        assert_eq!(choose_format(Some("stl"), None).unwrap_err().status, StatusCode::BAD_REQUEST);
+        assert_eq!(choose_format(None, Some("image/png")).unwrap_err().status, StatusCode::NOT_ACCEPTABLE);
     }
 }

@@ -9,28 +9,16 @@ use axum::response::Response;
 
 /// Compares two byte strings in time independent of where they differ.
 fn same_secret(given: &[u8], expected: &[u8]) -> bool {
-    given.len() == expected.len()
-        && given
-            .iter()
-            .zip(expected)
-            .fold(0u8, |acc, (a, b)| acc | (a ^ b))
-            == 0
+    given.len() == expected.len() && given.iter().zip(expected).fold(0u8, |acc, (a, b)| acc | (a ^ b)) == 0
 }
 
 /// When the server has a token (`DIM_API_TOKEN`), every request other than GET/HEAD/OPTIONS
 /// must carry `Authorization: Bearer <token>`; otherwise 401 `unauthorized`.
-pub async fn require_token(
-    State(state): State<AppState>,
-    request: Request,
-    next: Next,
-) -> Result<Response, ApiError> {
+pub async fn require_token(State(state): State<AppState>, request: Request, next: Next) -> Result<Response, ApiError> {
     let Some(expected) = state.token.as_deref() else {
         return Ok(next.run(request).await);
     };
-    if matches!(
-        *request.method(),
-        Method::GET | Method::HEAD | Method::OPTIONS
-    ) {
+    if matches!(*request.method(), Method::GET | Method::HEAD | Method::OPTIONS) {
         return Ok(next.run(request).await);
     }
     let given = request
@@ -39,15 +27,11 @@ pub async fn require_token(
         .and_then(|value| value.to_str().ok())
         .and_then(|value| value.strip_prefix("Bearer "));
     match given {
-        Some(token) if same_secret(token.as_bytes(), expected.as_bytes()) => {
-            Ok(next.run(request).await)
+        Some(token) if same_secret(token.as_bytes(), expected.as_bytes()) => Ok(next.run(request).await),
+        Some(_) => {
+            Err(ApiError::new(StatusCode::UNAUTHORIZED, "unauthorized", "wrong bearer token")
+                .with_field("Authorization"))
         }
-        Some(_) => Err(ApiError::new(
-            StatusCode::UNAUTHORIZED,
-            "unauthorized",
-            "wrong bearer token",
-        )
-        .with_field("Authorization")),
         None => Err(ApiError::new(
             StatusCode::UNAUTHORIZED,
             "unauthorized",

@@ -21,13 +21,7 @@ pub struct ApiError {
 impl ApiError {
     /// An error without a field.
     pub fn new(status: StatusCode, code: &'static str, message: impl Into<String>) -> Self {
-        Self {
-            status,
-            code,
-            message: message.into(),
-            field: None,
-            details: Vec::new(),
-        }
+        Self { status, code, message: message.into(), field: None, details: Vec::new() }
     }
 
     /// Names the offending field.
@@ -38,20 +32,12 @@ impl ApiError {
 
     /// 404 for a material id that is not stored.
     pub fn unknown_material(id: &str) -> Self {
-        Self::new(
-            StatusCode::NOT_FOUND,
-            "not_found",
-            format!("no material with id {id:?}"),
-        )
-        .with_field("id")
+        Self::new(StatusCode::NOT_FOUND, "not_found", format!("no material with id {id:?}")).with_field("id")
     }
 
     /// 422 listing every problem the pipeline found; `field` is the first one's.
     pub fn invalid(details: Vec<FieldError>) -> Self {
-        let first = details
-            .first()
-            .cloned()
-            .unwrap_or_else(|| FieldError::new("", "is invalid"));
+        let first = details.first().cloned().unwrap_or_else(|| FieldError::new("", "is invalid"));
         Self {
             status: StatusCode::UNPROCESSABLE_ENTITY,
             code: "invalid_input",
@@ -68,30 +54,20 @@ impl From<QueueError> for ApiError {
     fn from(error: QueueError) -> Self {
         tracing::error!("queue error: {error}");
         match error {
-            QueueError::Database(sqlx::Error::PoolTimedOut) => Self::new(
-                StatusCode::SERVICE_UNAVAILABLE,
-                "busy",
-                "the database is busy; retry shortly",
-            ),
-            _ => Self::new(
-                StatusCode::INTERNAL_SERVER_ERROR,
-                "internal",
-                "internal error; see the server log",
-            ),
+            QueueError::Database(sqlx::Error::PoolTimedOut) => {
+                Self::new(StatusCode::SERVICE_UNAVAILABLE, "busy", "the database is busy; retry shortly")
+            }
+            _ => Self::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", "internal error; see the server log"),
         }
     }
 }
 
 impl IntoResponse for ApiError {
     fn into_response(self) -> Response {
-        let mut body =
-            json!({ "error": { "code": self.code, "message": self.message, "field": self.field } });
+        let mut body = json!({ "error": { "code": self.code, "message": self.message, "field": self.field } });
         if !self.details.is_empty() {
-            let details: Vec<_> = self
-                .details
-                .iter()
-                .map(|d| json!({ "field": d.field, "message": d.message }))
-                .collect();
+            let details: Vec<_> =
+                self.details.iter().map(|d| json!({ "field": d.field, "message": d.message })).collect();
             body["error"]["details"] = json!(details);
         }
         (self.status, Json(body)).into_response()

@@ -17,14 +17,8 @@ use serde::de::DeserializeOwned;
 pub struct JsonBody<T>(pub T);
 
 fn is_json(content_type: &str) -> bool {
-    let essence = content_type
-        .split(';')
-        .next()
-        .unwrap_or("")
-        .trim()
-        .to_ascii_lowercase();
-    essence == "application/json"
-        || (essence.starts_with("application/") && essence.ends_with("+json"))
+    let essence = content_type.split(';').next().unwrap_or("").trim().to_ascii_lowercase();
+    essence == "application/json" || (essence.starts_with("application/") && essence.ends_with("+json"))
 }
 
 impl<S, T> FromRequest<S> for JsonBody<T>
@@ -35,11 +29,7 @@ where
     type Rejection = ApiError;
 
     async fn from_request(request: Request, state: &S) -> Result<Self, Self::Rejection> {
-        let content_type = request
-            .headers()
-            .get(header::CONTENT_TYPE)
-            .and_then(|v| v.to_str().ok())
-            .unwrap_or("");
+        let content_type = request.headers().get(header::CONTENT_TYPE).and_then(|v| v.to_str().ok()).unwrap_or("");
         if !is_json(content_type) {
             return Err(ApiError::new(
                 StatusCode::UNSUPPORTED_MEDIA_TYPE,
@@ -48,23 +38,13 @@ where
             )
             .with_field("Content-Type"));
         }
-        let bytes = Bytes::from_request(request, state)
-            .await
-            .map_err(|rejection| {
-                if rejection.status() == StatusCode::PAYLOAD_TOO_LARGE {
-                    ApiError::new(
-                        StatusCode::PAYLOAD_TOO_LARGE,
-                        "body_too_large",
-                        rejection.body_text(),
-                    )
-                } else {
-                    ApiError::new(
-                        StatusCode::BAD_REQUEST,
-                        "unreadable_body",
-                        rejection.body_text(),
-                    )
-                }
-            })?;
+        let bytes = Bytes::from_request(request, state).await.map_err(|rejection| {
+            if rejection.status() == StatusCode::PAYLOAD_TOO_LARGE {
+                ApiError::new(StatusCode::PAYLOAD_TOO_LARGE, "body_too_large", rejection.body_text())
+            } else {
+                ApiError::new(StatusCode::BAD_REQUEST, "unreadable_body", rejection.body_text())
+            }
+        })?;
         parse(&bytes).map(JsonBody)
     }
 }
@@ -72,11 +52,7 @@ where
 /// Parses `bytes`, telling syntax errors (400) from shape errors (422).
 pub fn parse<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
     if let Err(error) = serde_json::from_slice::<serde::de::IgnoredAny>(bytes) {
-        return Err(ApiError::new(
-            StatusCode::BAD_REQUEST,
-            "malformed_json",
-            format!("the body is not JSON: {error}"),
-        ));
+        return Err(ApiError::new(StatusCode::BAD_REQUEST, "malformed_json", format!("the body is not JSON: {error}")));
     }
     let mut deserializer = serde_json::Deserializer::from_slice(bytes);
     serde_path_to_error::deserialize(&mut deserializer).map_err(|error| {
@@ -116,45 +92,14 @@ mod tests {
 
     #[test]
     fn syntax_errors_are_400_and_shape_errors_422_with_the_path() {
-        assert_eq!(
-            parse::<Body>(b"{\"spec\": ").unwrap_err().status,
-            StatusCode::BAD_REQUEST
-        );
-        assert_eq!(
-            parse::<Body>(b"{\"spec\": {\"size\": NaN}}")
-                .unwrap_err()
-                .code,
-            "malformed_json"
-        );
+        assert_eq!(parse::<Body>(b"{\"spec\": ").unwrap_err().status, StatusCode::BAD_REQUEST);
+        assert_eq!(parse::<Body>(b"{\"spec\": {\"size\": NaN}}").unwrap_err().code, "malformed_json");
         let wrong = parse::<Body>(b"{\"spec\": {\"size\": \"big\"}}").unwrap_err();
-        assert_eq!(
-            (wrong.status, wrong.field.as_deref()),
-            (StatusCode::UNPROCESSABLE_ENTITY, Some("spec.size"))
-        );
-        assert_eq!(
-            parse::<Body>(b"{\"spec\": {\"size\": 1}, \"x\": 1}")
-                .unwrap_err()
-                .code,
-            "wrong_type"
-        );
-        assert_eq!(
-            parse::<Body>(b"{\"spec\": {}}")
-                .unwrap_err()
-                .field
-                .as_deref(),
-            Some("spec.size")
-        );
-        assert_eq!(
-            parse::<Body>(b"{}").unwrap_err().field.as_deref(),
-            Some("spec")
-        );
-        assert_eq!(
-            parse::<Body>(b"{\"spec\": {\"size\": 1}}")
-                .unwrap()
-                .spec
-                .size,
-            1.0
-        );
+        assert_eq!((wrong.status, wrong.field.as_deref()), (StatusCode::UNPROCESSABLE_ENTITY, Some("spec.size")));
+        assert_eq!(parse::<Body>(b"{\"spec\": {\"size\": 1}, \"x\": 1}").unwrap_err().code, "wrong_type");
+        assert_eq!(parse::<Body>(b"{\"spec\": {}}").unwrap_err().field.as_deref(), Some("spec.size"));
+        assert_eq!(parse::<Body>(b"{}").unwrap_err().field.as_deref(), Some("spec"));
+        assert_eq!(parse::<Body>(b"{\"spec\": {\"size\": 1}}").unwrap().spec.size, 1.0);
         assert!(is_json("application/json; charset=utf-8") && !is_json("text/plain"));
     }
 }

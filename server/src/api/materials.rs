@@ -52,20 +52,10 @@ async fn validate(state: &AppState, request: SubmitRequest) -> Result<(Value, Va
     let pipeline = state.pipeline.clone();
     let sampling = request.sampling.unwrap_or_else(|| json!({}));
     let spec = request.spec;
-    let checked = tokio::task::spawn_blocking(move || {
-        (
-            pipeline.validate(&spec),
-            pipeline.validate_sampling(&sampling),
-        )
-    })
-    .await
-    .map_err(|_| {
-        ApiError::new(
-            StatusCode::INTERNAL_SERVER_ERROR,
-            "internal",
-            "validation panicked",
-        )
-    })?;
+    let checked =
+        tokio::task::spawn_blocking(move || (pipeline.validate(&spec), pipeline.validate_sampling(&sampling)))
+            .await
+            .map_err(|_| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", "validation panicked"))?;
     match checked {
         (Ok(spec), Ok(sampling)) => Ok((spec, sampling)),
         (spec, sampling) => {
@@ -104,18 +94,9 @@ pub async fn submit(
 ) -> Result<Response, ApiError> {
     let (spec, sampling) = validate(&state, request).await?;
     let submitted = state.queue.submit(&spec, &sampling, now_millis()).await?;
-    let status = if submitted.created {
-        StatusCode::ACCEPTED
-    } else {
-        StatusCode::OK
-    };
+    let status = if submitted.created { StatusCode::ACCEPTED } else { StatusCode::OK };
     let location = material_url(&submitted.material.id);
-    Ok((
-        status,
-        [(header::LOCATION, location)],
-        Json(view(&submitted.material)),
-    )
-        .into_response())
+    Ok((status, [(header::LOCATION, location)], Json(view(&submitted.material))).into_response())
 }
 
 /// `GET /v1/materials?limit=N`: the newest materials first.
@@ -133,52 +114,33 @@ pub async fn list(
     }
     let limit = match params.get("limit") {
         None => DEFAULT_LIST_LIMIT,
-        Some(text) => text
-            .parse::<u32>()
-            .ok()
-            .filter(|n| (1..=MAX_LIST_LIMIT).contains(n))
-            .ok_or_else(|| {
-                ApiError::new(
-                    StatusCode::BAD_REQUEST,
-                    "invalid_parameter",
-                    format!("limit must be an integer from 1 to {MAX_LIST_LIMIT}"),
-                )
-                .with_field("limit")
-            })?,
+        Some(text) => text.parse::<u32>().ok().filter(|n| (1..=MAX_LIST_LIMIT).contains(n)).ok_or_else(|| {
+            ApiError::new(
+                StatusCode::BAD_REQUEST,
+                "invalid_parameter",
+                format!("limit must be an integer from 1 to {MAX_LIST_LIMIT}"),
+            )
+            .with_field("limit")
+        })?,
     };
     let materials = state.queue.materials(limit).await?;
-    Ok(Json(
-        json!({ "materials": materials.iter().map(view).collect::<Vec<_>>() }),
-    ))
+    Ok(Json(json!({ "materials": materials.iter().map(view).collect::<Vec<_>>() })))
 }
 
 /// `GET /v1/materials/{id}`.
-pub async fn show(
-    State(state): State<AppState>,
-    Path(id): Path<String>,
-) -> Result<Json<Value>, ApiError> {
-    let material = state
-        .queue
-        .material(&id)
-        .await?
-        .ok_or_else(|| ApiError::unknown_material(&id))?;
+pub async fn show(State(state): State<AppState>, Path(id): Path<String>) -> Result<Json<Value>, ApiError> {
+    let material = state.queue.material(&id).await?.ok_or_else(|| ApiError::unknown_material(&id))?;
     Ok(Json(view(&material)))
 }
 
 /// `DELETE /v1/materials/{id}`: cancels; 409 when it is done or failed already.
-pub async fn cancel(
-    State(state): State<AppState>,
-    Path(id): Path<String>,
-) -> Result<Json<Value>, ApiError> {
+pub async fn cancel(State(state): State<AppState>, Path(id): Path<String>) -> Result<Json<Value>, ApiError> {
     match state.queue.cancel(&id, now_millis()).await? {
         CancelOutcome::Cancelled(material) => Ok(Json(view(&material))),
         CancelOutcome::Finished(material) => Err(ApiError::new(
             StatusCode::CONFLICT,
             "finished",
-            format!(
-                "material {id} is {} and cannot be cancelled",
-                material.status.as_str()
-            ),
+            format!("material {id} is {} and cannot be cancelled", material.status.as_str()),
         )
         .with_field("id")),
         CancelOutcome::NotFound => Err(ApiError::unknown_material(&id)),

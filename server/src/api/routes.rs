@@ -45,11 +45,7 @@ where
     H: Handler<T, AppState>,
     T: 'static,
 {
-    Route {
-        verb,
-        path,
-        handler: on(verb.filter(), handler),
-    }
+    Route { verb, path, handler: on(verb.filter(), handler) }
 }
 
 /// Every route the API serves.
@@ -60,16 +56,8 @@ pub fn route_table() -> Vec<Route> {
         route(Verb::Get, "/v1/materials", materials::list),
         route(Verb::Get, "/v1/materials/{id}", materials::show),
         route(Verb::Delete, "/v1/materials/{id}", materials::cancel),
-        route(
-            Verb::Get,
-            "/v1/materials/{id}/boundaries/{space}",
-            artifacts::boundary,
-        ),
+        route(Verb::Get, "/v1/materials/{id}/boundaries/{space}", artifacts::boundary),
         route(Verb::Get, "/v1/materials/{id}/limits", artifacts::limits),
-        route(
-            Verb::Get,
-            "/v1/materials/{id}/limits.svg",
-            artifacts::limits_svg,
-        ),
+        route(Verb::Get, "/v1/materials/{id}/limits.svg", artifacts::limits_svg),
     ]
 }

@@ -36,27 +36,16 @@ impl Reply {
     pub fn error(&self) -> (String, Option<String>) {
         let body = self.json();
         let error = &body["error"];
-        assert!(
-            error["message"].as_str().is_some_and(|m| !m.is_empty()),
-            "{body}"
-        );
-        (
-            error["code"].as_str().unwrap().to_owned(),
-            error["field"].as_str().map(str::to_owned),
-        )
+        assert!(error["message"].as_str().is_some_and(|m| !m.is_empty()), "{body}");
+        (error["code"].as_str().unwrap().to_owned(), error["field"].as_str().map(str::to_owned))
     }
 }
 
 fn dechunk(mut body: &[u8]) -> Vec<u8> {
     let mut out = Vec::new();
     loop {
-        let line_end = body
-            .windows(2)
-            .position(|w| w == b"\r\n")
-            .expect("chunk size line");
-        let size =
-            usize::from_str_radix(std::str::from_utf8(&body[..line_end]).unwrap().trim(), 16)
-                .unwrap();
+        let line_end = body.windows(2).position(|w| w == b"\r\n").expect("chunk size line");
+        let size = usize::from_str_radix(std::str::from_utf8(&body[..line_end]).unwrap().trim(), 16).unwrap();
         body = &body[line_end + 2..];
         if size == 0 {
             return out;
@@ -67,13 +56,7 @@ fn dechunk(mut body: &[u8]) -> Vec<u8> {
 }
 
 /// Sends one request (`Connection: close`) and reads the whole reply.
-pub async fn send(
-    addr: SocketAddr,
-    method: &str,
-    path: &str,
-    headers: &[(&str, &str)],
-    body: Option<&[u8]>,
-) -> Reply {
+pub async fn send(addr: SocketAddr, method: &str, path: &str, headers: &[(&str, &str)], body: Option<&[u8]>) -> Reply {
     let mut stream = tokio::net::TcpStream::connect(addr).await.expect("connect");
     let mut head = format!("{method} {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n");
     for (name, value) in headers {
@@ -90,36 +73,19 @@ pub async fn send(
     }
     let mut raw = Vec::new();
     let _ = stream.read_to_end(&mut raw).await;
-    let split = raw
-        .windows(4)
-        .position(|w| w == b"\r\n\r\n")
-        .expect("a complete response head");
+    let split = raw.windows(4).position(|w| w == b"\r\n\r\n").expect("a complete response head");
     let head = String::from_utf8_lossy(&raw[..split]).to_string();
     let mut lines = head.split("\r\n");
-    let status = lines
-        .next()
-        .unwrap()
-        .split(' ')
-        .nth(1)
-        .unwrap()
-        .parse()
-        .unwrap();
+    let status = lines.next().unwrap().split(' ').nth(1).unwrap().parse().unwrap();
     let headers: HashMap<String, String> = lines
         .filter_map(|line| line.split_once(':'))
         .map(|(k, v)| (k.trim().to_ascii_lowercase(), v.trim().to_owned()))
         .collect();
     let mut body = raw[split + 4..].to_vec();
-    if headers
-        .get("transfer-encoding")
-        .is_some_and(|te| te.contains("chunked"))
-    {
+    if headers.get("transfer-encoding").is_some_and(|te| te.contains("chunked")) {
         body = dechunk(&body);
     }
-    Reply {
-        status,
-        headers,
-        body,
-    }
+    Reply { status, headers, body }
 }
 
 pub async fn get(addr: SocketAddr, path: &str) -> Reply {
@@ -132,30 +98,15 @@ pub async fn post_json(addr: SocketAddr, path: &str, body: &Value, token: Option
     if let Some(auth) = &auth {
         headers.push(("Authorization", auth.as_str()));
     }
-    send(
-        addr,
-        "POST",
-        path,
-        &headers,
-        Some(body.to_string().as_bytes()),
-    )
-    .await
+    send(addr, "POST", path, &headers, Some(body.to_string().as_bytes())).await
 }
 
 /// Starts a server on a free loopback port with `threads` pool threads.
-pub async fn serve(
-    db_url: &str,
-    threads: usize,
-    pipeline: Arc<dyn Pipeline>,
-    token: Option<&str>,
-) -> RunningServer {
+pub async fn serve(db_url: &str, threads: usize, pipeline: Arc<dyn Pipeline>, token: Option<&str>) -> RunningServer {
     let config = ServerConfig {
         addr: "127.0.0.1:0".parse().unwrap(),
         db_url: db_url.into(),
-        queue: QueueConfig {
-            backoff_base_ms: 10,
-            ..QueueConfig::default()
-        },
+        queue: QueueConfig { backoff_base_ms: 10, ..QueueConfig::default() },
         pool: PoolConfig {
             poll_interval: Duration::from_millis(5),
             shutdown_grace: Duration::ZERO,
@@ -170,20 +121,11 @@ pub async fn serve(
 pub fn parse_ply(text: &str) -> (Vec<[f64; 3]>, Vec<[usize; 3]>) {
     let (header, data) = text.split_once("end_header\n").expect("PLY header");
     let count = |element: &str| -> usize {
-        header
-            .lines()
-            .find_map(|l| l.strip_prefix(&format!("element {element} ")))
-            .unwrap()
-            .parse()
-            .unwrap()
+        header.lines().find_map(|l| l.strip_prefix(&format!("element {element} "))).unwrap().parse().unwrap()
     };
     let (vertices, faces) = (count("vertex"), count("face"));
     let mut lines = data.lines();
-    let numbers = |line: &str| -> Vec<f64> {
-        line.split_whitespace()
-            .map(|t| t.parse().unwrap())
-            .collect()
-    };
+    let numbers = |line: &str| -> Vec<f64> { line.split_whitespace().map(|t| t.parse().unwrap()).collect() };
     let v = (0..vertices)
         .map(|_| {
             let n = numbers(lines.next().unwrap());
@@ -201,11 +143,7 @@ pub fn parse_ply(text: &str) -> (Vec<[f64; 3]>, Vec<[usize; 3]>) {
 }
 
 /// Polls a material until `status` is terminal; returns every progress.done seen and the last body.
-pub async fn poll_until_terminal(
-    addr: SocketAddr,
-    location: &str,
-    limit: Duration,
-) -> (Vec<u64>, Value) {
+pub async fn poll_until_terminal(addr: SocketAddr, location: &str, limit: Duration) -> (Vec<u64>, Value) {
     let start = std::time::Instant::now();
     let mut seen = Vec::new();
     loop {

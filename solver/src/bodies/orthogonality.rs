@@ -7,10 +7,7 @@ use nalgebra::{Matrix3, SMatrix, SVector};
 /// 9 entries of `A` ordered as columns `[a1, a2, a3]` (the last 9 body dofs).
 ///
 /// `stiffness_volume` is `κ·V` (N/mm² · mm³ = N·mm).
-pub fn orthogonality_potential(
-    a: &Matrix3<f64>,
-    stiffness_volume: f64,
-) -> (f64, SVector<f64, 9>, SMatrix<f64, 9, 9>) {
+pub fn orthogonality_potential(a: &Matrix3<f64>, stiffness_volume: f64) -> (f64, SVector<f64, 9>, SMatrix<f64, 9, 9>) {
     let cols = [a.column(0).into_owned(), a.column(1).into_owned(), a.column(2).into_owned()];
     // G_ij = a_i·a_j − δ_ij, the deviation of AᵀA from the identity.
     let mut g = Matrix3::zeros();

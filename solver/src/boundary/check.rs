@@ -41,14 +41,8 @@ impl BoundaryMesh {
                 self.space.units()
             )));
         }
-        if let Some(index) = self
-            .points
-            .iter()
-            .position(|p| !p.iter().all(|c| c.is_finite()))
-        {
-            return Err(invalid(format!(
-                "sample point {index} has a non-finite coordinate"
-            )));
+        if let Some(index) = self.points.iter().position(|p| !p.iter().all(|c| c.is_finite())) {
+            return Err(invalid(format!("sample point {index} has a non-finite coordinate")));
         }
         if self.vertices.len() < 4 || self.triangles.len() < 4 {
             return Err(invalid(format!(
@@ -57,14 +51,8 @@ impl BoundaryMesh {
                 self.triangles.len()
             )));
         }
-        if let Some(index) = self
-            .vertices
-            .iter()
-            .position(|p| !p.iter().all(|c| c.is_finite()))
-        {
-            return Err(invalid(format!(
-                "vertex {index} has a non-finite coordinate"
-            )));
+        if let Some(index) = self.vertices.iter().position(|p| !p.iter().all(|c| c.is_finite())) {
+            return Err(invalid(format!("vertex {index} has a non-finite coordinate")));
         }
         self.check_topology()?;
         self.check_geometry()
@@ -75,9 +63,7 @@ impl BoundaryMesh {
         let mut directed: HashMap<(usize, usize), usize> = HashMap::new();
         for (index, t) in self.triangles.iter().enumerate() {
             if t.iter().any(|&v| v >= self.vertices.len()) {
-                return Err(invalid(format!(
-                    "triangle {index} refers to a vertex that does not exist"
-                )));
+                return Err(invalid(format!("triangle {index} refers to a vertex that does not exist")));
             }
             if t[0] == t[1] || t[1] == t[2] || t[2] == t[0] {
                 return Err(invalid(format!("triangle {index} repeats a vertex")));
@@ -93,10 +79,7 @@ impl BoundaryMesh {
                 }
             }
         }
-        if let Some(((a, b), index)) = directed
-            .iter()
-            .find(|(&(a, b), _)| !directed.contains_key(&(b, a)))
-        {
+        if let Some(((a, b), index)) = directed.iter().find(|(&(a, b), _)| !directed.contains_key(&(b, a))) {
             return Err(invalid(format!(
                 "edge ({a}, {b}) of triangle {index} has no opposite triangle: the mesh is not closed"
             )));
@@ -112,14 +95,9 @@ impl BoundaryMesh {
         let mut total_angle = 0.0;
         for (index, t) in self.triangles.iter().enumerate() {
             let [a, b, c] = t.map(|i| &self.vertices[i]);
-            let longest = (b - a)
-                .norm_squared()
-                .max((c - b).norm_squared())
-                .max((a - c).norm_squared());
+            let longest = (b - a).norm_squared().max((c - b).norm_squared()).max((a - c).norm_squared());
             if (b - a).cross(&(c - a)).norm() <= DEGENERATE_RATIO * longest {
-                return Err(invalid(format!(
-                    "triangle {index} is degenerate (zero area)"
-                )));
+                return Err(invalid(format!("triangle {index} is degenerate (zero area)")));
             }
             if orientation(a, b, c, &origin) <= 0.0 {
                 return Err(invalid(format!(
@@ -131,9 +109,7 @@ impl BoundaryMesh {
         }
         let turns = total_angle / (4.0 * std::f64::consts::PI);
         if (turns - 1.0).abs() > 1e-6 {
-            return Err(invalid(format!(
-                "the surface winds {turns:.6} times around the origin instead of once"
-            )));
+            return Err(invalid(format!("the surface winds {turns:.6} times around the origin instead of once")));
         }
         Ok(())
     }

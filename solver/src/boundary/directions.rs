@@ -23,31 +23,21 @@ pub(super) struct Directions {
 }
 
 /// Per-axis range (max − min) of the points; an error names an axis with no range.
-pub(super) fn axis_ranges(
-    points: &[Vector3<f64>],
-    axes: &[String; 3],
-) -> Result<Vector3<f64>, BoundaryError> {
+pub(super) fn axis_ranges(points: &[Vector3<f64>], axes: &[String; 3]) -> Result<Vector3<f64>, BoundaryError> {
     let mut range = Vector3::zeros();
     for k in 0..3 {
-        let (low, high) = points
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-                (lo.min(p[k]), hi.max(p[k]))
-            });
+        let (low, high) =
+            points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p[k]), hi.max(p[k])));
         range[k] = high - low;
         if range[k] <= 0.0 {
-            return Err(BoundaryError::ZeroRange {
-                axis: axes[k].clone(),
-            });
+            return Err(BoundaryError::ZeroRange { axis: axes[k].clone() });
         }
     }
     Ok(range)
 }
 
 fn cell_of(direction: &Vector3<f64>) -> [i64; 3] {
-    direction
-        .map(|c| (c / DIRECTION_TOLERANCE).floor() as i64)
-        .into()
+    direction.map(|c| (c / DIRECTION_TOLERANCE).floor() as i64).into()
 }
 
 /// Unit directions of `points / range` (component-wise), duplicates merged. Points

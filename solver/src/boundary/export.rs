@@ -6,10 +6,7 @@ use serde_json::{json, Value};
 
 impl BoundaryMesh {
     fn triangle_mesh(&self) -> TriangleMesh {
-        TriangleMesh {
-            vertices: self.vertices.clone(),
-            triangles: self.triangles.clone(),
-        }
+        TriangleMesh { vertices: self.vertices.clone(), triangles: self.triangles.clone() }
     }
 
     fn description(&self) -> String {
@@ -25,11 +22,7 @@ impl BoundaryMesh {
 
     /// Wavefront OBJ text, with a leading comment naming the space, axes and units.
     pub fn to_obj(&self) -> String {
-        format!(
-            "# {}\n{}",
-            self.description(),
-            write_obj(&self.triangle_mesh(), &[])
-        )
+        format!("# {}\n{}", self.description(), write_obj(&self.triangle_mesh(), &[]))
     }
 
     /// ASCII PLY text, with a header comment naming the space, axes and units.
@@ -37,10 +30,7 @@ impl BoundaryMesh {
         let body = write_ply(&self.triangle_mesh());
         // A PLY comment line belongs right after the format line.
         match body.split_once("format ascii 1.0\n") {
-            Some((head, rest)) => format!(
-                "{head}format ascii 1.0\ncomment {}\n{rest}",
-                self.description()
-            ),
+            Some((head, rest)) => format!("{head}format ascii 1.0\ncomment {}\n{rest}", self.description()),
             None => body,
         }
     }
@@ -63,8 +53,8 @@ impl BoundaryMesh {
 
     /// Reads the JSON of [`BoundaryMesh::to_json`] and checks the mesh.
     pub fn from_json(value: &Value) -> Result<Self, BoundaryError> {
-        let mesh: BoundaryMesh = serde_json::from_value(value.clone())
-            .map_err(|e| BoundaryError::Json(e.to_string()))?;
+        let mesh: BoundaryMesh =
+            serde_json::from_value(value.clone()).map_err(|e| BoundaryError::Json(e.to_string()))?;
         mesh.check()?;
         Ok(mesh)
     }

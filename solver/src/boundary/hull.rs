@@ -15,22 +15,13 @@ pub(super) enum HullError {
 }
 
 fn coord(p: &Vector3<f64>) -> Coord3D<f64> {
-    Coord3D {
-        x: p.x,
-        y: p.y,
-        z: p.z,
-    }
+    Coord3D { x: p.x, y: p.y, z: p.z }
 }
 
 /// Exact orientation of `d` against the triangle (a, b, c): positive when `d` lies on
 /// the side the counter-clockwise normal points away from (inside an outward face),
 /// negative when `d` is outside, zero when coplanar.
-pub(super) fn orientation(
-    a: &Vector3<f64>,
-    b: &Vector3<f64>,
-    c: &Vector3<f64>,
-    d: &Vector3<f64>,
-) -> f64 {
+pub(super) fn orientation(a: &Vector3<f64>, b: &Vector3<f64>, c: &Vector3<f64>, d: &Vector3<f64>) -> f64 {
     orient3d(coord(a), coord(b), coord(c), coord(d))
 }
 
@@ -54,11 +45,7 @@ impl<'a> Builder<'a> {
         for k in 0..3 {
             self.edges.insert((corners[k], corners[(k + 1) % 3]), id);
         }
-        self.faces.push(Face {
-            corners,
-            alive: true,
-            outside: Vec::new(),
-        });
+        self.faces.push(Face { corners, alive: true, outside: Vec::new() });
         id
     }
 
@@ -106,11 +93,7 @@ impl<'a> Builder<'a> {
         if !face_ref.alive {
             return None;
         }
-        face_ref
-            .outside
-            .iter()
-            .copied()
-            .max_by(|&p, &q| self.height(face, p).total_cmp(&self.height(face, q)))
+        face_ref.outside.iter().copied().max_by(|&p, &q| self.height(face, p).total_cmp(&self.height(face, q)))
     }
 
     /// Adds `apex`, a point outside `face`: removes every face that sees it and
@@ -147,10 +130,7 @@ impl<'a> Builder<'a> {
         for &id in &visible {
             orphans.extend(self.remove_face(id));
         }
-        let created: Vec<usize> = horizon
-            .iter()
-            .map(|&(a, b)| self.add_face([a, b, apex]))
-            .collect();
+        let created: Vec<usize> = horizon.iter().map(|&(a, b)| self.add_face([a, b, apex])).collect();
         for point in orphans {
             if point != apex {
                 self.assign(point, &created);
@@ -161,12 +141,7 @@ impl<'a> Builder<'a> {
 }
 
 fn farthest_from<F: Fn(&Vector3<f64>) -> f64>(points: &[Vector3<f64>], measure: F) -> (usize, f64) {
-    points
-        .iter()
-        .enumerate()
-        .map(|(i, p)| (i, measure(p)))
-        .max_by(|x, y| x.1.total_cmp(&y.1))
-        .unwrap_or((0, 0.0))
+    points.iter().enumerate().map(|(i, p)| (i, measure(p))).max_by(|x, y| x.1.total_cmp(&y.1)).unwrap_or((0, 0.0))
 }
 
 /// The first tetrahedron: two far-apart points, the point farthest from their line
@@ -179,9 +154,7 @@ fn initial_tetrahedron(points: &[Vector3<f64>]) -> Result<[usize; 4], HullError>
     let (i1, d1) = farthest_from(points, |p| (p - points[i0]).norm());
     let axis = points[i1] - points[i0];
     let (i2, d2) = farthest_from(points, |p| axis.cross(&(p - points[i0])).norm());
-    let (i3, d3) = farthest_from(points, |p| {
-        orientation(&points[i0], &points[i1], &points[i2], p).abs()
-    });
+    let (i3, d3) = farthest_from(points, |p| orientation(&points[i0], &points[i1], &points[i2], p).abs());
     if d1 == 0.0 || d2 == 0.0 || d3 == 0.0 {
         return Err(HullError::Flat);
     }
@@ -197,17 +170,11 @@ fn initial_tetrahedron(points: &[Vector3<f64>]) -> Result<[usize; 4], HullError>
 /// without being needed as a corner, appear in no triangle.
 pub(super) fn convex_hull(points: &[Vector3<f64>]) -> Result<Vec<[usize; 3]>, HullError> {
     let [a, b, c, d] = initial_tetrahedron(points)?;
-    let mut builder = Builder {
-        points,
-        faces: Vec::new(),
-        edges: HashMap::new(),
-    };
+    let mut builder = Builder { points, faces: Vec::new(), edges: HashMap::new() };
     // With orientation(a, b, c, d) > 0 these four faces all face away from the
     // fourth corner (each is an even permutation of (a, b, c, d)).
-    let first: Vec<usize> = [[a, b, c], [a, d, b], [b, d, c], [c, d, a]]
-        .into_iter()
-        .map(|f| builder.add_face(f))
-        .collect();
+    let first: Vec<usize> =
+        [[a, b, c], [a, d, b], [b, d, c], [c, d, a]].into_iter().map(|f| builder.add_face(f)).collect();
     for point in 0..points.len() {
         if ![a, b, c, d].contains(&point) {
             builder.assign(point, &first);
@@ -219,12 +186,7 @@ pub(super) fn convex_hull(points: &[Vector3<f64>]) -> Result<Vec<[usize; 3]>, Hu
             pending.extend(builder.expand(face, apex));
         }
     }
-    Ok(builder
-        .faces
-        .iter()
-        .filter(|f| f.alive)
-        .map(|f| f.corners)
-        .collect())
+    Ok(builder.faces.iter().filter(|f| f.alive).map(|f| f.corners).collect())
 }
 
 #[cfg(test)]
@@ -238,9 +200,7 @@ mod tests {
                 *edges.entry((t[k], t[(k + 1) % 3])).or_insert(0) += 1;
             }
         }
-        let closed = edges
-            .iter()
-            .all(|(&(a, b), &n)| n == 1 && edges.get(&(b, a)) == Some(&1));
+        let closed = edges.iter().all(|(&(a, b), &n)| n == 1 && edges.get(&(b, a)) == Some(&1));
         let convex = triangles.iter().all(|t| {
             let [a, b, c] = t.map(|i| &points[i]);
             points.iter().all(|p| orientation(a, b, c, p) >= 0.0)
@@ -250,9 +210,8 @@ mod tests {
 
     #[test]
     fn cube_corners_and_centre() {
-        let mut points: Vec<Vector3<f64>> = (0..8)
-            .map(|i| Vector3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64))
-            .collect();
+        let mut points: Vec<Vector3<f64>> =
+            (0..8).map(|i| Vector3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64)).collect();
         points.push(Vector3::new(0.5, 0.5, 0.5));
         let triangles = convex_hull(&points).unwrap();
         assert_eq!(triangles.len(), 12);
@@ -265,14 +224,10 @@ mod tests {
         // A fixed linear congruential sequence: reproducible pseudo-random points.
         let mut state = 12345u64;
         let mut next = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         };
-        let points: Vec<Vector3<f64>> = (0..500)
-            .map(|_| Vector3::new(next(), next(), next()))
-            .collect();
+        let points: Vec<Vector3<f64>> = (0..500).map(|_| Vector3::new(next(), next(), next())).collect();
         let triangles = convex_hull(&points).unwrap();
         assert!(is_closed_and_convex(&points, &triangles));
     }

@@ -83,9 +83,7 @@ pub struct BoundaryMesh {
 /// Why a point set gives no boundary mesh, or a mesh is not a valid boundary.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum BoundaryError {
-    #[error(
-        "a boundary needs at least 4 points with distinct directions from the origin, got {found}"
-    )]
+    #[error("a boundary needs at least 4 points with distinct directions from the origin, got {found}")]
     TooFewPoints { found: usize },
     #[error("point {index} has a non-finite coordinate")]
     NotFinite { index: usize },
@@ -116,9 +114,7 @@ fn validate_points(points: &[Vector3<f64>]) -> Result<(), BoundaryError> {
         }
     }
     if points.len() < 4 {
-        return Err(BoundaryError::TooFewPoints {
-            found: points.len(),
-        });
+        return Err(BoundaryError::TooFewPoints { found: points.len() });
     }
     Ok(())
 }
@@ -154,18 +150,13 @@ fn check_origin_inside(unit: &[Vector3<f64>], hull: &[[usize; 3]]) -> Result<(),
 
 /// Triangulates sampled boundary points of one strain space (coordinates in the
 /// space's units) into a checked [`BoundaryMesh`] (paper §3.3, DESIGN §4).
-pub fn build_boundary(
-    space: StrainSpace,
-    points: &[Vector3<f64>],
-) -> Result<BoundaryMesh, BoundaryError> {
+pub fn build_boundary(space: StrainSpace, points: &[Vector3<f64>]) -> Result<BoundaryMesh, BoundaryError> {
     validate_points(points)?;
     let axes = space.axes();
     let range = directions::axis_ranges(points, &axes)?;
     let directions = directions::distinct_directions(points, &range);
     if directions.unit.len() < 4 {
-        return Err(BoundaryError::TooFewPoints {
-            found: directions.unit.len(),
-        });
+        return Err(BoundaryError::TooFewPoints { found: directions.unit.len() });
     }
     let hull = hull::convex_hull(&directions.unit).map_err(|_| BoundaryError::Flat)?;
     check_origin_inside(&directions.unit, &hull)?;

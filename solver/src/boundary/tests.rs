@@ -18,21 +18,13 @@ fn fibonacci_directions(n: usize) -> Vec<Vector3<f64>> {
 }
 
 fn ellipsoid(centre: Vector3<f64>, semi_axes: Vector3<f64>, n: usize) -> Vec<Vector3<f64>> {
-    fibonacci_directions(n)
-        .iter()
-        .map(|u| centre + u.component_mul(&semi_axes))
-        .collect()
+    fibonacci_directions(n).iter().map(|u| centre + u.component_mul(&semi_axes)).collect()
 }
 
 /// An `m × m` grid on each face of the box [low, high]: with `on_edges`, the grid
 /// spans the whole face (edges and corners repeat); otherwise it takes the cell
 /// centres, so no sample lies on a box edge.
-fn box_surface(
-    low: Vector3<f64>,
-    high: Vector3<f64>,
-    m: usize,
-    on_edges: bool,
-) -> Vec<Vector3<f64>> {
+fn box_surface(low: Vector3<f64>, high: Vector3<f64>, m: usize, on_edges: bool) -> Vec<Vector3<f64>> {
     let fraction = |i: usize| {
         if on_edges {
             i as f64 / (m - 1) as f64
@@ -87,10 +79,7 @@ fn assert_valid(mesh: &BoundaryMesh) {
 }
 
 fn relative_volume_errors(exact: f64, meshes: &[BoundaryMesh]) -> Vec<f64> {
-    meshes
-        .iter()
-        .map(|m| (m.volume() - exact).abs() / exact)
-        .collect()
+    meshes.iter().map(|m| (m.volume() - exact).abs() / exact).collect()
 }
 
 #[test]
@@ -116,10 +105,7 @@ fn sphere_meshes_are_valid_and_converge() {
 
 #[test]
 fn box_meshes_are_valid_and_converge() {
-    let (low, high) = (
-        Vector3::new(-0.02, -0.03, -0.01),
-        Vector3::new(0.05, 0.04, 0.012),
-    );
+    let (low, high) = (Vector3::new(-0.02, -0.03, -0.01), Vector3::new(0.05, 0.04, 0.012));
     let size = high - low;
     let exact = size.x * size.y * size.z;
     let sizes = [4, 8, 16];
@@ -156,10 +142,7 @@ fn anisotropic_ellipsoid_meshes_are_valid_and_converge() {
         .collect();
     for mesh in &meshes {
         assert_valid(mesh);
-        assert_eq!(
-            (mesh.axes.clone(), mesh.units.as_str()),
-            (StrainSpace::Bend.axes(), "1/mm")
-        );
+        assert_eq!((mesh.axes.clone(), mesh.units.as_str()), (StrainSpace::Bend.axes(), "1/mm"));
     }
     let errors = relative_volume_errors(4.0 / 3.0 * PI * semi.x * semi.y * semi.z, &meshes);
     assert!(errors[0] > errors[1] && errors[1] > errors[2], "{errors:?}");
@@ -184,58 +167,23 @@ fn a_dent_is_kept_and_a_point_behind_another_is_merged() {
 #[test]
 fn bad_point_sets_are_errors() {
     let sphere: Vec<_> = fibonacci_directions(50).iter().map(|u| u * 0.05).collect();
-    let upper: Vec<_> = sphere
-        .iter()
-        .map(|p| Vector3::new(p.x, p.y, p.z.abs() + 0.01))
-        .collect();
-    assert_eq!(
-        build_boundary(StrainSpace::Stretch, &upper),
-        Err(BoundaryError::OriginOutside)
-    );
-    let closed_half: Vec<_> = sphere
-        .iter()
-        .map(|p| Vector3::new(p.x, p.y, p.z.abs()))
-        .collect();
-    assert_eq!(
-        build_boundary(StrainSpace::Stretch, &closed_half),
-        Err(BoundaryError::OriginOutside)
-    );
+    let upper: Vec<_> = sphere.iter().map(|p| Vector3::new(p.x, p.y, p.z.abs() + 0.01)).collect();
+    assert_eq!(build_boundary(StrainSpace::Stretch, &upper), Err(BoundaryError::OriginOutside));
+    let closed_half: Vec<_> = sphere.iter().map(|p| Vector3::new(p.x, p.y, p.z.abs())).collect();
+    assert_eq!(build_boundary(StrainSpace::Stretch, &closed_half), Err(BoundaryError::OriginOutside));
     let mut with_nan = sphere.clone();
     with_nan[7].y = f64::NAN;
-    assert_eq!(
-        build_boundary(StrainSpace::Stretch, &with_nan),
-        Err(BoundaryError::NotFinite { index: 7 })
-    );
-    assert_eq!(
-        build_boundary(StrainSpace::Bend, &sphere[..3]),
-        Err(BoundaryError::TooFewPoints { found: 3 })
-    );
-    let one_ray: Vec<_> = (1..6)
-        .map(|k| Vector3::new(1.0, 2.0, 3.0) * k as f64)
-        .collect();
-    assert!(matches!(
-        build_boundary(StrainSpace::Bend, &one_ray),
-        Err(BoundaryError::TooFewPoints { found: 1 })
-    ));
+    assert_eq!(build_boundary(StrainSpace::Stretch, &with_nan), Err(BoundaryError::NotFinite { index: 7 }));
+    assert_eq!(build_boundary(StrainSpace::Bend, &sphere[..3]), Err(BoundaryError::TooFewPoints { found: 3 }));
+    let one_ray: Vec<_> = (1..6).map(|k| Vector3::new(1.0, 2.0, 3.0) * k as f64).collect();
+    assert!(matches!(build_boundary(StrainSpace::Bend, &one_ray), Err(BoundaryError::TooFewPoints { found: 1 })));
     let mut with_origin = sphere.clone();
     with_origin[3] = Vector3::zeros();
-    assert_eq!(
-        build_boundary(StrainSpace::Stretch, &with_origin),
-        Err(BoundaryError::AtOrigin { index: 3 })
-    );
+    assert_eq!(build_boundary(StrainSpace::Stretch, &with_origin), Err(BoundaryError::AtOrigin { index: 3 }));
     let in_plane: Vec<_> = sphere.iter().map(|p| Vector3::new(p.x, p.y, 0.0)).collect();
-    assert_eq!(
-        build_boundary(StrainSpace::Stretch, &in_plane),
-        Err(BoundaryError::ZeroRange { axis: "Exy".into() })
-    );
-    let tilted_plane: Vec<_> = sphere
-        .iter()
-        .map(|p| Vector3::new(p.x, p.y, -p.x - p.y))
-        .collect();
-    assert_eq!(
-        build_boundary(StrainSpace::Stretch, &tilted_plane),
-        Err(BoundaryError::Flat)
-    );
+    assert_eq!(build_boundary(StrainSpace::Stretch, &in_plane), Err(BoundaryError::ZeroRange { axis: "Exy".into() }));
+    let tilted_plane: Vec<_> = sphere.iter().map(|p| Vector3::new(p.x, p.y, -p.x - p.y)).collect();
+    assert_eq!(build_boundary(StrainSpace::Stretch, &tilted_plane), Err(BoundaryError::Flat));
     let message = BoundaryError::OriginOutside.to_string();
     assert!(message.contains("half-space"), "{message}");
 }
@@ -270,9 +218,7 @@ fn check_rejects_broken_meshes() {
     let mut twice = good.clone();
     let offset = good.vertices.len();
     twice.vertices.extend(good.vertices.iter().map(|v| v * 1.5));
-    twice
-        .triangles
-        .extend(good.triangles.iter().map(|t| t.map(|i| i + offset)));
+    twice.triangles.extend(good.triangles.iter().map(|t| t.map(|i| i + offset)));
     assert!(invalid_message(&twice).contains("winds 2.000000 times"));
     let mut wrong_axes = good.clone();
     wrong_axes.space = StrainSpace::Bend;
@@ -283,14 +229,9 @@ fn check_rejects_broken_meshes() {
 fn exports_round_trip() {
     let mesh = small_sphere();
     let parsed = parse_obj(&mesh.to_obj()).unwrap();
-    assert_eq!(
-        (parsed.vertices, parsed.triangles),
-        (mesh.vertices.clone(), mesh.triangles.clone())
-    );
+    assert_eq!((parsed.vertices, parsed.triangles), (mesh.vertices.clone(), mesh.triangles.clone()));
     let ply = mesh.to_ply();
-    assert!(ply.starts_with(
-        "ply\nformat ascii 1.0\ncomment dim stretch boundary: axes Exx Eyy Exy in 1\n"
-    ));
+    assert!(ply.starts_with("ply\nformat ascii 1.0\ncomment dim stretch boundary: axes Exx Eyy Exy in 1\n"));
     assert!(ply.contains(&format!("element vertex {}\n", mesh.vertices.len())));
     let json = mesh.to_json();
     assert_eq!(json["space"], "stretch");
@@ -298,24 +239,15 @@ fn exports_round_trip() {
     assert_eq!(BoundaryMesh::from_json(&json).unwrap(), mesh);
     let mut bad = json.clone();
     bad["triangles"].as_array_mut().unwrap().pop();
-    assert!(matches!(
-        BoundaryMesh::from_json(&bad),
-        Err(BoundaryError::InvalidMesh(_))
-    ));
+    assert!(matches!(BoundaryMesh::from_json(&bad), Err(BoundaryError::InvalidMesh(_))));
     let mut not_a_mesh = json;
     not_a_mesh["space"] = "twist".into();
-    assert!(matches!(
-        BoundaryMesh::from_json(&not_a_mesh),
-        Err(BoundaryError::Json(_))
-    ));
+    assert!(matches!(BoundaryMesh::from_json(&not_a_mesh), Err(BoundaryError::Json(_))));
 }
 
 #[test]
 fn bounding_box_diagonal_of_a_box() {
-    let (low, high) = (
-        Vector3::new(-0.02, -0.03, -0.01),
-        Vector3::new(0.05, 0.04, 0.012),
-    );
+    let (low, high) = (Vector3::new(-0.02, -0.03, -0.01), Vector3::new(0.05, 0.04, 0.012));
     let mesh = build_boundary(StrainSpace::Stretch, &box_surface(low, high, 3, true)).unwrap();
     assert!((mesh.bounding_box_diagonal() - (high - low).norm()).abs() < 1e-15);
 }

@@ -23,7 +23,9 @@
 //! more than [`CCD_MAX_ITERATIONS`] steps (e.g. sliding at a tiny excess) returns the
 //! last certified time, which satisfies both guarantees above.
 
-use super::distance::{edge_edge_distance, edge_edge_distance_type, point_triangle_distance, point_triangle_distance_type};
+use super::distance::{
+    edge_edge_distance, edge_edge_distance_type, point_triangle_distance, point_triangle_distance_type,
+};
 use nalgebra::Vector3;
 
 /// Fraction of the initial excess e0 that the state at t* keeps.
@@ -158,12 +160,7 @@ mod tests {
 
     /// Half the trajectories are aimed: the first `leading` vertices (the point, or
     /// edge a) are mirrored through the centroid of the other primitive.
-    fn assert_no_tunnelling(
-        ccd: CcdFunction,
-        distance: fn(&[Vector3<f64>; 4]) -> f64,
-        leading: usize,
-        seed: u64,
-    ) {
+    fn assert_no_tunnelling(ccd: CcdFunction, distance: fn(&[Vector3<f64>; 4]) -> f64, leading: usize, seed: u64) {
         let mut rng = Rng::new(seed);
         let (mut stopped, mut free) = (0, 0);
         let samples = 2000;
@@ -194,7 +191,9 @@ mod tests {
             assert!(distance(&lerp(&x0, &x1, t_star)) - d_min >= gap * (1.0 - 1e-9), "case {case}: gap lost");
             // Lipschitz bound on the sampled distance over [0, 1] (every point moves ≤ ‖Δx‖).
             let speed = (0..4).map(|i| (x1[i] - x0[i]).norm()).fold(0.0, f64::max) * 2.0;
-            let sampled_min = (0..=samples).map(|i| distance(&lerp(&x0, &x1, i as f64 / samples as f64))).fold(f64::INFINITY, f64::min);
+            let sampled_min = (0..=samples)
+                .map(|i| distance(&lerp(&x0, &x1, i as f64 / samples as f64)))
+                .fold(f64::INFINITY, f64::min);
             if sampled_min - speed / (2.0 * samples as f64) > d_min + gap {
                 assert_eq!(t_star, 1.0, "case {case}: a far trajectory was cut");
             }
@@ -220,7 +219,12 @@ mod tests {
     #[test]
     fn parallel_and_degenerate_pairs_terminate_safely() {
         // Parallel edges approaching face to face: impact at t = 0.5 − d_min/2.
-        let x0 = [Vector3::new(0.0, 0.0, 1.0), Vector3::new(1.0, 0.0, 1.0), Vector3::new(0.2, 0.0, 0.0), Vector3::new(1.4, 0.0, 0.0)];
+        let x0 = [
+            Vector3::new(0.0, 0.0, 1.0),
+            Vector3::new(1.0, 0.0, 1.0),
+            Vector3::new(0.2, 0.0, 0.0),
+            Vector3::new(1.4, 0.0, 0.0),
+        ];
         let x1 = [Vector3::new(0.0, 0.0, -1.0), Vector3::new(1.0, 0.0, -1.0), x0[2], x0[3]];
         let t = edge_edge_ccd(&x0, &x1, 0.1, 1.0);
         assert!(t < 0.45 && t > 0.35, "parallel edges: {t}");
@@ -229,7 +233,8 @@ mod tests {
         let point_edge = [above, above, x0[2], x0[3]];
         let point_edge_end = [below, below, x0[2], x0[3]];
         assert!(edge_edge_ccd(&point_edge, &point_edge_end, 0.0, 1.0) < 0.5);
-        let flat = [Vector3::new(0.5, 0.5, 1.0), Vector3::zeros(), Vector3::new(1.0, 1.0, 0.0), Vector3::new(2.0, 2.0, 0.0)];
+        let flat =
+            [Vector3::new(0.5, 0.5, 1.0), Vector3::zeros(), Vector3::new(1.0, 1.0, 0.0), Vector3::new(2.0, 2.0, 0.0)];
         let flat_end = [Vector3::new(0.5, 0.5, -1.0), flat[1], flat[2], flat[3]];
         assert!(point_triangle_ccd(&flat, &flat_end, 0.0, 1.0) < 0.5);
         // No relative motion: the full step; already touching or invalid: no step.

@@ -95,7 +95,9 @@ impl PairDistanceType {
             Self::PointTriangle(ty) => {
                 (point_triangle_distance_gradient(a, b, c, d, ty), point_triangle_distance_hessian(a, b, c, d, ty))
             }
-            Self::EdgeEdge(ty) => (edge_edge_distance_gradient(a, b, c, d, ty), edge_edge_distance_hessian(a, b, c, d, ty)),
+            Self::EdgeEdge(ty) => {
+                (edge_edge_distance_gradient(a, b, c, d, ty), edge_edge_distance_hessian(a, b, c, d, ty))
+            }
         }
     }
 }
@@ -286,10 +288,13 @@ mod tests {
     #[ignore]
     fn time_per_pair() {
         let mut rng = Rng::new(54);
-        let point_triangle: Vec<_> = (0..1000).map(|_| (PairKind::PointTriangle, active_point_triangle(&mut rng, 0.1))).collect();
+        let point_triangle: Vec<_> =
+            (0..1000).map(|_| (PairKind::PointTriangle, active_point_triangle(&mut rng, 0.1))).collect();
         let edge_edge: Vec<_> = (0..1000).map(|_| active_edge_edge(&mut rng, 0.1, false)).collect();
         let mollified: Vec<_> = (0..1000).map(|_| active_edge_edge(&mut rng, 0.1, true)).collect();
-        for (name, pairs) in [("point-triangle", &point_triangle), ("edge-edge", &edge_edge), ("edge-edge mollified", &mollified)] {
+        for (name, pairs) in
+            [("point-triangle", &point_triangle), ("edge-edge", &edge_edge), ("edge-edge mollified", &mollified)]
+        {
             for project in [false, true] {
                 let rounds = 200;
                 let wall = std::time::Instant::now();
@@ -297,7 +302,8 @@ mod tests {
                 let mut sum = 0.0;
                 for _ in 0..rounds {
                     for (kind, x) in pairs.iter() {
-                        let evaluation = pair_potential(kind, std::hint::black_box(x), 0.1, D_HAT, KAPPA, project).unwrap();
+                        let evaluation =
+                            pair_potential(kind, std::hint::black_box(x), 0.1, D_HAT, KAPPA, project).unwrap();
                         sum += evaluation.energy + evaluation.hessian[(0, 0)];
                     }
                 }

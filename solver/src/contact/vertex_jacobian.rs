@@ -69,9 +69,7 @@ pub(crate) fn scatter_hessian<const N: usize, const K: usize>(
     let mut hessian = SMatrix::<f64, 12, 12>::zeros();
     for (a, &row) in slots.iter().enumerate() {
         for (b, &column) in slots.iter().enumerate() {
-            hessian
-                .fixed_view_mut::<3, 3>(3 * row, 3 * column)
-                .copy_from(&local.fixed_view::<3, 3>(3 * a, 3 * b));
+            hessian.fixed_view_mut::<3, 3>(3 * row, 3 * column).copy_from(&local.fixed_view::<3, 3>(3 * a, 3 * b));
         }
     }
     hessian

@@ -33,11 +33,7 @@ pub struct Coupling {
 /// Coupling of (principal, orthogonal) curvature pairs; pairs with zero principal
 /// curvature carry no ratio and are skipped. `None` when no pair remains.
 pub fn coupling(pairs: &[(f64, f64)]) -> Option<Coupling> {
-    let ratios: Vec<f64> = pairs
-        .iter()
-        .filter(|(p, _)| *p != 0.0)
-        .map(|(p, o)| o / p)
-        .collect();
+    let ratios: Vec<f64> = pairs.iter().filter(|(p, _)| *p != 0.0).map(|(p, o)| o / p).collect();
     if ratios.is_empty() {
         return None;
     }
@@ -51,11 +47,7 @@ pub fn coupling(pairs: &[(f64, f64)]) -> Option<Coupling> {
     } else {
         CouplingKind::Cylindrical
     };
-    Some(Coupling {
-        mean_ratio,
-        opposite_sign_fraction,
-        kind,
-    })
+    Some(Coupling { mean_ratio, opposite_sign_fraction, kind })
 }
 
 #[cfg(test)]
@@ -71,10 +63,7 @@ mod tests {
         let cylinder = coupling(&[(0.1, 0.005), (0.1, -0.004)]).unwrap();
         assert_eq!(cylinder.kind, CouplingKind::Cylindrical);
         assert_eq!(cylinder.opposite_sign_fraction, 0.5);
-        assert_eq!(
-            coupling(&[(0.1, 0.05), (0.0, 0.2)]).unwrap().kind,
-            CouplingKind::Dome
-        );
+        assert_eq!(coupling(&[(0.1, 0.05), (0.0, 0.2)]).unwrap().kind, CouplingKind::Dome);
         assert_eq!(coupling(&[(0.0, 0.1)]), None);
     }
 }

@@ -63,12 +63,7 @@ pub fn dominant_harmonic(samples: &[(f64, f64)]) -> Option<Harmonic> {
     // a cos 2kθ + b sin 2kθ = A cos(2k(θ − φ)) with φ = atan2(b, a) / 2k.
     let period = PI / order as f64;
     let peak_theta = (phase / (2.0 * order as f64)).rem_euclid(period);
-    Some(Harmonic {
-        order,
-        amplitude,
-        relative_amplitude: amplitude / mean.abs(),
-        peak_theta,
-    })
+    Some(Harmonic { order, amplitude, relative_amplitude: amplitude / mean.abs(), peak_theta })
 }
 
 #[cfg(test)]
@@ -76,40 +71,25 @@ mod tests {
     use super::*;
 
     fn sampled(n: usize, f: impl Fn(f64) -> f64) -> Vec<(f64, f64)> {
-        (0..n)
-            .map(|i| PI * i as f64 / n as f64)
-            .map(|t| (t, f(t)))
-            .collect()
+        (0..n).map(|i| PI * i as f64 / n as f64).map(|t| (t, f(t))).collect()
     }
 
     #[test]
     fn threefold_and_sixfold_patterns() {
-        let three =
-            dominant_harmonic(&sampled(36, |t| 0.1 + 0.02 * (6.0 * (t - 0.2)).cos())).unwrap();
+        let three = dominant_harmonic(&sampled(36, |t| 0.1 + 0.02 * (6.0 * (t - 0.2)).cos())).unwrap();
         assert_eq!(three.order, 3);
-        assert!(
-            (three.amplitude - 0.02).abs() < 1e-12
-                && (three.relative_amplitude - 0.2).abs() < 1e-10
-        );
+        assert!((three.amplitude - 0.02).abs() < 1e-12 && (three.relative_amplitude - 0.2).abs() < 1e-10);
         assert!((three.peak_theta - 0.2).abs() < 1e-12);
         // A sixfold pattern over a weaker second harmonic.
-        let six = dominant_harmonic(&sampled(48, |t| {
-            0.3 + 0.01 * (12.0 * t).cos() + 0.004 * (4.0 * t).sin()
-        }))
-        .unwrap();
+        let six = dominant_harmonic(&sampled(48, |t| 0.3 + 0.01 * (12.0 * t).cos() + 0.004 * (4.0 * t).sin())).unwrap();
         assert_eq!(six.order, 6);
         assert!((six.amplitude - 0.01).abs() < 1e-12);
     }
 
     #[test]
     fn uneven_sampling_still_finds_the_order() {
-        let thetas: Vec<f64> = (0..40)
-            .map(|i| PI * (i as f64 + 0.3 * ((i * 7) % 5) as f64 / 5.0) / 40.0)
-            .collect();
-        let samples: Vec<_> = thetas
-            .iter()
-            .map(|&t| (t, 1.0 + 0.1 * (8.0 * t).cos()))
-            .collect();
+        let thetas: Vec<f64> = (0..40).map(|i| PI * (i as f64 + 0.3 * ((i * 7) % 5) as f64 / 5.0) / 40.0).collect();
+        let samples: Vec<_> = thetas.iter().map(|&t| (t, 1.0 + 0.1 * (8.0 * t).cos())).collect();
         let h = dominant_harmonic(&samples).unwrap();
         assert_eq!(h.order, 4);
         assert!((h.amplitude - 0.1).abs() < 0.01, "{h:?}");

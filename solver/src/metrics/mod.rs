@@ -13,9 +13,7 @@ mod tests;
 
 pub use coupling::{coupling, Coupling, CouplingKind, CYLINDRICAL_RATIO};
 pub use harmonics::{dominant_harmonic, Harmonic};
-pub use report::{
-    limits_report, BendingRow, BendingSummary, InPlaneRow, InPlaneSummary, LimitsReport,
-};
+pub use report::{limits_report, BendingRow, BendingSummary, InPlaneRow, InPlaneSummary, LimitsReport};
 pub use statistics::{statistics, Statistics};
 
 use serde::{Deserialize, Serialize};
@@ -47,30 +45,13 @@ pub struct BendingLimit {
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum MetricsError {
     #[error("{kind} row {row}: {field} is not finite")]
-    NotFinite {
-        kind: &'static str,
-        row: usize,
-        field: &'static str,
-    },
+    NotFinite { kind: &'static str, row: usize, field: &'static str },
     #[error("{kind} row {row}: theta {theta} is outside [0, π) radians")]
-    ThetaOutOfRange {
-        kind: &'static str,
-        row: usize,
-        theta: f64,
-    },
+    ThetaOutOfRange { kind: &'static str, row: usize, theta: f64 },
     #[error("{kind} rows {first} and {second} both sample theta {theta}")]
-    RepeatedTheta {
-        kind: &'static str,
-        first: usize,
-        second: usize,
-        theta: f64,
-    },
+    RepeatedTheta { kind: &'static str, first: usize, second: usize, theta: f64 },
     #[error("{kind} row {row}: {message}")]
-    Inconsistent {
-        kind: &'static str,
-        row: usize,
-        message: String,
-    },
+    Inconsistent { kind: &'static str, row: usize, message: String },
 }
 
 /// Directional Cauchy-strain-like range of motion `c = (εs − εc) / (1 + εc)`

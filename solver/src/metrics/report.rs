@@ -1,8 +1,8 @@
 //! The limits report: per-direction rows and summary statistics (`limits.json`).
 
 use super::{
-    cauchy_range, coupling, dominant_harmonic, statistics, BendingLimit, Coupling, Harmonic,
-    InPlaneLimit, MetricsError, Statistics,
+    cauchy_range, coupling, dominant_harmonic, statistics, BendingLimit, Coupling, Harmonic, InPlaneLimit,
+    MetricsError, Statistics,
 };
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -93,12 +93,7 @@ fn order_by_theta(kind: &'static str, thetas: &[f64]) -> Result<Vec<usize>, Metr
     for pair in order.windows(2) {
         if thetas[pair[0]] == thetas[pair[1]] {
             let (first, second) = (pair[0].min(pair[1]), pair[0].max(pair[1]));
-            return Err(MetricsError::RepeatedTheta {
-                kind,
-                first,
-                second,
-                theta: thetas[first],
-            });
+            return Err(MetricsError::RepeatedTheta { kind, first, second, theta: thetas[first] });
         }
     }
     Ok(order)
@@ -107,31 +102,16 @@ fn order_by_theta(kind: &'static str, thetas: &[f64]) -> Result<Vec<usize>, Metr
 fn in_plane_rows(limits: &[InPlaneLimit]) -> Result<Vec<InPlaneRow>, MetricsError> {
     const KIND: &str = "in-plane";
     for (row, l) in limits.iter().enumerate() {
-        check_values(
-            KIND,
-            row,
-            l.theta,
-            &[("stretch", l.stretch), ("compress", l.compress)],
-        )?;
+        check_values(KIND, row, l.theta, &[("stretch", l.stretch), ("compress", l.compress)])?;
         let message = if l.compress <= -1.0 {
-            Some(format!(
-                "compress {} is ≤ −1 (a stretch λ = 1 + ε ≤ 0)",
-                l.compress
-            ))
+            Some(format!("compress {} is ≤ −1 (a stretch λ = 1 + ε ≤ 0)", l.compress))
         } else if l.stretch < 0.0 || l.compress > 0.0 {
-            Some(format!(
-                "stretch {} must be ≥ 0 and compress {} ≤ 0",
-                l.stretch, l.compress
-            ))
+            Some(format!("stretch {} must be ≥ 0 and compress {} ≤ 0", l.stretch, l.compress))
         } else {
             None
         };
         if let Some(message) = message {
-            return Err(MetricsError::Inconsistent {
-                kind: KIND,
-                row,
-                message,
-            });
+            return Err(MetricsError::Inconsistent { kind: KIND, row, message });
         }
     }
     let thetas: Vec<f64> = limits.iter().map(|l| l.theta).collect();
@@ -165,11 +145,7 @@ fn bending_rows(limits: &[BendingLimit]) -> Result<Vec<BendingRow>, MetricsError
                 "positive_principal {} must be ≥ 0 and negative_principal {} ≤ 0",
                 l.positive_principal, l.negative_principal
             );
-            return Err(MetricsError::Inconsistent {
-                kind: KIND,
-                row,
-                message,
-            });
+            return Err(MetricsError::Inconsistent { kind: KIND, row, message });
         }
     }
     let thetas: Vec<f64> = limits.iter().map(|l| l.theta).collect();
@@ -218,16 +194,8 @@ fn bending_summary(rows: &[BendingRow]) -> Option<BendingSummary> {
     Some(BendingSummary {
         positive_principal: statistics(&positive)?,
         negative_principal: statistics(&series(rows, |r| r.theta, |r| r.negative_principal))?,
-        positive_coupling: coupling(&series(
-            rows,
-            |r| r.positive_principal,
-            |r| r.positive_orthogonal,
-        )),
-        negative_coupling: coupling(&series(
-            rows,
-            |r| r.negative_principal,
-            |r| r.negative_orthogonal,
-        )),
+        positive_coupling: coupling(&series(rows, |r| r.positive_principal, |r| r.positive_orthogonal)),
+        negative_coupling: coupling(&series(rows, |r| r.negative_principal, |r| r.negative_orthogonal)),
         asymmetry,
         positive_principal_harmonic: dominant_harmonic(&positive),
     })
@@ -237,10 +205,7 @@ fn bending_summary(rows: &[BendingRow]) -> Option<BendingSummary> {
 /// (paper §4.1): Cauchy range (eq. 6), its extremes and anisotropy, the dominant
 /// angular harmonic, and the curvature coupling under uniaxial bending. Either list
 /// may be empty. Errors name the first bad row (index into its input list).
-pub fn limits_report(
-    in_plane: &[InPlaneLimit],
-    bending: &[BendingLimit],
-) -> Result<LimitsReport, MetricsError> {
+pub fn limits_report(in_plane: &[InPlaneLimit], bending: &[BendingLimit]) -> Result<LimitsReport, MetricsError> {
     let in_plane = in_plane_rows(in_plane)?;
     let bending = bending_rows(bending)?;
     Ok(LimitsReport {

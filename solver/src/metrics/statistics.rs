@@ -17,13 +17,7 @@ pub struct Statistics {
 /// Statistics of (θ, value) samples; `None` when there are none.
 pub fn statistics(samples: &[(f64, f64)]) -> Option<Statistics> {
     let first = samples.first()?;
-    let mut stats = Statistics {
-        min: first.1,
-        min_theta: first.0,
-        max: first.1,
-        max_theta: first.0,
-        mean: 0.0,
-    };
+    let mut stats = Statistics { min: first.1, min_theta: first.0, max: first.1, max_theta: first.0, mean: 0.0 };
     for &(theta, value) in samples {
         if value < stats.min {
             stats.min = value;
@@ -46,16 +40,7 @@ mod tests {
     #[test]
     fn extremes_and_mean() {
         let s = statistics(&[(0.0, 2.0), (0.5, -1.0), (1.0, 5.0), (1.5, 2.0)]).unwrap();
-        assert_eq!(
-            s,
-            Statistics {
-                min: -1.0,
-                min_theta: 0.5,
-                max: 5.0,
-                max_theta: 1.0,
-                mean: 2.0
-            }
-        );
+        assert_eq!(s, Statistics { min: -1.0, min_theta: 0.5, max: 5.0, max_theta: 1.0, mean: 2.0 });
         assert_eq!(statistics(&[]), None);
     }
 }

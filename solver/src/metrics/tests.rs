@@ -25,11 +25,7 @@ fn threefold_material() -> (Vec<InPlaneLimit>, Vec<BendingLimit>) {
     let in_plane = thetas
         .iter()
         .rev() // Deliberately unsorted input.
-        .map(|&theta| InPlaneLimit {
-            theta,
-            stretch: 0.3 + 0.01 * (6.0 * theta).cos(),
-            compress: -0.2,
-        })
+        .map(|&theta| InPlaneLimit { theta, stretch: 0.3 + 0.01 * (6.0 * theta).cos(), compress: -0.2 })
         .collect();
     let bending = thetas
         .iter()
@@ -52,9 +48,7 @@ fn threefold_material_report() {
     assert!((report.in_plane[6].theta_degrees - 30.0).abs() < 1e-12);
     let summary = report.in_plane_summary.as_ref().unwrap();
     let (c_max, c_min) = (0.51 / 0.8, 0.49 / 0.8);
-    assert!(
-        (summary.cauchy_range.max - c_max).abs() < 1e-14 && summary.cauchy_range.max_theta == 0.0
-    );
+    assert!((summary.cauchy_range.max - c_max).abs() < 1e-14 && summary.cauchy_range.max_theta == 0.0);
     assert!((summary.cauchy_range.min - c_min).abs() < 1e-14);
     assert!((summary.cauchy_range.min_theta - PI / 6.0).abs() < 1e-14);
     assert!((summary.cauchy_range.mean - 0.5 / 0.8).abs() < 1e-14);
@@ -67,10 +61,7 @@ fn threefold_material_report() {
     let offset = harmonic.peak_theta.rem_euclid(period);
     assert!(offset.min(period - offset) < 1e-12, "{harmonic:?}");
     let bend = report.bending_summary.as_ref().unwrap();
-    for coupling in [
-        bend.positive_coupling.unwrap(),
-        bend.negative_coupling.unwrap(),
-    ] {
+    for coupling in [bend.positive_coupling.unwrap(), bend.negative_coupling.unwrap()] {
         assert_eq!(coupling.kind, CouplingKind::Saddle);
         assert!((coupling.mean_ratio + 0.6).abs() < 1e-14);
         assert_eq!(coupling.opposite_sign_fraction, 1.0);
@@ -78,10 +69,7 @@ fn threefold_material_report() {
     assert!((bend.asymmetry.unwrap() - 1.0).abs() < 1e-14);
     assert_eq!(bend.positive_principal_harmonic, None);
     let json = serde_json::to_value(&report).unwrap();
-    assert_eq!(
-        json["bending_summary"]["positive_coupling"]["kind"],
-        "saddle"
-    );
+    assert_eq!(json["bending_summary"]["positive_coupling"]["kind"], "saddle");
     assert_eq!(json["in_plane_summary"]["stretch_harmonic"]["order"], 3);
     assert_eq!(json["in_plane"].as_array().unwrap().len(), 36);
 }
@@ -93,11 +81,7 @@ fn sixfold_asymmetric_material_report() {
     let thetas = directions(48);
     let in_plane: Vec<_> = thetas
         .iter()
-        .map(|&theta| InPlaneLimit {
-            theta,
-            stretch: 0.1 + 0.02 * (12.0 * (theta - 0.1)).cos(),
-            compress: -0.05,
-        })
+        .map(|&theta| InPlaneLimit { theta, stretch: 0.1 + 0.02 * (12.0 * (theta - 0.1)).cos(), compress: -0.05 })
         .collect();
     let bending: Vec<_> = thetas
         .iter()
@@ -114,69 +98,33 @@ fn sixfold_asymmetric_material_report() {
     assert_eq!(harmonic.order, 6);
     assert!((harmonic.peak_theta - 0.1).abs() < 1e-12);
     let bend = report.bending_summary.unwrap();
-    assert_eq!(
-        bend.positive_coupling.unwrap().kind,
-        CouplingKind::Cylindrical
-    );
-    assert_eq!(
-        bend.negative_coupling.unwrap().kind,
-        CouplingKind::Cylindrical
-    );
+    assert_eq!(bend.positive_coupling.unwrap().kind, CouplingKind::Cylindrical);
+    assert_eq!(bend.negative_coupling.unwrap().kind, CouplingKind::Cylindrical);
     assert!((bend.asymmetry.unwrap() - 4.0).abs() < 1e-14);
 }
 
 #[test]
 fn empty_data_gives_empty_summaries() {
     let report = limits_report(&[], &[]).unwrap();
-    assert!(
-        report.in_plane.is_empty()
-            && report.in_plane_summary.is_none()
-            && report.bending_summary.is_none()
-    );
+    assert!(report.in_plane.is_empty() && report.in_plane_summary.is_none() && report.bending_summary.is_none());
 }
 
 #[test]
 fn bad_rows_are_named() {
-    let good = InPlaneLimit {
-        theta: 0.0,
-        stretch: 0.1,
-        compress: -0.1,
-    };
+    let good = InPlaneLimit { theta: 0.0, stretch: 0.1, compress: -0.1 };
     let at_pi = InPlaneLimit { theta: PI, ..good };
     assert_eq!(
         limits_report(&[good, at_pi], &[]),
-        Err(MetricsError::ThetaOutOfRange {
-            kind: "in-plane",
-            row: 1,
-            theta: PI
-        })
+        Err(MetricsError::ThetaOutOfRange { kind: "in-plane", row: 1, theta: PI })
     );
-    let nan = InPlaneLimit {
-        stretch: f64::NAN,
-        ..good
-    };
-    assert_eq!(
-        limits_report(&[nan], &[]),
-        Err(MetricsError::NotFinite {
-            kind: "in-plane",
-            row: 0,
-            field: "stretch"
-        })
-    );
-    let crushed = InPlaneLimit {
-        compress: -1.0,
-        ..good
-    };
+    let nan = InPlaneLimit { stretch: f64::NAN, ..good };
+    assert_eq!(limits_report(&[nan], &[]), Err(MetricsError::NotFinite { kind: "in-plane", row: 0, field: "stretch" }));
+    let crushed = InPlaneLimit { compress: -1.0, ..good };
     let message = limits_report(&[crushed], &[]).unwrap_err().to_string();
     assert!(message.contains("in-plane row 0: compress -1"), "{message}");
     assert_eq!(
         limits_report(&[good, InPlaneLimit { theta: 0.5, ..good }, good], &[]),
-        Err(MetricsError::RepeatedTheta {
-            kind: "in-plane",
-            first: 0,
-            second: 2,
-            theta: 0.0
-        })
+        Err(MetricsError::RepeatedTheta { kind: "in-plane", first: 0, second: 2, theta: 0.0 })
     );
     let upside_down = BendingLimit {
         theta: 0.2,
@@ -186,8 +134,5 @@ fn bad_rows_are_named() {
         negative_orthogonal: 0.0,
     };
     let message = limits_report(&[], &[upside_down]).unwrap_err().to_string();
-    assert!(
-        message.starts_with("bending row 0: positive_principal -0.01 must be ≥ 0"),
-        "{message}"
-    );
+    assert!(message.starts_with("bending row 0: positive_principal -0.01 must be ≥ 0"), "{message}");
 }

@@ -143,7 +143,13 @@ pub fn minimize(objective: &mut dyn Objective, q: &mut DVector<f64>, settings: &
             Some((trial, trial_energy)) => {
                 *q = trial;
                 history.push(trial_energy);
-                damping = if alpha > 0.99 { damping * 0.1 } else if alpha < 0.1 { (damping * 10.0).max(MIN_DAMPING) } else { damping };
+                damping = if alpha > 0.99 {
+                    damping * 0.1
+                } else if alpha < 0.1 {
+                    (damping * 10.0).max(MIN_DAMPING)
+                } else {
+                    damping
+                };
                 if damping < MIN_DAMPING {
                     damping = 0.0;
                 }
@@ -174,7 +180,12 @@ const MIN_DAMPING: f64 = 1e-6;
 
 /// Solves `(H + μ·diag(m)) d = −g`, raising μ until the Cholesky factorization succeeds.
 /// H is PSD by construction but may be singular (free rigid motions in the slack regime).
-fn solve_damped(hessian: &DMatrix<f64>, gradient: &DVector<f64>, metric: &DVector<f64>, damping: &mut f64) -> DVector<f64> {
+fn solve_damped(
+    hessian: &DMatrix<f64>,
+    gradient: &DVector<f64>,
+    metric: &DVector<f64>,
+    damping: &mut f64,
+) -> DVector<f64> {
     let n = gradient.len();
     let scale = (0..n).map(|i| hessian[(i, i)].abs()).fold(0.0, f64::max).max(1.0);
     // A singular H needs some shift to factor; 1e-12 of its largest pivot changes no
@@ -212,11 +223,16 @@ mod tests {
         fn energy_gradient_hessian(&mut self, q: &DVector<f64>) -> (f64, DVector<f64>, DMatrix<f64>) {
             let gap = 1.0 - q[0];
             let g = DVector::from_vec(vec![2.0 * (q[0] - 3.0) + 1e-3 / gap, 4.0 * (q[1] + 1.0).powi(3)]);
-            let h = DMatrix::from_diagonal(&DVector::from_vec(vec![2.0 + 1e-3 / (gap * gap), 12.0 * (q[1] + 1.0).powi(2)]));
+            let h =
+                DMatrix::from_diagonal(&DVector::from_vec(vec![2.0 + 1e-3 / (gap * gap), 12.0 * (q[1] + 1.0).powi(2)]));
             (self.energy(q), g, h)
         }
         fn max_step(&mut self, q: &DVector<f64>, dq: &DVector<f64>) -> f64 {
-            if dq[0] > 0.0 { (0.9 * (1.0 - q[0]) / dq[0]).min(1.0) } else { 1.0 }
+            if dq[0] > 0.0 {
+                (0.9 * (1.0 - q[0]) / dq[0]).min(1.0)
+            } else {
+                1.0
+            }
         }
         fn dof_scales(&self) -> DVector<f64> {
             DVector::from_element(2, 1.0)

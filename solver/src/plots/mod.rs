@@ -22,11 +22,7 @@ use crate::metrics::LimitsReport;
 /// Fig. 6 d).
 pub fn limits_svgs(report: &LimitsReport) -> Vec<(String, String)> {
     let in_plane = |value: fn(&crate::metrics::InPlaneRow) -> f64| -> Vec<(f64, f64)> {
-        report
-            .in_plane
-            .iter()
-            .map(|r| (r.theta, value(r)))
-            .collect()
+        report.in_plane.iter().map(|r| (r.theta, value(r))).collect()
     };
     let bending = |value: fn(&crate::metrics::BendingRow) -> f64| -> Vec<(f64, f64)> {
         report.bending.iter().map(|r| (r.theta, value(r))).collect()
@@ -36,38 +32,23 @@ pub fn limits_svgs(report: &LimitsReport) -> Vec<(String, String)> {
         &[
             ("stretch limit εs".to_string(), in_plane(|r| r.stretch)),
             ("compression limit εc".to_string(), in_plane(|r| r.compress)),
-            (
-                "range c = (εs − εc)/(1 + εc)".to_string(),
-                in_plane(|r| r.cauchy_range),
-            ),
+            ("range c = (εs − εc)/(1 + εc)".to_string(), in_plane(|r| r.cauchy_range)),
         ],
         report.in_plane_units,
     );
     let principal = polar_plot_svg(
         "Principal curvature limits under uniaxial bending",
         &[
-            (
-                "positive bending limit".to_string(),
-                bending(|r| r.positive_principal),
-            ),
-            (
-                "negative bending limit".to_string(),
-                bending(|r| r.negative_principal),
-            ),
+            ("positive bending limit".to_string(), bending(|r| r.positive_principal)),
+            ("negative bending limit".to_string(), bending(|r| r.negative_principal)),
         ],
         report.bending_units,
     );
     let orthogonal = polar_plot_svg(
         "Orthogonal curvature at the uniaxial bending limits",
         &[
-            (
-                "at the positive limit".to_string(),
-                bending(|r| r.positive_orthogonal),
-            ),
-            (
-                "at the negative limit".to_string(),
-                bending(|r| r.negative_orthogonal),
-            ),
+            ("at the positive limit".to_string(), bending(|r| r.positive_orthogonal)),
+            ("at the negative limit".to_string(), bending(|r| r.negative_orthogonal)),
         ],
         report.bending_units,
     );
@@ -94,7 +75,10 @@ pub fn side_by_side_svg(documents: &[String]) -> String {
     );
     let mut x = 0.0;
     for doc in documents {
-        let body = doc.trim_start().strip_prefix("<?xml").map_or(doc.as_str(), |rest| rest.split_once("?>").map_or(rest, |(_, r)| r));
+        let body = doc
+            .trim_start()
+            .strip_prefix("<?xml")
+            .map_or(doc.as_str(), |rest| rest.split_once("?>").map_or(rest, |(_, r)| r));
         // A nested <svg> is positioned by its x attribute.
         out.push_str(&body.trim_start().replacen("<svg ", &format!("<svg x=\"{x}\" "), 1));
         out.push('\n');

@@ -18,10 +18,7 @@ fn screen(theta: f64, r: f64) -> (f64, f64) {
 /// The samples of one series over the full turn: each (θ, v) on [0, π) also at θ + π
 /// (a uniaxial limit is the same for d and −d), sorted by angle.
 fn full_turn(samples: &[(f64, f64)]) -> Vec<(f64, f64)> {
-    let mut all: Vec<(f64, f64)> = samples
-        .iter()
-        .flat_map(|&(t, v)| [(t, v), (t + PI, v)])
-        .collect();
+    let mut all: Vec<(f64, f64)> = samples.iter().flat_map(|&(t, v)| [(t, v), (t + PI, v)]).collect();
     all.sort_by(|a, b| a.0.total_cmp(&b.0));
     all
 }
@@ -36,8 +33,7 @@ fn signed_path(curve: &[(f64, f64)], negative: bool, scale: f64) -> String {
         format!("{} {}", px(x), px(y))
     };
     let n = curve.len();
-    let Some(start) = (0..n).find(|&i| has_sign(curve[i].1) != has_sign(curve[(i + n - 1) % n].1))
-    else {
+    let Some(start) = (0..n).find(|&i| has_sign(curve[i].1) != has_sign(curve[(i + n - 1) % n].1)) else {
         // One sign throughout: a single closed loop, or nothing.
         if curve.is_empty() || !has_sign(curve[0].1) {
             return String::new();
@@ -123,11 +119,7 @@ fn grid(out: &mut String, outer: f64, step: f64, unit: &str) {
 
 fn legend_entry(out: &mut String, row: usize, colour: &str, dashed: bool, text: &str) {
     let y = 90.0 + 26.0 * row as f64;
-    let dash = if dashed {
-        " stroke-dasharray=\"7 4\""
-    } else {
-        ""
-    };
+    let dash = if dashed { " stroke-dasharray=\"7 4\"" } else { "" };
     let _ = writeln!(
         out,
         "<line x1=\"570\" y1=\"{y}\" x2=\"605\" y2=\"{y}\" stroke=\"{colour}\" stroke-width=\"2.5\"{dash}/>\n\
@@ -144,21 +136,10 @@ fn legend_entry(out: &mut String, row: usize, colour: &str, dashed: bool, text: 
 /// are drawn at their magnitude with a dashed line, as the legend says. Each series
 /// gives one `<path>` per sign it takes.
 pub fn polar_plot_svg(title: &str, series: &[(String, Vec<(f64, f64)>)], unit: &str) -> String {
-    let largest = series
-        .iter()
-        .flat_map(|(_, s)| s.iter().map(|p| p.1.abs()))
-        .filter(|v| v.is_finite())
-        .fold(0.0, f64::max);
-    let step = if largest > 0.0 {
-        nice_step(largest, 4)
-    } else {
-        0.25
-    };
-    let outer = if largest > 0.0 {
-        (largest / step - 1e-9).ceil() * step
-    } else {
-        1.0
-    };
+    let largest =
+        series.iter().flat_map(|(_, s)| s.iter().map(|p| p.1.abs())).filter(|v| v.is_finite()).fold(0.0, f64::max);
+    let step = if largest > 0.0 { nice_step(largest, 4) } else { 0.25 };
+    let outer = if largest > 0.0 { (largest / step - 1e-9).ceil() * step } else { 1.0 };
     let scale = RADIUS / outer;
     let mut out = document_start(WIDTH, HEIGHT);
     let _ = writeln!(
@@ -170,11 +151,7 @@ pub fn polar_plot_svg(title: &str, series: &[(String, Vec<(f64, f64)>)], unit: &
     grid(&mut out, outer, step, unit);
     let mut legend_row = 0;
     for (index, (label, samples)) in series.iter().enumerate() {
-        let finite: Vec<(f64, f64)> = samples
-            .iter()
-            .copied()
-            .filter(|p| p.0.is_finite() && p.1.is_finite())
-            .collect();
+        let finite: Vec<(f64, f64)> = samples.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
         let curve = full_turn(&finite);
         let colour = colour(index);
         for negative in [false, true] {
@@ -182,33 +159,19 @@ pub fn polar_plot_svg(title: &str, series: &[(String, Vec<(f64, f64)>)], unit: &
             if data.is_empty() {
                 continue;
             }
-            let dash = if negative {
-                " stroke-dasharray=\"7 4\""
-            } else {
-                ""
-            };
+            let dash = if negative { " stroke-dasharray=\"7 4\"" } else { "" };
             let _ = writeln!(
                 out,
                 "<path class=\"series\" d=\"{data}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"2.5\" \
                  stroke-linejoin=\"round\"{dash}><title>{}</title></path>",
                 escape(label)
             );
-            let text = if negative {
-                format!("{label} (negative: |value|, dashed)")
-            } else {
-                label.clone()
-            };
+            let text = if negative { format!("{label} (negative: |value|, dashed)") } else { label.clone() };
             legend_entry(&mut out, legend_row, colour, negative, &text);
             legend_row += 1;
         }
         if finite.is_empty() {
-            legend_entry(
-                &mut out,
-                legend_row,
-                colour,
-                false,
-                &format!("{label} (no data)"),
-            );
+            legend_entry(&mut out, legend_row, colour, false, &format!("{label} (no data)"));
             legend_row += 1;
         }
     }

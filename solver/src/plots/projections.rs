@@ -29,35 +29,19 @@ impl Axis {
         let (low, high) = values.fold((0.0f64, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
         let span = if high > low { high - low } else { 1.0 };
         let (low, high) = (low - 0.06 * span, high + 0.06 * span);
-        Axis {
-            low,
-            high,
-            step: nice_step(high - low, 5),
-            pixel_low,
-            pixel_high,
-        }
+        Axis { low, high, step: nice_step(high - low, 5), pixel_low, pixel_high }
     }
 
     fn pixel(&self, value: f64) -> f64 {
-        self.pixel_low
-            + (value - self.low) / (self.high - self.low) * (self.pixel_high - self.pixel_low)
+        self.pixel_low + (value - self.low) / (self.high - self.low) * (self.pixel_high - self.pixel_low)
     }
 }
 
 fn panel(out: &mut String, mesh: &BoundaryMesh, left: f64, (u, v): (usize, usize)) {
     let coordinates = || mesh.vertices.iter().chain(&mesh.points);
-    let x_axis = Axis::fit(
-        coordinates().map(|p| p[u]),
-        left + PLOT_LEFT,
-        left + PLOT_LEFT + PLOT_SIZE,
-    );
+    let x_axis = Axis::fit(coordinates().map(|p| p[u]), left + PLOT_LEFT, left + PLOT_LEFT + PLOT_SIZE);
     let y_axis = Axis::fit(coordinates().map(|p| p[v]), PLOT_TOP + PLOT_SIZE, PLOT_TOP);
-    let (x0, x1, y0, y1) = (
-        x_axis.pixel_low,
-        x_axis.pixel_high,
-        y_axis.pixel_high,
-        y_axis.pixel_low,
-    );
+    let (x0, x1, y0, y1) = (x_axis.pixel_low, x_axis.pixel_high, y_axis.pixel_high, y_axis.pixel_low);
     let _ = writeln!(
         out,
         "<text x=\"{}\" y=\"{}\" font-size=\"15\" font-weight=\"bold\" text-anchor=\"middle\">{} – {}</text>",
@@ -109,22 +93,14 @@ fn panel(out: &mut String, mesh: &BoundaryMesh, left: f64, (u, v): (usize, usize
     );
     let mut shadow = String::new();
     for t in &mesh.triangles {
-        let mut corners = t.map(|i| {
-            (
-                x_axis.pixel(mesh.vertices[i][u]),
-                y_axis.pixel(mesh.vertices[i][v]),
-            )
-        });
+        let mut corners = t.map(|i| (x_axis.pixel(mesh.vertices[i][u]), y_axis.pixel(mesh.vertices[i][v])));
         // Front and back faces project with opposite turning; give all the same
         // so the nonzero fill rule fills the whole shadow instead of cancelling.
         let [a, b, c] = corners;
         if (b.0 - a.0) * (c.1 - a.1) - (b.1 - a.1) * (c.0 - a.0) < 0.0 {
             corners.swap(1, 2);
         }
-        let corners: Vec<String> = corners
-            .iter()
-            .map(|(x, y)| format!("{} {}", px(*x), px(*y)))
-            .collect();
+        let corners: Vec<String> = corners.iter().map(|(x, y)| format!("{} {}", px(*x), px(*y))).collect();
         let _ = write!(shadow, "M {} Z ", corners.join(" L "));
     }
     let _ = writeln!(

@@ -1,9 +1,7 @@
 //! Small helpers for writing SVG text: escaping, numbers, ticks, colours.
 
 /// Colours for successive series (colour-blind-friendly "Tableau 10" order).
-pub(super) const PALETTE: [&str; 6] = [
-    "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b",
-];
+pub(super) const PALETTE: [&str; 6] = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"];
 
 /// The colour of series `index`.
 pub(super) fn colour(index: usize) -> &'static str {
@@ -54,11 +52,7 @@ pub(super) fn ticks(low: f64, high: f64, step: f64) -> Vec<f64> {
 pub(super) fn tick_label(value: f64, step: f64) -> String {
     let decimals = (-step.log10().floor()).max(0.0) as usize;
     let text = format!("{value:.decimals$}");
-    if text
-        .trim_start_matches('-')
-        .chars()
-        .all(|c| c == '0' || c == '.')
-    {
+    if text.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
         text.trim_start_matches('-').to_string()
     } else {
         text

@@ -15,21 +15,9 @@ fn series_paths(svg: &str) -> usize {
 fn polar_plot_is_well_formed_with_one_path_per_sign() {
     let thetas: Vec<f64> = (0..18).map(|i| PI * i as f64 / 18.0).collect();
     let series = vec![
-        (
-            "stretch".to_string(),
-            thetas
-                .iter()
-                .map(|&t| (t, 0.3 + 0.02 * (6.0 * t).cos()))
-                .collect(),
-        ),
-        (
-            "compress".to_string(),
-            thetas.iter().map(|&t| (t, -0.2)).collect(),
-        ),
-        (
-            "orthogonal".to_string(),
-            thetas.iter().map(|&t| (t, 0.1 * (2.0 * t).cos())).collect(),
-        ),
+        ("stretch".to_string(), thetas.iter().map(|&t| (t, 0.3 + 0.02 * (6.0 * t).cos())).collect()),
+        ("compress".to_string(), thetas.iter().map(|&t| (t, -0.2)).collect()),
+        ("orthogonal".to_string(), thetas.iter().map(|&t| (t, 0.1 * (2.0 * t).cos())).collect()),
     ];
     let svg = polar_plot_svg("Limits <uniaxial> & more", &series, "1");
     well_formed(&svg).unwrap();
@@ -51,24 +39,17 @@ fn polar_plot_is_well_formed_with_one_path_per_sign() {
 #[test]
 fn polar_curves_are_mirrored_to_the_full_turn() {
     // Value 1 at 0° and 90°: also drawn at 180° and 270°, on the outer ring (220 px).
-    let svg = polar_plot_svg(
-        "t",
-        &[("s".to_string(), vec![(0.0, 1.0), (0.5 * PI, 1.0)])],
-        "1/mm",
-    );
-    assert!(
-        svg.contains("d=\"M 510.00 310.00 L 290.00 90.00 L 70.00 310.00 L 290.00 530.00 Z\""),
-        "{svg}"
-    );
+    let svg = polar_plot_svg("t", &[("s".to_string(), vec![(0.0, 1.0), (0.5 * PI, 1.0)])], "1/mm");
+    assert!(svg.contains("d=\"M 510.00 310.00 L 290.00 90.00 L 70.00 310.00 L 290.00 530.00 Z\""), "{svg}");
     // A sign change passes through the centre: two solid and two dashed lobes.
-    let svg = polar_plot_svg(
-        "t",
-        &[("s".to_string(), vec![(0.0, 1.0), (0.5 * PI, -1.0)])],
-        "1/mm",
-    );
+    let svg = polar_plot_svg("t", &[("s".to_string(), vec![(0.0, 1.0), (0.5 * PI, -1.0)])], "1/mm");
     well_formed(&svg).unwrap();
-    assert!(svg.contains("d=\"M 290.00 310.00 L 510.00 310.00 L 290.00 310.00 M 290.00 310.00 L 70.00 310.00 L 290.00 310.00\""));
-    assert!(svg.contains("d=\"M 290.00 310.00 L 290.00 90.00 L 290.00 310.00 M 290.00 310.00 L 290.00 530.00 L 290.00 310.00\""));
+    assert!(svg.contains(
+        "d=\"M 290.00 310.00 L 510.00 310.00 L 290.00 310.00 M 290.00 310.00 L 70.00 310.00 L 290.00 310.00\""
+    ));
+    assert!(svg.contains(
+        "d=\"M 290.00 310.00 L 290.00 90.00 L 290.00 310.00 M 290.00 310.00 L 290.00 530.00 L 290.00 310.00\""
+    ));
 }
 
 #[test]
@@ -83,11 +64,7 @@ fn report() -> crate::metrics::LimitsReport {
     let thetas: Vec<f64> = (0..24).map(|i| PI * i as f64 / 24.0).collect();
     let in_plane: Vec<_> = thetas
         .iter()
-        .map(|&theta| InPlaneLimit {
-            theta,
-            stretch: 0.3 + 0.01 * (6.0 * theta).cos(),
-            compress: -0.2,
-        })
+        .map(|&theta| InPlaneLimit { theta, stretch: 0.3 + 0.01 * (6.0 * theta).cos(), compress: -0.2 })
         .collect();
     let bending: Vec<_> = thetas
         .iter()
@@ -106,14 +83,7 @@ fn report() -> crate::metrics::LimitsReport {
 fn limit_plots_have_the_agreed_files_and_series() {
     let files = limits_svgs(&report());
     let names: Vec<&str> = files.iter().map(|(n, _)| n.as_str()).collect();
-    assert_eq!(
-        names,
-        [
-            "stretch_polar.svg",
-            "bend_principal_polar.svg",
-            "bend_orthogonal_polar.svg"
-        ]
-    );
+    assert_eq!(names, ["stretch_polar.svg", "bend_principal_polar.svg", "bend_orthogonal_polar.svg"]);
     for (name, svg) in &files {
         well_formed(svg).unwrap_or_else(|e| panic!("{name}: {e}"));
     }
@@ -138,14 +108,7 @@ fn projections_show_three_planes_of_triangles_and_points() {
     assert_eq!(svg.matches("<path class=\"projection\"").count(), 3);
     assert_eq!(svg.matches(" Z").count(), 3 * mesh.triangles.len());
     assert_eq!(svg.matches("<circle").count(), 3 * points.len());
-    for label in [
-        "Exx (1)",
-        "Eyy (1)",
-        "Exy (1)",
-        "Exx – Eyy",
-        "Exx – Exy",
-        "Eyy – Exy",
-    ] {
+    for label in ["Exx (1)", "Eyy (1)", "Exy (1)", "Exx – Eyy", "Exx – Exy", "Eyy – Exy"] {
         assert!(svg.contains(label), "{label}");
     }
     assert!(svg.contains("156 triangles, 80 sample points"));

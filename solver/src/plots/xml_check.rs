@@ -5,17 +5,11 @@ fn check_entities(text: &str) -> Result<(), String> {
     let mut rest = text;
     while let Some(at) = rest.find('&') {
         let after = &rest[at + 1..];
-        let end = after
-            .find(';')
-            .ok_or_else(|| format!("unterminated entity in {text:?}"))?;
+        let end = after.find(';').ok_or_else(|| format!("unterminated entity in {text:?}"))?;
         let name = &after[..end];
         let valid = matches!(name, "amp" | "lt" | "gt" | "quot" | "apos")
-            || name
-                .strip_prefix("#x")
-                .is_some_and(|h| !h.is_empty() && h.chars().all(|c| c.is_ascii_hexdigit()))
-            || name
-                .strip_prefix('#')
-                .is_some_and(|d| !d.is_empty() && d.chars().all(|c| c.is_ascii_digit()));
+            || name.strip_prefix("#x").is_some_and(|h| !h.is_empty() && h.chars().all(|c| c.is_ascii_hexdigit()))
+            || name.strip_prefix('#').is_some_and(|d| !d.is_empty() && d.chars().all(|c| c.is_ascii_digit()));
         if !valid {
             return Err(format!("unknown entity &{name};"));
         }
@@ -26,39 +20,24 @@ fn check_entities(text: &str) -> Result<(), String> {
 
 /// Parses the inside of a start tag (`name attr="v" …`), returning the name.
 fn start_tag(inside: &str) -> Result<&str, String> {
-    let name_end = inside
-        .find(|c: char| c.is_whitespace())
-        .unwrap_or(inside.len());
+    let name_end = inside.find(|c: char| c.is_whitespace()).unwrap_or(inside.len());
     let name = &inside[..name_end];
-    if name.is_empty()
-        || !name
-            .chars()
-            .all(|c| c.is_alphanumeric() || "-_:.".contains(c))
-    {
+    if name.is_empty() || !name.chars().all(|c| c.is_alphanumeric() || "-_:.".contains(c)) {
         return Err(format!("bad element name {name:?}"));
     }
     let mut rest = inside[name_end..].trim_start();
     let mut seen = Vec::new();
     while !rest.is_empty() {
-        let eq = rest
-            .find('=')
-            .ok_or_else(|| format!("attribute without value in <{name}>"))?;
+        let eq = rest.find('=').ok_or_else(|| format!("attribute without value in <{name}>"))?;
         let attribute = rest[..eq].trim();
-        if attribute.is_empty()
-            || attribute.contains(char::is_whitespace)
-            || seen.contains(&attribute)
-        {
-            return Err(format!(
-                "bad or repeated attribute {attribute:?} in <{name}>"
-            ));
+        if attribute.is_empty() || attribute.contains(char::is_whitespace) || seen.contains(&attribute) {
+            return Err(format!("bad or repeated attribute {attribute:?} in <{name}>"));
         }
         seen.push(attribute);
         let value_part = rest[eq + 1..].trim_start();
         let quote = value_part.chars().next().filter(|&c| c == '"' || c == '\'');
         let quote = quote.ok_or_else(|| format!("unquoted attribute {attribute} in <{name}>"))?;
-        let close = value_part[1..]
-            .find(quote)
-            .ok_or_else(|| format!("unclosed attribute {attribute}"))?;
+        let close = value_part[1..].find(quote).ok_or_else(|| format!("unclosed attribute {attribute}"))?;
         let value = &value_part[1..1 + close];
         if value.contains('<') {
             return Err(format!("'<' in attribute {attribute}"));
@@ -128,10 +107,7 @@ pub(super) fn well_formed(text: &str) -> Result<(), String> {
 
 #[test]
 fn the_check_finds_malformed_documents() {
-    assert!(well_formed(
-        "<?xml version=\"1.0\"?>\n<svg a=\"1\"><g><path d='M 0 0'/></g><!-- c --></svg>\n"
-    )
-    .is_ok());
+    assert!(well_formed("<?xml version=\"1.0\"?>\n<svg a=\"1\"><g><path d='M 0 0'/></g><!-- c --></svg>\n").is_ok());
     assert!(well_formed("<svg><g></svg>").is_err());
     assert!(well_formed("<svg><g></svg></g>").is_err());
     assert!(well_formed("<svg>a & b</svg>").is_err());

@@ -61,7 +61,9 @@ impl Probe {
         };
         let sign = |s: Sign| if s == Sign::Positive { "pos" } else { "neg" };
         match self.kind {
-            ProbeKind::Uniaxial { direction } => format!("{space}/d{}/uniaxial-{}", self.direction_index, sign(direction)),
+            ProbeKind::Uniaxial { direction } => {
+                format!("{space}/d{}/uniaxial-{}", self.direction_index, sign(direction))
+            }
             ProbeKind::Level { level_index, direction, .. } => {
                 format!("{space}/d{}/level{level_index}-{}", self.direction_index, sign(direction))
             }
@@ -109,7 +111,10 @@ impl Sampling {
     pub fn problems(&self) -> Vec<(String, String)> {
         let mut problems = Vec::new();
         if self.directions < 3 || self.directions > MAX_DIRECTIONS {
-            problems.push(("directions".into(), format!("must be between 3 and {MAX_DIRECTIONS}, got {}", self.directions)));
+            problems.push((
+                "directions".into(),
+                format!("must be between 3 and {MAX_DIRECTIONS}, got {}", self.directions),
+            ));
         }
         if self.levels > MAX_LEVELS {
             problems.push(("levels".into(), format!("must be at most {MAX_LEVELS}, got {}", self.levels)));
@@ -153,8 +158,10 @@ pub fn level_probes(sampling: &Sampling, uniaxial: &[(Probe, f64)]) -> Vec<Probe
         for direction_index in 0..sampling.directions {
             let limit = |sign: Sign| {
                 uniaxial.iter().find_map(|(p, value)| {
-                    (p.space == space && p.direction_index == direction_index && p.kind == ProbeKind::Uniaxial { direction: sign })
-                        .then_some(*value)
+                    (p.space == space
+                        && p.direction_index == direction_index
+                        && p.kind == ProbeKind::Uniaxial { direction: sign })
+                    .then_some(*value)
                 })
             };
             let (Some(high), Some(low)) = (limit(Sign::Positive), limit(Sign::Negative)) else { continue };
@@ -200,7 +207,12 @@ mod tests {
 
     #[test]
     fn probes_round_trip_through_json() {
-        let p = Probe { space: Space::Bend, direction_index: 2, theta: 0.5, kind: ProbeKind::Level { level_index: 1, level: -0.02, direction: Sign::Negative } };
+        let p = Probe {
+            space: Space::Bend,
+            direction_index: 2,
+            theta: 0.5,
+            kind: ProbeKind::Level { level_index: 1, level: -0.02, direction: Sign::Negative },
+        };
         let text = serde_json::to_string(&p).unwrap();
         assert_eq!(serde_json::from_str::<Probe>(&text).unwrap(), p);
     }

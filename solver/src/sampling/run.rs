@@ -67,7 +67,11 @@ pub struct ProbeValue {
 impl ProbeSettings {
     /// The Newton settings of a probe.
     pub fn newton(&self) -> NewtonSettings {
-        NewtonSettings { max_iterations: self.newton_max_iterations, step_tolerance: self.step_tolerance, ..NewtonSettings::default() }
+        NewtonSettings {
+            max_iterations: self.newton_max_iterations,
+            step_tolerance: self.step_tolerance,
+            ..NewtonSettings::default()
+        }
     }
 
     /// The far target on a principal stretch λ toward `sign`.
@@ -84,7 +88,10 @@ fn shortest_cell_vector(material: &Material) -> f64 {
 /// (the solve did not converge, or left bodies interpenetrating).
 pub fn run_probe(material: &Material, probe: &Probe, settings: &ProbeSettings) -> Result<ProbeValue, String> {
     let newton = settings.newton();
-    let far = |sign: Sign, center: f64, reach: f64| Target::Toward { value: center + sign.factor() * reach, weight: settings.target_weight };
+    let far = |sign: Sign, center: f64, reach: f64| Target::Toward {
+        value: center + sign.factor() * reach,
+        weight: settings.target_weight,
+    };
     let (principal_reach, center) = match probe.space {
         Space::Stretch => (settings.stretch_reach, 1.0),
         Space::Bend => (settings.bend_reach / shortest_cell_vector(material), 0.0),
@@ -99,7 +106,8 @@ pub fn run_probe(material: &Material, probe: &Probe, settings: &ProbeSettings) -
     };
     let (point, principal_value, orthogonal_value, stats): (Vector3<f64>, f64, f64, SolveStats) = match probe.space {
         Space::Stretch => {
-            let cell = CellProbe { theta: probe.theta, principal, orthogonal, hold_principal: hold, orthogonal_fixed: false };
+            let cell =
+                CellProbe { theta: probe.theta, principal, orthogonal, hold_principal: hold, orthogonal_fixed: false };
             let r = run_cell_probe(material, &cell, settings.contact.clone(), &newton);
             (r.green_strain, r.lambda_p - 1.0, r.lambda_o - 1.0, r.stats)
         }
@@ -117,14 +125,14 @@ pub fn run_probe(material: &Material, probe: &Probe, settings: &ProbeSettings) -
         }
     };
     if stats.intersecting_pairs > 0 {
-        return Err(format!("probe {} ended with {} interpenetrating body pairs", probe.key(), stats.intersecting_pairs));
+        return Err(format!(
+            "probe {} ended with {} interpenetrating body pairs",
+            probe.key(),
+            stats.intersecting_pairs
+        ));
     }
     if !stats.converged {
-        return Err(format!(
-            "probe {} did not converge in {} Newton iterations",
-            probe.key(),
-            stats.newton_iterations
-        ));
+        return Err(format!("probe {} did not converge in {} Newton iterations", probe.key(), stats.newton_iterations));
     }
     Ok(ProbeValue {
         point,

@@ -69,7 +69,12 @@ pub fn patch_system(bodies: Vec<Body>, params: ContactParams) -> ContactSystem {
 }
 
 /// Solves for the static equilibrium of `bodies` under `loads`, starting at rest.
-pub fn solve_patch(bodies: Vec<Body>, loads: &PatchLoads, params: ContactParams, settings: &NewtonSettings) -> PatchResult {
+pub fn solve_patch(
+    bodies: Vec<Body>,
+    loads: &PatchLoads,
+    params: ContactParams,
+    settings: &NewtonSettings,
+) -> PatchResult {
     let start = Instant::now();
     let system = patch_system(bodies, params);
     let n = system.dofs();
@@ -89,8 +94,13 @@ pub fn solve_patch(bodies: Vec<Body>, loads: &PatchLoads, params: ContactParams,
         fixed[d] = true;
     }
     let loads_potential = LoadPotential { gradient };
-    let mut objective =
-        ScenarioObjective { system: &system, targets: Vec::new(), extra: &loads_potential, fixed, extra_scales: Vec::new() };
+    let mut objective = ScenarioObjective {
+        system: &system,
+        targets: Vec::new(),
+        extra: &loads_potential,
+        fixed,
+        extra_scales: Vec::new(),
+    };
     let mut q = system.rest_dofs();
     let report = minimize(&mut objective, &mut q, settings);
     let centers = (0..system.bodies.len()).map(|b| affine::translation(system.body_dofs(&q, b))).collect();

@@ -48,7 +48,8 @@ impl ScenarioObjective<'_> {
         if !contact.is_finite() {
             return f64::INFINITY;
         }
-        let mut energy = contact + self.system.orthogonality(q, derivatives.as_mut().map(|(g, h)| (&mut **g, &mut **h)));
+        let mut energy =
+            contact + self.system.orthogonality(q, derivatives.as_mut().map(|(g, h)| (&mut **g, &mut **h)));
         for (dof, target) in &self.targets {
             energy += target.add(*dof, q, derivatives.as_mut().map(|(g, h)| (&mut **g, &mut **h)));
         }

@@ -98,7 +98,12 @@ impl ExtraEnergy for HeightTie {
 }
 
 /// Runs one bending probe from the flat rest state.
-pub fn run_bend_probe(material: &Material, probe: &BendProbe, params: ContactParams, settings: &NewtonSettings) -> BendResult {
+pub fn run_bend_probe(
+    material: &Material,
+    probe: &BendProbe,
+    params: ContactParams,
+    settings: &NewtonSettings,
+) -> BendResult {
     let start = Instant::now();
     let bodies = disk_patch_bodies(material, probe.patch_radius);
     let count = bodies.len();

@@ -70,7 +70,12 @@ pub fn cell_system(material: &Material, theta: f64, params: ContactParams) -> Co
 }
 
 /// Runs one in-plane probe from the rest state.
-pub fn run_cell_probe(material: &Material, probe: &CellProbe, params: ContactParams, settings: &NewtonSettings) -> CellResult {
+pub fn run_cell_probe(
+    material: &Material,
+    probe: &CellProbe,
+    params: ContactParams,
+    settings: &NewtonSettings,
+) -> CellResult {
     let start = Instant::now();
     let system = cell_system(material, probe.theta, params);
     let (ip, io) = (system.first_extra_dof(), system.first_extra_dof() + 1);
@@ -95,7 +100,8 @@ pub fn run_cell_probe(material: &Material, probe: &CellProbe, params: ContactPar
         fixed[ip] = true;
         targets = vec![(io, probe.orthogonal)];
     }
-    let mut objective = ScenarioObjective { system: &system, targets, extra: &NoExtra, fixed, extra_scales: vec![cell_size; 2] };
+    let mut objective =
+        ScenarioObjective { system: &system, targets, extra: &NoExtra, fixed, extra_scales: vec![cell_size; 2] };
     stages.push(minimize(&mut objective, &mut q, settings));
     CellResult {
         theta: probe.theta,

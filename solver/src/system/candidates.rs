@@ -100,9 +100,7 @@ pub fn gather_candidates(
                 candidates.push(Candidate::EdgeEdge { copy_a: a, edge_a, copy_b: b, edge_b });
             });
         }
-        for (point_copy, triangle_copy, points, triangles) in
-            [(a, b, boxes_a, boxes_b), (b, a, boxes_b, boxes_a)]
-        {
+        for (point_copy, triangle_copy, points, triangles) in [(a, b, boxes_a, boxes_b), (b, a, boxes_b, boxes_a)] {
             let Some(face_tree) = &triangles.face_tree else { continue };
             for (vertex, box_v) in points.vertices.iter().enumerate() {
                 let query = box_v.inflated(margin);

@@ -13,13 +13,18 @@ impl ContactSystem {
             Candidate::PointTriangle { .. } => PairKind::PointTriangle,
             Candidate::EdgeEdge { .. } => {
                 // ε = 1e-3·‖ēa‖²‖ēb‖² on rest edges (Li et al. 2020, §4.3).
-                let [a0, a1, b0, b1] = candidate.vertices(self).map(|(c, v)| self.bodies[self.copies[c].body].rest_offsets[v]);
+                let [a0, a1, b0, b1] =
+                    candidate.vertices(self).map(|(c, v)| self.bodies[self.copies[c].body].rest_offsets[v]);
                 PairKind::EdgeEdge { mollifier_eps: 1e-3 * (a1 - a0).norm_squared() * (b1 - b0).norm_squared() }
             }
         }
     }
 
-    fn pair_positions(candidate: &Candidate, system: &ContactSystem, positions: &[Vec<Vector3<f64>>]) -> [Vector3<f64>; 4] {
+    fn pair_positions(
+        candidate: &Candidate,
+        system: &ContactSystem,
+        positions: &[Vec<Vector3<f64>>],
+    ) -> [Vector3<f64>; 4] {
         candidate.vertices(system).map(|(c, v)| positions[c][v])
     }
 
@@ -64,7 +69,11 @@ impl ContactSystem {
             };
             t = t.min(toi);
         }
-        if t >= 1.0 { 1.0 } else { self.params.ccd_fraction * t }
+        if t >= 1.0 {
+            1.0
+        } else {
+            self.params.ccd_fraction * t
+        }
     }
 
     /// The smallest gap `d − d_min` over primitive pairs within `reach` (mm) of each other,

@@ -42,7 +42,13 @@ fn project_by_default() -> bool {
 
 impl Default for ContactParams {
     fn default() -> Self {
-        Self { d_hat: 5e-3, barrier_stiffness: 10.0, orthogonality_stiffness: 1e4, ccd_fraction: 0.9, project_hessians: true }
+        Self {
+            d_hat: 5e-3,
+            barrier_stiffness: 10.0,
+            orthogonality_stiffness: 1e4,
+            ccd_fraction: 0.9,
+            project_hessians: true,
+        }
     }
 }
 
@@ -205,7 +211,8 @@ impl ContactSystem {
             let surface = body.shape.surface(SURFACE_SEGMENTS_AROUND);
             let dofs = self.body_dofs(q, copy.body);
             let shift: Vector3<f64> = copy.shift.iter().map(|(t, s)| q[*t] * s).sum();
-            let name = if c == copy.body { format!("body{}", copy.body) } else { format!("body{}_image{c}", copy.body) };
+            let name =
+                if c == copy.body { format!("body{}", copy.body) } else { format!("body{}_image{c}", copy.body) };
             groups.push((name, mesh.triangles.len()));
             let first = mesh.vertices.len();
             mesh.vertices.extend(surface.vertices.iter().map(|v| body.map_point(dofs, v) + shift));

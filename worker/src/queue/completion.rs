@@ -19,23 +19,14 @@ const PLAN_NEXT_STAGE: &str =
      ON CONFLICT (material_id, kind, stage, seq) DO NOTHING";
 
 fn mismatch(job: &ClaimedJob, output: &JobOutput) -> QueueError {
-    QueueError::Corrupt(format!(
-        "job {} is a {} job but was completed with {output:?}",
-        job.id,
-        job.kind.as_str()
-    ))
+    QueueError::Corrupt(format!("job {} is a {} job but was completed with {output:?}", job.id, job.kind.as_str()))
 }
 
 impl Queue {
     /// Completes `job` with `output` if the caller still holds its lease, and makes the stage
     /// transition this completion triggers, all in one transaction. A stale lease gives
     /// [`QueueError::LeaseLost`] and changes nothing.
-    pub async fn complete(
-        &self,
-        job: &ClaimedJob,
-        output: JobOutput,
-        now: i64,
-    ) -> Result<(), QueueError> {
+    pub async fn complete(&self, job: &ClaimedJob, output: JobOutput, now: i64) -> Result<(), QueueError> {
         let mut tx = self.db.writer().begin_with(BEGIN_WRITE).await?;
         let taken = sqlx::query(
             "UPDATE jobs SET state = 'done', lease_owner = NULL, lease_token = NULL, lease_expires_at = NULL, \
@@ -55,12 +46,8 @@ impl Queue {
                 store_result(&mut tx, job, "ok", &result.to_string(), now).await?;
                 self.plan_next_stage(&mut tx, job, now).await?;
             }
-            (JobKind::Plan, JobOutput::Plan(probes)) => {
-                self.enqueue_stage(&mut tx, job, &probes, now).await?
-            }
-            (JobKind::Finish, JobOutput::Finish(artifacts)) => {
-                store_artifacts(&mut tx, job, &artifacts, now).await?
-            }
+            (JobKind::Plan, JobOutput::Plan(probes)) => self.enqueue_stage(&mut tx, job, &probes, now).await?,
+            (JobKind::Finish, JobOutput::Finish(artifacts)) => store_artifacts(&mut tx, job, &artifacts, now).await?,
             (_, output) => {
                 tx.rollback().await?;
                 return Err(mismatch(job, &output));
@@ -104,12 +91,7 @@ impl Queue {
         Ok(())
     }
 
-    async fn plan_next_stage(
-        &self,
-        tx: &mut Tx,
-        job: &ClaimedJob,
-        now: i64,
-    ) -> Result<(), QueueError> {
+    async fn plan_next_stage(&self, tx: &mut Tx, job: &ClaimedJob, now: i64) -> Result<(), QueueError> {
         sqlx::query(PLAN_NEXT_STAGE)
             .bind(&job.material_id)
             .bind(i64::from(job.stage) + 1)
@@ -122,13 +104,7 @@ impl Queue {
     }
 
     /// Enqueues the probes a plan job produced, or the finish job when there are none.
-    async fn enqueue_stage(
-        &self,
-        tx: &mut Tx,
-        job: &ClaimedJob,
-        probes: &[Value],
-        now: i64,
-    ) -> Result<(), QueueError> {
+    async fn enqueue_stage(&self, tx: &mut Tx, job: &ClaimedJob, probes: &[Value], now: i64) -> Result<(), QueueError> {
         let max_attempts = i64::from(self.config.max_attempts);
         if probes.is_empty() {
             sqlx::query(
@@ -158,26 +134,18 @@ impl Queue {
             .execute(&mut **tx)
             .await?;
         }
-        sqlx::query(
-            "UPDATE materials SET stage = $2, updated_at = $3 WHERE id = $1 AND status = 'running'",
-        )
-        .bind(&job.material_id)
-        .bind(i64::from(job.stage))
-        .bind(now)
-        .execute(&mut **tx)
-        .await?;
+        sqlx::query("UPDATE materials SET stage = $2, updated_at = $3 WHERE id = $1 AND status = 'running'")
+            .bind(&job.material_id)
+            .bind(i64::from(job.stage))
+            .bind(now)
+            .execute(&mut **tx)
+            .await?;
         Ok(())
     }
 }
 
 /// Stores a probe's result once: a repeated write for the same job is ignored.
-async fn store_result(
-    tx: &mut Tx,
-    job: &ClaimedJob,
-    outcome: &str,
-    body: &str,
-    now: i64,
-) -> Result<(), QueueError> {
+async fn store_result(tx: &mut Tx, job: &ClaimedJob, outcome: &str, body: &str, now: i64) -> Result<(), QueueError> {
     sqlx::query(
         "INSERT INTO results (job_id, material_id, outcome, body, created_at) VALUES ($1, $2, $3, $4, $5) \
          ON CONFLICT (job_id) DO NOTHING",
@@ -194,12 +162,7 @@ async fn store_result(
 
 /// Stores the artifacts and marks the material done (only from running: a cancelled material
 /// stays cancelled).
-async fn store_artifacts(
-    tx: &mut Tx,
-    job: &ClaimedJob,
-    artifacts: &[Artifact],
-    now: i64,
-) -> Result<(), QueueError> {
+async fn store_artifacts(tx: &mut Tx, job: &ClaimedJob, artifacts: &[Artifact], now: i64) -> Result<(), QueueError> {
     for artifact in artifacts {
         sqlx::query(
             "INSERT INTO artifacts (material_id, name, content_type, body) VALUES ($1, $2, $3, $4) \
@@ -212,21 +175,18 @@ async fn store_artifacts(
         .execute(&mut **tx)
         .await?;
     }
-    sqlx::query("UPDATE materials SET status = 'done', error = NULL, updated_at = $2 WHERE id = $1 AND status = 'running'")
-        .bind(&job.material_id)
-        .bind(now)
-        .execute(&mut **tx)
-        .await?;
+    sqlx::query(
+        "UPDATE materials SET status = 'done', error = NULL, updated_at = $2 WHERE id = $1 AND status = 'running'",
+    )
+    .bind(&job.material_id)
+    .bind(now)
+    .execute(&mut **tx)
+    .await?;
     Ok(())
 }
 
 /// Marks a material failed with `error` and drops its queued jobs.
-async fn fail_material(
-    tx: &mut Tx,
-    material_id: &str,
-    error: &str,
-    now: i64,
-) -> Result<(), QueueError> {
+async fn fail_material(tx: &mut Tx, material_id: &str, error: &str, now: i64) -> Result<(), QueueError> {
     sqlx::query(
         "UPDATE materials SET status = 'failed', error = $2, updated_at = $3 \
          WHERE id = $1 AND status IN ('queued', 'running')",

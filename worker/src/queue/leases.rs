@@ -19,8 +19,7 @@ fn new_lease_token(owner: &str, now: i64) -> String {
 /// Reclaims the job whose lease expired first. Postgres: add `FOR UPDATE SKIP LOCKED` to the
 /// subquery so that concurrent claimers skip each other's candidate rows; the outer conditions
 /// re-check the row either way.
-const RECLAIM_EXPIRED: &str =
-    "UPDATE jobs SET lease_owner = $1, lease_token = $2, lease_expires_at = $3, \
+const RECLAIM_EXPIRED: &str = "UPDATE jobs SET lease_owner = $1, lease_token = $2, lease_expires_at = $3, \
      attempts = attempts + 1 \
      WHERE id = (SELECT id FROM jobs WHERE state = 'running' AND lease_expires_at <= $4 \
                  AND attempts < max_attempts ORDER BY lease_expires_at LIMIT 1) \
@@ -34,11 +33,7 @@ const CLAIM_QUEUED: &str = "UPDATE jobs SET state = 'running', lease_owner = $1,
        AND state = 'queued' \
      RETURNING id, material_id, kind, stage, payload, attempts";
 
-fn claimed_from_row(
-    row: &SqliteRow,
-    lease_token: String,
-    lease_expires_at: i64,
-) -> Result<ClaimedJob, QueueError> {
+fn claimed_from_row(row: &SqliteRow, lease_token: String, lease_expires_at: i64) -> Result<ClaimedJob, QueueError> {
     let payload: String = row.try_get("payload")?;
     let attempts: i64 = row.try_get("attempts")?;
     Ok(ClaimedJob {
@@ -46,10 +41,8 @@ fn claimed_from_row(
         material_id: row.try_get("material_id")?,
         kind: JobKind::parse(row.try_get("kind")?)?,
         stage: stage_from_db(row.try_get("stage")?)?,
-        payload: serde_json::from_str(&payload)
-            .map_err(|e| QueueError::Corrupt(format!("job payload: {e}")))?,
-        attempt: u32::try_from(attempts)
-            .map_err(|_| QueueError::Corrupt(format!("attempts {attempts}")))?,
+        payload: serde_json::from_str(&payload).map_err(|e| QueueError::Corrupt(format!("job payload: {e}")))?,
+        attempt: u32::try_from(attempts).map_err(|_| QueueError::Corrupt(format!("attempts {attempts}")))?,
         lease_token,
         lease_expires_at,
     })
@@ -60,12 +53,7 @@ impl Queue {
     /// `lease_ms` milliseconds: first a job whose lease expired, else the oldest ready queued
     /// job. One atomic `UPDATE … RETURNING` sets owner, token and expiry. `None` when there is
     /// nothing to do.
-    pub async fn claim(
-        &self,
-        owner: &str,
-        lease_ms: i64,
-        now: i64,
-    ) -> Result<Option<ClaimedJob>, QueueError> {
+    pub async fn claim(&self, owner: &str, lease_ms: i64, now: i64) -> Result<Option<ClaimedJob>, QueueError> {
         let token = new_lease_token(owner, now);
         let expires_at = now.saturating_add(lease_ms);
         let mut tx = self.db.writer().begin_with(BEGIN_WRITE).await?;
@@ -98,12 +86,7 @@ impl Queue {
 
     /// Renews the lease of `job` until `now + lease_ms`; returns the new expiry, or
     /// [`QueueError::LeaseLost`] when the lease is no longer this worker's.
-    pub async fn heartbeat(
-        &self,
-        job: &ClaimedJob,
-        lease_ms: i64,
-        now: i64,
-    ) -> Result<i64, QueueError> {
+    pub async fn heartbeat(&self, job: &ClaimedJob, lease_ms: i64, now: i64) -> Result<i64, QueueError> {
         let expires_at = now.saturating_add(lease_ms);
         let renewed = sqlx::query(
             "UPDATE jobs SET lease_expires_at = $1 WHERE id = $2 AND lease_token = $3 AND state = 'running'",
@@ -153,10 +136,7 @@ impl Queue {
         let mut failed = 0;
         for row in &rows {
             let job = claimed_from_row(row, row.try_get("lease_token")?, now)?;
-            let error = format!(
-                "the worker running this job stopped responding ({} attempts)",
-                job.attempt
-            );
+            let error = format!("the worker running this job stopped responding ({} attempts)", job.attempt);
             match self.fail(&job, &error, now).await {
                 Ok(()) => failed += 1,
                 Err(QueueError::LeaseLost { .. }) => {}

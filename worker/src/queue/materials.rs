@@ -1,8 +1,7 @@
 //! Submitting, reading and cancelling materials, and reading their artifacts.
 
 use super::model::{
-    CancelOutcome, MaterialState, MaterialStatus, ProbeError, Progress, StoredArtifact, Submitted,
-    PROBE_ERRORS_SHOWN,
+    CancelOutcome, MaterialState, MaterialStatus, ProbeError, Progress, StoredArtifact, Submitted, PROBE_ERRORS_SHOWN,
 };
 use super::{stage_from_db, Queue, BEGIN_WRITE};
 use crate::error::QueueError;
@@ -60,12 +59,7 @@ fn add_count(progress: &mut Progress, state: &str, count: i64) -> Result<(), Que
 impl Queue {
     /// Stores a material (its spec and sampling already validated and canonical) and enqueues
     /// its first plan job; an identical earlier submission is returned instead.
-    pub async fn submit(
-        &self,
-        spec: &Value,
-        sampling: &Value,
-        now: i64,
-    ) -> Result<Submitted, QueueError> {
+    pub async fn submit(&self, spec: &Value, sampling: &Value, now: i64) -> Result<Submitted, QueueError> {
         let id = material_id(spec, sampling);
         let mut tx = self.db.writer().begin_with(BEGIN_WRITE).await?;
         let inserted = sqlx::query(
@@ -92,24 +86,21 @@ impl Queue {
             .await?;
         }
         tx.commit().await?;
-        let material = self.material(&id).await?.ok_or_else(|| {
-            QueueError::Corrupt(format!("material {id} vanished after its submission"))
-        })?;
-        Ok(Submitted {
-            material,
-            created: inserted,
-        })
+        let material = self
+            .material(&id)
+            .await?
+            .ok_or_else(|| QueueError::Corrupt(format!("material {id} vanished after its submission")))?;
+        Ok(Submitted { material, created: inserted })
     }
 
     /// The status of material `id`, with its first failed probes; `None` if unknown.
     pub async fn material(&self, id: &str) -> Result<Option<MaterialStatus>, QueueError> {
         let reader = self.db.reader();
-        let Some(row) = sqlx::query(
-            "SELECT id, status, stage, error, created_at, updated_at FROM materials WHERE id = $1",
-        )
-        .bind(id)
-        .fetch_optional(reader)
-        .await?
+        let Some(row) =
+            sqlx::query("SELECT id, status, stage, error, created_at, updated_at FROM materials WHERE id = $1")
+                .bind(id)
+                .fetch_optional(reader)
+                .await?
         else {
             return Ok(None);
         };
@@ -143,11 +134,10 @@ impl Queue {
 
     /// Only the status of material `id` (one indexed lookup); `None` if unknown.
     pub async fn status(&self, id: &str) -> Result<Option<MaterialState>, QueueError> {
-        let status: Option<String> =
-            sqlx::query_scalar("SELECT status FROM materials WHERE id = $1")
-                .bind(id)
-                .fetch_optional(self.db.reader())
-                .await?;
+        let status: Option<String> = sqlx::query_scalar("SELECT status FROM materials WHERE id = $1")
+            .bind(id)
+            .fetch_optional(self.db.reader())
+            .await?;
         status.as_deref().map(MaterialState::parse).transpose()
     }
 
@@ -196,19 +186,15 @@ impl Queue {
         .rows_affected()
             == 1;
         if cancelled {
-            sqlx::query(
-                "DELETE FROM jobs WHERE material_id = $1 AND state IN ('queued', 'running')",
-            )
-            .bind(id)
-            .execute(&mut *tx)
-            .await?;
+            sqlx::query("DELETE FROM jobs WHERE material_id = $1 AND state IN ('queued', 'running')")
+                .bind(id)
+                .execute(&mut *tx)
+                .await?;
         }
         tx.commit().await?;
         Ok(match self.material(id).await? {
             None => CancelOutcome::NotFound,
-            Some(material) if material.status == MaterialState::Cancelled => {
-                CancelOutcome::Cancelled(material)
-            }
+            Some(material) if material.status == MaterialState::Cancelled => CancelOutcome::Cancelled(material),
             Some(material) => CancelOutcome::Finished(material),
         })
     }
@@ -220,34 +206,20 @@ impl Queue {
             .fetch_optional(self.db.reader())
             .await?;
         row.map(|row| {
-            Ok((
-                parse_json(row.try_get("spec")?, "spec")?,
-                parse_json(row.try_get("sampling")?, "sampling")?,
-            ))
+            Ok((parse_json(row.try_get("spec")?, "spec")?, parse_json(row.try_get("sampling")?, "sampling")?))
         })
         .transpose()
     }
 
     /// The artifact `name` of material `id`, if stored.
-    pub async fn artifact(
-        &self,
-        id: &str,
-        name: &str,
-    ) -> Result<Option<StoredArtifact>, QueueError> {
-        let row = sqlx::query(
-            "SELECT content_type, body FROM artifacts WHERE material_id = $1 AND name = $2",
-        )
-        .bind(id)
-        .bind(name)
-        .fetch_optional(self.db.reader())
-        .await?;
-        row.map(|row| {
-            Ok(StoredArtifact {
-                content_type: row.try_get("content_type")?,
-                body: row.try_get("body")?,
-            })
-        })
-        .transpose()
+    pub async fn artifact(&self, id: &str, name: &str) -> Result<Option<StoredArtifact>, QueueError> {
+        let row = sqlx::query("SELECT content_type, body FROM artifacts WHERE material_id = $1 AND name = $2")
+            .bind(id)
+            .bind(name)
+            .fetch_optional(self.db.reader())
+            .await?;
+        row.map(|row| Ok(StoredArtifact { content_type: row.try_get("content_type")?, body: row.try_get("body")? }))
+            .transpose()
     }
 }
 
@@ -259,10 +231,7 @@ mod tests {
     #[test]
     fn id_ignores_key_order_and_depends_on_content() {
         let a = material_id(&json!({"a": 1, "b": 2}), &json!({"jobs": 1}));
-        let b = material_id(
-            &serde_json::from_str(r#"{"b":2,"a":1}"#).unwrap(),
-            &json!({"jobs": 1}),
-        );
+        let b = material_id(&serde_json::from_str(r#"{"b":2,"a":1}"#).unwrap(), &json!({"jobs": 1}));
         let c = material_id(&json!({"a": 1, "b": 2}), &json!({"jobs": 2}));
         assert_eq!(a, b);
         assert_ne!(a, c);

@@ -21,8 +21,8 @@ mod model;
 mod outcomes;
 
 pub use model::{
-    CancelOutcome, ClaimedJob, JobKind, JobOutput, MaterialState, MaterialStatus, ProbeError,
-    Progress, StoredArtifact, Submitted, PROBE_ERRORS_SHOWN,
+    CancelOutcome, ClaimedJob, JobKind, JobOutput, MaterialState, MaterialStatus, ProbeError, Progress, StoredArtifact,
+    Submitted, PROBE_ERRORS_SHOWN,
 };
 
 use crate::db::Database;
@@ -43,11 +43,7 @@ pub struct QueueConfig {
 
 impl Default for QueueConfig {
     fn default() -> Self {
-        Self {
-            max_attempts: 3,
-            backoff_base_ms: 1_000,
-            backoff_max_ms: 60_000,
-        }
+        Self { max_attempts: 3, backoff_base_ms: 1_000, backoff_max_ms: 60_000 }
     }
 }
 
@@ -56,9 +52,7 @@ impl QueueConfig {
     /// `min(base · 2^(attempt−1), max)` milliseconds.
     pub fn backoff_ms(&self, attempt: u32) -> i64 {
         let doublings = attempt.saturating_sub(1).min(40);
-        self.backoff_base_ms
-            .saturating_mul(1_i64 << doublings)
-            .min(self.backoff_max_ms)
+        self.backoff_base_ms.saturating_mul(1_i64 << doublings).min(self.backoff_max_ms)
     }
 }
 
@@ -96,11 +90,7 @@ mod tests {
 
     #[test]
     fn backoff_doubles_up_to_the_cap() {
-        let config = QueueConfig {
-            max_attempts: 5,
-            backoff_base_ms: 100,
-            backoff_max_ms: 350,
-        };
+        let config = QueueConfig { max_attempts: 5, backoff_base_ms: 100, backoff_max_ms: 350 };
         let delays: Vec<i64> = (1..=4).map(|attempt| config.backoff_ms(attempt)).collect();
         assert_eq!(delays, [100, 200, 350, 350]);
     }

@@ -8,11 +8,7 @@ use sqlx::Row;
 impl Queue {
     /// The finished probes of material `id` in stages before `before_stage` (all stages when
     /// `None`), ordered by stage and sequence number.
-    pub async fn outcomes(
-        &self,
-        id: &str,
-        before_stage: Option<u32>,
-    ) -> Result<Vec<ProbeOutcome>, QueueError> {
+    pub async fn outcomes(&self, id: &str, before_stage: Option<u32>) -> Result<Vec<ProbeOutcome>, QueueError> {
         let rows = sqlx::query(
             "SELECT j.payload, r.outcome, r.body FROM results r JOIN jobs j ON j.id = r.job_id \
              WHERE r.material_id = $1 AND j.stage < $2 ORDER BY j.stage, j.seq",
@@ -23,8 +19,7 @@ impl Queue {
         .await?;
         rows.iter()
             .map(|row| {
-                let corrupt =
-                    |e: serde_json::Error| QueueError::Corrupt(format!("probe result: {e}"));
+                let corrupt = |e: serde_json::Error| QueueError::Corrupt(format!("probe result: {e}"));
                 let job = serde_json::from_str(row.try_get("payload")?).map_err(corrupt)?;
                 let body: String = row.try_get("body")?;
                 let result = match row.try_get::<&str, _>("outcome")? {

@@ -65,16 +65,10 @@ impl Pipeline for FakePipeline {
         let mut errors = Vec::new();
         let size = spec["size"].as_f64().unwrap_or(-1.0);
         if size <= 0.0 {
-            errors.push(FieldError::new(
-                "size",
-                "must be a positive number of millimetres",
-            ));
+            errors.push(FieldError::new("size", "must be a positive number of millimetres"));
         }
         if spec["overlap"] == json!(true) {
-            errors.push(FieldError::new(
-                "elements",
-                "the rest state interpenetrates",
-            ));
+            errors.push(FieldError::new("elements", "the rest state interpenetrates"));
         }
         if errors.is_empty() {
             Ok(json!({ "size": size, "name": spec["name"] }))
@@ -95,13 +89,7 @@ impl Pipeline for FakePipeline {
         Ok(json!({ "stages": stages, "jobs": jobs }))
     }
 
-    fn plan(
-        &self,
-        spec: &Value,
-        sampling: &Value,
-        stage: u32,
-        earlier: &[ProbeOutcome],
-    ) -> Result<Vec<Value>, String> {
+    fn plan(&self, spec: &Value, sampling: &Value, stage: u32, earlier: &[ProbeOutcome]) -> Result<Vec<Value>, String> {
         self.count(format!("plan{stage}:{}", spec["name"]));
         if self.fail_plan {
             return Err("planning refused".into());
@@ -109,17 +97,12 @@ impl Pipeline for FakePipeline {
         let jobs = sampling["jobs"].as_u64().unwrap();
         // Each stage sees every earlier stage's outcomes.
         if earlier.len() as u64 != jobs * u64::from(stage) {
-            return Err(format!(
-                "stage {stage} saw {} earlier outcomes",
-                earlier.len()
-            ));
+            return Err(format!("stage {stage} saw {} earlier outcomes", earlier.len()));
         }
         if u64::from(stage) >= sampling["stages"].as_u64().unwrap() {
             return Ok(Vec::new());
         }
-        Ok((0..jobs)
-            .map(|i| json!({ "stage": stage, "i": i }))
-            .collect())
+        Ok((0..jobs).map(|i| json!({ "stage": stage, "i": i })).collect())
     }
 
     fn run(&self, _spec: &Value, job: &Value) -> Result<Value, String> {
@@ -131,12 +114,7 @@ impl Pipeline for FakePipeline {
         Ok(json!({ "square": i * i }))
     }
 
-    fn finish(
-        &self,
-        spec: &Value,
-        _sampling: &Value,
-        results: &[ProbeOutcome],
-    ) -> Result<Vec<Artifact>, String> {
+    fn finish(&self, spec: &Value, _sampling: &Value, results: &[ProbeOutcome]) -> Result<Vec<Artifact>, String> {
         self.count(format!("finish:{}", spec["name"]));
         let ok = results.iter().filter(|r| r.result.is_ok()).count();
         let mesh = solver::mesh_io::TriangleMesh {
@@ -149,15 +127,11 @@ impl Pipeline for FakePipeline {
             triangles: vec![[0, 1, 2], [0, 3, 1], [1, 3, 2], [2, 3, 0]],
         };
         let mut artifacts = worker::boundary_artifacts::boundary_artifacts("stretch", &mesh);
-        artifacts.extend(worker::boundary_artifacts::boundary_artifacts(
-            "bend", &mesh,
-        ));
+        artifacts.extend(worker::boundary_artifacts::boundary_artifacts("bend", &mesh));
         artifacts.push(Artifact {
             name: "limits.json".into(),
             content_type: "application/json".into(),
-            body: json!({ "ok": ok, "total": results.len() })
-                .to_string()
-                .into_bytes(),
+            body: json!({ "ok": ok, "total": results.len() }).to_string().into_bytes(),
         });
         artifacts.push(Artifact {
             name: "limits.svg".into(),

@@ -19,7 +19,9 @@ impl Aabb {
     /// The smallest box containing the points, e.g. a primitive's vertices at the
     /// start and end of a step (`Aabb::from_points(start.iter().chain(&end))`).
     pub fn from_points<'a>(points: impl IntoIterator<Item = &'a Vector3<f64>>) -> Self {
-        points.into_iter().fold(Self::empty(), |aabb, point| Self { min: aabb.min.inf(point), max: aabb.max.sup(point) })
+        points
+            .into_iter()
+            .fold(Self::empty(), |aabb, point| Self { min: aabb.min.inf(point), max: aabb.max.sup(point) })
     }
 
     /// The box grown by `margin` (mm) on every side, e.g. by d_min + d̂.

@@ -114,7 +114,8 @@ fn build_node(nodes: &mut Vec<Node>, boxes: &[Aabb], primitives: &mut [usize]) -
     let (low, high) = primitives.split_at_mut(middle);
     let left = build_node(nodes, boxes, low);
     let right = build_node(nodes, boxes, high);
-    nodes[index] = Node { aabb: nodes[left].aabb.merged(&nodes[right].aabb), children: Children::Internal { left, right } };
+    nodes[index] =
+        Node { aabb: nodes[left].aabb.merged(&nodes[right].aabb), children: Children::Internal { left, right } };
     index
 }
 
@@ -191,7 +192,8 @@ mod tests {
                 assert_eq!(sorted(found), brute);
             }
             // Move every box: the refitted tree (old topology) must still be exact.
-            let moved: Vec<Aabb> = boxes_a.iter().map(|b| Aabb { min: b.min * 0.5, max: b.max * 0.5 + rng.vector(0.0, 1.0) }).collect();
+            let moved: Vec<Aabb> =
+                boxes_a.iter().map(|b| Aabb { min: b.min * 0.5, max: b.max * 0.5 + rng.vector(0.0, 1.0) }).collect();
             bvh_a.refit(&moved).unwrap();
             assert_eq!(sorted(overlapping_pairs(&bvh_a, &bvh_b)), brute_force_pairs(&moved, &boxes_b));
         }

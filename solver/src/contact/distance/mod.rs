@@ -6,13 +6,13 @@
 //! chosen once and passed down (IPC Toolkit convention). All distances are
 //! *squared* (mm²); gradients are in mm, Hessians dimensionless.
 
+mod edge_edge;
 mod line_line;
 mod normal_projection;
 mod point_edge;
 mod point_line;
 mod point_plane;
 mod point_point;
-mod edge_edge;
 mod point_triangle;
 
 pub use edge_edge::{

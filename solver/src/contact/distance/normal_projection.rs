@@ -24,7 +24,11 @@ struct ProjectionDerivatives {
     jacobian: SMatrix<f64, 6, 9>,
 }
 
-fn first_derivatives(r: &Vector3<f64>, u: &Vector3<f64>, v: &Vector3<f64>) -> (ProjectionDerivatives, Vector3<f64>, f64, f64) {
+fn first_derivatives(
+    r: &Vector3<f64>,
+    u: &Vector3<f64>,
+    v: &Vector3<f64>,
+) -> (ProjectionDerivatives, Vector3<f64>, f64, f64) {
     let n = u.cross(v);
     let (s, c) = (r.dot(&n), n.norm_squared());
     // ∂f/∂r = 2s n/c and ∂f/∂n = 2s r/c − 2s² n/c², with s = r·n, c = n·n.
@@ -54,7 +58,8 @@ pub(crate) fn normal_projection_hessian(r: &Vector3<f64>, u: &Vector3<f64>, v: &
     // Second derivatives of f = s²/c in (r, n).
     let h_rr = (2.0 / c) * n_nt;
     let h_rn = (2.0 / c) * (n * r.transpose() + s * identity) - (4.0 * s / (c * c)) * n_nt;
-    let h_nn = (2.0 / c) * (r * r.transpose()) - (4.0 * s / (c * c)) * (r_nt + r_nt.transpose())
+    let h_nn = (2.0 / c) * (r * r.transpose())
+        - (4.0 * s / (c * c)) * (r_nt + r_nt.transpose())
         - (2.0 * s * s / (c * c)) * identity
         + (8.0 * s * s / (c * c * c)) * n_nt;
     let mut hessian_y = SMatrix::<f64, 6, 6>::zeros();

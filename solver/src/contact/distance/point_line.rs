@@ -82,7 +82,11 @@ mod tests {
 
     #[test]
     fn distance_to_axis_is_exact() {
-        let d = point_line_distance(&Vector3::new(7.0, 3.0, 4.0), &Vector3::new(0.0, 0.0, 0.0), &Vector3::new(2.0, 0.0, 0.0));
+        let d = point_line_distance(
+            &Vector3::new(7.0, 3.0, 4.0),
+            &Vector3::new(0.0, 0.0, 0.0),
+            &Vector3::new(2.0, 0.0, 0.0),
+        );
         assert!((d - 25.0).abs() < 1e-12);
     }
 }

@@ -89,7 +89,11 @@ fn nearest_edge_type(
 ) -> PointTriangleDistanceType {
     use PointTriangleDistanceType as T;
     // Each edge (start, end) with the triangle types of its start, end and interior.
-    let edges = [(t0, t1, [T::P_T0, T::P_T1, T::P_E0]), (t1, t2, [T::P_T1, T::P_T2, T::P_E1]), (t2, t0, [T::P_T2, T::P_T0, T::P_E2])];
+    let edges = [
+        (t0, t1, [T::P_T0, T::P_T1, T::P_E0]),
+        (t1, t2, [T::P_T1, T::P_T2, T::P_E1]),
+        (t2, t0, [T::P_T2, T::P_T0, T::P_E2]),
+    ];
     let mut best = (f64::INFINITY, T::P_T0);
     for (start, end, [at_start, at_end, interior]) in edges {
         let edge_type = point_edge_distance_type(p, start, end);
