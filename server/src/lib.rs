@@ -4,6 +4,7 @@
 
 pub mod api;
 pub mod bench;
+pub mod characterize;
 mod bench_native;
 pub mod material_file;
 pub mod pipeline_choice;

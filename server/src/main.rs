@@ -1,7 +1,7 @@
 //! The `dim` command line: parses arguments and dispatches to the command modules.
 
 use clap::{Parser, Subcommand};
-use server::{bench, probe, serve, validate, worker_command};
+use server::{bench, characterize, probe, serve, validate, worker_command};
 use std::process::ExitCode;
 
 #[derive(Debug, Parser)]
@@ -17,6 +17,8 @@ enum Command {
     Probe(probe::ProbeArgs),
     /// Report every problem of a material specification.
     Validate(validate::ValidateArgs),
+    /// Characterize a material: every probe on a local pool, then boundaries, limits, plots.
+    Characterize(characterize::CharacterizeArgs),
     /// Serve the HTTP API (and run a worker pool unless --workers 0).
     Serve(serve::ServeArgs),
     /// Run a worker process on a shared queue database.
@@ -31,6 +33,7 @@ fn main() -> ExitCode {
     let result = match Cli::parse().command {
         Command::Probe(args) => probe::run(&args),
         Command::Validate(args) => validate::run(&args),
+        Command::Characterize(args) => characterize::run(&args),
         Command::Serve(args) => serve::run(args),
         Command::Worker(args) => worker_command::run(args),
         Command::Bench(command) => bench::run(command),

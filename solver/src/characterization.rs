@@ -18,6 +18,8 @@ pub struct Characterization {
     pub limits: LimitsReport,
     /// Probes that failed, with their reasons (their points are not used).
     pub failed: Vec<(String, String)>,
+    /// Probes that reached their far target: those points bound the sampled region only.
+    pub unbounded: Vec<String>,
 }
 
 /// One output file.
@@ -65,7 +67,9 @@ pub fn characterize(
     let limits = limits_report(&in_plane_limits(sampling, outcomes), &bending_limits(sampling, outcomes))
         .map_err(|e| format!("limits: {e}"))?;
     let [stretch, bend] = meshes;
-    Ok(Characterization { stretch, bend, limits, failed })
+    let unbounded =
+        outcomes.iter().filter(|(_, r)| r.as_ref().is_ok_and(|v| v.reached_target)).map(|(p, _)| p.key()).collect();
+    Ok(Characterization { stretch, bend, limits, failed, unbounded })
 }
 
 /// The uniaxial value of `space`, direction `i`, toward `sign`: (principal, orthogonal).
@@ -121,7 +125,11 @@ impl Characterization {
             files.push(file(format!("{name}.json"), "application/json", mesh.to_json().to_string()));
             files.push(file(format!("{name}_projections.svg"), "image/svg+xml", crate::plots::projections_svg(mesh)));
         }
-        let limits = serde_json::json!({ "limits": &self.limits, "failed_probes": &self.failed });
+        let limits = serde_json::json!({
+            "limits": &self.limits,
+            "failed_probes": &self.failed,
+            "probes_that_reached_their_far_target": &self.unbounded,
+        });
         files.push(file(
             "limits.json".into(),
             "application/json",

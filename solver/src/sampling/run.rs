@@ -39,7 +39,7 @@ impl Default for ProbeSettings {
             target_weight: 1.0,
             hold_weight: 1e3,
             stretch_reach: 0.8,
-            bend_reach: 1.0,
+            bend_reach: 3.0,
             patch_radius_cells: 1.6,
             tie_stiffness: 10.0,
             newton_max_iterations: 1000,
@@ -58,6 +58,11 @@ pub struct ProbeValue {
     pub principal: f64,
     /// Orthogonal value reached: λo − 1, or κo (1/mm).
     pub orthogonal: f64,
+    /// The far target itself was reached: no contact limits this direction within the
+    /// probe's reach, and the point only bounds the sampled region (paper §4.2: the 4-in-1
+    /// chainmail's bending is limited by remote contacts, not by a constant-curvature stop).
+    #[serde(default)]
+    pub reached_target: bool,
     pub newton_iterations: usize,
     pub converged: bool,
     pub min_distance: f64,
@@ -134,10 +139,18 @@ pub fn run_probe(material: &Material, probe: &Probe, settings: &ProbeSettings) -
     if !stats.converged {
         return Err(format!("probe {} did not converge in {} Newton iterations", probe.key(), stats.newton_iterations));
     }
+    let (extremized, far_value) = match probe.kind {
+        ProbeKind::Uniaxial { direction } => (principal_value, direction.factor() * principal_reach),
+        ProbeKind::Level { direction, .. } => (orthogonal_value, direction.factor() * principal_reach),
+    };
+    // Within 1 % of the reach from the far target (in strain or curvature units): the
+    // target, not a contact, stopped it.
+    let reached_target = (extremized - far_value).abs() < 0.01 * principal_reach;
     Ok(ProbeValue {
         point,
         principal: principal_value,
         orthogonal: orthogonal_value,
+        reached_target,
         newton_iterations: stats.newton_iterations,
         converged: stats.converged,
         min_distance: stats.min_distance,

@@ -221,6 +221,15 @@ impl Queue {
         row.map(|row| Ok(StoredArtifact { content_type: row.try_get("content_type")?, body: row.try_get("body")? }))
             .transpose()
     }
+
+    /// Names of the stored artifacts of material `id`, sorted.
+    pub async fn artifact_names(&self, id: &str) -> Result<Vec<String>, QueueError> {
+        let rows = sqlx::query("SELECT name FROM artifacts WHERE material_id = $1 ORDER BY name")
+            .bind(id)
+            .fetch_all(self.db.reader())
+            .await?;
+        rows.iter().map(|row| Ok(row.try_get("name")?)).collect()
+    }
 }
 
 #[cfg(test)]

@@ -1,0 +1,143 @@
+//! `dim characterize`: a full characterization on a local worker pool, through the same
+//! queue as the server, with an embedded SQLite file in the output folder. Interrupted
+//! and rerun with the same folder, it continues: finished probes are kept in the queue.
+
+use crate::pipeline_choice::default_pipeline;
+use clap::Args;
+use serde_json::{json, Value};
+use solver::sampling::Space;
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+use worker::queue::MaterialState;
+use worker::time::now_millis;
+use worker::{Database, PoolConfig, Queue, QueueConfig, WorkerPool};
+
+#[derive(Args, Debug)]
+pub struct CharacterizeArgs {
+    /// Material specification (JSON).
+    pub material: PathBuf,
+    /// Output folder (holds `queue.db`, the boundary meshes, limits and plots).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Directions θ in [0, π).
+    #[arg(long, default_value_t = 12)]
+    pub directions: usize,
+    /// Principal levels between the uniaxial limits.
+    #[arg(long, default_value_t = 3)]
+    pub levels: usize,
+    /// Strain spaces to sample.
+    #[arg(long, value_delimiter = ',', default_value = "stretch,bend")]
+    pub spaces: Vec<String>,
+    /// Solver threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+fn read_spec(path: &Path) -> Result<Value, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    serde_json::from_str(&text).map_err(|e| format!("{}: not JSON: {e}", path.display()))
+}
+
+pub fn run(args: &CharacterizeArgs) -> Result<(), String> {
+    let spaces: Vec<Space> = args
+        .spaces
+        .iter()
+        .map(|s| serde_json::from_value(json!(s)).map_err(|_| format!("--spaces: unknown space '{s}' (stretch, bend)")))
+        .collect::<Result<_, _>>()?;
+    let pipeline = default_pipeline();
+    let spec = pipeline.validate(&read_spec(&args.material)?).map_err(|errors| {
+        let lines: Vec<String> = errors.iter().map(|e| format!("  {}: {}", e.field, e.message)).collect();
+        format!("{}: invalid material:\n{}", args.material.display(), lines.join("\n"))
+    })?;
+    let sampling = pipeline
+        .validate_sampling(&json!({ "directions": args.directions, "levels": args.levels, "spaces": spaces }))
+        .map_err(|errors| errors.iter().map(|e| format!("{}: {}", e.field, e.message)).collect::<Vec<_>>().join("; "))?;
+    std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
+    let db_path = args.out.join("queue.db");
+    let threads = args.threads.unwrap_or_else(crate::runtime::cores).max(1);
+    crate::runtime::block_on(async {
+        let db = Database::open(&db_path.display().to_string()).await.map_err(|e| format!("{}: {e}", db_path.display()))?;
+        let queue = Queue::new(db, QueueConfig::default());
+        let submitted = queue.submit(&spec, &sampling, now_millis()).await.map_err(|e| e.to_string())?;
+        let id = submitted.material.id.clone();
+        let state = if submitted.material.status.is_terminal() {
+            println!("{}: already {} in {}", args.material.display(), submitted.material.status.as_str(), db_path.display());
+            submitted.material.status
+        } else {
+            let pool = WorkerPool::start(queue.clone(), pipeline, PoolConfig::new(threads));
+            let state = watch(&queue, &id).await;
+            pool.shutdown().await;
+            state?
+        };
+        let result = match state {
+            MaterialState::Done => export(&queue, &id, &args.out).await,
+            other => {
+                let status = queue.material(&id).await.map_err(|e| e.to_string())?;
+                let reason = status.and_then(|s| s.error).unwrap_or_else(|| "no reason recorded".into());
+                Err(format!("characterization {}: {reason}", other.as_str()))
+            }
+        };
+        queue.database().close().await;
+        result
+    })?
+}
+
+/// Prints progress until the material reaches a terminal state: a redrawn bar on a
+/// terminal, a line every few seconds otherwise.
+async fn watch(queue: &Queue, id: &str) -> Result<MaterialState, String> {
+    let terminal = std::io::stderr().is_terminal();
+    let start = Instant::now();
+    let mut last_line = Instant::now() - Duration::from_secs(60);
+    loop {
+        let status = queue.material(id).await.map_err(|e| e.to_string())?.ok_or("the material vanished from the queue")?;
+        let p = status.progress;
+        let finished = p.done + p.failed;
+        if terminal {
+            let width = 30;
+            let filled = if p.total == 0 { 0 } else { (width as u64 * finished / p.total) as usize };
+            eprint!(
+                "\r[{}{}] {finished}/{} probes, {} running, {} failed, stage {}, {:.0} s ",
+                "#".repeat(filled),
+                " ".repeat(width - filled),
+                p.total,
+                p.running,
+                p.failed,
+                status.stage,
+                start.elapsed().as_secs_f64()
+            );
+            let _ = std::io::stderr().flush();
+        } else if last_line.elapsed() >= Duration::from_secs(5) || status.status.is_terminal() {
+            eprintln!(
+                "progress: {finished}/{} probes done ({} failed, {} running), stage {}, {:.0} s",
+                p.total,
+                p.failed,
+                p.running,
+                status.stage,
+                start.elapsed().as_secs_f64()
+            );
+            last_line = Instant::now();
+        }
+        if status.status.is_terminal() {
+            if terminal {
+                eprintln!();
+            }
+            for failure in &status.probe_errors {
+                eprintln!("failed probe {}: {}", failure.job, failure.error);
+            }
+            return Ok(status.status);
+        }
+        tokio::time::sleep(Duration::from_millis(250)).await;
+    }
+}
+
+/// Writes every stored artifact of material `id` into `out`.
+async fn export(queue: &Queue, id: &str, out: &Path) -> Result<(), String> {
+    for name in queue.artifact_names(id).await.map_err(|e| e.to_string())? {
+        let artifact = queue.artifact(id, &name).await.map_err(|e| e.to_string())?.ok_or(format!("artifact {name} vanished"))?;
+        let path = out.join(&name);
+        std::fs::write(&path, &artifact.body).map_err(|e| format!("{}: {e}", path.display()))?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
