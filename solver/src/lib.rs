@@ -11,5 +11,6 @@
 
 pub mod geometry;
 pub mod mesh_io;
+pub mod shell;
 
 pub use nalgebra::{Matrix3, Vector2, Vector3};

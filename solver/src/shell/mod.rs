@@ -1,0 +1,49 @@
+//! The macro-scale shell held inside strain-space boundaries (paper §3.4, §4.3;
+//! DESIGN §5).
+//!
+//! A flat triangle mesh of the sheet with node positions as unknowns: a
+//! linear-triangle membrane on the Green strain, a per-triangle shape operator
+//! (Gingold et al. 2004), both in the material frame, a weak regularizing
+//! elastic material, and per-triangle `k·d̂³` penalties that keep every
+//! triangle's strain point inside the stretch boundary and its curvature point
+//! inside the bending boundary. Static equilibrium by Newton with a sparse
+//! Cholesky factorization (faer), dynamics by implicit Euler as an incremental
+//! potential. Units: SI throughout (see [`units`] for the one conversion from
+//! the native-scale boundaries).
+//!
+//! Reading order: [`sheet`] and [`topology`] (the mesh), [`rest_state`],
+//! [`membrane`], [`dihedral`], [`shape_operator`] (kinematics), [`regularizer`],
+//! [`strain_boundary`], [`penalty`] (energies), [`model`] (their sum),
+//! [`loads`], [`objective`], [`sparse_system`], [`newton`], [`dynamics`]
+//! (solvers), [`metrics`], [`scenario`] (a run described as data), [`bench`].
+
+pub mod dihedral;
+pub mod hessian_sink;
+pub mod membrane;
+pub mod model;
+pub mod penalty;
+pub mod psd;
+pub mod regularizer;
+pub mod rest_state;
+pub mod shape_operator;
+pub mod sheet;
+pub mod strain_boundary;
+pub mod topology;
+pub mod units;
+
+#[cfg(test)]
+mod model_tests;
+
+/// Why a shell simulation could not be set up or run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ShellError {
+    /// Invalid sheet, material or load description.
+    #[error("invalid input: {0}")]
+    Input(String),
+    /// A strain-space boundary mesh is unusable.
+    #[error("invalid boundary: {0}")]
+    Boundary(String),
+    /// The solver failed (degenerate elements, factorization failure).
+    #[error("numerical failure: {0}")]
+    Numerical(String),
+}

@@ -1,0 +1,314 @@
+//! The macro-scale shell model (paper §3.4, DESIGN §5): internal energy of a
+//! sheet = membrane regularizer + bending regularizer + strain-space limit
+//! penalties, with gradient and PSD-safe Hessian over the node positions.
+
+use super::dihedral::{dihedral_angle, dihedral_angle_derivatives, HingeAngle};
+use super::hessian_sink::HessianSink;
+use super::membrane::membrane_gradient_hessian;
+use super::membrane::membrane_strain;
+use super::penalty::limit_penalty;
+use super::psd::project_psd_12;
+use super::regularizer::{QuadraticDensity, Regularizer};
+use super::rest_state::{triangle_rest_states, TriangleRest};
+use super::shape_operator::curvature_point;
+use super::sheet::SheetMesh;
+use super::strain_boundary::StrainBoundary;
+use super::topology::SheetTopology;
+use super::units::penalty_stiffness_si;
+use super::ShellError;
+use nalgebra::{SMatrix, Vector3};
+
+/// Material parameters of the macro-scale model. Defaults are the paper's (§3.4, §4.3).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShellMaterial {
+    /// Regularizer Young's modulus (Pa); paper: 1250.
+    pub young: f64,
+    /// Regularizer Poisson's ratio; paper: 0.4.
+    pub poisson: f64,
+    /// Mass density (kg/m³); paper: 250.
+    pub density: f64,
+    /// Sheet thickness (m).
+    pub thickness: f64,
+    /// Limit penalty stiffness k in N/mm (see [`super::units`]); paper: 1e7.
+    pub penalty_stiffness: f64,
+    /// Angle of the material frame's x axis from the sheet's x axis (rad, CCW about +z).
+    pub frame_angle: f64,
+}
+
+impl Default for ShellMaterial {
+    fn default() -> Self {
+        Self { young: 1250.0, poisson: 0.4, density: 250.0, thickness: 0.002, penalty_stiffness: 1e7, frame_angle: 0.0 }
+    }
+}
+
+/// The two strain-space boundaries of a characterized material, in shell units.
+#[derive(Clone, Debug)]
+pub struct MaterialLimits {
+    /// In-plane limit on `(Exx, Eyy, Exy)`.
+    pub stretch: StrainBoundary,
+    /// Bending limit on `(κxx, κyy, κxy)` in 1/m.
+    pub bend: StrainBoundary,
+}
+
+/// Strain and curvature points of every triangle with their limit distances.
+#[derive(Clone, Debug)]
+pub struct TriangleStates {
+    /// Green strain `(Exx, Eyy, Exy)` per triangle (material frame).
+    pub strain: Vec<Vector3<f64>>,
+    /// Curvature `(κxx, κyy, κxy)` per triangle (1/m, material frame).
+    pub curvature: Vec<Vector3<f64>>,
+    /// Normalized signed distance d̂ of each strain point to the stretch boundary.
+    pub stretch_distance: Vec<f64>,
+    /// Normalized signed distance d̂ of each curvature point to the bending boundary.
+    pub bend_distance: Vec<f64>,
+}
+
+/// A sheet with its material: everything needed to evaluate the internal energy.
+#[derive(Clone, Debug)]
+pub struct ShellModel {
+    /// The rest sheet.
+    pub sheet: SheetMesh,
+    /// The sheet's hinges.
+    pub topology: SheetTopology,
+    /// Per-triangle rest data in the material frame.
+    pub rest: Vec<TriangleRest>,
+    /// The material parameters.
+    pub material: ShellMaterial,
+    /// The strain-space limits.
+    pub limits: MaterialLimits,
+    /// Lumped nodal masses (kg): a third of each adjacent triangle's mass.
+    pub masses: Vec<f64>,
+    membrane: QuadraticDensity,
+    bending: QuadraticDensity,
+    penalty: f64,
+}
+
+/// Nodes of a triangle's bending stencil (its corners, then the opposite corners
+/// of its hinges) and, per edge, where the hinge's four nodes sit in it.
+struct Stencil {
+    nodes: [usize; 6],
+    len: usize,
+    slots: [Option<(usize, [usize; 4])>; 3],
+}
+
+impl ShellModel {
+    /// Builds the model; errors name invalid parameters or meshes.
+    pub fn new(sheet: SheetMesh, material: ShellMaterial, limits: MaterialLimits) -> Result<Self, ShellError> {
+        let positive = |v: f64, name: &str| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(ShellError::Input(format!("{name} must be positive and finite, got {v}")))
+            }
+        };
+        positive(material.young, "young")?;
+        positive(material.density, "density")?;
+        positive(material.thickness, "thickness")?;
+        positive(material.penalty_stiffness, "penalty_stiffness")?;
+        if !(material.poisson > -1.0 && material.poisson < 0.5) {
+            return Err(ShellError::Input(format!("poisson must lie in (-1, 0.5), got {}", material.poisson)));
+        }
+        if !material.frame_angle.is_finite() {
+            return Err(ShellError::Input("frame_angle must be finite".into()));
+        }
+        let topology = SheetTopology::new(sheet.nodes.len(), &sheet.triangles)?;
+        let rest = triangle_rest_states(&sheet, material.frame_angle);
+        let mut masses = vec![0.0; sheet.nodes.len()];
+        for (t, r) in sheet.triangles.iter().zip(&rest) {
+            for &v in t {
+                masses[v] += material.density * material.thickness * r.area / 3.0;
+            }
+        }
+        let regularizer = Regularizer { young: material.young, poisson: material.poisson, thickness: material.thickness };
+        Ok(Self {
+            membrane: regularizer.membrane(),
+            bending: regularizer.bending(),
+            penalty: penalty_stiffness_si(material.penalty_stiffness),
+            sheet,
+            topology,
+            rest,
+            material,
+            limits,
+            masses,
+        })
+    }
+
+    /// Number of nodes.
+    pub fn node_count(&self) -> usize {
+        self.sheet.nodes.len()
+    }
+
+    fn stencil(&self, t: usize) -> Stencil {
+        let tri = self.sheet.triangles[t];
+        let mut nodes = [tri[0], tri[1], tri[2], 0, 0, 0];
+        let mut len = 3;
+        let mut slots = [None; 3];
+        for (i, slot) in slots.iter_mut().enumerate() {
+            if let Some(h) = self.topology.triangle_hinges[t][i] {
+                let hinge = self.topology.hinges[h].nodes;
+                let mut map = [0; 4];
+                for (k, node) in hinge.iter().enumerate() {
+                    map[k] = match nodes[..len].iter().position(|n| n == node) {
+                        Some(p) => p,
+                        None => {
+                            nodes[len] = *node;
+                            len += 1;
+                            len - 1
+                        }
+                    };
+                }
+                *slot = Some((h, map));
+            }
+        }
+        Stencil { nodes, len, slots }
+    }
+
+    /// Node sets whose coordinates the Hessian couples (one per triangle: its
+    /// bending stencil, which contains its membrane and hinge couplings).
+    pub fn coupled_node_sets(&self) -> Vec<Vec<usize>> {
+        (0..self.sheet.triangles.len()).map(|t| {
+            let s = self.stencil(t);
+            s.nodes[..s.len].to_vec()
+        }).collect()
+    }
+
+    /// Internal energy (J) at world positions `x` (m); `+∞` if a hinge degenerates.
+    pub fn energy(&self, x: &[Vector3<f64>]) -> f64 {
+        let angles: Vec<f64> = self.topology.hinges.iter().map(|h| dihedral_angle(&h.nodes.map(|i| x[i]))).collect();
+        let mut energy = 0.0;
+        for (t, tri) in self.sheet.triangles.iter().enumerate() {
+            let rest = &self.rest[t];
+            let strain = membrane_strain(&tri.map(|i| x[i]), rest).strain;
+            let pen = limit_penalty(&self.limits.stretch, self.penalty, &strain);
+            energy += rest.area * (self.membrane.evaluate(&strain).0 + pen.value);
+            let theta = Vector3::from_fn(|i, _| self.topology.triangle_hinges[t][i].map_or(0.0, |h| angles[h]));
+            let kappa = curvature_point(rest, &theta);
+            let pen = limit_penalty(&self.limits.bend, self.penalty, &kappa);
+            energy += rest.area * (self.bending.evaluate(&kappa).0 + pen.value);
+        }
+        if energy.is_finite() {
+            energy
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// Internal energy (J), its gradient (N, per node) and, if `hessian` is given,
+    /// its PSD-safe Hessian (N/m) delivered block by block.
+    ///
+    /// PSD safety: strain-space Hessians are PSD (quadratic regularizers and the
+    /// Gauss–Newton penalty), the membrane's geometric stiffness uses the
+    /// clamped stress, and each hinge's `(∂E/∂θ) ∇²θ` term is projected onto the
+    /// PSD cone. Fails if a hinge or triangle has degenerated.
+    pub fn energy_gradient(
+        &self,
+        x: &[Vector3<f64>],
+        mut hessian: Option<&mut dyn HessianSink>,
+    ) -> Result<(f64, Vec<Vector3<f64>>), ShellError> {
+        let hinges: Vec<HingeAngle> = self
+            .topology
+            .hinges
+            .iter()
+            .enumerate()
+            .map(|(k, h)| {
+                dihedral_angle_derivatives(&h.nodes.map(|i| x[i]))
+                    .ok_or_else(|| ShellError::Numerical(format!("hinge {k} has degenerated (collapsed triangle)")))
+            })
+            .collect::<Result<_, _>>()?;
+        let mut moments = vec![0.0; hinges.len()];
+        let mut gradient = vec![Vector3::zeros(); x.len()];
+        let mut energy = 0.0;
+        for (t, tri) in self.sheet.triangles.iter().enumerate() {
+            let rest = &self.rest[t];
+            // Membrane: Ā(ψ_m + k d̂³) on the Green strain.
+            let strain = membrane_strain(&tri.map(|i| x[i]), rest);
+            let pen = limit_penalty(&self.limits.stretch, self.penalty, &strain.strain);
+            let (psi, dpsi) = self.membrane.evaluate(&strain.strain);
+            energy += rest.area * (psi + pen.value);
+            let (g, h) = membrane_gradient_hessian(&strain, rest, &(dpsi + pen.gradient), &(self.membrane.stiffness + pen.hessian));
+            for (a, &na) in tri.iter().enumerate() {
+                gradient[na] += g.fixed_rows::<3>(3 * a);
+            }
+            if let Some(sink) = hessian.as_deref_mut() {
+                for (a, &na) in tri.iter().enumerate() {
+                    for (b, &nb) in tri.iter().enumerate() {
+                        sink.add_block(na, nb, &h.fixed_view::<3, 3>(3 * a, 3 * b).into_owned());
+                    }
+                }
+            }
+            // Bending: Ā(ψ_b + k d̂³) on the curvature point κ = W θ.
+            let stencil = self.stencil(t);
+            let theta = Vector3::from_fn(|i, _| stencil.slots[i].map_or(0.0, |(hinge, _)| hinges[hinge].theta));
+            let kappa = curvature_point(rest, &theta);
+            let pen = limit_penalty(&self.limits.bend, self.penalty, &kappa);
+            let (psi, dpsi) = self.bending.evaluate(&kappa);
+            energy += rest.area * (psi + pen.value);
+            let w = &rest.curvature_weights;
+            let g_theta = w.transpose() * (dpsi + pen.gradient) * rest.area;
+            let h_theta = w.transpose() * (self.bending.stiffness + pen.hessian) * w * rest.area;
+            // Jθ: 3 × (3·stencil) Jacobian of the edge angles.
+            let mut jacobian = SMatrix::<f64, 3, 18>::zeros();
+            for (i, slot) in stencil.slots.iter().enumerate() {
+                if let Some((hinge, map)) = slot {
+                    moments[*hinge] += g_theta[i];
+                    for (k, &s) in map.iter().enumerate() {
+                        for c in 0..3 {
+                            jacobian[(i, 3 * s + c)] = hinges[*hinge].gradient[3 * k + c];
+                        }
+                    }
+                }
+            }
+            let g_local = jacobian.transpose() * g_theta;
+            for (s, &node) in stencil.nodes[..stencil.len].iter().enumerate() {
+                gradient[node] += g_local.fixed_rows::<3>(3 * s);
+            }
+            if let Some(sink) = hessian.as_deref_mut() {
+                let local = jacobian.transpose() * h_theta * jacobian;
+                for (a, &na) in stencil.nodes[..stencil.len].iter().enumerate() {
+                    for (b, &nb) in stencil.nodes[..stencil.len].iter().enumerate() {
+                        sink.add_block(na, nb, &local.fixed_view::<3, 3>(3 * a, 3 * b).into_owned());
+                    }
+                }
+            }
+        }
+        if let Some(sink) = hessian {
+            for ((hinge, angle), moment) in self.topology.hinges.iter().zip(&hinges).zip(&moments) {
+                if *moment == 0.0 {
+                    continue;
+                }
+                let projected = project_psd_12(&(angle.hessian * *moment));
+                for (a, &na) in hinge.nodes.iter().enumerate() {
+                    for (b, &nb) in hinge.nodes.iter().enumerate() {
+                        sink.add_block(na, nb, &projected.fixed_view::<3, 3>(3 * a, 3 * b).into_owned());
+                    }
+                }
+            }
+        }
+        if !energy.is_finite() {
+            return Err(ShellError::Numerical("the internal energy is not finite".into()));
+        }
+        Ok((energy, gradient))
+    }
+
+    /// Strain and curvature points of every triangle and their normalized
+    /// distances to the limits.
+    pub fn triangle_states(&self, x: &[Vector3<f64>]) -> TriangleStates {
+        let angles: Vec<f64> = self.topology.hinges.iter().map(|h| dihedral_angle(&h.nodes.map(|i| x[i]))).collect();
+        let mut states = TriangleStates {
+            strain: Vec::with_capacity(self.rest.len()),
+            curvature: Vec::with_capacity(self.rest.len()),
+            stretch_distance: Vec::with_capacity(self.rest.len()),
+            bend_distance: Vec::with_capacity(self.rest.len()),
+        };
+        for (t, tri) in self.sheet.triangles.iter().enumerate() {
+            let strain = membrane_strain(&tri.map(|i| x[i]), &self.rest[t]).strain;
+            let theta = Vector3::from_fn(|i, _| self.topology.triangle_hinges[t][i].map_or(0.0, |h| angles[h]));
+            let kappa = curvature_point(&self.rest[t], &theta);
+            states.stretch_distance.push(self.limits.stretch.signed_distance(&strain).distance / self.limits.stretch.diagonal());
+            states.bend_distance.push(self.limits.bend.signed_distance(&kappa).distance / self.limits.bend.diagonal());
+            states.strain.push(strain);
+            states.curvature.push(kappa);
+        }
+        states
+    }
+}

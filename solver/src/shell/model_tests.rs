@@ -1,0 +1,123 @@
+//! Finite-difference checks of the whole model's gradient and Hessian.
+
+use super::dihedral::dihedral_angle_derivatives;
+use super::model::{MaterialLimits, ShellMaterial, ShellModel};
+use super::psd::project_psd_12;
+use super::sheet::SheetMesh;
+use super::strain_boundary::{box_mesh, StrainBoundary};
+use nalgebra::{DMatrix, Vector3};
+
+/// Box limits with half-extents `stretch` (Green strain) and `bend_per_mm` (1/mm).
+fn limits(stretch: Vector3<f64>, bend_per_mm: Vector3<f64>) -> MaterialLimits {
+    MaterialLimits {
+        stretch: StrainBoundary::stretch_from_mesh(&box_mesh(-stretch, stretch)).unwrap(),
+        bend: StrainBoundary::bending_from_mesh_per_mm(&box_mesh(-bend_per_mm, bend_per_mm)).unwrap(),
+    }
+}
+
+fn model(stretch: Vector3<f64>, bend_per_mm: Vector3<f64>) -> ShellModel {
+    let sheet = SheetMesh::rectangle(0.02, 0.015, 3, 2).unwrap();
+    let material = ShellMaterial { penalty_stiffness: 1e-3, frame_angle: 0.35, ..ShellMaterial::default() };
+    ShellModel::new(sheet, material, limits(stretch, bend_per_mm)).unwrap()
+}
+
+/// A stretched (tension everywhere) and curved configuration.
+fn deformed(model: &ShellModel, stretch: f64, bend: f64) -> Vec<Vector3<f64>> {
+    model
+        .sheet
+        .nodes
+        .iter()
+        .map(|p| Vector3::new(stretch * p.x + 0.1 * p.y, 1.05 * stretch * p.y, bend * (p.x * p.x + 0.3 * p.x * p.y + 0.5 * p.y * p.y)))
+        .collect()
+}
+
+fn perturb(x: &[Vector3<f64>], k: usize, h: f64) -> Vec<Vector3<f64>> {
+    let mut y = x.to_vec();
+    y[k / 3][k % 3] += h;
+    y
+}
+
+/// Σ_e [P(m_e ∇²θ_e) − m_e ∇²θ_e]: what the per-hinge PSD projection adds.
+fn projection_correction(model: &ShellModel, x: &[Vector3<f64>], gradient_theta: &[f64]) -> DMatrix<f64> {
+    let n = x.len();
+    let mut out = DMatrix::zeros(3 * n, 3 * n);
+    for (hinge, moment) in model.topology.hinges.iter().zip(gradient_theta) {
+        let d = dihedral_angle_derivatives(&hinge.nodes.map(|i| x[i])).unwrap();
+        let raw = d.hessian * *moment;
+        let delta = project_psd_12(&raw) - raw;
+        for a in 0..4 {
+            for b in 0..4 {
+                let mut view = out.view_mut((3 * hinge.nodes[a], 3 * hinge.nodes[b]), (3, 3));
+                view += delta.fixed_view::<3, 3>(3 * a, 3 * b);
+            }
+        }
+    }
+    out
+}
+
+/// ∂E/∂θ_e for every hinge, summed over its two triangles through κ = Wθ.
+fn hinge_moments(model: &ShellModel, x: &[Vector3<f64>]) -> Vec<f64> {
+    let regularizer = super::regularizer::Regularizer {
+        young: model.material.young,
+        poisson: model.material.poisson,
+        thickness: model.material.thickness,
+    };
+    let k = super::units::penalty_stiffness_si(model.material.penalty_stiffness);
+    let states = model.triangle_states(x);
+    let mut moments = vec![0.0; model.topology.hinges.len()];
+    for (t, rest) in model.rest.iter().enumerate() {
+        let kappa = states.curvature[t];
+        let pen = super::penalty::limit_penalty(&model.limits.bend, k, &kappa);
+        let g = rest.curvature_weights.transpose() * (regularizer.bending().evaluate(&kappa).1 + pen.gradient) * rest.area;
+        for i in 0..3 {
+            if let Some(h) = model.topology.triangle_hinges[t][i] {
+                moments[h] += g[i];
+            }
+        }
+    }
+    moments
+}
+
+fn check(model: &ShellModel, x: &[Vector3<f64>]) {
+    let n = x.len();
+    let mut hessian = DMatrix::zeros(3 * n, 3 * n);
+    let (energy, gradient) = model.energy_gradient(x, Some(&mut hessian)).unwrap();
+    assert!((energy - model.energy(x)).abs() <= 1e-12 * energy.abs());
+    let scale_g = gradient.iter().map(|g| g.abs().max()).fold(0.0, f64::max);
+    let h = 1e-7;
+    let mut fd_hessian = DMatrix::zeros(3 * n, 3 * n);
+    for k in 0..3 * n {
+        let (plus, minus) = (perturb(x, k, h), perturb(x, k, -h));
+        let fd = (model.energy(&plus) - model.energy(&minus)) / (2.0 * h);
+        assert!((fd - gradient[k / 3][k % 3]).abs() < 1e-6 * scale_g, "gradient {k}: {fd} vs {}", gradient[k / 3][k % 3]);
+        let gp = model.energy_gradient(&plus, None).unwrap().1;
+        let gm = model.energy_gradient(&minus, None).unwrap().1;
+        for r in 0..3 * n {
+            fd_hessian[(r, k)] = (gp[r / 3][r % 3] - gm[r / 3][r % 3]) / (2.0 * h);
+        }
+    }
+    let expected = &fd_hessian + projection_correction(model, x, &hinge_moments(model, x));
+    let scale_h = hessian.abs().max();
+    let error = (&hessian - &expected).abs().max();
+    assert!(error < 1e-5 * scale_h, "Hessian error {error} vs scale {scale_h}");
+    assert!(hessian.clone().symmetric_eigen().eigenvalues.min() > -1e-9 * scale_h);
+}
+
+#[test]
+fn regularizer_gradient_and_hessian_match_finite_differences() {
+    // Limits far away: only the membrane and bending regularizers act.
+    let m = model(Vector3::repeat(10.0), Vector3::repeat(10.0));
+    check(&m, &deformed(&m, 1.08, 20.0));
+}
+
+#[test]
+fn penalty_gradient_and_hessian_match_finite_differences() {
+    // Limits tight in one direction only: every strain point (and some curvature
+    // points) lies outside one face of its box, where Gauss–Newton is exact.
+    let m = model(Vector3::new(0.02, 1.0, 1.0), Vector3::new(0.005, 1.0, 1.0));
+    let x = deformed(&m, 1.1, 30.0);
+    let states = m.triangle_states(&x);
+    assert!(states.stretch_distance.iter().all(|d| *d > 0.0));
+    assert!(states.bend_distance.iter().any(|d| *d > 0.0));
+    check(&m, &x);
+}

@@ -1,0 +1,83 @@
+//! The unilateral strain-space limit penalty of paper eq. 5,
+//! `E_ss = k·d̂³` per unit rest area for d̂ > 0, else 0, where d̂ = d/D is the
+//! signed distance outside the boundary divided by the boundary's bounding-box
+//! diagonal D. C² at d̂ = 0. `k` here is in SI (J/m²); see [`super::units`].
+
+use super::strain_boundary::StrainBoundary;
+use nalgebra::{Matrix3, Vector3};
+
+/// Penalty density at a strain point: value, gradient and Gauss–Newton Hessian.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PenaltyDensity {
+    /// `k d̂³` (J/m²).
+    pub value: f64,
+    /// `3k d̂² ∇d / D`.
+    pub gradient: Vector3<f64>,
+    /// Gauss–Newton `6k d̂ ∇d∇dᵀ / D²` (PSD; the term `3k d̂² ∇²d / D` from the
+    /// boundary's own curvature is dropped, exact on the boundary's flat faces).
+    pub hessian: Matrix3<f64>,
+    /// d̂, the normalized signed distance (negative inside).
+    pub normalized_distance: f64,
+}
+
+/// The penalty density of the strain point `p` against `boundary` with stiffness `k` (J/m²).
+pub fn limit_penalty(boundary: &StrainBoundary, k: f64, p: &Vector3<f64>) -> PenaltyDensity {
+    let signed = boundary.signed_distance(p);
+    let diagonal = boundary.diagonal();
+    let d = signed.distance / diagonal;
+    if d <= 0.0 {
+        return PenaltyDensity {
+            value: 0.0,
+            gradient: Vector3::zeros(),
+            hessian: Matrix3::zeros(),
+            normalized_distance: d,
+        };
+    }
+    let direction = signed.gradient / diagonal;
+    PenaltyDensity {
+        value: k * d * d * d,
+        gradient: direction * (3.0 * k * d * d),
+        hessian: direction * direction.transpose() * (6.0 * k * d),
+        normalized_distance: d,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::strain_boundary::box_mesh;
+    use super::*;
+
+    #[test]
+    fn zero_inside_and_cubic_outside() {
+        let b = StrainBoundary::stretch_from_mesh(&box_mesh(Vector3::repeat(-0.1), Vector3::repeat(0.1))).unwrap();
+        let inside = limit_penalty(&b, 5.0, &Vector3::new(0.05, 0.0, 0.0));
+        assert_eq!(inside.value, 0.0);
+        assert!(inside.normalized_distance < 0.0);
+        let p = Vector3::new(0.13, 0.02, -0.01);
+        let out = limit_penalty(&b, 5.0, &p);
+        let d = 0.03 / b.diagonal();
+        assert!((out.value - 5.0 * d.powi(3)).abs() < 1e-15);
+        assert!((out.normalized_distance - d).abs() < 1e-14);
+    }
+
+    #[test]
+    fn gradient_and_hessian_match_finite_differences_on_a_face() {
+        let b = StrainBoundary::stretch_from_mesh(&box_mesh(Vector3::repeat(-0.1), Vector3::repeat(0.1))).unwrap();
+        let k = 1e4;
+        let p = Vector3::new(0.02, 0.16, -0.03);
+        let at = limit_penalty(&b, k, &p);
+        let h = 1e-7;
+        for j in 0..3 {
+            let mut e = Vector3::zeros();
+            e[j] = h;
+            let plus = limit_penalty(&b, k, &(p + e));
+            let minus = limit_penalty(&b, k, &(p - e));
+            let fd = (plus.value - minus.value) / (2.0 * h);
+            assert!((fd - at.gradient[j]).abs() < 1e-6 * at.gradient.norm());
+            let column = (plus.gradient - minus.gradient) / (2.0 * h);
+            for i in 0..3 {
+                assert!((column[i] - at.hessian[(i, j)]).abs() < 1e-5 * at.hessian.norm());
+            }
+        }
+    }
+}
