@@ -1,5 +1,5 @@
-//! Signed dihedral angle of a hinge (two triangles sharing an edge): value,
-//! gradient and Hessian with respect to the hinge's four vertices.
+//! Signed dihedral angle of a hinge (two triangles sharing an edge): value and
+//! gradient with respect to the hinge's four vertices.
 //!
 //! Hinge layout: `x[0]`, `x[1]` span the shared edge in the counter-clockwise
 //! order of triangle A = (x0, x1, x2); triangle B = (x1, x0, x3) holds the other
@@ -12,24 +12,20 @@
 //! property of the edge: it is the same seen from A or from B.
 //! Units: radians; derivatives per unit of the positions' length.
 
-use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+use nalgebra::{SVector, Vector3};
+use std::ops::SubAssign;
 
 /// 12-vector over the hinge's vertex coordinates `(x0, x1, x2, x3)`.
 pub type Vec12 = SVector<f64, 12>;
-/// 12×12 matrix over the hinge's vertex coordinates.
-pub type Mat12 = SMatrix<f64, 12, 12>;
 type Vec9 = SVector<f64, 9>;
-type Mat9 = SMatrix<f64, 9, 9>;
 
-/// Dihedral angle of a hinge with its first and second derivatives.
+/// Dihedral angle of a hinge with its gradient.
 #[derive(Clone, Debug)]
 pub struct HingeAngle {
     /// Signed angle θ in radians (see the module documentation for the sign).
     pub theta: f64,
     /// ∂θ/∂x over `(x0, x1, x2, x3)`.
     pub gradient: Vec12,
-    /// ∂²θ/∂x² over `(x0, x1, x2, x3)`, symmetric.
-    pub hessian: Mat12,
 }
 
 /// The signed dihedral angle θ of the hinge `x` (radians).
@@ -40,13 +36,6 @@ pub fn dihedral_angle(x: &[Vector3<f64>; 4]) -> f64 {
     s.atan2(c)
 }
 
-fn block(m: &mut Mat9, row: usize, col: usize, value: &Matrix3<f64>) {
-    m.fixed_view_mut::<3, 3>(3 * row, 3 * col).copy_from(value);
-    if row != col {
-        m.fixed_view_mut::<3, 3>(3 * col, 3 * row).copy_from(&value.transpose());
-    }
-}
-
 fn stack(e: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) -> Vec9 {
     let mut v = Vec9::zeros();
     v.fixed_rows_mut::<3>(0).copy_from(e);
@@ -55,67 +44,38 @@ fn stack(e: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) -> Vec9 {
     v
 }
 
-/// θ with its gradient and Hessian. Degenerate hinges (zero-length edge or a
-/// collapsed face, where θ is undefined) return `None`.
-pub fn dihedral_angle_derivatives(x: &[Vector3<f64>; 4]) -> Option<HingeAngle> {
+/// θ with its gradient. Degenerate hinges (zero-length edge or a collapsed
+/// face, where θ is undefined) return `None`.
+pub fn dihedral_angle_gradient(x: &[Vector3<f64>; 4]) -> Option<HingeAngle> {
     let (e, a, b) = (x[1] - x[0], x[2] - x[0], x[3] - x[0]);
-    let identity = Matrix3::identity();
     let length = e.norm();
-    // Work in y = (e, a, b) ∈ R⁹, then map to x by y = M x.
-    // D = det(e, a, b) = e · (a × b) and its derivatives.
-    let det = e.dot(&a.cross(&b));
-    let grad_det = stack(&a.cross(&b), &b.cross(&e), &e.cross(&a));
-    let mut hess_det = Mat9::zeros();
-    block(&mut hess_det, 0, 1, &(-b.cross_matrix()));
-    block(&mut hess_det, 0, 2, &a.cross_matrix());
-    block(&mut hess_det, 1, 2, &(-e.cross_matrix()));
-    // L = |e|.
     if length <= 0.0 {
         return None;
     }
-    let unit_e = e / length;
-    let grad_len = stack(&unit_e, &Vector3::zeros(), &Vector3::zeros());
-    let mut hess_len = Mat9::zeros();
-    block(&mut hess_len, 0, 0, &((identity - unit_e * unit_e.transpose()) / length));
-    // s = L·D.
+    // In y = (e, a, b) ∈ R⁹: D = det(e, a, b) = e·(a × b), L = |e|, s = L·D,
+    // c = (e·b)(a·e) − (e·e)(a·b).
+    let det = e.dot(&a.cross(&b));
+    let grad_det = stack(&a.cross(&b), &b.cross(&e), &e.cross(&a));
+    let grad_len = stack(&(e / length), &Vector3::zeros(), &Vector3::zeros());
     let s = length * det;
     let grad_s = grad_len * det + grad_det * length;
-    let hess_s = hess_len * det
-        + grad_len * grad_det.transpose()
-        + grad_det * grad_len.transpose()
-        + hess_det * length;
-    // c = (e·b)(a·e) − (e·e)(a·b).
     let (eb, ae, ee, ab) = (e.dot(&b), a.dot(&e), e.dot(&e), a.dot(&b));
     let c = eb * ae - ee * ab;
     let grad_c = stack(&(b * ae + a * eb - e * (2.0 * ab)), &(e * eb - b * ee), &(e * ae - a * ee));
-    let mut hess_c = Mat9::zeros();
-    block(&mut hess_c, 0, 0, &(b * a.transpose() + a * b.transpose() - identity * (2.0 * ab)));
-    block(&mut hess_c, 0, 1, &(b * e.transpose() + identity * eb - e * b.transpose() * 2.0));
-    block(&mut hess_c, 0, 2, &(identity * ae + a * e.transpose() - e * a.transpose() * 2.0));
-    block(&mut hess_c, 1, 2, &(e * e.transpose() - identity * ee));
-    // θ = atan2(s, c): ∇θ = (c∇s − s∇c)/r², r² = s² + c².
+    // θ = atan2(s, c): ∇θ = (c∇s − s∇c)/(s² + c²).
     let r2 = s * s + c * c;
     if r2 <= 0.0 || !r2.is_finite() {
         return None;
     }
-    let u = grad_s * c - grad_c * s;
-    let grad_y = u / r2;
-    let grad_r2 = grad_s * (2.0 * s) + grad_c * (2.0 * c);
-    let hess_y_raw = (hess_s * c - hess_c * s + grad_s * grad_c.transpose() - grad_c * grad_s.transpose()) / r2
-        - u * grad_r2.transpose() / (r2 * r2);
-    let hess_y = (hess_y_raw + hess_y_raw.transpose()) * 0.5;
+    let g = (grad_s * c - grad_c * s) / r2;
     // Map y = M x with e = x1 − x0, a = x2 − x0, b = x3 − x0.
-    let mut map = SMatrix::<f64, 9, 12>::zeros();
+    let mut gradient = Vec12::zeros();
     for k in 0..3 {
-        let minus = -Matrix3::identity();
-        map.fixed_view_mut::<3, 3>(3 * k, 0).copy_from(&minus);
-        map.fixed_view_mut::<3, 3>(3 * k, 3 * (k + 1)).copy_from(&identity);
+        let block: Vector3<f64> = g.fixed_rows::<3>(3 * k).into();
+        gradient.fixed_rows_mut::<3>(0).sub_assign(&block);
+        gradient.fixed_rows_mut::<3>(3 * (k + 1)).copy_from(&block);
     }
-    Some(HingeAngle {
-        theta: s.atan2(c),
-        gradient: map.transpose() * grad_y,
-        hessian: map.transpose() * hess_y * map,
-    })
+    Some(HingeAngle { theta: s.atan2(c), gradient })
 }
 
 #[cfg(test)]
@@ -164,10 +124,10 @@ mod tests {
     }
 
     #[test]
-    fn gradient_and_hessian_match_finite_differences() {
+    fn gradient_matches_finite_differences() {
         for lift in [-0.7, 0.0, 0.35, 1.2] {
             let x = hinge(lift);
-            let d = dihedral_angle_derivatives(&x).unwrap();
+            let d = dihedral_angle_gradient(&x).unwrap();
             assert!((d.theta - dihedral_angle(&x)).abs() < 1e-15);
             let x0 = flatten(&x);
             let h = 1e-6;
@@ -177,19 +137,11 @@ mod tests {
                 plus[k] += h;
                 minus[k] -= h;
                 let fd = (dihedral_angle(&unflatten(&plus)) - dihedral_angle(&unflatten(&minus))) / (2.0 * h);
-                assert!((fd - d.gradient[k]).abs() < 1e-7, "gradient {k}: {fd} vs {}", d.gradient[k]);
-                let gp = dihedral_angle_derivatives(&unflatten(&plus)).unwrap().gradient;
-                let gm = dihedral_angle_derivatives(&unflatten(&minus)).unwrap().gradient;
-                let column = (gp - gm) / (2.0 * h);
-                for r in 0..12 {
-                    assert!(
-                        (column[r] - d.hessian[(r, k)]).abs() < 1e-6,
-                        "hessian ({r},{k}): {} vs {}",
-                        column[r],
-                        d.hessian[(r, k)]
-                    );
-                }
+                assert!((fd - d.gradient[k]).abs() < 1e-8, "gradient {k}: {fd} vs {}", d.gradient[k]);
             }
+            // Rigid translations leave θ unchanged: the four 3-blocks sum to zero.
+            let sum: Vector3<f64> = (0..4).map(|v| Vector3::new(d.gradient[3 * v], d.gradient[3 * v + 1], d.gradient[3 * v + 2])).sum();
+            assert!(sum.norm() < 1e-12);
         }
     }
 
@@ -197,6 +149,6 @@ mod tests {
     fn degenerate_hinge_is_rejected() {
         let mut x = hinge(0.2);
         x[1] = x[0];
-        assert!(dihedral_angle_derivatives(&x).is_none());
+        assert!(dihedral_angle_gradient(&x).is_none());
     }
 }

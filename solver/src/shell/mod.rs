@@ -17,16 +17,25 @@
 //! [`loads`], [`objective`], [`sparse_system`], [`newton`], [`dynamics`]
 //! (solvers), [`metrics`], [`scenario`] (a run described as data), [`bench`].
 
+pub mod bench;
+pub mod boundary_shapes;
 pub mod dihedral;
+pub mod dynamics;
 pub mod hessian_sink;
+pub mod loads;
 pub mod membrane;
+pub mod metrics;
 pub mod model;
+pub mod newton;
+pub mod objective;
 pub mod penalty;
-pub mod psd;
 pub mod regularizer;
 pub mod rest_state;
+pub mod scenario;
 pub mod shape_operator;
 pub mod sheet;
+pub mod sparse_system;
+pub mod statics;
 pub mod strain_boundary;
 pub mod topology;
 pub mod units;

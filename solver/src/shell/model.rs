@@ -2,12 +2,11 @@
 //! sheet = membrane regularizer + bending regularizer + strain-space limit
 //! penalties, with gradient and PSD-safe Hessian over the node positions.
 
-use super::dihedral::{dihedral_angle, dihedral_angle_derivatives, HingeAngle};
+use super::dihedral::{dihedral_angle, dihedral_angle_gradient, HingeAngle};
 use super::hessian_sink::HessianSink;
 use super::membrane::membrane_gradient_hessian;
 use super::membrane::membrane_strain;
 use super::penalty::limit_penalty;
-use super::psd::project_psd_12;
 use super::regularizer::{QuadraticDensity, Regularizer};
 use super::rest_state::{triangle_rest_states, TriangleRest};
 use super::shape_operator::curvature_point;
@@ -80,6 +79,7 @@ pub struct ShellModel {
     pub masses: Vec<f64>,
     membrane: QuadraticDensity,
     bending: QuadraticDensity,
+    /// Penalty stiffness in use (J/m²): the material's, times the continuation scale.
     penalty: f64,
 }
 
@@ -131,6 +131,11 @@ impl ShellModel {
             limits,
             masses,
         })
+    }
+
+    /// Sets the penalty stiffness to `scale` times the material's (continuation).
+    pub fn set_penalty_scale(&mut self, scale: f64) {
+        self.penalty = scale * penalty_stiffness_si(self.material.penalty_stiffness);
     }
 
     /// Number of nodes.
@@ -197,13 +202,15 @@ impl ShellModel {
     /// its PSD-safe Hessian (N/m) delivered block by block.
     ///
     /// PSD safety: strain-space Hessians are PSD (quadratic regularizers and the
-    /// Gauss–Newton penalty), the membrane's geometric stiffness uses the
-    /// clamped stress, and each hinge's `(∂E/∂θ) ∇²θ` term is projected onto the
-    /// PSD cone. Fails if a hinge or triangle has degenerated.
-    pub fn energy_gradient(
+    /// Gauss–Newton penalty); the membrane's geometric stiffness uses the
+    /// clamped stress; bending is Gauss–Newton in the hinge angles,
+    /// `Jθᵀ (Wᵀ ∇²ψ W) Jθ`, dropping `Σ_e (∂E/∂θ_e) ∇²θ_e`, whose size relative
+    /// to the kept term is of the order of the hinge angles (regularizer) or of
+    /// d̂·D·h (penalty), both small. Fails if a hinge has degenerated.
+    pub fn energy_gradient<'s>(
         &self,
         x: &[Vector3<f64>],
-        mut hessian: Option<&mut dyn HessianSink>,
+        mut hessian: Option<&mut (dyn HessianSink + 's)>,
     ) -> Result<(f64, Vec<Vector3<f64>>), ShellError> {
         let hinges: Vec<HingeAngle> = self
             .topology
@@ -211,11 +218,10 @@ impl ShellModel {
             .iter()
             .enumerate()
             .map(|(k, h)| {
-                dihedral_angle_derivatives(&h.nodes.map(|i| x[i]))
+                dihedral_angle_gradient(&h.nodes.map(|i| x[i]))
                     .ok_or_else(|| ShellError::Numerical(format!("hinge {k} has degenerated (collapsed triangle)")))
             })
             .collect::<Result<_, _>>()?;
-        let mut moments = vec![0.0; hinges.len()];
         let mut gradient = vec![Vector3::zeros(); x.len()];
         let mut energy = 0.0;
         for (t, tri) in self.sheet.triangles.iter().enumerate() {
@@ -250,7 +256,6 @@ impl ShellModel {
             let mut jacobian = SMatrix::<f64, 3, 18>::zeros();
             for (i, slot) in stencil.slots.iter().enumerate() {
                 if let Some((hinge, map)) = slot {
-                    moments[*hinge] += g_theta[i];
                     for (k, &s) in map.iter().enumerate() {
                         for c in 0..3 {
                             jacobian[(i, 3 * s + c)] = hinges[*hinge].gradient[3 * k + c];
@@ -267,19 +272,6 @@ impl ShellModel {
                 for (a, &na) in stencil.nodes[..stencil.len].iter().enumerate() {
                     for (b, &nb) in stencil.nodes[..stencil.len].iter().enumerate() {
                         sink.add_block(na, nb, &local.fixed_view::<3, 3>(3 * a, 3 * b).into_owned());
-                    }
-                }
-            }
-        }
-        if let Some(sink) = hessian {
-            for ((hinge, angle), moment) in self.topology.hinges.iter().zip(&hinges).zip(&moments) {
-                if *moment == 0.0 {
-                    continue;
-                }
-                let projected = project_psd_12(&(angle.hessian * *moment));
-                for (a, &na) in hinge.nodes.iter().enumerate() {
-                    for (b, &nb) in hinge.nodes.iter().enumerate() {
-                        sink.add_block(na, nb, &projected.fixed_view::<3, 3>(3 * a, 3 * b).into_owned());
                     }
                 }
             }

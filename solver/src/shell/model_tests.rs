@@ -1,10 +1,10 @@
 //! Finite-difference checks of the whole model's gradient and Hessian.
 
-use super::dihedral::dihedral_angle_derivatives;
+use super::dihedral::dihedral_angle_gradient;
 use super::model::{MaterialLimits, ShellMaterial, ShellModel};
-use super::psd::project_psd_12;
 use super::sheet::SheetMesh;
-use super::strain_boundary::{box_mesh, StrainBoundary};
+use super::boundary_shapes::box_mesh;
+use super::strain_boundary::StrainBoundary;
 use nalgebra::{DMatrix, Vector3};
 
 /// Box limits with half-extents `stretch` (Green strain) and `bend_per_mm` (1/mm).
@@ -37,18 +37,21 @@ fn perturb(x: &[Vector3<f64>], k: usize, h: f64) -> Vec<Vector3<f64>> {
     y
 }
 
-/// Σ_e [P(m_e ∇²θ_e) − m_e ∇²θ_e]: what the per-hinge PSD projection adds.
-fn projection_correction(model: &ShellModel, x: &[Vector3<f64>], gradient_theta: &[f64]) -> DMatrix<f64> {
+/// −Σ_e m_e ∇²θ_e: the term the Gauss–Newton bending Hessian leaves out, with
+/// ∇²θ_e by central differences of the (separately checked) angle gradient.
+fn dropped_bending_term(model: &ShellModel, x: &[Vector3<f64>], moments: &[f64]) -> DMatrix<f64> {
     let n = x.len();
     let mut out = DMatrix::zeros(3 * n, 3 * n);
-    for (hinge, moment) in model.topology.hinges.iter().zip(gradient_theta) {
-        let d = dihedral_angle_derivatives(&hinge.nodes.map(|i| x[i])).unwrap();
-        let raw = d.hessian * *moment;
-        let delta = project_psd_12(&raw) - raw;
-        for a in 0..4 {
-            for b in 0..4 {
-                let mut view = out.view_mut((3 * hinge.nodes[a], 3 * hinge.nodes[b]), (3, 3));
-                view += delta.fixed_view::<3, 3>(3 * a, 3 * b);
+    let h = 1e-7;
+    for (hinge, moment) in model.topology.hinges.iter().zip(moments) {
+        let corners = hinge.nodes.map(|i| x[i]);
+        for k in 0..12 {
+            let (mut plus, mut minus) = (corners, corners);
+            plus[k / 3][k % 3] += h;
+            minus[k / 3][k % 3] -= h;
+            let column = (dihedral_angle_gradient(&plus).unwrap().gradient - dihedral_angle_gradient(&minus).unwrap().gradient) / (2.0 * h);
+            for r in 0..12 {
+                out[(3 * hinge.nodes[r / 3] + r % 3, 3 * hinge.nodes[k / 3] + k % 3)] -= moment * column[r];
             }
         }
     }
@@ -96,10 +99,10 @@ fn check(model: &ShellModel, x: &[Vector3<f64>]) {
             fd_hessian[(r, k)] = (gp[r / 3][r % 3] - gm[r / 3][r % 3]) / (2.0 * h);
         }
     }
-    let expected = &fd_hessian + projection_correction(model, x, &hinge_moments(model, x));
+    let expected = &fd_hessian + dropped_bending_term(model, x, &hinge_moments(model, x));
     let scale_h = hessian.abs().max();
     let error = (&hessian - &expected).abs().max();
-    assert!(error < 1e-5 * scale_h, "Hessian error {error} vs scale {scale_h}");
+    assert!(error < 1e-4 * scale_h, "Hessian error {error} vs scale {scale_h}");
     assert!(hessian.clone().symmetric_eigen().eigenvalues.min() > -1e-9 * scale_h);
 }
 
@@ -119,5 +122,24 @@ fn penalty_gradient_and_hessian_match_finite_differences() {
     let states = m.triangle_states(&x);
     assert!(states.stretch_distance.iter().all(|d| *d > 0.0));
     assert!(states.bend_distance.iter().any(|d| *d > 0.0));
+    check(&m, &x);
+}
+
+#[test]
+fn disk_with_ellipsoid_limits_matches_finite_differences() {
+    let sheet = SheetMesh::disk(0.014, 3).unwrap();
+    let material = ShellMaterial { penalty_stiffness: 1e-2, ..ShellMaterial::default() };
+    let m = ShellModel::new(sheet, material, super::bench::synthetic_limits().unwrap()).unwrap();
+    let x: Vec<_> = m
+        .sheet
+        .nodes
+        .iter()
+        .map(|p| {
+            let r2 = (p.x * p.x + p.y * p.y) / 0.014_f64.powi(2);
+            Vector3::new(p.x * 1.02, p.y * 0.99, -0.006 * (1.0 - r2).powi(2))
+        })
+        .collect();
+    let states = m.triangle_states(&x);
+    eprintln!("active stretch {} bend {}", states.stretch_distance.iter().filter(|d| **d > 0.0).count(), states.bend_distance.iter().filter(|d| **d > 0.0).count());
     check(&m, &x);
 }

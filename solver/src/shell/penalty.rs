@@ -1,28 +1,30 @@
 //! The unilateral strain-space limit penalty of paper eq. 5,
 //! `E_ss = k·d̂³` per unit rest area for d̂ > 0, else 0, where d̂ = d/D is the
 //! signed distance outside the boundary divided by the boundary's bounding-box
-//! diagonal D. C² at d̂ = 0. `k` here is in SI (J/m²); see [`super::units`].
+//! diagonal D. C² at d̂ = 0; the Hessian in strain space is exact. `k` here is in SI (J/m²); see [`super::units`].
 
 use super::strain_boundary::StrainBoundary;
 use nalgebra::{Matrix3, Vector3};
 
-/// Penalty density at a strain point: value, gradient and Gauss–Newton Hessian.
+/// Penalty density at a strain point: value, gradient and Hessian.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PenaltyDensity {
     /// `k d̂³` (J/m²).
     pub value: f64,
     /// `3k d̂² ∇d / D`.
     pub gradient: Vector3<f64>,
-    /// Gauss–Newton `6k d̂ ∇d∇dᵀ / D²` (PSD; the term `3k d̂² ∇²d / D` from the
-    /// boundary's own curvature is dropped, exact on the boundary's flat faces).
+    /// `6k d̂ ∇d∇dᵀ / D² + 3k d̂² ∇²d / D`: the Gauss–Newton term of the brief
+    /// plus the distance field's own curvature (zero near a face, PSD near an
+    /// edge or vertex), so the sum is exact and PSD. Without the second term
+    /// Newton stalls while violations are large (early in continuation).
     pub hessian: Matrix3<f64>,
-    /// d̂, the normalized signed distance (negative inside).
+    /// d̂, the normalized signed distance; inside, an upper bound (< 0).
     pub normalized_distance: f64,
 }
 
 /// The penalty density of the strain point `p` against `boundary` with stiffness `k` (J/m²).
 pub fn limit_penalty(boundary: &StrainBoundary, k: f64, p: &Vector3<f64>) -> PenaltyDensity {
-    let signed = boundary.signed_distance(p);
+    let signed = boundary.signed_distance_bound(p);
     let diagonal = boundary.diagonal();
     let d = signed.distance / diagonal;
     if d <= 0.0 {
@@ -37,14 +39,14 @@ pub fn limit_penalty(boundary: &StrainBoundary, k: f64, p: &Vector3<f64>) -> Pen
     PenaltyDensity {
         value: k * d * d * d,
         gradient: direction * (3.0 * k * d * d),
-        hessian: direction * direction.transpose() * (6.0 * k * d),
+        hessian: direction * direction.transpose() * (6.0 * k * d) + signed.hessian * (3.0 * k * d * d / diagonal),
         normalized_distance: d,
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::super::strain_boundary::box_mesh;
+    use super::super::boundary_shapes::box_mesh;
     use super::*;
 
     #[test]

@@ -9,10 +9,10 @@
 use super::units::PER_METRE_PER_PER_MM;
 use super::ShellError;
 use crate::mesh_io::TriangleMesh;
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 use parry3d_f64::math::Vector as ParryVector;
-use parry3d_f64::query::PointQuery;
-use parry3d_f64::shape::{TriMesh, TriMeshFlags};
+use parry3d_f64::query::PointQueryWithLocation;
+use parry3d_f64::shape::{TriMesh, TriMeshFlags, TrianglePointLocation};
 use std::collections::HashMap;
 
 /// A strain-space boundary ready for distance queries, in the shell's units
@@ -21,6 +21,7 @@ use std::collections::HashMap;
 pub struct StrainBoundary {
     mesh: TriMesh,
     diagonal: f64,
+    inner_radius: f64,
 }
 
 /// Signed distance of a strain point to a boundary.
@@ -31,6 +32,10 @@ pub struct SignedDistance {
     /// `∇d`: the unit vector from the closest boundary point to the query point
     /// (outward when outside); zero when the point is inside or on the surface.
     pub gradient: Vector3<f64>,
+    /// `∇²d` outside (PSD): zero when the closest feature is a face,
+    /// `(I − ttᵀ − nnᵀ)/d` for an edge of direction t, `(I − nnᵀ)/d` for a vertex
+    /// (n = ∇d); zero inside.
+    pub hessian: Matrix3<f64>,
 }
 
 impl std::fmt::Debug for StrainBoundary {
@@ -95,10 +100,12 @@ impl StrainBoundary {
         let indices = mesh.triangles.iter().map(|t| t.map(|i| i as u32)).collect();
         let trimesh = TriMesh::with_flags(vertices, indices, TriMeshFlags::ORIENTED)
             .map_err(|e| invalid(format!("cannot build the distance structure: {e:?}")))?;
-        let boundary = Self { mesh: trimesh, diagonal: (hi - lo).norm() };
-        if boundary.signed_distance(&Vector3::zeros()).distance >= 0.0 {
+        let mut boundary = Self { mesh: trimesh, diagonal: (hi - lo).norm(), inner_radius: 0.0 };
+        let rest = boundary.signed_distance(&Vector3::zeros()).distance;
+        if rest >= 0.0 {
             return Err(invalid("the rest state (origin) is not inside the boundary".into()));
         }
+        boundary.inner_radius = -rest;
         Ok(boundary)
     }
 
@@ -107,44 +114,60 @@ impl StrainBoundary {
         self.diagonal
     }
 
+    /// Radius of the largest ball around the origin inside the boundary.
+    pub fn inner_radius(&self) -> f64 {
+        self.inner_radius
+    }
+
+    /// [`Self::signed_distance`] where it is positive; for points inside the
+    /// inner ball it returns the upper bound `|p| − r_in` (< 0, zero gradient)
+    /// without a search. Enough for the penalty, which only needs `max(d, 0)`.
+    pub fn signed_distance_bound(&self, point: &Vector3<f64>) -> SignedDistance {
+        let radius = point.norm();
+        if radius < self.inner_radius {
+            SignedDistance { distance: radius - self.inner_radius, gradient: Vector3::zeros(), hessian: Matrix3::zeros() }
+        } else {
+            self.signed_distance(point)
+        }
+    }
+
     /// Signed distance of `point` to the boundary surface.
     pub fn signed_distance(&self, point: &Vector3<f64>) -> SignedDistance {
         let query = ParryVector::new(point.x, point.y, point.z);
-        let projection = self.mesh.project_local_point(query, false);
-        let offset = Vector3::new(query.x - projection.point.x, query.y - projection.point.y, query.z - projection.point.z);
+        let (projection, (triangle, location)) = self.mesh.project_local_point_and_get_location(query, false);
+        let offset = point - to_nalgebra(projection.point);
         let length = offset.norm();
         if projection.is_inside || length == 0.0 {
-            SignedDistance { distance: -length, gradient: Vector3::zeros() }
-        } else {
-            SignedDistance { distance: length, gradient: offset / length }
+            return SignedDistance { distance: -length, gradient: Vector3::zeros(), hessian: Matrix3::zeros() };
         }
+        let normal = offset / length;
+        let across = Matrix3::identity() - normal * normal.transpose();
+        let corners = self.mesh.triangle(triangle);
+        let hessian = match location {
+            TrianglePointLocation::OnVertex(_) => across / length,
+            TrianglePointLocation::OnEdge(edge, _) => {
+                // parry's edge order: 0 = AB, 1 = BC, 2 = AC.
+                let (from, to) = match edge {
+                    0 => (corners.a, corners.b),
+                    1 => (corners.b, corners.c),
+                    _ => (corners.a, corners.c),
+                };
+                let t = (to_nalgebra(to) - to_nalgebra(from)).normalize();
+                (across - t * t.transpose()) / length
+            }
+            TrianglePointLocation::OnFace(..) | TrianglePointLocation::OnSolid => Matrix3::zeros(),
+        };
+        SignedDistance { distance: length, gradient: normal, hessian }
     }
 }
 
-/// An axis-aligned box `[lo, hi]` as a closed outward triangle mesh (12 triangles).
-pub fn box_mesh(lo: Vector3<f64>, hi: Vector3<f64>) -> TriangleMesh {
-    let vertices = (0..8)
-        .map(|i| {
-            Vector3::new(
-                if i & 1 == 0 { lo.x } else { hi.x },
-                if i & 2 == 0 { lo.y } else { hi.y },
-                if i & 4 == 0 { lo.z } else { hi.z },
-            )
-        })
-        .collect();
-    let triangles = vec![
-        [0, 2, 1], [1, 2, 3], // z = lo
-        [4, 5, 6], [5, 7, 6], // z = hi
-        [0, 1, 4], [1, 5, 4], // y = lo
-        [2, 6, 3], [3, 6, 7], // y = hi
-        [0, 4, 2], [2, 4, 6], // x = lo
-        [1, 3, 5], [3, 7, 5], // x = hi
-    ];
-    TriangleMesh { vertices, triangles }
+fn to_nalgebra(v: ParryVector) -> Vector3<f64> {
+    Vector3::new(v.x, v.y, v.z)
 }
 
 #[cfg(test)]
 mod tests {
+    use super::super::boundary_shapes::box_mesh;
     use super::*;
 
     fn unit_box() -> StrainBoundary {
@@ -169,6 +192,17 @@ mod tests {
     }
 
     #[test]
+    fn bound_agrees_outside_and_bounds_inside() {
+        let b = unit_box();
+        assert!((b.inner_radius() - 0.5).abs() < 1e-12);
+        let inner = Vector3::new(0.1, 0.2, 0.1);
+        let bound = b.signed_distance_bound(&inner).distance;
+        assert!(bound < 0.0 && bound >= b.signed_distance(&inner).distance);
+        let outside = Vector3::new(1.5, 0.0, 0.0);
+        assert_eq!(b.signed_distance_bound(&outside), b.signed_distance(&outside));
+    }
+
+    #[test]
     fn distance_gradient_matches_finite_differences_at_an_edge() {
         let b = unit_box();
         let p = Vector3::new(1.3, 2.4, 0.1);
@@ -178,6 +212,22 @@ mod tests {
             e[k] = 1e-6;
             let fd = (b.signed_distance(&(p + e)).distance - b.signed_distance(&(p - e)).distance) / 2e-6;
             assert!((fd - d.gradient[k]).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn distance_hessian_matches_finite_differences_at_face_edge_and_vertex() {
+        let b = unit_box();
+        for p in [Vector3::new(1.3, 0.4, 0.1), Vector3::new(1.3, 2.4, 0.1), Vector3::new(1.3, 2.4, 0.9)] {
+            let d = b.signed_distance(&p);
+            for k in 0..3 {
+                let mut e = Vector3::zeros();
+                e[k] = 1e-6;
+                let column = (b.signed_distance(&(p + e)).gradient - b.signed_distance(&(p - e)).gradient) / 2e-6;
+                for r in 0..3 {
+                    assert!((column[r] - d.hessian[(r, k)]).abs() < 1e-6, "at {p:?}: ({r},{k})");
+                }
+            }
         }
     }
 

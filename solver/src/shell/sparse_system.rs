@@ -1,0 +1,185 @@
+//! The Newton system over the free node coordinates: a fixed lower-triangular
+//! CSC pattern, its symbolic Cholesky factorization computed once (faer, with a
+//! fill-reducing ordering) and numeric factorizations reused per iteration.
+
+use super::hessian_sink::HessianSink;
+use super::ShellError;
+use faer::linalg::solvers::SolveCore;
+use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{Conj, MatMut, Side};
+use nalgebra::Matrix3;
+
+/// A sparse symmetric matrix over free coordinates with a reusable symbolic factorization.
+pub struct SparseSystem {
+    /// First free coordinate of each node (`None` for clamped nodes).
+    dof_of_node: Vec<Option<usize>>,
+    size: usize,
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    values: Vec<f64>,
+    diagonal: Vec<usize>,
+    symbolic: SymbolicLlt<usize>,
+}
+
+impl SparseSystem {
+    /// The pattern coupling every pair of free nodes that share one of `node_sets`.
+    pub fn new(node_count: usize, clamped: &[bool], node_sets: &[Vec<usize>]) -> Result<Self, ShellError> {
+        let mut dof_of_node = vec![None; node_count];
+        let mut size = 0;
+        for (node, dof) in dof_of_node.iter_mut().enumerate() {
+            if !clamped[node] {
+                *dof = Some(size);
+                size += 3;
+            }
+        }
+        if size == 0 {
+            return Err(ShellError::Input("every node is clamped: nothing to solve".into()));
+        }
+        let mut neighbours: Vec<Vec<usize>> = vec![Vec::new(); node_count];
+        for set in node_sets {
+            for &a in set {
+                for &b in set {
+                    if dof_of_node[a].is_some() && dof_of_node[b].is_some() {
+                        neighbours[b].push(a);
+                    }
+                }
+            }
+        }
+        for (node, list) in neighbours.iter_mut().enumerate() {
+            if dof_of_node[node].is_some() {
+                list.push(node);
+            }
+            list.sort_unstable();
+            list.dedup();
+        }
+        let mut col_ptr = vec![0];
+        let mut row_idx = Vec::new();
+        let mut diagonal = Vec::with_capacity(size);
+        for (b, list) in neighbours.iter().enumerate() {
+            let Some(cb) = dof_of_node[b] else { continue };
+            for kb in 0..3 {
+                let column = cb + kb;
+                diagonal.push(row_idx.len());
+                for &a in list {
+                    let ra = dof_of_node[a].unwrap_or(0);
+                    for ka in 0..3 {
+                        if ra + ka >= column {
+                            row_idx.push(ra + ka);
+                        }
+                    }
+                }
+                col_ptr.push(row_idx.len());
+            }
+        }
+        let structure = SymbolicSparseColMatRef::new_checked(size, size, &col_ptr, None, &row_idx);
+        let symbolic = SymbolicLlt::try_new(structure, Side::Lower)
+            .map_err(|e| ShellError::Numerical(format!("symbolic Cholesky failed: {e:?}")))?;
+        let values = vec![0.0; row_idx.len()];
+        Ok(Self { dof_of_node, size, col_ptr, row_idx, values, diagonal, symbolic })
+    }
+
+    /// Number of free coordinates.
+    pub fn size(&self) -> usize {
+        self.size
+    }
+
+    /// First free coordinate of `node`, or `None` if it is clamped.
+    pub fn dof(&self, node: usize) -> Option<usize> {
+        self.dof_of_node[node]
+    }
+
+    /// Zeroes the stored values, keeping the pattern.
+    pub fn clear(&mut self) {
+        self.values.iter_mut().for_each(|v| *v = 0.0);
+    }
+
+    /// Adds `value` to the diagonal entry of free coordinate `dof`.
+    pub fn add_diagonal(&mut self, dof: usize, value: f64) {
+        self.values[self.diagonal[dof]] += value;
+    }
+
+    /// The largest diagonal entry (a scale for regularizing shifts).
+    pub fn max_diagonal(&self) -> f64 {
+        self.diagonal.iter().map(|&i| self.values[i]).fold(0.0, f64::max)
+    }
+
+    /// Solves `(A + shift·I) y = rhs` by sparse Cholesky; `None` if a pivot is not positive.
+    pub fn solve(&self, rhs: &[f64], shift: f64) -> Result<Option<Vec<f64>>, ShellError> {
+        let mut values = self.values.clone();
+        for &i in &self.diagonal {
+            values[i] += shift;
+        }
+        let structure = SymbolicSparseColMatRef::new_checked(self.size, self.size, &self.col_ptr, None, &self.row_idx);
+        let matrix = SparseColMatRef::new(structure, &values);
+        let factor = match Llt::try_new_with_symbolic(self.symbolic.clone(), matrix, Side::Lower) {
+            Ok(f) => f,
+            Err(faer::sparse::linalg::LltError::Numeric(_)) => return Ok(None),
+            Err(e) => return Err(ShellError::Numerical(format!("Cholesky factorization failed: {e:?}"))),
+        };
+        let mut solution = rhs.to_vec();
+        factor.solve_in_place_with_conj(Conj::No, MatMut::from_column_major_slice_mut(&mut solution, self.size, 1));
+        Ok(Some(solution))
+    }
+
+    fn entry(&self, row: usize, column: usize) -> usize {
+        let range = self.col_ptr[column]..self.col_ptr[column + 1];
+        // Every coupled pair was put in the pattern by `new`.
+        range.start + self.row_idx[range].binary_search(&row).unwrap_or_else(|_| unreachable!("entry outside the pattern"))
+    }
+}
+
+impl HessianSink for SparseSystem {
+    fn add_block(&mut self, a: usize, b: usize, block: &Matrix3<f64>) {
+        let (Some(ra), Some(cb)) = (self.dof_of_node[a], self.dof_of_node[b]) else { return };
+        for kb in 0..3 {
+            for ka in 0..3 {
+                let (row, column) = (ra + ka, cb + kb);
+                if row >= column {
+                    let index = self.entry(row, column);
+                    self.values[index] += block[(ka, kb)];
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{DMatrix, DVector};
+
+    #[test]
+    fn solves_a_block_system_with_a_clamped_node() {
+        // Three nodes in a chain, node 1 clamped; blocks couple (0,1) and (1,2) only.
+        let clamped = [false, true, false];
+        let mut system = SparseSystem::new(3, &clamped, &[vec![0, 1], vec![1, 2], vec![0, 2]]).unwrap();
+        assert_eq!(system.size(), 6);
+        let a = Matrix3::new(4.0, 1.0, 0.0, 1.0, 3.0, 0.5, 0.0, 0.5, 2.0);
+        let c = Matrix3::new(0.1, 0.2, 0.0, -0.1, 0.0, 0.3, 0.0, 0.1, 0.2);
+        system.add_block(0, 0, &a);
+        system.add_block(2, 2, &(a * 2.0));
+        system.add_block(0, 2, &c);
+        system.add_block(2, 0, &c.transpose());
+        system.add_block(0, 1, &Matrix3::repeat(9.0)); // touches a clamped node: ignored
+        let rhs = [1.0, -2.0, 0.5, 0.3, 0.0, 1.0];
+        let y = system.solve(&rhs, 0.0).unwrap().unwrap();
+        let mut dense = DMatrix::zeros(6, 6);
+        dense.view_mut((0, 0), (3, 3)).copy_from(&a);
+        dense.view_mut((3, 3), (3, 3)).copy_from(&(a * 2.0));
+        dense.view_mut((0, 3), (3, 3)).copy_from(&c);
+        dense.view_mut((3, 0), (3, 3)).copy_from(&c.transpose());
+        let residual = dense * DVector::from_column_slice(&y) - DVector::from_column_slice(&rhs);
+        assert!(residual.norm() < 1e-12);
+    }
+
+    #[test]
+    fn indefinite_matrix_reports_a_failed_pivot_and_shift_fixes_it() {
+        let mut system = SparseSystem::new(1, &[false], &[vec![0]]).unwrap();
+        system.add_block(0, 0, &Matrix3::from_diagonal(&nalgebra::Vector3::new(1.0, -1.0, 2.0)));
+        assert!(system.solve(&[1.0, 1.0, 1.0], 0.0).unwrap().is_none());
+        let y = system.solve(&[1.0, 1.0, 1.0], 3.0).unwrap().unwrap();
+        assert!((y[1] - 0.5).abs() < 1e-14 && (y[0] - 0.25).abs() < 1e-14);
+        assert!(SparseSystem::new(1, &[true], &[vec![0]]).is_err());
+    }
+}

@@ -1,0 +1,41 @@
+//! Static equilibrium with penalty continuation: Newton is run on a sequence of
+//! penalty stiffnesses growing tenfold up to the material's k, each stage
+//! started from the previous equilibrium. A cubic penalty has no curvature at
+//! d = 0, so Newton from a state far inside the limits overshoots badly when k
+//! is large; from the previous stage's equilibrium every active strain point
+//! sits just outside its boundary, where Newton on `k d³` converges fast.
+
+use super::loads::Loads;
+use super::model::ShellModel;
+use super::newton::{minimize, NewtonReport, NewtonSettings};
+use super::objective::Objective;
+use super::sparse_system::SparseSystem;
+use super::ShellError;
+use nalgebra::Vector3;
+
+/// Decades of penalty continuation before the final stage.
+pub const CONTINUATION_DECADES: i32 = 6;
+
+/// Solves for static equilibrium from `x`; the reported iterations sum all stages.
+/// Leaves `model` at its full penalty stiffness.
+pub fn solve_static(
+    model: &mut ShellModel,
+    loads: &Loads,
+    x: &mut [Vector3<f64>],
+    settings: &NewtonSettings,
+) -> Result<NewtonReport, ShellError> {
+    let mut system = SparseSystem::new(model.node_count(), &loads.clamped, &model.coupled_node_sets())?;
+    let mut total = NewtonReport { iterations: 0, converged: false, energy: 0.0 };
+    let decades: i32 = std::env::var("SHELL_DECADES").ok().and_then(|v| v.parse().ok()).unwrap_or(CONTINUATION_DECADES);
+    let factor: f64 = std::env::var("SHELL_FACTOR").ok().and_then(|v| v.parse().ok()).unwrap_or(10.0);
+    for decade in (0..=decades).rev() {
+        model.set_penalty_scale(factor.powi(-decade));
+        if std::env::var("SHELL_DEBUG2").is_ok() { eprintln!("stage {decade} total {}", total.iterations); }
+        let stage = if decade == 0 { *settings } else { NewtonSettings { force_tolerance: settings.force_tolerance * 100.0, ..*settings } };
+        let report = minimize(&Objective::new(model, loads, None), x, &mut system, &stage)?;
+        total.iterations += report.iterations;
+        total.converged = report.converged;
+        total.energy = report.energy;
+    }
+    Ok(total)
+}
