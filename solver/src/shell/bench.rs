@@ -4,7 +4,10 @@
 
 use super::boundary_shapes::ellipsoid_mesh;
 use super::model::MaterialLimits;
-use super::scenario::{run_scenario, ClampSpec, MaterialSource, PointLoadSpec, PreparedScenario, RegularizerSpec, RunReport, Scenario, SheetSpec, SolveSpec};
+use super::scenario::{
+    run_scenario, ClampSpec, MaterialSource, PointLoadSpec, PreparedScenario, RegularizerSpec,
+    RunReport, Scenario, SheetSpec, SolveSpec,
+};
 use super::sheet::SheetMesh;
 use super::strain_boundary::StrainBoundary;
 use super::ShellError;
@@ -15,22 +18,38 @@ use nalgebra::Vector3;
 /// shear; bending ellipsoid of ±0.05 /mm (20 mm radius) and ±0.03 /mm twist.
 pub fn synthetic_limits() -> Result<MaterialLimits, ShellError> {
     Ok(MaterialLimits {
-        stretch: StrainBoundary::stretch_from_mesh(&ellipsoid_mesh(Vector3::new(-0.07, -0.07, 0.0), Vector3::new(0.18, 0.18, 0.1), 4))?,
-        bend: StrainBoundary::bending_from_mesh_per_mm(&ellipsoid_mesh(Vector3::zeros(), Vector3::new(0.05, 0.05, 0.03), 4))?,
+        stretch: StrainBoundary::stretch_from_mesh(&ellipsoid_mesh(
+            Vector3::new(-0.07, -0.07, 0.0),
+            Vector3::new(0.18, 0.18, 0.1),
+            4,
+        ))?,
+        bend: StrainBoundary::bending_from_mesh_per_mm(&ellipsoid_mesh(
+            Vector3::zeros(),
+            Vector3::new(0.05, 0.05, 0.03),
+            4,
+        ))?,
     })
 }
 
 fn point_load_scenario(sheet: SheetSpec) -> Scenario {
     Scenario {
         sheet,
-        material: MaterialSource::Files { stretch: "synthetic".into(), bend: "synthetic".into() },
+        material: MaterialSource::Files {
+            stretch: "synthetic".into(),
+            bend: "synthetic".into(),
+        },
         frame_angle_deg: 0.0,
         regularizer: RegularizerSpec::default(),
         gravity: Some([0.0, 0.0, -9.81]),
-        point_loads: vec![PointLoadSpec { position: [0.0, 0.0], force: [0.0, 0.0, -0.5] }],
+        point_loads: vec![PointLoadSpec {
+            position: [0.0, 0.0],
+            force: [0.0, 0.0, -0.5],
+        }],
         clamps: vec![ClampSpec::Boundary],
         upside_down: false,
-        solve: SolveSpec::Static { max_iterations: 500 },
+        solve: SolveSpec::Static {
+            max_iterations: 500,
+        },
     }
 }
 
@@ -39,7 +58,11 @@ fn point_load_scenario(sheet: SheetSpec) -> Scenario {
 pub fn bench_point_load_disk(radius: f64) -> Result<RunReport, ShellError> {
     let scenario = point_load_scenario(SheetSpec::Disk { radius, rings: 8 });
     let sheet = SheetMesh::disk(radius, 8)?;
-    let prepared = PreparedScenario { scenario, sheet, limits: synthetic_limits()? };
+    let prepared = PreparedScenario {
+        scenario,
+        sheet,
+        limits: synthetic_limits()?,
+    };
     Ok(run_scenario(&prepared, |_, _| {})?.report)
 }
 
@@ -47,9 +70,18 @@ pub fn bench_point_load_disk(radius: f64) -> Result<RunReport, ShellError> {
 /// rim clamped, 0.5 N at its centre plus gravity, solved to static equilibrium.
 pub fn bench_large_sheet(side: f64, n: usize) -> Result<RunReport, ShellError> {
     let cells = n.saturating_sub(1).max(1);
-    let scenario = point_load_scenario(SheetSpec::Rectangle { width: side, height: side, nx: cells, ny: cells });
+    let scenario = point_load_scenario(SheetSpec::Rectangle {
+        width: side,
+        height: side,
+        nx: cells,
+        ny: cells,
+    });
     let sheet = SheetMesh::rectangle(side, side, cells, cells)?;
-    let prepared = PreparedScenario { scenario, sheet, limits: synthetic_limits()? };
+    let prepared = PreparedScenario {
+        scenario,
+        sheet,
+        limits: synthetic_limits()?,
+    };
     Ok(run_scenario(&prepared, |_, _| {})?.report)
 }
 
@@ -73,31 +105,5 @@ mod tests {
         let report = bench_large_sheet(0.1, 100).unwrap();
         println!("10,000-node sheet: {report:?}");
         assert!(report.converged);
-    }
-}
-#[cfg(test)]
-mod timing {
-    use super::*;
-    use super::super::model::{ShellMaterial, ShellModel};
-    #[test]
-    #[ignore]
-    fn timing_of_evaluations() {
-        let model = ShellModel::new(SheetMesh::disk(0.014, 8).unwrap(), ShellMaterial::default(), synthetic_limits().unwrap()).unwrap();
-        let x: Vec<_> = model.sheet.nodes.iter().map(|p| Vector3::new(p.x * 1.05, p.y, 3.0 * p.x * p.x)).collect();
-        let t = std::time::Instant::now();
-        for _ in 0..100 { std::hint::black_box(model.energy(&x)); }
-        println!("energy {:?}", t.elapsed() / 100);
-        let t = std::time::Instant::now();
-        for _ in 0..100 { std::hint::black_box(model.energy_gradient(&x, None).unwrap()); }
-        println!("gradient {:?}", t.elapsed() / 100);
-        let clamped = vec![false; model.node_count()];
-        let mut system = super::super::sparse_system::SparseSystem::new(model.node_count(), &clamped, &model.coupled_node_sets()).unwrap();
-        let t = std::time::Instant::now();
-        for _ in 0..100 { system.clear(); std::hint::black_box(model.energy_gradient(&x, Some(&mut system)).unwrap()); }
-        println!("hessian {:?}", t.elapsed() / 100);
-        let rhs = vec![1.0; system.size()];
-        let t = std::time::Instant::now();
-        for _ in 0..100 { std::hint::black_box(system.solve(&rhs, 1.0).unwrap()); }
-        println!("solve {:?}", t.elapsed() / 100);
     }
 }

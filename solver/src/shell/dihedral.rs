@@ -61,7 +61,11 @@ pub fn dihedral_angle_gradient(x: &[Vector3<f64>; 4]) -> Option<HingeAngle> {
     let grad_s = grad_len * det + grad_det * length;
     let (eb, ae, ee, ab) = (e.dot(&b), a.dot(&e), e.dot(&e), a.dot(&b));
     let c = eb * ae - ee * ab;
-    let grad_c = stack(&(b * ae + a * eb - e * (2.0 * ab)), &(e * eb - b * ee), &(e * ae - a * ee));
+    let grad_c = stack(
+        &(b * ae + a * eb - e * (2.0 * ab)),
+        &(e * eb - b * ee),
+        &(e * ae - a * ee),
+    );
     // θ = atan2(s, c): ∇θ = (c∇s − s∇c)/(s² + c²).
     let r2 = s * s + c * c;
     if r2 <= 0.0 || !r2.is_finite() {
@@ -75,7 +79,10 @@ pub fn dihedral_angle_gradient(x: &[Vector3<f64>; 4]) -> Option<HingeAngle> {
         gradient.fixed_rows_mut::<3>(0).sub_assign(&block);
         gradient.fixed_rows_mut::<3>(3 * (k + 1)).copy_from(&block);
     }
-    Some(HingeAngle { theta: s.atan2(c), gradient })
+    Some(HingeAngle {
+        theta: s.atan2(c),
+        gradient,
+    })
 }
 
 #[cfg(test)]
@@ -136,11 +143,24 @@ mod tests {
                 let mut minus = x0;
                 plus[k] += h;
                 minus[k] -= h;
-                let fd = (dihedral_angle(&unflatten(&plus)) - dihedral_angle(&unflatten(&minus))) / (2.0 * h);
-                assert!((fd - d.gradient[k]).abs() < 1e-8, "gradient {k}: {fd} vs {}", d.gradient[k]);
+                let fd = (dihedral_angle(&unflatten(&plus)) - dihedral_angle(&unflatten(&minus)))
+                    / (2.0 * h);
+                assert!(
+                    (fd - d.gradient[k]).abs() < 1e-8,
+                    "gradient {k}: {fd} vs {}",
+                    d.gradient[k]
+                );
             }
             // Rigid translations leave θ unchanged: the four 3-blocks sum to zero.
-            let sum: Vector3<f64> = (0..4).map(|v| Vector3::new(d.gradient[3 * v], d.gradient[3 * v + 1], d.gradient[3 * v + 2])).sum();
+            let sum: Vector3<f64> = (0..4)
+                .map(|v| {
+                    Vector3::new(
+                        d.gradient[3 * v],
+                        d.gradient[3 * v + 1],
+                        d.gradient[3 * v + 2],
+                    )
+                })
+                .sum();
             assert!(sum.norm() < 1e-12);
         }
     }

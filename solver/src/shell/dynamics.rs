@@ -33,11 +33,21 @@ pub fn simulate_dynamics(
     mut on_step: impl FnMut(usize, &[Vector3<f64>]),
 ) -> Result<DynamicsReport, ShellError> {
     if !(time_step.is_finite() && time_step > 0.0) {
-        return Err(ShellError::Input(format!("time_step must be positive, got {time_step}")));
+        return Err(ShellError::Input(format!(
+            "time_step must be positive, got {time_step}"
+        )));
     }
-    let mut system = SparseSystem::new(model.node_count(), &loads.clamped, &model.coupled_node_sets())?;
+    let mut system = SparseSystem::new(
+        model.node_count(),
+        &loads.clamped,
+        &model.coupled_node_sets(),
+    )?;
     let mut velocity = vec![Vector3::zeros(); x.len()];
-    let mut report = DynamicsReport { iterations: 0, converged_steps: 0, energy: 0.0 };
+    let mut report = DynamicsReport {
+        iterations: 0,
+        converged_steps: 0,
+        energy: 0.0,
+    };
     for step in 0..steps {
         let previous = x.to_vec();
         let predicted: Vec<_> = previous
@@ -47,7 +57,10 @@ pub fn simulate_dynamics(
             .map(|((p, v), clamped)| if *clamped { *p } else { p + v * time_step })
             .collect();
         x.copy_from_slice(&predicted);
-        let inertia = Inertia { time_step, predicted };
+        let inertia = Inertia {
+            time_step,
+            predicted,
+        };
         let objective = Objective::new(model, loads, Some(&inertia));
         let newton = minimize(&objective, x, &mut system, settings)?;
         report.iterations += newton.iterations;

@@ -42,10 +42,16 @@ mod tests {
     fn weight_and_point_forces_add_up() {
         let loads = Loads {
             gravity: Vector3::new(0.0, 0.0, -10.0),
-            point_forces: vec![PointForce { node: 1, force: Vector3::new(1.0, 0.0, 0.0) }],
+            point_forces: vec![PointForce {
+                node: 1,
+                force: Vector3::new(1.0, 0.0, 0.0),
+            }],
             clamped: vec![false, false],
         };
         let f = loads.nodal_forces(&[0.5, 0.25]);
-        assert_eq!(f, vec![Vector3::new(0.0, 0.0, -5.0), Vector3::new(1.0, 0.0, -2.5)]);
+        assert_eq!(
+            f,
+            vec![Vector3::new(0.0, 0.0, -5.0), Vector3::new(1.0, 0.0, -2.5)]
+        );
     }
 }

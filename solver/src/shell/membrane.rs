@@ -32,7 +32,11 @@ fn deformation_gradient(x: &[Vector3<f64>; 3], rest: &TriangleRest) -> SMatrix<f
 pub fn membrane_strain(x: &[Vector3<f64>; 3], rest: &TriangleRest) -> MembraneStrain {
     let f = deformation_gradient(x, rest);
     let (f0, f1): (Vector3<f64>, Vector3<f64>) = (f.column(0).into(), f.column(1).into());
-    let strain = Vector3::new(0.5 * (f0.dot(&f0) - 1.0), 0.5 * (f1.dot(&f1) - 1.0), 0.5 * f0.dot(&f1));
+    let strain = Vector3::new(
+        0.5 * (f0.dot(&f0) - 1.0),
+        0.5 * (f1.dot(&f1) - 1.0),
+        0.5 * f0.dot(&f1),
+    );
     let mut jacobian = SMatrix::<f64, 3, 9>::zeros();
     for (v, beta) in rest.shape_gradients.iter().enumerate() {
         // ∂E_ab/∂x_v = ½(F_a β_vb + F_b β_va).
@@ -69,14 +73,19 @@ pub fn membrane_gradient_hessian(
     );
     let eigen = stress.symmetric_eigen();
     let mut clamped = Matrix2::zeros();
-    for (value, vector) in eigen.eigenvalues.iter().zip(eigen.eigenvectors.column_iter()) {
+    for (value, vector) in eigen
+        .eigenvalues
+        .iter()
+        .zip(eigen.eigenvectors.column_iter())
+    {
         if *value > 0.0 {
             clamped += vector * vector.transpose() * *value;
         }
     }
     for u in 0..3 {
         for v in 0..3 {
-            let coupling = rest.area * rest.shape_gradients[u].dot(&(clamped * rest.shape_gradients[v]));
+            let coupling =
+                rest.area * rest.shape_gradients[u].dot(&(clamped * rest.shape_gradients[v]));
             for k in 0..3 {
                 hessian[(3 * u + k, 3 * v + k)] += coupling;
             }
@@ -155,15 +164,25 @@ mod tests {
         };
         let m = membrane_strain(&x, &rest);
         let stress = c * m.strain;
-        assert!(stress.x > 0.0 && stress.y > 0.0 && stress.x * stress.y > 0.25 * stress.z * stress.z);
+        assert!(
+            stress.x > 0.0 && stress.y > 0.0 && stress.x * stress.y > 0.25 * stress.z * stress.z
+        );
         let (g, hess) = gradient_at(&x);
         let h = 1e-7;
         for k in 0..9 {
             let fd = (energy(&perturbed(&x, k, h)) - energy(&perturbed(&x, k, -h))) / (2.0 * h);
-            assert!((fd - g[k]).abs() < 1e-7 * (1.0 + g.abs().max()), "gradient {k}");
-            let column = (gradient_at(&perturbed(&x, k, h)).0 - gradient_at(&perturbed(&x, k, -h)).0) / (2.0 * h);
+            assert!(
+                (fd - g[k]).abs() < 1e-7 * (1.0 + g.abs().max()),
+                "gradient {k}"
+            );
+            let column = (gradient_at(&perturbed(&x, k, h)).0
+                - gradient_at(&perturbed(&x, k, -h)).0)
+                / (2.0 * h);
             for r in 0..9 {
-                assert!((column[r] - hess[(r, k)]).abs() < 1e-6 * (1.0 + hess.abs().max()), "hessian ({r},{k})");
+                assert!(
+                    (column[r] - hess[(r, k)]).abs() < 1e-6 * (1.0 + hess.abs().max()),
+                    "hessian ({r},{k})"
+                );
             }
         }
     }
@@ -176,6 +195,9 @@ mod tests {
         let c = Matrix3::new(3.0, 1.0, 0.0, 1.0, 3.0, 0.0, 0.0, 0.0, 4.0);
         let (_, hess) = membrane_gradient_hessian(&m, &rest, &(c * m.strain), &c);
         let smallest = hess.symmetric_eigen().eigenvalues.min();
-        assert!(smallest > -1e-12 * hess.norm(), "smallest eigenvalue {smallest}");
+        assert!(
+            smallest > -1e-12 * hess.norm(),
+            "smallest eigenvalue {smallest}"
+        );
     }
 }

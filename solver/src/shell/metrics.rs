@@ -16,7 +16,10 @@ pub struct Violations {
 /// The violations of a set of triangle states.
 pub fn violations(states: &TriangleStates) -> Violations {
     let worst = |d: &[f64]| d.iter().copied().fold(0.0, f64::max);
-    Violations { max_stretch: worst(&states.stretch_distance), max_bend: worst(&states.bend_distance) }
+    Violations {
+        max_stretch: worst(&states.stretch_distance),
+        max_bend: worst(&states.bend_distance),
+    }
 }
 
 #[cfg(test)]
@@ -31,6 +34,12 @@ mod tests {
             stretch_distance: vec![-0.3, 2e-5, -0.1],
             bend_distance: vec![-0.2, -0.4],
         };
-        assert_eq!(violations(&states), Violations { max_stretch: 2e-5, max_bend: 0.0 });
+        assert_eq!(
+            violations(&states),
+            Violations {
+                max_stretch: 2e-5,
+                max_bend: 0.0
+            }
+        );
     }
 }

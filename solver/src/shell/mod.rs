@@ -41,6 +41,8 @@ pub mod topology;
 pub mod units;
 
 #[cfg(test)]
+mod behaviour_tests;
+#[cfg(test)]
 mod model_tests;
 
 /// Why a shell simulation could not be set up or run.

@@ -36,7 +36,14 @@ pub struct ShellMaterial {
 
 impl Default for ShellMaterial {
     fn default() -> Self {
-        Self { young: 1250.0, poisson: 0.4, density: 250.0, thickness: 0.002, penalty_stiffness: 1e7, frame_angle: 0.0 }
+        Self {
+            young: 1250.0,
+            poisson: 0.4,
+            density: 250.0,
+            thickness: 0.002,
+            penalty_stiffness: 1e7,
+            frame_angle: 0.0,
+        }
     }
 }
 
@@ -93,12 +100,18 @@ struct Stencil {
 
 impl ShellModel {
     /// Builds the model; errors name invalid parameters or meshes.
-    pub fn new(sheet: SheetMesh, material: ShellMaterial, limits: MaterialLimits) -> Result<Self, ShellError> {
+    pub fn new(
+        sheet: SheetMesh,
+        material: ShellMaterial,
+        limits: MaterialLimits,
+    ) -> Result<Self, ShellError> {
         let positive = |v: f64, name: &str| {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(ShellError::Input(format!("{name} must be positive and finite, got {v}")))
+                Err(ShellError::Input(format!(
+                    "{name} must be positive and finite, got {v}"
+                )))
             }
         };
         positive(material.young, "young")?;
@@ -106,7 +119,10 @@ impl ShellModel {
         positive(material.thickness, "thickness")?;
         positive(material.penalty_stiffness, "penalty_stiffness")?;
         if !(material.poisson > -1.0 && material.poisson < 0.5) {
-            return Err(ShellError::Input(format!("poisson must lie in (-1, 0.5), got {}", material.poisson)));
+            return Err(ShellError::Input(format!(
+                "poisson must lie in (-1, 0.5), got {}",
+                material.poisson
+            )));
         }
         if !material.frame_angle.is_finite() {
             return Err(ShellError::Input("frame_angle must be finite".into()));
@@ -119,7 +135,11 @@ impl ShellModel {
                 masses[v] += material.density * material.thickness * r.area / 3.0;
             }
         }
-        let regularizer = Regularizer { young: material.young, poisson: material.poisson, thickness: material.thickness };
+        let regularizer = Regularizer {
+            young: material.young,
+            poisson: material.poisson,
+            thickness: material.thickness,
+        };
         Ok(Self {
             membrane: regularizer.membrane(),
             bending: regularizer.bending(),
@@ -171,22 +191,31 @@ impl ShellModel {
     /// Node sets whose coordinates the Hessian couples (one per triangle: its
     /// bending stencil, which contains its membrane and hinge couplings).
     pub fn coupled_node_sets(&self) -> Vec<Vec<usize>> {
-        (0..self.sheet.triangles.len()).map(|t| {
-            let s = self.stencil(t);
-            s.nodes[..s.len].to_vec()
-        }).collect()
+        (0..self.sheet.triangles.len())
+            .map(|t| {
+                let s = self.stencil(t);
+                s.nodes[..s.len].to_vec()
+            })
+            .collect()
     }
 
     /// Internal energy (J) at world positions `x` (m); `+∞` if a hinge degenerates.
     pub fn energy(&self, x: &[Vector3<f64>]) -> f64 {
-        let angles: Vec<f64> = self.topology.hinges.iter().map(|h| dihedral_angle(&h.nodes.map(|i| x[i]))).collect();
+        let angles: Vec<f64> = self
+            .topology
+            .hinges
+            .iter()
+            .map(|h| dihedral_angle(&h.nodes.map(|i| x[i])))
+            .collect();
         let mut energy = 0.0;
         for (t, tri) in self.sheet.triangles.iter().enumerate() {
             let rest = &self.rest[t];
             let strain = membrane_strain(&tri.map(|i| x[i]), rest).strain;
             let pen = limit_penalty(&self.limits.stretch, self.penalty, &strain);
             energy += rest.area * (self.membrane.evaluate(&strain).0 + pen.value);
-            let theta = Vector3::from_fn(|i, _| self.topology.triangle_hinges[t][i].map_or(0.0, |h| angles[h]));
+            let theta = Vector3::from_fn(|i, _| {
+                self.topology.triangle_hinges[t][i].map_or(0.0, |h| angles[h])
+            });
             let kappa = curvature_point(rest, &theta);
             let pen = limit_penalty(&self.limits.bend, self.penalty, &kappa);
             energy += rest.area * (self.bending.evaluate(&kappa).0 + pen.value);
@@ -218,8 +247,9 @@ impl ShellModel {
             .iter()
             .enumerate()
             .map(|(k, h)| {
-                dihedral_angle_gradient(&h.nodes.map(|i| x[i]))
-                    .ok_or_else(|| ShellError::Numerical(format!("hinge {k} has degenerated (collapsed triangle)")))
+                dihedral_angle_gradient(&h.nodes.map(|i| x[i])).ok_or_else(|| {
+                    ShellError::Numerical(format!("hinge {k} has degenerated (collapsed triangle)"))
+                })
             })
             .collect::<Result<_, _>>()?;
         let mut gradient = vec![Vector3::zeros(); x.len()];
@@ -231,7 +261,12 @@ impl ShellModel {
             let pen = limit_penalty(&self.limits.stretch, self.penalty, &strain.strain);
             let (psi, dpsi) = self.membrane.evaluate(&strain.strain);
             energy += rest.area * (psi + pen.value);
-            let (g, h) = membrane_gradient_hessian(&strain, rest, &(dpsi + pen.gradient), &(self.membrane.stiffness + pen.hessian));
+            let (g, h) = membrane_gradient_hessian(
+                &strain,
+                rest,
+                &(dpsi + pen.gradient),
+                &(self.membrane.stiffness + pen.hessian),
+            );
             for (a, &na) in tri.iter().enumerate() {
                 gradient[na] += g.fixed_rows::<3>(3 * a);
             }
@@ -244,7 +279,9 @@ impl ShellModel {
             }
             // Bending: Ā(ψ_b + k d̂³) on the curvature point κ = W θ.
             let stencil = self.stencil(t);
-            let theta = Vector3::from_fn(|i, _| stencil.slots[i].map_or(0.0, |(hinge, _)| hinges[hinge].theta));
+            let theta = Vector3::from_fn(|i, _| {
+                stencil.slots[i].map_or(0.0, |(hinge, _)| hinges[hinge].theta)
+            });
             let kappa = curvature_point(rest, &theta);
             let pen = limit_penalty(&self.limits.bend, self.penalty, &kappa);
             let (psi, dpsi) = self.bending.evaluate(&kappa);
@@ -271,13 +308,19 @@ impl ShellModel {
                 let local = jacobian.transpose() * h_theta * jacobian;
                 for (a, &na) in stencil.nodes[..stencil.len].iter().enumerate() {
                     for (b, &nb) in stencil.nodes[..stencil.len].iter().enumerate() {
-                        sink.add_block(na, nb, &local.fixed_view::<3, 3>(3 * a, 3 * b).into_owned());
+                        sink.add_block(
+                            na,
+                            nb,
+                            &local.fixed_view::<3, 3>(3 * a, 3 * b).into_owned(),
+                        );
                     }
                 }
             }
         }
         if !energy.is_finite() {
-            return Err(ShellError::Numerical("the internal energy is not finite".into()));
+            return Err(ShellError::Numerical(
+                "the internal energy is not finite".into(),
+            ));
         }
         Ok((energy, gradient))
     }
@@ -285,7 +328,12 @@ impl ShellModel {
     /// Strain and curvature points of every triangle and their normalized
     /// distances to the limits.
     pub fn triangle_states(&self, x: &[Vector3<f64>]) -> TriangleStates {
-        let angles: Vec<f64> = self.topology.hinges.iter().map(|h| dihedral_angle(&h.nodes.map(|i| x[i]))).collect();
+        let angles: Vec<f64> = self
+            .topology
+            .hinges
+            .iter()
+            .map(|h| dihedral_angle(&h.nodes.map(|i| x[i])))
+            .collect();
         let mut states = TriangleStates {
             strain: Vec::with_capacity(self.rest.len()),
             curvature: Vec::with_capacity(self.rest.len()),
@@ -294,10 +342,17 @@ impl ShellModel {
         };
         for (t, tri) in self.sheet.triangles.iter().enumerate() {
             let strain = membrane_strain(&tri.map(|i| x[i]), &self.rest[t]).strain;
-            let theta = Vector3::from_fn(|i, _| self.topology.triangle_hinges[t][i].map_or(0.0, |h| angles[h]));
+            let theta = Vector3::from_fn(|i, _| {
+                self.topology.triangle_hinges[t][i].map_or(0.0, |h| angles[h])
+            });
             let kappa = curvature_point(&self.rest[t], &theta);
-            states.stretch_distance.push(self.limits.stretch.signed_distance(&strain).distance / self.limits.stretch.diagonal());
-            states.bend_distance.push(self.limits.bend.signed_distance(&kappa).distance / self.limits.bend.diagonal());
+            states.stretch_distance.push(
+                self.limits.stretch.signed_distance(&strain).distance
+                    / self.limits.stretch.diagonal(),
+            );
+            states.bend_distance.push(
+                self.limits.bend.signed_distance(&kappa).distance / self.limits.bend.diagonal(),
+            );
             states.strain.push(strain);
             states.curvature.push(kappa);
         }

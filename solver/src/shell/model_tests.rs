@@ -1,9 +1,9 @@
 //! Finite-difference checks of the whole model's gradient and Hessian.
 
+use super::boundary_shapes::box_mesh;
 use super::dihedral::dihedral_angle_gradient;
 use super::model::{MaterialLimits, ShellMaterial, ShellModel};
 use super::sheet::SheetMesh;
-use super::boundary_shapes::box_mesh;
 use super::strain_boundary::StrainBoundary;
 use nalgebra::{DMatrix, Vector3};
 
@@ -11,13 +11,18 @@ use nalgebra::{DMatrix, Vector3};
 fn limits(stretch: Vector3<f64>, bend_per_mm: Vector3<f64>) -> MaterialLimits {
     MaterialLimits {
         stretch: StrainBoundary::stretch_from_mesh(&box_mesh(-stretch, stretch)).unwrap(),
-        bend: StrainBoundary::bending_from_mesh_per_mm(&box_mesh(-bend_per_mm, bend_per_mm)).unwrap(),
+        bend: StrainBoundary::bending_from_mesh_per_mm(&box_mesh(-bend_per_mm, bend_per_mm))
+            .unwrap(),
     }
 }
 
 fn model(stretch: Vector3<f64>, bend_per_mm: Vector3<f64>) -> ShellModel {
     let sheet = SheetMesh::rectangle(0.02, 0.015, 3, 2).unwrap();
-    let material = ShellMaterial { penalty_stiffness: 1e-3, frame_angle: 0.35, ..ShellMaterial::default() };
+    let material = ShellMaterial {
+        penalty_stiffness: 1e-3,
+        frame_angle: 0.35,
+        ..ShellMaterial::default()
+    };
     ShellModel::new(sheet, material, limits(stretch, bend_per_mm)).unwrap()
 }
 
@@ -27,7 +32,13 @@ fn deformed(model: &ShellModel, stretch: f64, bend: f64) -> Vec<Vector3<f64>> {
         .sheet
         .nodes
         .iter()
-        .map(|p| Vector3::new(stretch * p.x + 0.1 * p.y, 1.05 * stretch * p.y, bend * (p.x * p.x + 0.3 * p.x * p.y + 0.5 * p.y * p.y)))
+        .map(|p| {
+            Vector3::new(
+                stretch * p.x + 0.1 * p.y,
+                1.05 * stretch * p.y,
+                bend * (p.x * p.x + 0.3 * p.x * p.y + 0.5 * p.y * p.y),
+            )
+        })
         .collect()
 }
 
@@ -49,9 +60,14 @@ fn dropped_bending_term(model: &ShellModel, x: &[Vector3<f64>], moments: &[f64])
             let (mut plus, mut minus) = (corners, corners);
             plus[k / 3][k % 3] += h;
             minus[k / 3][k % 3] -= h;
-            let column = (dihedral_angle_gradient(&plus).unwrap().gradient - dihedral_angle_gradient(&minus).unwrap().gradient) / (2.0 * h);
+            let column = (dihedral_angle_gradient(&plus).unwrap().gradient
+                - dihedral_angle_gradient(&minus).unwrap().gradient)
+                / (2.0 * h);
             for r in 0..12 {
-                out[(3 * hinge.nodes[r / 3] + r % 3, 3 * hinge.nodes[k / 3] + k % 3)] -= moment * column[r];
+                out[(
+                    3 * hinge.nodes[r / 3] + r % 3,
+                    3 * hinge.nodes[k / 3] + k % 3,
+                )] -= moment * column[r];
             }
         }
     }
@@ -71,7 +87,9 @@ fn hinge_moments(model: &ShellModel, x: &[Vector3<f64>]) -> Vec<f64> {
     for (t, rest) in model.rest.iter().enumerate() {
         let kappa = states.curvature[t];
         let pen = super::penalty::limit_penalty(&model.limits.bend, k, &kappa);
-        let g = rest.curvature_weights.transpose() * (regularizer.bending().evaluate(&kappa).1 + pen.gradient) * rest.area;
+        let g = rest.curvature_weights.transpose()
+            * (regularizer.bending().evaluate(&kappa).1 + pen.gradient)
+            * rest.area;
         for i in 0..3 {
             if let Some(h) = model.topology.triangle_hinges[t][i] {
                 moments[h] += g[i];
@@ -92,7 +110,11 @@ fn check(model: &ShellModel, x: &[Vector3<f64>]) {
     for k in 0..3 * n {
         let (plus, minus) = (perturb(x, k, h), perturb(x, k, -h));
         let fd = (model.energy(&plus) - model.energy(&minus)) / (2.0 * h);
-        assert!((fd - gradient[k / 3][k % 3]).abs() < 1e-6 * scale_g, "gradient {k}: {fd} vs {}", gradient[k / 3][k % 3]);
+        assert!(
+            (fd - gradient[k / 3][k % 3]).abs() < 1e-6 * scale_g,
+            "gradient {k}: {fd} vs {}",
+            gradient[k / 3][k % 3]
+        );
         let gp = model.energy_gradient(&plus, None).unwrap().1;
         let gm = model.energy_gradient(&minus, None).unwrap().1;
         for r in 0..3 * n {
@@ -102,7 +124,10 @@ fn check(model: &ShellModel, x: &[Vector3<f64>]) {
     let expected = &fd_hessian + dropped_bending_term(model, x, &hinge_moments(model, x));
     let scale_h = hessian.abs().max();
     let error = (&hessian - &expected).abs().max();
-    assert!(error < 1e-4 * scale_h, "Hessian error {error} vs scale {scale_h}");
+    assert!(
+        error < 1e-4 * scale_h,
+        "Hessian error {error} vs scale {scale_h}"
+    );
     assert!(hessian.clone().symmetric_eigen().eigenvalues.min() > -1e-9 * scale_h);
 }
 
@@ -116,7 +141,7 @@ fn regularizer_gradient_and_hessian_match_finite_differences() {
 #[test]
 fn penalty_gradient_and_hessian_match_finite_differences() {
     // Limits tight in one direction only: every strain point (and some curvature
-    // points) lies outside one face of its box, where Gauss–Newton is exact.
+    // points) lies outside its box.
     let m = model(Vector3::new(0.02, 1.0, 1.0), Vector3::new(0.005, 1.0, 1.0));
     let x = deformed(&m, 1.1, 30.0);
     let states = m.triangle_states(&x);
@@ -128,7 +153,10 @@ fn penalty_gradient_and_hessian_match_finite_differences() {
 #[test]
 fn disk_with_ellipsoid_limits_matches_finite_differences() {
     let sheet = SheetMesh::disk(0.014, 3).unwrap();
-    let material = ShellMaterial { penalty_stiffness: 1e-2, ..ShellMaterial::default() };
+    let material = ShellMaterial {
+        penalty_stiffness: 1e-2,
+        ..ShellMaterial::default()
+    };
     let m = ShellModel::new(sheet, material, super::bench::synthetic_limits().unwrap()).unwrap();
     let x: Vec<_> = m
         .sheet
@@ -139,7 +167,9 @@ fn disk_with_ellipsoid_limits_matches_finite_differences() {
             Vector3::new(p.x * 1.02, p.y * 0.99, -0.006 * (1.0 - r2).powi(2))
         })
         .collect();
+    // Far outside both ellipsoids in places (edges and vertices of their meshes).
     let states = m.triangle_states(&x);
-    eprintln!("active stretch {} bend {}", states.stretch_distance.iter().filter(|d| **d > 0.0).count(), states.bend_distance.iter().filter(|d| **d > 0.0).count());
+    assert!(states.stretch_distance.iter().filter(|d| **d > 0.0).count() > 10);
+    assert!(states.bend_distance.iter().filter(|d| **d > 0.0).count() > 10);
     check(&m, &x);
 }

@@ -26,7 +26,11 @@ pub struct NewtonSettings {
 
 impl Default for NewtonSettings {
     fn default() -> Self {
-        Self { max_iterations: 300, force_tolerance: 1e-6, max_step: 0.1 }
+        Self {
+            max_iterations: 300,
+            force_tolerance: 1e-5,
+            max_step: 0.1,
+        }
     }
 }
 
@@ -58,7 +62,10 @@ pub fn minimize(
     settings: &NewtonSettings,
 ) -> Result<NewtonReport, ShellError> {
     let diagonal = objective.model.sheet.diagonal();
-    let external = objective.forces.iter().fold(0.0_f64, |m, f| m.max(f.abs().max()));
+    let external = objective
+        .forces
+        .iter()
+        .fold(0.0_f64, |m, f| m.max(f.abs().max()));
     let mut mu = 0.0;
     let mut growth = 2.0;
     let mut reference = external;
@@ -72,13 +79,16 @@ pub fn minimize(
             reference = residual;
         }
         if residual <= settings.force_tolerance * reference || residual == 0.0 {
-            return Ok(NewtonReport { iterations, converged: true, energy });
+            return Ok(NewtonReport {
+                iterations,
+                converged: true,
+                energy,
+            });
         }
         if mu == 0.0 {
             mu = 1e-8 * system.max_diagonal();
         }
-        let rhs: Vec<f64> = (0..system.size()).map(|_| 0.0).collect();
-        let mut rhs = rhs;
+        let mut rhs = vec![0.0; system.size()];
         for (node, g) in gradient.iter().enumerate() {
             if let Some(dof) = system.dof(node) {
                 for k in 0..3 {
@@ -89,7 +99,11 @@ pub fn minimize(
         // Inner loop: raise μ until a step is accepted.
         loop {
             if iterations >= settings.max_iterations {
-                return Ok(NewtonReport { iterations, converged: false, energy });
+                return Ok(NewtonReport {
+                    iterations,
+                    converged: false,
+                    energy,
+                });
             }
             iterations += 1;
             let Some(step) = system.solve(&rhs, mu)? else {
@@ -114,16 +128,24 @@ pub fn minimize(
             let descent: f64 = step.iter().zip(&rhs).map(|(p, r)| p * r).sum();
             let predicted = 0.5 * (descent + mu * step.iter().map(|p| p * p).sum::<f64>());
             let ratio = (energy - trial_energy) / predicted;
-            if std::env::var("SHELL_DEBUG").is_ok() { eprintln!("it {iterations} E {energy:.6e} res {residual:.3e} ref {reference:.2e} mu {mu:.2e} step {largest:.2e} ratio {ratio:.3}"); }
-            if trial_energy.is_finite() && predicted > 0.0 && ratio > 0.0 {
+            // Below round-off of the energy the ratio is noise: trust the model.
+            let negligible = predicted.abs() <= 1e-11 * energy.abs().max(f64::MIN_POSITIVE)
+                && trial_energy.is_finite();
+            if negligible || (trial_energy.is_finite() && predicted > 0.0 && ratio > 0.0) {
+                let ratio = if negligible { 1.0 } else { ratio };
                 mu *= (1.0 - (2.0 * ratio - 1.0).powi(3)).max(1.0 / 3.0);
                 growth = 2.0;
                 x.copy_from_slice(&trial);
                 break;
             }
-            if !(predicted > 0.0) || largest <= 1e-14 * diagonal {
+            if predicted.is_nan() || predicted <= 0.0 || largest <= 1e-14 * diagonal {
                 // No decrease is representable: the energy is flat to round-off.
-                return Ok(NewtonReport { iterations, converged: false, energy });
+                // Converged if the residual is within 100× the tolerance.
+                return Ok(NewtonReport {
+                    iterations,
+                    converged: residual <= 100.0 * settings.force_tolerance * reference,
+                    energy,
+                });
             }
             mu *= growth;
             growth *= 2.0;

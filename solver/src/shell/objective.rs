@@ -31,11 +31,19 @@ pub struct Objective<'a> {
 impl<'a> Objective<'a> {
     /// The objective of `model` under `loads`, with optional inertia.
     pub fn new(model: &'a ShellModel, loads: &Loads, inertia: Option<&'a Inertia>) -> Self {
-        Self { model, forces: loads.nodal_forces(&model.masses), inertia }
+        Self {
+            model,
+            forces: loads.nodal_forces(&model.masses),
+            inertia,
+        }
     }
 
     fn outer_value(&self, x: &[Vector3<f64>]) -> f64 {
-        let mut value: f64 = -x.iter().zip(&self.forces).map(|(p, f)| f.dot(p)).sum::<f64>();
+        let mut value: f64 = -x
+            .iter()
+            .zip(&self.forces)
+            .map(|(p, f)| f.dot(p))
+            .sum::<f64>();
         if let Some(inertia) = self.inertia {
             let scale = 0.5 / (inertia.time_step * inertia.time_step);
             value += x
@@ -79,10 +87,10 @@ impl<'a> Objective<'a> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::boundary_shapes::box_mesh;
     use super::super::loads::PointForce;
     use super::super::model::{MaterialLimits, ShellMaterial};
     use super::super::sheet::SheetMesh;
-    use super::super::boundary_shapes::box_mesh;
     use super::super::strain_boundary::StrainBoundary;
     use super::*;
     use nalgebra::DMatrix;
@@ -90,18 +98,46 @@ mod tests {
     #[test]
     fn inertia_and_loads_match_finite_differences() {
         let limits = MaterialLimits {
-            stretch: StrainBoundary::stretch_from_mesh(&box_mesh(Vector3::repeat(-1.0), Vector3::repeat(1.0))).unwrap(),
-            bend: StrainBoundary::bending_from_mesh_per_mm(&box_mesh(Vector3::repeat(-1.0), Vector3::repeat(1.0))).unwrap(),
+            stretch: StrainBoundary::stretch_from_mesh(&box_mesh(
+                Vector3::repeat(-1.0),
+                Vector3::repeat(1.0),
+            ))
+            .unwrap(),
+            bend: StrainBoundary::bending_from_mesh_per_mm(&box_mesh(
+                Vector3::repeat(-1.0),
+                Vector3::repeat(1.0),
+            ))
+            .unwrap(),
         };
-        let model = ShellModel::new(SheetMesh::rectangle(0.01, 0.01, 2, 1).unwrap(), ShellMaterial::default(), limits).unwrap();
+        let model = ShellModel::new(
+            SheetMesh::rectangle(0.01, 0.01, 2, 1).unwrap(),
+            ShellMaterial::default(),
+            limits,
+        )
+        .unwrap();
         let n = model.node_count();
         let loads = Loads {
             gravity: Vector3::new(0.0, 0.0, -9.81),
-            point_forces: vec![PointForce { node: 2, force: Vector3::new(0.0, 0.1, -0.5) }],
+            point_forces: vec![PointForce {
+                node: 2,
+                force: Vector3::new(0.0, 0.1, -0.5),
+            }],
             clamped: vec![false; n],
         };
-        let x: Vec<_> = model.sheet.nodes.iter().enumerate().map(|(i, p)| p * 1.01 + Vector3::new(0.0, 0.0, 1e-4 * i as f64)).collect();
-        let inertia = Inertia { time_step: 0.01, predicted: x.iter().map(|p| p + Vector3::new(1e-4, 0.0, -2e-4)).collect() };
+        let x: Vec<_> = model
+            .sheet
+            .nodes
+            .iter()
+            .enumerate()
+            .map(|(i, p)| p * 1.01 + Vector3::new(0.0, 0.0, 1e-4 * i as f64))
+            .collect();
+        let inertia = Inertia {
+            time_step: 0.01,
+            predicted: x
+                .iter()
+                .map(|p| p + Vector3::new(1e-4, 0.0, -2e-4))
+                .collect(),
+        };
         let objective = Objective::new(&model, &loads, Some(&inertia));
         let mut hessian = DMatrix::zeros(3 * n, 3 * n);
         let (value, gradient) = objective.value_gradient(&x, Some(&mut hessian)).unwrap();
@@ -115,10 +151,14 @@ mod tests {
             plus[k / 3][k % 3] += h;
             minus[k / 3][k % 3] -= h;
             let fd = (objective.value(&plus) - objective.value(&minus)) / (2.0 * h);
-            assert!((fd - gradient[k / 3][k % 3]).abs() < 1e-6 * gradient[k / 3][k % 3].abs().max(1e-3));
+            assert!(
+                (fd - gradient[k / 3][k % 3]).abs() < 1e-6 * gradient[k / 3][k % 3].abs().max(1e-3)
+            );
             // The outer terms' Hessian is the diagonal inertia m/h².
-            let outer = (objective.value_gradient(&plus, None).unwrap().1[k / 3] - model.energy_gradient(&plus, None).unwrap().1[k / 3]
-                - (objective.value_gradient(&minus, None).unwrap().1[k / 3] - model.energy_gradient(&minus, None).unwrap().1[k / 3]))
+            let outer = (objective.value_gradient(&plus, None).unwrap().1[k / 3]
+                - model.energy_gradient(&plus, None).unwrap().1[k / 3]
+                - (objective.value_gradient(&minus, None).unwrap().1[k / 3]
+                    - model.energy_gradient(&minus, None).unwrap().1[k / 3]))
                 / (2.0 * h);
             let expected = hessian[(k, k)] - internal[(k, k)];
             assert!((outer[k % 3] - expected).abs() < 1e-6 * expected);

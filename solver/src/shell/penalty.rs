@@ -13,21 +13,28 @@ pub struct PenaltyDensity {
     pub value: f64,
     /// `3k d̂² ∇d / D`.
     pub gradient: Vector3<f64>,
-    /// `6k d̂ ∇d∇dᵀ / D² + 3k d̂² ∇²d / D`: the Gauss–Newton term of the brief
-    /// plus the distance field's own curvature (zero near a face, PSD near an
-    /// edge or vertex), so the sum is exact and PSD. Without the second term
-    /// Newton stalls while violations are large (early in continuation).
+    /// `6k max(d̂, δ) ∇d∇dᵀ / D² + 3k d̂² ∇²d / D` (δ = [`STIFFNESS_FLOOR`]): the
+    /// Gauss–Newton term of the brief plus the distance field's own curvature
+    /// (zero near a face, PSD near an edge or vertex), PSD, and exact for
+    /// d̂ ≥ δ. Without the second term Newton stalls while violations are large.
     pub hessian: Matrix3<f64>,
     /// d̂, the normalized signed distance; inside, an upper bound (< 0).
     pub normalized_distance: f64,
 }
+
+/// Normalized distance below which the penalty Hessian's Gauss–Newton term is
+/// evaluated as if the point were this far outside, also for points up to this
+/// far inside: a cubic has no curvature at d = 0, so without this floor Newton
+/// cannot see a limit until it has crossed it (the step is then rejected).
+/// Far below the paper's 0.01 % accuracy target.
+pub const STIFFNESS_FLOOR: f64 = 1e-5;
 
 /// The penalty density of the strain point `p` against `boundary` with stiffness `k` (J/m²).
 pub fn limit_penalty(boundary: &StrainBoundary, k: f64, p: &Vector3<f64>) -> PenaltyDensity {
     let signed = boundary.signed_distance_bound(p);
     let diagonal = boundary.diagonal();
     let d = signed.distance / diagonal;
-    if d <= 0.0 {
+    if d <= -STIFFNESS_FLOOR {
         return PenaltyDensity {
             value: 0.0,
             gradient: Vector3::zeros(),
@@ -36,10 +43,12 @@ pub fn limit_penalty(boundary: &StrainBoundary, k: f64, p: &Vector3<f64>) -> Pen
         };
     }
     let direction = signed.gradient / diagonal;
+    let outside = d.max(0.0);
     PenaltyDensity {
-        value: k * d * d * d,
-        gradient: direction * (3.0 * k * d * d),
-        hessian: direction * direction.transpose() * (6.0 * k * d) + signed.hessian * (3.0 * k * d * d / diagonal),
+        value: k * outside.powi(3),
+        gradient: direction * (3.0 * k * outside * outside),
+        hessian: direction * direction.transpose() * (6.0 * k * d.max(STIFFNESS_FLOOR))
+            + signed.hessian * (3.0 * k * outside * outside / diagonal),
         normalized_distance: d,
     }
 }
@@ -51,7 +60,11 @@ mod tests {
 
     #[test]
     fn zero_inside_and_cubic_outside() {
-        let b = StrainBoundary::stretch_from_mesh(&box_mesh(Vector3::repeat(-0.1), Vector3::repeat(0.1))).unwrap();
+        let b = StrainBoundary::stretch_from_mesh(&box_mesh(
+            Vector3::repeat(-0.1),
+            Vector3::repeat(0.1),
+        ))
+        .unwrap();
         let inside = limit_penalty(&b, 5.0, &Vector3::new(0.05, 0.0, 0.0));
         assert_eq!(inside.value, 0.0);
         assert!(inside.normalized_distance < 0.0);
@@ -64,7 +77,11 @@ mod tests {
 
     #[test]
     fn gradient_and_hessian_match_finite_differences_on_a_face() {
-        let b = StrainBoundary::stretch_from_mesh(&box_mesh(Vector3::repeat(-0.1), Vector3::repeat(0.1))).unwrap();
+        let b = StrainBoundary::stretch_from_mesh(&box_mesh(
+            Vector3::repeat(-0.1),
+            Vector3::repeat(0.1),
+        ))
+        .unwrap();
         let k = 1e4;
         let p = Vector3::new(0.02, 0.16, -0.03);
         let at = limit_penalty(&b, k, &p);

@@ -59,7 +59,19 @@ impl Regularizer {
     pub fn bending(&self) -> QuadraticDensity {
         let nu = self.poisson;
         let d = self.young * self.thickness.powi(3) / (12.0 * (1.0 - nu * nu));
-        QuadraticDensity { stiffness: Matrix3::new(d, d * nu, 0.0, d * nu, d, 0.0, 0.0, 0.0, 2.0 * d * (1.0 - nu)) }
+        QuadraticDensity {
+            stiffness: Matrix3::new(
+                d,
+                d * nu,
+                0.0,
+                d * nu,
+                d,
+                0.0,
+                0.0,
+                0.0,
+                2.0 * d * (1.0 - nu),
+            ),
+        }
     }
 }
 
@@ -69,7 +81,11 @@ mod tests {
 
     #[test]
     fn uniaxial_stress_gives_youngs_modulus_and_poisson_contraction() {
-        let material = Regularizer { young: 1250.0, poisson: 0.4, thickness: 0.002 };
+        let material = Regularizer {
+            young: 1250.0,
+            poisson: 0.4,
+            thickness: 0.002,
+        };
         let c = material.membrane().stiffness;
         // Small-strain uniaxial stress: σxx = E εxx, εyy = −ν εxx, σyy = 0.
         let strain = Vector3::new(1e-3, -0.4e-3, 0.0);
@@ -83,7 +99,11 @@ mod tests {
 
     #[test]
     fn cylindrical_bending_moment_is_d_times_curvature() {
-        let material = Regularizer { young: 1250.0, poisson: 0.4, thickness: 0.002 };
+        let material = Regularizer {
+            young: 1250.0,
+            poisson: 0.4,
+            thickness: 0.002,
+        };
         let d = 1250.0 * 0.002_f64.powi(3) / (12.0 * 0.84);
         let (energy, moment) = material.bending().evaluate(&Vector3::new(10.0, 0.0, 0.0));
         assert!((moment.x - d * 10.0).abs() < 1e-15);

@@ -51,7 +51,11 @@ pub fn triangle_rest_states(sheet: &SheetMesh, frame_angle: f64) -> Vec<Triangle
                 weights[(1, i)] = w * normal.y * normal.y;
                 weights[(2, i)] = w * normal.x * normal.y;
             }
-            TriangleRest { area, shape_gradients: [-beta1 - beta2, beta1, beta2], curvature_weights: weights }
+            TriangleRest {
+                area,
+                shape_gradients: [-beta1 - beta2, beta1, beta2],
+                curvature_weights: weights,
+            }
         })
         .collect()
 }
@@ -71,10 +75,10 @@ mod tests {
         for (t, r) in sheet.triangles.iter().zip(&rest) {
             // In material coordinates X̃: Σ_v X̃_v β_vᵀ = I.
             let mut f = Matrix2::zeros();
-            for k in 0..3 {
-                let p = sheet.nodes[t[k]];
+            for (&node, beta) in t.iter().zip(&r.shape_gradients) {
+                let p = sheet.nodes[node];
                 let material = Vector2::new(c * p.x + s * p.y, -s * p.x + c * p.y);
-                f += material * r.shape_gradients[k].transpose();
+                f += material * beta.transpose();
             }
             assert!((f - Matrix2::identity()).norm() < 1e-12);
         }

@@ -54,7 +54,12 @@ pub enum SheetSpec {
     /// A disk of `radius` (m) with `rings` node rings (8 rings: 217 nodes).
     Disk { radius: f64, rings: usize },
     /// A `width × height` (m) rectangle with `nx × ny` cells.
-    Rectangle { width: f64, height: f64, nx: usize, ny: usize },
+    Rectangle {
+        width: f64,
+        height: f64,
+        nx: usize,
+        ny: usize,
+    },
     /// A flat OBJ mesh; coordinates times `scale` are metres.
     Obj {
         path: String,
@@ -96,7 +101,13 @@ pub struct RegularizerSpec {
 impl Default for RegularizerSpec {
     fn default() -> Self {
         let m = ShellMaterial::default();
-        Self { young: m.young, poisson: m.poisson, density: m.density, thickness: m.thickness, penalty_stiffness: m.penalty_stiffness }
+        Self {
+            young: m.young,
+            poisson: m.poisson,
+            density: m.density,
+            thickness: m.thickness,
+            penalty_stiffness: m.penalty_stiffness,
+        }
     }
 }
 
@@ -191,7 +202,11 @@ fn flip(v: Vector3<f64>) -> Vector3<f64> {
 }
 
 /// The loads of `scenario` in the sheet's own frame (where its rest normal is +z).
-pub fn scenario_loads(scenario: &Scenario, sheet: &SheetMesh, boundary: &[bool]) -> Result<Loads, ShellError> {
+pub fn scenario_loads(
+    scenario: &Scenario,
+    sheet: &SheetMesh,
+    boundary: &[bool],
+) -> Result<Loads, ShellError> {
     let orient = |v: Vector3<f64>| if scenario.upside_down { flip(v) } else { v };
     let world_rest: Vec<Vector3<f64>> = sheet.nodes.iter().map(|p| orient(*p)).collect();
     let finite = |v: &[f64], what: &str| {
@@ -209,9 +224,16 @@ pub fn scenario_loads(scenario: &Scenario, sheet: &SheetMesh, boundary: &[bool])
         finite(&load.force, &format!("point_loads[{k}].force"))?;
         let target = Vector3::new(load.position[0], load.position[1], 0.0);
         let node = (0..world_rest.len())
-            .min_by(|&a, &b| (world_rest[a] - target).norm().total_cmp(&(world_rest[b] - target).norm()))
+            .min_by(|&a, &b| {
+                (world_rest[a] - target)
+                    .norm()
+                    .total_cmp(&(world_rest[b] - target).norm())
+            })
             .unwrap_or(0);
-        point_forces.push(PointForce { node, force: orient(Vector3::from(load.force)) });
+        point_forces.push(PointForce {
+            node,
+            force: orient(Vector3::from(load.force)),
+        });
     }
     let mut clamped = vec![false; sheet.nodes.len()];
     for (k, clamp) in scenario.clamps.iter().enumerate() {
@@ -219,7 +241,9 @@ pub fn scenario_loads(scenario: &Scenario, sheet: &SheetMesh, boundary: &[bool])
             ClampSpec::Boundary => clamped.iter_mut().zip(boundary).for_each(|(c, b)| *c |= *b),
             ClampSpec::Nodes { indices } => {
                 for &i in indices {
-                    *clamped.get_mut(i).ok_or_else(|| ShellError::Input(format!("clamps[{k}]: node {i} does not exist")))? = true;
+                    *clamped.get_mut(i).ok_or_else(|| {
+                        ShellError::Input(format!("clamps[{k}]: node {i} does not exist"))
+                    })? = true;
                 }
             }
             ClampSpec::HalfPlane { normal, offset } => {
@@ -230,11 +254,18 @@ pub fn scenario_loads(scenario: &Scenario, sheet: &SheetMesh, boundary: &[bool])
             }
         }
     }
-    Ok(Loads { gravity: orient(gravity), point_forces, clamped })
+    Ok(Loads {
+        gravity: orient(gravity),
+        point_forces,
+        clamped,
+    })
 }
 
 /// Runs a prepared scenario; `on_frame` sees each dynamic frame (world frame).
-pub fn run_scenario(prepared: &PreparedScenario, mut on_frame: impl FnMut(usize, &[Vector3<f64>])) -> Result<RunOutcome, ShellError> {
+pub fn run_scenario(
+    prepared: &PreparedScenario,
+    mut on_frame: impl FnMut(usize, &[Vector3<f64>]),
+) -> Result<RunOutcome, ShellError> {
     let start = std::time::Instant::now();
     let scenario = &prepared.scenario;
     let r = scenario.regularizer;
@@ -249,28 +280,55 @@ pub fn run_scenario(prepared: &PreparedScenario, mut on_frame: impl FnMut(usize,
     let mut model = ShellModel::new(prepared.sheet.clone(), material, prepared.limits.clone())?;
     let loads = scenario_loads(scenario, &model.sheet, &model.topology.is_boundary_node)?;
     let to_world = |x: &[Vector3<f64>]| -> Vec<Vector3<f64>> {
-        x.iter().map(|p| if scenario.upside_down { flip(*p) } else { *p }).collect()
+        x.iter()
+            .map(|p| if scenario.upside_down { flip(*p) } else { *p })
+            .collect()
     };
     let mut x = model.sheet.nodes.clone();
     let mut frames = Vec::new();
     let (iterations, converged, energy) = match scenario.solve {
         SolveSpec::Static { max_iterations } => {
-            let settings = NewtonSettings { max_iterations, ..NewtonSettings::default() };
+            let settings = NewtonSettings {
+                max_iterations,
+                ..NewtonSettings::default()
+            };
             let report = solve_static(&mut model, &loads, &mut x, &settings)?;
             frames.push(to_world(&x));
             (report.iterations, report.converged, report.energy)
         }
-        SolveSpec::Dynamic { time_step, steps, max_iterations } => {
-            let settings = NewtonSettings { max_iterations, ..NewtonSettings::default() };
-            let report = simulate_dynamics(&model, &loads, &mut x, time_step, steps, &settings, |step, positions| {
-                let world = to_world(positions);
-                on_frame(step, &world);
-                frames.push(world);
-            })?;
-            (report.iterations, report.converged_steps == steps, report.energy)
+        SolveSpec::Dynamic {
+            time_step,
+            steps,
+            max_iterations,
+        } => {
+            let settings = NewtonSettings {
+                max_iterations,
+                ..NewtonSettings::default()
+            };
+            let report = simulate_dynamics(
+                &model,
+                &loads,
+                &mut x,
+                time_step,
+                steps,
+                &settings,
+                |step, positions| {
+                    let world = to_world(positions);
+                    on_frame(step, &world);
+                    frames.push(world);
+                },
+            )?;
+            (
+                report.iterations,
+                report.converged_steps == steps,
+                report.energy,
+            )
         }
     };
-    let Violations { max_stretch, max_bend } = violations(&model.triangle_states(&x));
+    let Violations {
+        max_stretch,
+        max_bend,
+    } = violations(&model.triangle_states(&x));
     Ok(RunOutcome {
         frames,
         report: RunReport {

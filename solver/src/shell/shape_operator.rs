@@ -11,7 +11,11 @@ use nalgebra::Vector3;
 
 /// The dihedral angle (rad) of every hinge of the sheet at world positions `x` (m).
 pub fn hinge_angles(x: &[Vector3<f64>], topology: &SheetTopology) -> Vec<f64> {
-    topology.hinges.iter().map(|h| dihedral_angle(&h.nodes.map(|i| x[i]))).collect()
+    topology
+        .hinges
+        .iter()
+        .map(|h| dihedral_angle(&h.nodes.map(|i| x[i])))
+        .collect()
 }
 
 /// The three edge angles of triangle `t` (0 on boundary edges).
@@ -41,7 +45,9 @@ mod tests {
 
     fn interior_triangles(sheet: &SheetMesh) -> Vec<usize> {
         let topology = SheetTopology::new(sheet.nodes.len(), &sheet.triangles).unwrap();
-        (0..sheet.triangles.len()).filter(|&t| topology.triangle_hinges[t].iter().all(Option::is_some)).collect()
+        (0..sheet.triangles.len())
+            .filter(|&t| topology.triangle_hinges[t].iter().all(Option::is_some))
+            .collect()
     }
 
     #[test]
@@ -53,12 +59,28 @@ mod tests {
         let x: Vec<_> = sheet
             .nodes
             .iter()
-            .map(|p| Vector3::new(rho * (p.x / rho).sin(), p.y, rho * (1.0 - (p.x / rho).cos())))
+            .map(|p| {
+                Vector3::new(
+                    rho * (p.x / rho).sin(),
+                    p.y,
+                    rho * (1.0 - (p.x / rho).cos()),
+                )
+            })
             .collect();
-        for (frame, expected) in [(0.0, Vector3::new(1.0 / rho, 0.0, 0.0)), (std::f64::consts::FRAC_PI_2, Vector3::new(0.0, 1.0 / rho, 0.0))] {
+        for (frame, expected) in [
+            (0.0, Vector3::new(1.0 / rho, 0.0, 0.0)),
+            (
+                std::f64::consts::FRAC_PI_2,
+                Vector3::new(0.0, 1.0 / rho, 0.0),
+            ),
+        ] {
             let k = curvatures(&sheet, &x, frame);
             for t in interior_triangles(&sheet) {
-                assert!((k[t] - expected).norm() < 1e-3 / rho, "triangle {t}: {:?}", k[t]);
+                assert!(
+                    (k[t] - expected).norm() < 1e-3 / rho,
+                    "triangle {t}: {:?}",
+                    k[t]
+                );
             }
         }
         // Bending the other way flips the sign.
@@ -90,7 +112,11 @@ mod tests {
         assert!((mean - exact).norm() < 0.005 / rho, "mean {mean:?}");
         // Per triangle on this regular mesh (irregular meshes are noisier per triangle).
         for &t in &interior {
-            assert!((k[t] - exact).norm() < 0.02 / rho, "triangle {t}: {:?}", k[t]);
+            assert!(
+                (k[t] - exact).norm() < 0.02 / rho,
+                "triangle {t}: {:?}",
+                k[t]
+            );
         }
     }
 
@@ -100,7 +126,13 @@ mod tests {
         let x: Vec<_> = sheet
             .nodes
             .iter()
-            .map(|p| Vector3::new(p.x, p.y, 30.0 * p.x * p.x - 20.0 * p.x * p.y + 80.0 * p.y.powi(3)))
+            .map(|p| {
+                Vector3::new(
+                    p.x,
+                    p.y,
+                    30.0 * p.x * p.x - 20.0 * p.x * p.y + 80.0 * p.y.powi(3),
+                )
+            })
             .collect();
         let topology = SheetTopology::new(sheet.nodes.len(), &sheet.triangles).unwrap();
         let rest = triangle_rest_states(&sheet, 0.25);

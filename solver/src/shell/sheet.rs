@@ -26,7 +26,9 @@ impl SheetMesh {
     /// `6·rings²` triangles (8 rings: the paper's 217 nodes and 384 faces, Fig. 9).
     pub fn disk(radius: f64, rings: usize) -> Result<Self, ShellError> {
         if !(radius.is_finite() && radius > 0.0) {
-            return Err(ShellError::Input(format!("disk radius must be positive, got {radius}")));
+            return Err(ShellError::Input(format!(
+                "disk radius must be positive, got {radius}"
+            )));
         }
         if rings == 0 {
             return Err(ShellError::Input("a disk needs at least one ring".into()));
@@ -43,10 +45,20 @@ impl SheetMesh {
         let mut triangles = Vec::with_capacity(6 * rings * rings);
         for k in 1..=rings {
             let outer = |m: usize| ring_start(k) + m % (6 * k);
-            let inner = |m: usize| if k == 1 { 0 } else { ring_start(k - 1) + m % (6 * (k - 1)) };
+            let inner = |m: usize| {
+                if k == 1 {
+                    0
+                } else {
+                    ring_start(k - 1) + m % (6 * (k - 1))
+                }
+            };
             for sector in 0..6 {
                 for m in 0..k {
-                    triangles.push([outer(sector * k + m), outer(sector * k + m + 1), inner(sector * (k - 1) + m)]);
+                    triangles.push([
+                        outer(sector * k + m),
+                        outer(sector * k + m + 1),
+                        inner(sector * (k - 1) + m),
+                    ]);
                 }
                 for m in 0..k - 1 {
                     let i = sector * (k - 1) + m;
@@ -61,10 +73,14 @@ impl SheetMesh {
     /// each cell split along alternating diagonals.
     pub fn rectangle(width: f64, height: f64, nx: usize, ny: usize) -> Result<Self, ShellError> {
         if !(width.is_finite() && width > 0.0 && height.is_finite() && height > 0.0) {
-            return Err(ShellError::Input(format!("rectangle size must be positive, got {width} × {height}")));
+            return Err(ShellError::Input(format!(
+                "rectangle size must be positive, got {width} × {height}"
+            )));
         }
         if nx == 0 || ny == 0 {
-            return Err(ShellError::Input("a rectangle needs at least one cell in each direction".into()));
+            return Err(ShellError::Input(
+                "a rectangle needs at least one cell in each direction".into(),
+            ));
         }
         let mut nodes = Vec::with_capacity((nx + 1) * (ny + 1));
         for j in 0..=ny {
@@ -102,31 +118,54 @@ impl SheetMesh {
         let extent = mesh
             .vertices
             .iter()
-            .map(|v| (v.x - mesh.vertices[0].x).abs().max((v.y - mesh.vertices[0].y).abs()))
+            .map(|v| {
+                (v.x - mesh.vertices[0].x)
+                    .abs()
+                    .max((v.y - mesh.vertices[0].y).abs())
+            })
             .fold(0.0, f64::max);
-        if mesh.vertices.iter().any(|v| (v.z - z0).abs() > 1e-9 * extent.max(1e-12)) {
-            return Err(ShellError::Input("the sheet mesh must be flat, in a plane z = const".into()));
+        if mesh
+            .vertices
+            .iter()
+            .any(|v| (v.z - z0).abs() > 1e-9 * extent.max(1e-12))
+        {
+            return Err(ShellError::Input(
+                "the sheet mesh must be flat, in a plane z = const".into(),
+            ));
         }
         for t in &mesh.triangles {
             if t.iter().any(|&i| i >= mesh.vertices.len()) {
-                return Err(ShellError::Input("a sheet triangle refers to a missing vertex".into()));
+                return Err(ShellError::Input(
+                    "a sheet triangle refers to a missing vertex".into(),
+                ));
             }
         }
-        let nodes = mesh.vertices.iter().map(|v| Vector3::new(v.x, v.y, 0.0)).collect();
+        let nodes = mesh
+            .vertices
+            .iter()
+            .map(|v| Vector3::new(v.x, v.y, 0.0))
+            .collect();
         Self::oriented(nodes, mesh.triangles.clone())
     }
 
     /// Orients all triangles counter-clockwise; rejects degenerate triangles and
     /// meshes whose triangles disagree on orientation.
-    fn oriented(nodes: Vec<Vector3<f64>>, mut triangles: Vec<[usize; 3]>) -> Result<Self, ShellError> {
+    fn oriented(
+        nodes: Vec<Vector3<f64>>,
+        mut triangles: Vec<[usize; 3]>,
+    ) -> Result<Self, ShellError> {
         let areas: Vec<f64> = triangles.iter().map(|t| signed_area(&nodes, t)).collect();
         let largest = areas.iter().fold(0.0_f64, |m, a| m.max(a.abs()));
         if let Some(index) = areas.iter().position(|a| a.abs() <= 1e-12 * largest) {
-            return Err(ShellError::Input(format!("sheet triangle {index} is degenerate (zero area)")));
+            return Err(ShellError::Input(format!(
+                "sheet triangle {index} is degenerate (zero area)"
+            )));
         }
         let positive = areas.iter().filter(|a| **a > 0.0).count();
         if positive != 0 && positive != areas.len() {
-            return Err(ShellError::Input("sheet triangles are not consistently oriented".into()));
+            return Err(ShellError::Input(
+                "sheet triangles are not consistently oriented".into(),
+            ));
         }
         if positive == 0 {
             for t in &mut triangles {
@@ -138,7 +177,10 @@ impl SheetMesh {
 
     /// Total rest area (m²).
     pub fn area(&self) -> f64 {
-        self.triangles.iter().map(|t| signed_area(&self.nodes, t)).sum()
+        self.triangles
+            .iter()
+            .map(|t| signed_area(&self.nodes, t))
+            .sum()
     }
 
     /// The index of the node nearest to the rest position `(x, y)` (m).
@@ -155,7 +197,10 @@ impl SheetMesh {
 
     /// The length of the rest bounding box's diagonal (m).
     pub fn diagonal(&self) -> f64 {
-        let (mut lo, mut hi) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
+        let (mut lo, mut hi) = (
+            Vector3::repeat(f64::INFINITY),
+            Vector3::repeat(f64::NEG_INFINITY),
+        );
         for p in &self.nodes {
             lo = lo.inf(p);
             hi = hi.sup(p);
@@ -176,7 +221,10 @@ mod tests {
         // The inscribed 48-gon of the outer ring: area slightly below π R².
         let polygon = 0.5 * 48.0 * 0.014_f64.powi(2) * (std::f64::consts::TAU / 48.0).sin();
         assert!((disk.area() - polygon).abs() < 1e-12);
-        assert!(disk.triangles.iter().all(|t| signed_area(&disk.nodes, t) > 0.0));
+        assert!(disk
+            .triangles
+            .iter()
+            .all(|t| signed_area(&disk.nodes, t) > 0.0));
     }
 
     #[test]
@@ -191,7 +239,11 @@ mod tests {
     #[test]
     fn clockwise_mesh_is_reversed_and_bad_input_is_named() {
         let mesh = TriangleMesh {
-            vertices: vec![Vector3::new(0.0, 0.0, 1.0), Vector3::new(0.0, 1.0, 1.0), Vector3::new(1.0, 0.0, 1.0)],
+            vertices: vec![
+                Vector3::new(0.0, 0.0, 1.0),
+                Vector3::new(0.0, 1.0, 1.0),
+                Vector3::new(1.0, 0.0, 1.0),
+            ],
             triangles: vec![[0, 1, 2]],
         };
         let sheet = SheetMesh::from_mesh(&mesh).unwrap();
@@ -199,7 +251,9 @@ mod tests {
         assert_eq!(sheet.nodes[0].z, 0.0);
         let mut bent = mesh.clone();
         bent.vertices[2].z = 1.5;
-        assert!(matches!(SheetMesh::from_mesh(&bent), Err(ShellError::Input(m)) if m.contains("flat")));
+        assert!(
+            matches!(SheetMesh::from_mesh(&bent), Err(ShellError::Input(m)) if m.contains("flat"))
+        );
         assert!(SheetMesh::disk(-1.0, 3).is_err());
         assert!(SheetMesh::rectangle(1.0, 1.0, 0, 2).is_err());
     }

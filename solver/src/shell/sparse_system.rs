@@ -24,7 +24,11 @@ pub struct SparseSystem {
 
 impl SparseSystem {
     /// The pattern coupling every pair of free nodes that share one of `node_sets`.
-    pub fn new(node_count: usize, clamped: &[bool], node_sets: &[Vec<usize>]) -> Result<Self, ShellError> {
+    pub fn new(
+        node_count: usize,
+        clamped: &[bool],
+        node_sets: &[Vec<usize>],
+    ) -> Result<Self, ShellError> {
         let mut dof_of_node = vec![None; node_count];
         let mut size = 0;
         for (node, dof) in dof_of_node.iter_mut().enumerate() {
@@ -34,7 +38,9 @@ impl SparseSystem {
             }
         }
         if size == 0 {
-            return Err(ShellError::Input("every node is clamped: nothing to solve".into()));
+            return Err(ShellError::Input(
+                "every node is clamped: nothing to solve".into(),
+            ));
         }
         let mut neighbours: Vec<Vec<usize>> = vec![Vec::new(); node_count];
         for set in node_sets {
@@ -76,7 +82,15 @@ impl SparseSystem {
         let symbolic = SymbolicLlt::try_new(structure, Side::Lower)
             .map_err(|e| ShellError::Numerical(format!("symbolic Cholesky failed: {e:?}")))?;
         let values = vec![0.0; row_idx.len()];
-        Ok(Self { dof_of_node, size, col_ptr, row_idx, values, diagonal, symbolic })
+        Ok(Self {
+            dof_of_node,
+            size,
+            col_ptr,
+            row_idx,
+            values,
+            diagonal,
+            symbolic,
+        })
     }
 
     /// Number of free coordinates.
@@ -101,7 +115,10 @@ impl SparseSystem {
 
     /// The largest diagonal entry (a scale for regularizing shifts).
     pub fn max_diagonal(&self) -> f64 {
-        self.diagonal.iter().map(|&i| self.values[i]).fold(0.0, f64::max)
+        self.diagonal
+            .iter()
+            .map(|&i| self.values[i])
+            .fold(0.0, f64::max)
     }
 
     /// Solves `(A + shift·I) y = rhs` by sparse Cholesky; `None` if a pivot is not positive.
@@ -110,28 +127,46 @@ impl SparseSystem {
         for &i in &self.diagonal {
             values[i] += shift;
         }
-        let structure = SymbolicSparseColMatRef::new_checked(self.size, self.size, &self.col_ptr, None, &self.row_idx);
+        let structure = SymbolicSparseColMatRef::new_checked(
+            self.size,
+            self.size,
+            &self.col_ptr,
+            None,
+            &self.row_idx,
+        );
         let matrix = SparseColMatRef::new(structure, &values);
         let factor = match Llt::try_new_with_symbolic(self.symbolic.clone(), matrix, Side::Lower) {
             Ok(f) => f,
             Err(faer::sparse::linalg::LltError::Numeric(_)) => return Ok(None),
-            Err(e) => return Err(ShellError::Numerical(format!("Cholesky factorization failed: {e:?}"))),
+            Err(e) => {
+                return Err(ShellError::Numerical(format!(
+                    "Cholesky factorization failed: {e:?}"
+                )))
+            }
         };
         let mut solution = rhs.to_vec();
-        factor.solve_in_place_with_conj(Conj::No, MatMut::from_column_major_slice_mut(&mut solution, self.size, 1));
+        factor.solve_in_place_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(&mut solution, self.size, 1),
+        );
         Ok(Some(solution))
     }
 
     fn entry(&self, row: usize, column: usize) -> usize {
         let range = self.col_ptr[column]..self.col_ptr[column + 1];
         // Every coupled pair was put in the pattern by `new`.
-        range.start + self.row_idx[range].binary_search(&row).unwrap_or_else(|_| unreachable!("entry outside the pattern"))
+        range.start
+            + self.row_idx[range]
+                .binary_search(&row)
+                .unwrap_or_else(|_| unreachable!("entry outside the pattern"))
     }
 }
 
 impl HessianSink for SparseSystem {
     fn add_block(&mut self, a: usize, b: usize, block: &Matrix3<f64>) {
-        let (Some(ra), Some(cb)) = (self.dof_of_node[a], self.dof_of_node[b]) else { return };
+        let (Some(ra), Some(cb)) = (self.dof_of_node[a], self.dof_of_node[b]) else {
+            return;
+        };
         for kb in 0..3 {
             for ka in 0..3 {
                 let (row, column) = (ra + ka, cb + kb);
@@ -153,7 +188,8 @@ mod tests {
     fn solves_a_block_system_with_a_clamped_node() {
         // Three nodes in a chain, node 1 clamped; blocks couple (0,1) and (1,2) only.
         let clamped = [false, true, false];
-        let mut system = SparseSystem::new(3, &clamped, &[vec![0, 1], vec![1, 2], vec![0, 2]]).unwrap();
+        let mut system =
+            SparseSystem::new(3, &clamped, &[vec![0, 1], vec![1, 2], vec![0, 2]]).unwrap();
         assert_eq!(system.size(), 6);
         let a = Matrix3::new(4.0, 1.0, 0.0, 1.0, 3.0, 0.5, 0.0, 0.5, 2.0);
         let c = Matrix3::new(0.1, 0.2, 0.0, -0.1, 0.0, 0.3, 0.0, 0.1, 0.2);
@@ -176,7 +212,11 @@ mod tests {
     #[test]
     fn indefinite_matrix_reports_a_failed_pivot_and_shift_fixes_it() {
         let mut system = SparseSystem::new(1, &[false], &[vec![0]]).unwrap();
-        system.add_block(0, 0, &Matrix3::from_diagonal(&nalgebra::Vector3::new(1.0, -1.0, 2.0)));
+        system.add_block(
+            0,
+            0,
+            &Matrix3::from_diagonal(&nalgebra::Vector3::new(1.0, -1.0, 2.0)),
+        );
         assert!(system.solve(&[1.0, 1.0, 1.0], 0.0).unwrap().is_none());
         let y = system.solve(&[1.0, 1.0, 1.0], 3.0).unwrap().unwrap();
         assert!((y[1] - 0.5).abs() < 1e-14 && (y[0] - 0.25).abs() < 1e-14);

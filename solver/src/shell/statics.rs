@@ -24,14 +24,26 @@ pub fn solve_static(
     x: &mut [Vector3<f64>],
     settings: &NewtonSettings,
 ) -> Result<NewtonReport, ShellError> {
-    let mut system = SparseSystem::new(model.node_count(), &loads.clamped, &model.coupled_node_sets())?;
-    let mut total = NewtonReport { iterations: 0, converged: false, energy: 0.0 };
-    let decades: i32 = std::env::var("SHELL_DECADES").ok().and_then(|v| v.parse().ok()).unwrap_or(CONTINUATION_DECADES);
-    let factor: f64 = std::env::var("SHELL_FACTOR").ok().and_then(|v| v.parse().ok()).unwrap_or(10.0);
-    for decade in (0..=decades).rev() {
-        model.set_penalty_scale(factor.powi(-decade));
-        if std::env::var("SHELL_DEBUG2").is_ok() { eprintln!("stage {decade} total {}", total.iterations); }
-        let stage = if decade == 0 { *settings } else { NewtonSettings { force_tolerance: settings.force_tolerance * 100.0, ..*settings } };
+    let mut system = SparseSystem::new(
+        model.node_count(),
+        &loads.clamped,
+        &model.coupled_node_sets(),
+    )?;
+    let mut total = NewtonReport {
+        iterations: 0,
+        converged: false,
+        energy: 0.0,
+    };
+    for decade in (0..=CONTINUATION_DECADES).rev() {
+        model.set_penalty_scale(10f64.powi(-decade));
+        let stage = if decade == 0 {
+            *settings
+        } else {
+            NewtonSettings {
+                force_tolerance: settings.force_tolerance * 100.0,
+                ..*settings
+            }
+        };
         let report = minimize(&Objective::new(model, loads, None), x, &mut system, &stage)?;
         total.iterations += report.iterations;
         total.converged = report.converged;

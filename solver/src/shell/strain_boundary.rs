@@ -29,12 +29,13 @@ pub struct StrainBoundary {
 pub struct SignedDistance {
     /// Distance in the strain space's units, positive outside, negative inside.
     pub distance: f64,
-    /// `∇d`: the unit vector from the closest boundary point to the query point
-    /// (outward when outside); zero when the point is inside or on the surface.
+    /// `∇d`: the outward unit vector between the closest boundary point and the
+    /// query point; zero on the surface and inside the inner ball of
+    /// [`StrainBoundary::signed_distance_bound`].
     pub gradient: Vector3<f64>,
     /// `∇²d` outside (PSD): zero when the closest feature is a face,
     /// `(I − ttᵀ − nnᵀ)/d` for an edge of direction t, `(I − nnᵀ)/d` for a vertex
-    /// (n = ∇d); zero inside.
+    /// (n = ∇d); not computed (zero) inside.
     pub hessian: Matrix3<f64>,
 }
 
@@ -66,7 +67,12 @@ impl StrainBoundary {
         if mesh.triangles.is_empty() {
             return Err(invalid("the mesh has no triangles".into()));
         }
-        if mesh.triangles.iter().flatten().any(|&i| i >= mesh.vertices.len()) {
+        if mesh
+            .triangles
+            .iter()
+            .flatten()
+            .any(|&i| i >= mesh.vertices.len())
+        {
             return Err(invalid("a triangle refers to a missing vertex".into()));
         }
         let mut directed: HashMap<(usize, usize), usize> = HashMap::new();
@@ -89,21 +95,35 @@ impl StrainBoundary {
             .map(|t| points[t[0]].dot(&points[t[1]].cross(&points[t[2]])) / 6.0)
             .sum();
         if volume <= 0.0 {
-            return Err(invalid("the mesh is oriented inward or encloses no volume".into()));
+            return Err(invalid(
+                "the mesh is oriented inward or encloses no volume".into(),
+            ));
         }
-        let (mut lo, mut hi) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
+        let (mut lo, mut hi) = (
+            Vector3::repeat(f64::INFINITY),
+            Vector3::repeat(f64::NEG_INFINITY),
+        );
         for p in &points {
             lo = lo.inf(p);
             hi = hi.sup(p);
         }
-        let vertices = points.iter().map(|p| ParryVector::new(p.x, p.y, p.z)).collect();
+        let vertices = points
+            .iter()
+            .map(|p| ParryVector::new(p.x, p.y, p.z))
+            .collect();
         let indices = mesh.triangles.iter().map(|t| t.map(|i| i as u32)).collect();
         let trimesh = TriMesh::with_flags(vertices, indices, TriMeshFlags::ORIENTED)
             .map_err(|e| invalid(format!("cannot build the distance structure: {e:?}")))?;
-        let mut boundary = Self { mesh: trimesh, diagonal: (hi - lo).norm(), inner_radius: 0.0 };
+        let mut boundary = Self {
+            mesh: trimesh,
+            diagonal: (hi - lo).norm(),
+            inner_radius: 0.0,
+        };
         let rest = boundary.signed_distance(&Vector3::zeros()).distance;
         if rest >= 0.0 {
-            return Err(invalid("the rest state (origin) is not inside the boundary".into()));
+            return Err(invalid(
+                "the rest state (origin) is not inside the boundary".into(),
+            ));
         }
         boundary.inner_radius = -rest;
         Ok(boundary)
@@ -125,7 +145,11 @@ impl StrainBoundary {
     pub fn signed_distance_bound(&self, point: &Vector3<f64>) -> SignedDistance {
         let radius = point.norm();
         if radius < self.inner_radius {
-            SignedDistance { distance: radius - self.inner_radius, gradient: Vector3::zeros(), hessian: Matrix3::zeros() }
+            SignedDistance {
+                distance: radius - self.inner_radius,
+                gradient: Vector3::zeros(),
+                hessian: Matrix3::zeros(),
+            }
         } else {
             self.signed_distance(point)
         }
@@ -134,11 +158,23 @@ impl StrainBoundary {
     /// Signed distance of `point` to the boundary surface.
     pub fn signed_distance(&self, point: &Vector3<f64>) -> SignedDistance {
         let query = ParryVector::new(point.x, point.y, point.z);
-        let (projection, (triangle, location)) = self.mesh.project_local_point_and_get_location(query, false);
+        let (projection, (triangle, location)) =
+            self.mesh.project_local_point_and_get_location(query, false);
         let offset = point - to_nalgebra(projection.point);
         let length = offset.norm();
-        if projection.is_inside || length == 0.0 {
-            return SignedDistance { distance: -length, gradient: Vector3::zeros(), hessian: Matrix3::zeros() };
+        if length == 0.0 {
+            return SignedDistance {
+                distance: 0.0,
+                gradient: Vector3::zeros(),
+                hessian: Matrix3::zeros(),
+            };
+        }
+        if projection.is_inside {
+            return SignedDistance {
+                distance: -length,
+                gradient: -offset / length,
+                hessian: Matrix3::zeros(),
+            };
         }
         let normal = offset / length;
         let across = Matrix3::identity() - normal * normal.transpose();
@@ -157,7 +193,11 @@ impl StrainBoundary {
             }
             TrianglePointLocation::OnFace(..) | TrianglePointLocation::OnSolid => Matrix3::zeros(),
         };
-        SignedDistance { distance: length, gradient: normal, hessian }
+        SignedDistance {
+            distance: length,
+            gradient: normal,
+            hessian,
+        }
     }
 }
 
@@ -171,7 +211,11 @@ mod tests {
     use super::*;
 
     fn unit_box() -> StrainBoundary {
-        StrainBoundary::stretch_from_mesh(&box_mesh(Vector3::new(-1.0, -2.0, -0.5), Vector3::new(1.0, 2.0, 0.5))).unwrap()
+        StrainBoundary::stretch_from_mesh(&box_mesh(
+            Vector3::new(-1.0, -2.0, -0.5),
+            Vector3::new(1.0, 2.0, 0.5),
+        ))
+        .unwrap()
     }
 
     #[test]
@@ -199,7 +243,10 @@ mod tests {
         let bound = b.signed_distance_bound(&inner).distance;
         assert!(bound < 0.0 && bound >= b.signed_distance(&inner).distance);
         let outside = Vector3::new(1.5, 0.0, 0.0);
-        assert_eq!(b.signed_distance_bound(&outside), b.signed_distance(&outside));
+        assert_eq!(
+            b.signed_distance_bound(&outside),
+            b.signed_distance(&outside)
+        );
     }
 
     #[test]
@@ -210,7 +257,8 @@ mod tests {
         for k in 0..3 {
             let mut e = Vector3::zeros();
             e[k] = 1e-6;
-            let fd = (b.signed_distance(&(p + e)).distance - b.signed_distance(&(p - e)).distance) / 2e-6;
+            let fd = (b.signed_distance(&(p + e)).distance - b.signed_distance(&(p - e)).distance)
+                / 2e-6;
             assert!((fd - d.gradient[k]).abs() < 1e-6);
         }
     }
@@ -218,14 +266,23 @@ mod tests {
     #[test]
     fn distance_hessian_matches_finite_differences_at_face_edge_and_vertex() {
         let b = unit_box();
-        for p in [Vector3::new(1.3, 0.4, 0.1), Vector3::new(1.3, 2.4, 0.1), Vector3::new(1.3, 2.4, 0.9)] {
+        for p in [
+            Vector3::new(1.3, 0.4, 0.1),
+            Vector3::new(1.3, 2.4, 0.1),
+            Vector3::new(1.3, 2.4, 0.9),
+        ] {
             let d = b.signed_distance(&p);
             for k in 0..3 {
                 let mut e = Vector3::zeros();
                 e[k] = 1e-6;
-                let column = (b.signed_distance(&(p + e)).gradient - b.signed_distance(&(p - e)).gradient) / 2e-6;
+                let column = (b.signed_distance(&(p + e)).gradient
+                    - b.signed_distance(&(p - e)).gradient)
+                    / 2e-6;
                 for r in 0..3 {
-                    assert!((column[r] - d.hessian[(r, k)]).abs() < 1e-6, "at {p:?}: ({r},{k})");
+                    assert!(
+                        (column[r] - d.hessian[(r, k)]).abs() < 1e-6,
+                        "at {p:?}: ({r},{k})"
+                    );
                 }
             }
         }
@@ -235,17 +292,27 @@ mod tests {
     fn bad_boundaries_are_named_errors() {
         let mut open = box_mesh(Vector3::repeat(-1.0), Vector3::repeat(1.0));
         open.triangles.pop();
-        assert!(matches!(StrainBoundary::stretch_from_mesh(&open), Err(ShellError::Boundary(m)) if m.contains("closed")));
+        assert!(
+            matches!(StrainBoundary::stretch_from_mesh(&open), Err(ShellError::Boundary(m)) if m.contains("closed"))
+        );
         let mut inward = box_mesh(Vector3::repeat(-1.0), Vector3::repeat(1.0));
         inward.triangles.iter_mut().for_each(|t| t.swap(1, 2));
-        assert!(matches!(StrainBoundary::stretch_from_mesh(&inward), Err(ShellError::Boundary(m)) if m.contains("inward")));
+        assert!(
+            matches!(StrainBoundary::stretch_from_mesh(&inward), Err(ShellError::Boundary(m)) if m.contains("inward"))
+        );
         let shifted = box_mesh(Vector3::repeat(1.0), Vector3::repeat(2.0));
-        assert!(matches!(StrainBoundary::bending_from_mesh_per_mm(&shifted), Err(ShellError::Boundary(m)) if m.contains("origin")));
+        assert!(
+            matches!(StrainBoundary::bending_from_mesh_per_mm(&shifted), Err(ShellError::Boundary(m)) if m.contains("origin"))
+        );
     }
 
     #[test]
     fn bending_boundary_is_converted_to_per_metre() {
-        let b = StrainBoundary::bending_from_mesh_per_mm(&box_mesh(Vector3::repeat(-0.1), Vector3::repeat(0.1))).unwrap();
+        let b = StrainBoundary::bending_from_mesh_per_mm(&box_mesh(
+            Vector3::repeat(-0.1),
+            Vector3::repeat(0.1),
+        ))
+        .unwrap();
         assert!((b.diagonal() - 200.0 * 3.0_f64.sqrt()).abs() < 1e-9);
         assert!((b.signed_distance(&Vector3::new(150.0, 0.0, 0.0)).distance - 50.0).abs() < 1e-9);
     }

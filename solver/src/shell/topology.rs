@@ -29,10 +29,17 @@ impl SheetTopology {
     /// Builds the adjacency of a consistently oriented manifold triangle mesh.
     pub fn new(node_count: usize, triangles: &[[usize; 3]]) -> Result<Self, ShellError> {
         // Directed edge (from, to) → (triangle, local edge index).
-        let mut directed: HashMap<(usize, usize), (usize, usize)> = HashMap::with_capacity(3 * triangles.len());
+        let mut directed: HashMap<(usize, usize), (usize, usize)> =
+            HashMap::with_capacity(3 * triangles.len());
         for (t, tri) in triangles.iter().enumerate() {
-            if tri.iter().any(|&v| v >= node_count) || tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] {
-                return Err(ShellError::Input(format!("triangle {t} has invalid or repeated node indices")));
+            if tri.iter().any(|&v| v >= node_count)
+                || tri[0] == tri[1]
+                || tri[1] == tri[2]
+                || tri[0] == tri[2]
+            {
+                return Err(ShellError::Input(format!(
+                    "triangle {t} has invalid or repeated node indices"
+                )));
             }
             for i in 0..3 {
                 let key = (tri[(i + 1) % 3], tri[(i + 2) % 3]);
@@ -55,7 +62,9 @@ impl SheetTopology {
                 Some(&(u, j)) => {
                     if from < to {
                         let hinge = hinges.len();
-                        hinges.push(Hinge { nodes: [from, to, triangles[t][i], triangles[u][j]] });
+                        hinges.push(Hinge {
+                            nodes: [from, to, triangles[t][i], triangles[u][j]],
+                        });
                         triangle_hinges[t][i] = Some(hinge);
                         triangle_hinges[u][j] = Some(hinge);
                     }
@@ -66,7 +75,11 @@ impl SheetTopology {
                 }
             }
         }
-        Ok(Self { hinges, triangle_hinges, is_boundary_node })
+        Ok(Self {
+            hinges,
+            triangle_hinges,
+            is_boundary_node,
+        })
     }
 }
 
@@ -77,8 +90,16 @@ mod tests {
     #[test]
     fn two_triangles_make_one_hinge() {
         let topology = SheetTopology::new(4, &[[0, 1, 2], [1, 0, 3]]).unwrap();
-        assert_eq!(topology.hinges, vec![Hinge { nodes: [0, 1, 2, 3] }]);
-        assert_eq!(topology.triangle_hinges, vec![[None, None, Some(0)], [None, None, Some(0)]]);
+        assert_eq!(
+            topology.hinges,
+            vec![Hinge {
+                nodes: [0, 1, 2, 3]
+            }]
+        );
+        assert_eq!(
+            topology.triangle_hinges,
+            vec![[None, None, Some(0)], [None, None, Some(0)]]
+        );
         assert!(topology.is_boundary_node.iter().all(|b| *b));
     }
 

@@ -1,0 +1,153 @@
+//! `dim simulate SCENARIO.json [--json] [--out DIR]`: runs a macro-scale shell
+//! scenario (see `solver::shell::scenario` for the file format) and writes the
+//! deformed sheet as OBJ (metres): `final.obj`, and `frame_NNNN.obj` per time
+//! step for dynamics. Relative paths in the scenario are resolved against the
+//! scenario file's folder.
+
+use clap::Args;
+use solver::mesh_io::{parse_obj, write_obj, TriangleMesh};
+use solver::shell::model::MaterialLimits;
+use solver::shell::scenario::{
+    run_scenario, MaterialSource, PreparedScenario, Scenario, SheetSpec,
+};
+use solver::shell::sheet::SheetMesh;
+use solver::shell::strain_boundary::StrainBoundary;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `dim simulate`.
+#[derive(Args, Debug, Clone)]
+pub struct SimulateArgs {
+    /// The scenario JSON file.
+    pub scenario: PathBuf,
+    /// Print the run's figures as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Output folder for the meshes (default: `<scenario stem>.out` beside the scenario).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+fn read_obj(path: &Path) -> Result<TriangleMesh, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    parse_obj(&text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+fn resolve(base: &Path, path: &str) -> PathBuf {
+    let p = Path::new(path);
+    if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        base.join(p)
+    }
+}
+
+/// Reads the scenario file and the meshes it names.
+pub fn prepare(path: &Path) -> Result<PreparedScenario, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let scenario: Scenario =
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    let sheet = match &scenario.sheet {
+        SheetSpec::Disk { radius, rings } => SheetMesh::disk(*radius, *rings),
+        SheetSpec::Rectangle {
+            width,
+            height,
+            nx,
+            ny,
+        } => SheetMesh::rectangle(*width, *height, *nx, *ny),
+        SheetSpec::Obj { path, scale } => {
+            let mut mesh = read_obj(&resolve(base, path))?;
+            mesh.vertices.iter_mut().for_each(|v| *v *= *scale);
+            SheetMesh::from_mesh(&mesh)
+        }
+    }
+    .map_err(|e| format!("sheet: {e}"))?;
+    let (stretch, bend) = match &scenario.material {
+        MaterialSource::Characterized { dir } => {
+            let dir = resolve(base, dir);
+            (dir.join("stretch.obj"), dir.join("bend.obj"))
+        }
+        MaterialSource::Files { stretch, bend } => (resolve(base, stretch), resolve(base, bend)),
+    };
+    let limits = MaterialLimits {
+        stretch: StrainBoundary::stretch_from_mesh(&read_obj(&stretch)?)
+            .map_err(|e| format!("{}: {e}", stretch.display()))?,
+        bend: StrainBoundary::bending_from_mesh_per_mm(&read_obj(&bend)?)
+            .map_err(|e| format!("{}: {e}", bend.display()))?,
+    };
+    Ok(PreparedScenario {
+        scenario,
+        sheet,
+        limits,
+    })
+}
+
+fn write_mesh(
+    dir: &Path,
+    name: &str,
+    triangles: &[[usize; 3]],
+    positions: &[solver::Vector3<f64>],
+) -> Result<(), String> {
+    let mesh = TriangleMesh {
+        vertices: positions.to_vec(),
+        triangles: triangles.to_vec(),
+    };
+    let path = dir.join(name);
+    std::fs::write(&path, write_obj(&mesh, &[]))
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+/// Runs `dim simulate`.
+pub fn run(args: &SimulateArgs) -> Result<(), String> {
+    let prepared = prepare(&args.scenario)?;
+    let out = args.out.clone().unwrap_or_else(|| {
+        let stem = args
+            .scenario
+            .file_stem()
+            .map_or("scenario".into(), |s| s.to_string_lossy().into_owned());
+        args.scenario.with_file_name(format!("{stem}.out"))
+    });
+    std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let triangles = prepared.sheet.triangles.clone();
+    let dynamic = matches!(
+        prepared.scenario.solve,
+        solver::shell::scenario::SolveSpec::Dynamic { .. }
+    );
+    let mut frame_error = None;
+    let outcome = run_scenario(&prepared, |step, positions| {
+        if frame_error.is_none() {
+            frame_error =
+                write_mesh(&out, &format!("frame_{step:04}.obj"), &triangles, positions).err();
+        }
+    })
+    .map_err(|e| e.to_string())?;
+    if let Some(error) = frame_error {
+        return Err(error);
+    }
+    if let Some(last) = outcome.frames.last() {
+        write_mesh(&out, "final.obj", &triangles, last)?;
+    }
+    let report = outcome.report;
+    if args.json {
+        let text = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
+        println!("{text}");
+    } else {
+        println!(
+            "{} nodes, {} triangles, {} {}: {} iterations in {:.3} s{}; max violation stretch {:.2e}, bend {:.2e}; energy {:.6e} J; meshes in {}",
+            report.nodes,
+            report.triangles,
+            if dynamic { "dynamic" } else { "static" },
+            if report.converged { "converged" } else { "NOT converged" },
+            report.iterations,
+            report.seconds,
+            if dynamic { format!(", {} frames", outcome.frames.len()) } else { String::new() },
+            report.max_stretch_violation,
+            report.max_bend_violation,
+            report.energy,
+            out.display()
+        );
+    }
+    Ok(())
+}
