@@ -92,10 +92,11 @@ mod tests {
     #[test]
     #[ignore = "benchmark: run with --ignored --nocapture"]
     fn benchmark_point_load_disk() {
+        // The paper's three threefold-chainmail patch sizes (Fig. 9), radii in m.
         for radius in [0.014, 0.024, 0.029] {
             let report = bench_point_load_disk(radius).unwrap();
             println!("disk r = {radius} m: {report:?}");
-            assert!(report.converged);
+            assert!(report.max_stretch_violation < 1e-4 && report.max_bend_violation < 1e-4);
         }
     }
 
@@ -104,6 +105,6 @@ mod tests {
     fn benchmark_large_sheet() {
         let report = bench_large_sheet(0.1, 100).unwrap();
         println!("10,000-node sheet: {report:?}");
-        assert!(report.converged);
+        assert!(report.max_stretch_violation < 1e-4 && report.max_bend_violation < 1e-4);
     }
 }
