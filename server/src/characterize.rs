@@ -52,17 +52,25 @@ pub fn run(args: &CharacterizeArgs) -> Result<(), String> {
     })?;
     let sampling = pipeline
         .validate_sampling(&json!({ "directions": args.directions, "levels": args.levels, "spaces": spaces }))
-        .map_err(|errors| errors.iter().map(|e| format!("{}: {}", e.field, e.message)).collect::<Vec<_>>().join("; "))?;
+        .map_err(|errors| {
+            errors.iter().map(|e| format!("{}: {}", e.field, e.message)).collect::<Vec<_>>().join("; ")
+        })?;
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let db_path = args.out.join("queue.db");
     let threads = args.threads.unwrap_or_else(crate::runtime::cores).max(1);
     crate::runtime::block_on(async {
-        let db = Database::open(&db_path.display().to_string()).await.map_err(|e| format!("{}: {e}", db_path.display()))?;
+        let db =
+            Database::open(&db_path.display().to_string()).await.map_err(|e| format!("{}: {e}", db_path.display()))?;
         let queue = Queue::new(db, QueueConfig::default());
         let submitted = queue.submit(&spec, &sampling, now_millis()).await.map_err(|e| e.to_string())?;
         let id = submitted.material.id.clone();
         let state = if submitted.material.status.is_terminal() {
-            println!("{}: already {} in {}", args.material.display(), submitted.material.status.as_str(), db_path.display());
+            println!(
+                "{}: already {} in {}",
+                args.material.display(),
+                submitted.material.status.as_str(),
+                db_path.display()
+            );
             submitted.material.status
         } else {
             let pool = WorkerPool::start(queue.clone(), pipeline, PoolConfig::new(threads));
@@ -90,7 +98,8 @@ async fn watch(queue: &Queue, id: &str) -> Result<MaterialState, String> {
     let start = Instant::now();
     let mut last_line = Instant::now() - Duration::from_secs(60);
     loop {
-        let status = queue.material(id).await.map_err(|e| e.to_string())?.ok_or("the material vanished from the queue")?;
+        let status =
+            queue.material(id).await.map_err(|e| e.to_string())?.ok_or("the material vanished from the queue")?;
         let p = status.progress;
         let finished = p.done + p.failed;
         if terminal {
@@ -134,7 +143,8 @@ async fn watch(queue: &Queue, id: &str) -> Result<MaterialState, String> {
 /// Writes every stored artifact of material `id` into `out`.
 async fn export(queue: &Queue, id: &str, out: &Path) -> Result<(), String> {
     for name in queue.artifact_names(id).await.map_err(|e| e.to_string())? {
-        let artifact = queue.artifact(id, &name).await.map_err(|e| e.to_string())?.ok_or(format!("artifact {name} vanished"))?;
+        let artifact =
+            queue.artifact(id, &name).await.map_err(|e| e.to_string())?.ok_or(format!("artifact {name} vanished"))?;
         let path = out.join(&name);
         std::fs::write(&path, &artifact.body).map_err(|e| format!("{}: {e}", path.display()))?;
         println!("wrote {}", path.display());

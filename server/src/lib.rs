@@ -4,13 +4,14 @@
 
 pub mod api;
 pub mod bench;
-pub mod characterize;
 mod bench_native;
+pub mod characterize;
 pub mod material_file;
 pub mod pipeline_choice;
 pub mod probe;
 pub mod runtime;
 pub mod serve;
 pub mod shutdown;
+pub mod simulate;
 pub mod validate;
 pub mod worker_command;

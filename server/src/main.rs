@@ -1,7 +1,7 @@
 //! The `dim` command line: parses arguments and dispatches to the command modules.
 
 use clap::{Parser, Subcommand};
-use server::{bench, characterize, probe, serve, validate, worker_command};
+use server::{bench, characterize, probe, serve, simulate, validate, worker_command};
 use std::process::ExitCode;
 
 #[derive(Debug, Parser)]
@@ -19,6 +19,8 @@ enum Command {
     Validate(validate::ValidateArgs),
     /// Characterize a material: every probe on a local pool, then boundaries, limits, plots.
     Characterize(characterize::CharacterizeArgs),
+    /// Run a macro-scale shell scenario (JSON) and write the deformed sheet.
+    Simulate(simulate::SimulateArgs),
     /// Serve the HTTP API (and run a worker pool unless --workers 0).
     Serve(serve::ServeArgs),
     /// Run a worker process on a shared queue database.
@@ -34,6 +36,7 @@ fn main() -> ExitCode {
         Command::Probe(args) => probe::run(&args),
         Command::Validate(args) => validate::run(&args),
         Command::Characterize(args) => characterize::run(&args),
+        Command::Simulate(args) => simulate::run(&args),
         Command::Serve(args) => serve::run(args),
         Command::Worker(args) => worker_command::run(args),
         Command::Bench(command) => bench::run(command),

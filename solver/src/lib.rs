@@ -21,6 +21,7 @@ pub mod newton;
 pub mod plots;
 pub mod sampling;
 pub mod scenarios;
+pub mod shell;
 pub mod strain;
 pub mod system;
 

@@ -10,8 +10,19 @@ fn scratch() {
     settings.target_weight = env("W", 1.0);
     settings.patch_radius_cells = env("PR", 1.6);
     for sign in [Sign::Positive, Sign::Negative] {
-        let p = Probe { space: Space::Bend, direction_index: 0, theta: env("THETA", 0.0), kind: ProbeKind::Uniaxial { direction: sign } };
+        let p = Probe {
+            space: Space::Bend,
+            direction_index: 0,
+            theta: env("THETA", 0.0),
+            kind: ProbeKind::Uniaxial { direction: sign },
+        };
         let r = run_probe(&material, &p, &settings);
-        match r { Ok(v) => eprintln!("{sign:?}: κp {:.4} κo {:.4} it {} gap {:.2e} t {:.2}", v.principal, v.orthogonal, v.newton_iterations, v.min_distance, v.seconds), Err(e) => eprintln!("{sign:?}: {e}") }
+        match r {
+            Ok(v) => eprintln!(
+                "{sign:?}: κp {:.4} κo {:.4} it {} gap {:.2e} t {:.2}",
+                v.principal, v.orthogonal, v.newton_iterations, v.min_distance, v.seconds
+            ),
+            Err(e) => eprintln!("{sign:?}: {e}"),
+        }
     }
 }
