@@ -29,14 +29,15 @@ async fn running_probes(queue: &Queue) -> i64 {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-#[ignore = "submits a TrivialPipeline material (probes that sleep work_ms); enable once \
-            default_pipeline() is the SolverPipeline, with a coarse real material instead"]
 async fn a_killed_worker_loses_nothing() {
     let db = ScratchDb::new("crash");
     let queue = Queue::new(Database::open(&db.url()).await.unwrap(), QueueConfig::default());
     let pipeline = server::pipeline_choice::default_pipeline();
-    let spec = pipeline.validate(&json!({ "name": "crash" })).unwrap();
-    let sampling = pipeline.validate_sampling(&json!({ "jobs": 8, "stages": 1, "work_ms": 400 })).unwrap();
+    let path = format!("{}/../examples/torus-knot.json", env!("CARGO_MANIFEST_DIR"));
+    let raw: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let spec = pipeline.validate(&raw).unwrap();
+    // Bending probes of the torus knot take about a second: long enough to die in one.
+    let sampling = pipeline.validate_sampling(&json!({ "directions": 3, "levels": 1, "spaces": ["bend"] })).unwrap();
     let id = queue.submit(&spec, &sampling, now_millis()).await.unwrap().material.id;
 
     let mut doomed = spawn_worker(&db);
@@ -52,7 +53,7 @@ async fn a_killed_worker_loses_nothing() {
     let start = Instant::now();
     let status = loop {
         let status = queue.material(&id).await.unwrap().unwrap().status;
-        if status.is_terminal() || start.elapsed() > Duration::from_secs(60) {
+        if status.is_terminal() || start.elapsed() > Duration::from_secs(300) {
             break status;
         }
         tokio::time::sleep(Duration::from_millis(50)).await;
@@ -77,6 +78,7 @@ async fn a_killed_worker_loses_nothing() {
         .fetch_one(queue.database().reader())
         .await
         .unwrap();
-    assert_eq!((row.get::<i64, _>("probes"), row.get::<i64, _>("missing"), results), (8, 0, 8));
+    // 3 directions × (2 uniaxial + 1 level × 2) bending probes, each with exactly one result.
+    assert_eq!((row.get::<i64, _>("probes"), row.get::<i64, _>("missing"), results), (12, 0, 12));
     assert!(row.get::<i64, _>("attempts") >= 2, "the killed worker's probes were reclaimed");
 }

@@ -68,25 +68,21 @@ fn outcomes(results: &[ProbeOutcome]) -> Vec<(Probe, Result<ProbeValue, String>)
 impl Pipeline for SolverPipeline {
     fn validate(&self, spec: &Value) -> Result<Value, Vec<FieldError>> {
         let parsed =
-            MaterialSpec::from_json(&spec.to_string()).map_err(|e| vec![FieldError::new("material", e.to_string())])?;
-        parsed.validate().map_err(|errors| {
-            errors
-                .0
-                .into_iter()
-                .map(|e| FieldError::new(format!("material.{}", e.field), e.message))
-                .collect::<Vec<_>>()
-        })?;
-        serde_json::from_str(&parsed.to_json()).map_err(|e| vec![FieldError::new("material", e.to_string())])
+            MaterialSpec::from_json(&spec.to_string()).map_err(|e| vec![FieldError::new("", e.to_string())])?;
+        parsed
+            .validate()
+            .map_err(|errors| errors.0.into_iter().map(|e| FieldError::new(e.field, e.message)).collect::<Vec<_>>())?;
+        serde_json::from_str(&parsed.to_json()).map_err(|e| vec![FieldError::new("", e.to_string())])
     }
 
     fn validate_sampling(&self, sampling: &Value) -> Result<Value, Vec<FieldError>> {
         let parsed: Sampling =
-            serde_json::from_value(sampling.clone()).map_err(|e| vec![FieldError::new("sampling", e.to_string())])?;
+            serde_json::from_value(sampling.clone()).map_err(|e| vec![FieldError::new("", e.to_string())])?;
         let problems = parsed.problems();
         if !problems.is_empty() {
-            return Err(problems.into_iter().map(|(f, m)| FieldError::new(format!("sampling.{f}"), m)).collect());
+            return Err(problems.into_iter().map(|(f, m)| FieldError::new(f, m)).collect());
         }
-        serde_json::to_value(parsed).map_err(|e| vec![FieldError::new("sampling", e.to_string())])
+        serde_json::to_value(parsed).map_err(|e| vec![FieldError::new("", e.to_string())])
     }
 
     fn plan(
