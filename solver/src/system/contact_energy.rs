@@ -28,7 +28,16 @@ impl ContactSystem {
         candidate.vertices(system).map(|(c, v)| positions[c][v])
     }
 
-    /// Barrier energy `Σ κ·m·b(d² − d_min², ŝ)` over active pairs; `+∞` if any pair is at
+    /// The barrier coefficient of a pair with minimum distance `d_min`: `κ·d̂²/ŝ²`, which
+    /// makes the barrier `κ·d̂²·b/ŝ²` depend on the gap fraction `s/ŝ` alone, so a thick tube
+    /// pair (ŝ ≈ 2·d_min·d̂) and a mesh pair (ŝ = d̂²) push back alike at the same gap.
+    fn pair_stiffness(&self, d_min: f64) -> f64 {
+        let d_hat = self.params.d_hat;
+        let s_hat = (d_min + d_hat).powi(2) - d_min * d_min;
+        self.params.barrier_stiffness * (d_hat / s_hat).powi(2)
+    }
+
+    /// Barrier energy `Σ κ_pair·m·b(d² − d_min², ŝ)` over active pairs; `+∞` if any pair is at
     /// or below its minimum distance. Adds PSD-projected derivatives when asked.
     pub fn contact(&self, q: &DVector<f64>, mut derivatives: Option<(&mut DVector<f64>, &mut DMatrix<f64>)>) -> f64 {
         let positions = self.all_copy_vertices(q);
@@ -41,7 +50,8 @@ impl ContactSystem {
             if pair_distance_squared(&kind, &x) <= d_min * d_min {
                 return f64::INFINITY;
             }
-            let Some(eval) = pair_potential(&kind, &x, d_min, p.d_hat, p.barrier_stiffness, p.project_hessians) else {
+            let kappa = self.pair_stiffness(d_min);
+            let Some(eval) = pair_potential(&kind, &x, d_min, p.d_hat, kappa, p.project_hessians) else {
                 continue;
             };
             energy += eval.energy;

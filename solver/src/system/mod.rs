@@ -24,7 +24,8 @@ use std::sync::Arc;
 pub struct ContactParams {
     /// Barrier activation distance d̂ (mm): contact forces act at gaps below it.
     pub d_hat: f64,
-    /// Barrier stiffness κ (N/mm³: the barrier is in squared distances).
+    /// Barrier stiffness κ (N·mm⁻¹): pairs get `κ·d̂²/ŝ²` times the squared-distance barrier,
+    /// so that the energy `κ·d̂²·b(s, ŝ)/ŝ²` is a function of the gap fraction alone.
     pub barrier_stiffness: f64,
     /// Orthogonality stiffness κ_o (N/mm²), multiplied by each body's volume.
     pub orthogonality_stiffness: f64,
@@ -44,7 +45,7 @@ impl Default for ContactParams {
     fn default() -> Self {
         Self {
             d_hat: 5e-3,
-            barrier_stiffness: 10.0,
+            barrier_stiffness: 40.0,
             orthogonality_stiffness: 1e4,
             ccd_fraction: 0.9,
             project_hessians: true,
