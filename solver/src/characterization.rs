@@ -111,6 +111,17 @@ fn bending_limits(sampling: &Sampling, outcomes: &[(Probe, Result<ProbeValue, St
         .collect()
 }
 
+/// `{space}.obj`, `{space}.ply` and `{space}.json` of a boundary mesh: the formats the API
+/// serves.
+pub fn boundary_files(mesh: &BoundaryMesh) -> Vec<OutputFile> {
+    let name = mesh.space.name();
+    vec![
+        OutputFile { name: format!("{name}.obj"), content_type: "model/obj", body: mesh.to_obj() },
+        OutputFile { name: format!("{name}.ply"), content_type: "application/ply", body: mesh.to_ply() },
+        OutputFile { name: format!("{name}.json"), content_type: "application/json", body: mesh.to_json().to_string() },
+    ]
+}
+
 impl Characterization {
     /// The output files: `{stretch,bend}.{obj,ply,json}`, `limits.json`, the polar plots
     /// (`*_polar.svg`, and all three in `limits.svg`) and the boundary projections
@@ -119,11 +130,9 @@ impl Characterization {
         let file = |name: String, content_type: &'static str, body: String| OutputFile { name, content_type, body };
         let mut files = Vec::new();
         for mesh in [&self.stretch, &self.bend].into_iter().flatten() {
-            let name = mesh.space.name();
-            files.push(file(format!("{name}.obj"), "model/obj", mesh.to_obj()));
-            files.push(file(format!("{name}.ply"), "application/ply", mesh.to_ply()));
-            files.push(file(format!("{name}.json"), "application/json", mesh.to_json().to_string()));
-            files.push(file(format!("{name}_projections.svg"), "image/svg+xml", crate::plots::projections_svg(mesh)));
+            files.extend(boundary_files(mesh));
+            let name = format!("{}_projections.svg", mesh.space.name());
+            files.push(file(name, "image/svg+xml", crate::plots::projections_svg(mesh)));
         }
         let limits = serde_json::json!({
             "limits": &self.limits,

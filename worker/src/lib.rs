@@ -3,9 +3,8 @@
 //! A submitted material becomes plan, probe and finish jobs in a SQLite database (`db`,
 //! `queue`); worker pools (`pool`) claim them under leases and run them through a
 //! [`Pipeline`], the queue's only view of the physics. `trivial` is a physics-free pipeline
-//! for benchmarks; `boundary_artifacts` writes boundary meshes in the formats the API serves.
+//! for benchmarks, `solver_pipeline` the physics.
 
-pub mod boundary_artifacts;
 pub mod db;
 pub mod error;
 pub mod pipeline;

@@ -54,3 +54,18 @@ pub struct Artifact {
     pub content_type: String,
     pub body: Vec<u8>,
 }
+
+impl From<solver::characterization::OutputFile> for Artifact {
+    fn from(file: solver::characterization::OutputFile) -> Self {
+        Self { name: file.name, content_type: file.content_type.to_string(), body: file.body.into_bytes() }
+    }
+}
+
+/// The boundary artifacts (`{space}.obj|ply|json`) of the boundary mesh through `points`.
+pub fn boundary_artifacts(
+    space: solver::boundary::StrainSpace,
+    points: &[nalgebra::Vector3<f64>],
+) -> Result<Vec<Artifact>, String> {
+    let mesh = solver::boundary::build_boundary(space, points).map_err(|e| e.to_string())?;
+    Ok(solver::characterization::boundary_files(&mesh).into_iter().map(Artifact::from).collect())
+}

@@ -116,10 +116,6 @@ impl Pipeline for SolverPipeline {
 
     fn finish(&self, _spec: &Value, sampling: &Value, results: &[ProbeOutcome]) -> Result<Vec<Artifact>, String> {
         let characterization = characterize(&sampling_of(sampling)?, &outcomes(results))?;
-        Ok(characterization
-            .files()
-            .into_iter()
-            .map(|f| Artifact { name: f.name, content_type: f.content_type.to_string(), body: f.body.into_bytes() })
-            .collect())
+        Ok(characterization.files().into_iter().map(Artifact::from).collect())
     }
 }

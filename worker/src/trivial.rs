@@ -1,7 +1,7 @@
 //! A benchmark pipeline whose probe jobs echo their payload.
 //!
 //! It measures the queue, the worker pool and the API without any physics: `dim bench queue`
-//! uses it, and so does the `dim` binary until the solver pipeline is wired in.
+//! uses it.
 //!
 //! * Spec: any JSON object; its canonical form is itself.
 //! * Sampling: `{"jobs": n, "stages": s, "work_ms": w}`, each optional (defaults 8, 2, 0):
@@ -11,11 +11,14 @@
 //!   fraction of probes that succeeded; `limits.json` holds the probe counts and `limits.svg`
 //!   draws the circle of radius `f`.
 
-use crate::boundary_artifacts::{boundary_artifacts, JSON_CONTENT_TYPE};
+use crate::pipeline::boundary_artifacts;
 use crate::pipeline::{Artifact, FieldError, Pipeline, ProbeOutcome};
+use solver::boundary::StrainSpace;
+
+/// A boundary needs a positive size: the octahedron of a run where every probe failed.
+const MIN_FRACTION: f64 = 1e-3;
 use nalgebra::Vector3;
 use serde_json::{json, Map, Value};
-use solver::mesh_io::TriangleMesh;
 use std::time::Duration;
 
 /// Largest number of jobs per stage the trivial pipeline accepts.
@@ -51,18 +54,9 @@ fn bounded_integer(
     }
 }
 
-fn octahedron(radius: f64) -> TriangleMesh {
-    let vertices = vec![
-        Vector3::new(radius, 0.0, 0.0),
-        Vector3::new(-radius, 0.0, 0.0),
-        Vector3::new(0.0, radius, 0.0),
-        Vector3::new(0.0, -radius, 0.0),
-        Vector3::new(0.0, 0.0, radius),
-        Vector3::new(0.0, 0.0, -radius),
-    ];
-    // Counter-clockwise seen from outside, so normals point away from the origin.
-    let triangles = vec![[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4], [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]];
-    TriangleMesh { vertices, triangles }
+/// The corners of the octahedron `|x| + |y| + |z| = radius`.
+fn octahedron(radius: f64) -> Vec<Vector3<f64>> {
+    (0..3).flat_map(|axis| [radius, -radius].map(|r| Vector3::ith(axis, r))).collect()
 }
 
 fn circle_svg(radius: f64) -> String {
@@ -132,9 +126,9 @@ impl Pipeline for TrivialPipeline {
         }
         let succeeded = results.iter().filter(|outcome| outcome.result.is_ok()).count();
         let fraction = succeeded as f64 / results.len() as f64;
-        let mesh = octahedron(fraction);
-        let mut artifacts = boundary_artifacts("stretch", &mesh);
-        artifacts.extend(boundary_artifacts("bend", &mesh));
+        let corners = octahedron(fraction.max(MIN_FRACTION));
+        let mut artifacts = boundary_artifacts(StrainSpace::Stretch, &corners)?;
+        artifacts.extend(boundary_artifacts(StrainSpace::Bend, &corners)?);
         let limits = json!({
             "probes": results.len(),
             "succeeded": succeeded,
@@ -142,7 +136,7 @@ impl Pipeline for TrivialPipeline {
         });
         artifacts.push(Artifact {
             name: "limits.json".into(),
-            content_type: JSON_CONTENT_TYPE.into(),
+            content_type: "application/json".into(),
             body: limits.to_string().into_bytes(),
         });
         artifacts.push(Artifact {
@@ -182,13 +176,15 @@ mod tests {
         let failed = ProbeOutcome { job: json!(2), result: Err("x".into()) };
         let artifacts = TrivialPipeline.finish(&json!({}), &json!({}), &[ok, failed]).unwrap();
         assert_eq!(artifacts.len(), 8);
+        assert_eq!(artifacts[2].name, "stretch.json");
         let stretch: Value = serde_json::from_slice(&artifacts[2].body).unwrap();
-        assert_eq!(stretch["vertices"][0], json!([0.5, 0.0, 0.0]));
-        let mesh = octahedron(1.0);
-        // Outward orientation: every face normal points away from the origin.
-        for t in &mesh.triangles {
-            let [a, b, c] = t.map(|i| mesh.vertices[i]);
-            assert!((b - a).cross(&(c - a)).dot(&a) > 0.0);
-        }
+        // from_json checks watertightness, outward orientation and the origin inside.
+        let mesh = solver::boundary::BoundaryMesh::from_json(&stretch).unwrap();
+        assert_eq!(mesh.triangles.len(), 8);
+        let mut corners: Vec<[f64; 3]> = mesh.vertices.iter().map(|v| [v.x, v.y, v.z]).collect();
+        let mut expected: Vec<[f64; 3]> = octahedron(0.5).iter().map(|v| [v.x, v.y, v.z]).collect();
+        corners.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        expected.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        assert_eq!(corners, expected);
     }
 }

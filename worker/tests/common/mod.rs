@@ -117,17 +117,15 @@ impl Pipeline for FakePipeline {
     fn finish(&self, spec: &Value, _sampling: &Value, results: &[ProbeOutcome]) -> Result<Vec<Artifact>, String> {
         self.count(format!("finish:{}", spec["name"]));
         let ok = results.iter().filter(|r| r.result.is_ok()).count();
-        let mesh = solver::mesh_io::TriangleMesh {
-            vertices: vec![
-                solver::Vector3::new(1.0, 0.0, 0.0),
-                solver::Vector3::new(0.0, 1.0, 0.0),
-                solver::Vector3::new(0.0, 0.0, 1.0),
-                solver::Vector3::new(-1.0, -1.0, -1.0),
-            ],
-            triangles: vec![[0, 1, 2], [0, 3, 1], [1, 3, 2], [2, 3, 0]],
-        };
-        let mut artifacts = worker::boundary_artifacts::boundary_artifacts("stretch", &mesh);
-        artifacts.extend(worker::boundary_artifacts::boundary_artifacts("bend", &mesh));
+        // A tetrahedron around the origin.
+        let corners = [
+            solver::Vector3::new(1.0, 0.0, 0.0),
+            solver::Vector3::new(0.0, 1.0, 0.0),
+            solver::Vector3::new(0.0, 0.0, 1.0),
+            solver::Vector3::new(-1.0, -1.0, -1.0),
+        ];
+        let mut artifacts = worker::pipeline::boundary_artifacts(solver::boundary::StrainSpace::Stretch, &corners)?;
+        artifacts.extend(worker::pipeline::boundary_artifacts(solver::boundary::StrainSpace::Bend, &corners)?);
         artifacts.push(Artifact {
             name: "limits.json".into(),
             content_type: "application/json".into(),
