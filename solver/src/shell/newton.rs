@@ -1,11 +1,18 @@
 //! Newton's method on an [`Objective`] (static equilibrium, or one implicit
-//! Euler step) with a Levenberg–Marquardt shift: each step solves
-//! `(H + μI) p = −g` with the PSD-safe sparse Hessian H by Cholesky, accepts it
-//! when the energy decreases by a positive fraction ρ of the quadratic model's
-//! prediction, and adapts μ from ρ (Nielsen 1999; Madsen, Nielsen & Tingleff
-//! 2004, "Methods for non-linear least squares problems", eq. 2.21). The shift
-//! bounds steps along the nearly free directions of a slack sheet, where a
-//! plain Newton step would be enormous.
+//! Euler step): each iteration solves `(H + μI) p = −g` with the PSD sparse
+//! Hessian H by Cholesky and backtracks along p on the exact objective until
+//! the Armijo condition holds (Nocedal & Wright 2006, "Numerical
+//! Optimization", Alg. 3.1 with the safeguarded quadratic interpolation of
+//! §3.5). A full step is tried first, so near the solution the iteration is
+//! plain Newton. The small shift μ keeps the system positive definite along
+//! the nearly free directions of a slack sheet; it shrinks after full steps
+//! and grows after cut ones (a Levenberg–Marquardt-style damping, Nielsen
+//! 1999), and steps are capped at a fraction of the sheet's size.
+//!
+//! Why a line search: a limit penalty `k d̂³` is flat inside its boundary, so a
+//! Newton step can carry a strain point far across it; backtracking on the same
+//! factorization costs energy evaluations only, where raising μ and
+//! refactoring costs a factorization per try.
 
 use super::objective::Objective;
 use super::sparse_system::SparseSystem;
@@ -15,7 +22,7 @@ use nalgebra::Vector3;
 /// Newton controls.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NewtonSettings {
-    /// Iteration limit (accepted and rejected steps).
+    /// Iteration limit (factorizations).
     pub max_iterations: usize,
     /// Converged when the largest free nodal residual force is below this
     /// fraction of the reference force (the largest external nodal force).
@@ -41,6 +48,12 @@ pub struct NewtonReport {
     pub energy: f64,
 }
 
+/// Armijo sufficient-decrease constant c₁ (Nocedal & Wright eq. 3.4).
+const ARMIJO: f64 = 1e-4;
+
+/// Backtracking steps before the line search gives up (α then ≈ 10⁻¹⁸ or less).
+const MAX_BACKTRACKS: usize = 60;
+
 fn largest_free(gradient: &[Vector3<f64>], system: &SparseSystem) -> f64 {
     gradient
         .iter()
@@ -50,7 +63,10 @@ fn largest_free(gradient: &[Vector3<f64>], system: &SparseSystem) -> f64 {
 }
 
 /// Minimizes `objective` over the free nodes of `x` (clamped nodes, as known to
-/// `system`, keep their positions). `system` carries the reused symbolic factorization.
+/// `system`, keep their positions). `system` carries the reused symbolic
+/// factorization. Stops with `converged: true` only when the force tolerance
+/// is met, or when no decrease is representable any more and the residual is
+/// within 100× the tolerance.
 pub fn minimize(
     objective: &Objective<'_>,
     x: &mut [Vector3<f64>],
@@ -60,9 +76,9 @@ pub fn minimize(
     let diagonal = objective.model.sheet.diagonal();
     let external = objective.forces.iter().fold(0.0_f64, |m, f| m.max(f.abs().max()));
     let mut mu = 0.0;
-    let mut growth = 2.0;
     let mut reference = external;
     let mut trial = x.to_vec();
+    let mut rhs = vec![0.0; system.size()];
     let mut iterations = 0;
     loop {
         system.clear();
@@ -74,10 +90,9 @@ pub fn minimize(
         if residual <= settings.force_tolerance * reference || residual == 0.0 {
             return Ok(NewtonReport { iterations, converged: true, energy });
         }
-        if mu == 0.0 {
-            mu = 1e-8 * system.max_diagonal();
-        }
-        let mut rhs = vec![0.0; system.size()];
+        // The shift never drops below round-off of the largest stiffness.
+        let floor = 1e-10 * system.max_diagonal();
+        mu = if mu == 0.0 { 1e-8 * system.max_diagonal() } else { mu.max(floor) };
         for (node, g) in gradient.iter().enumerate() {
             if let Some(dof) = system.dof(node) {
                 for k in 0..3 {
@@ -85,54 +100,123 @@ pub fn minimize(
                 }
             }
         }
-        // Inner loop: raise μ until a step is accepted.
-        loop {
+        // Factor H + μI, raising μ until it is positive definite.
+        let step = loop {
             if iterations >= settings.max_iterations {
                 return Ok(NewtonReport { iterations, converged: false, energy });
             }
             iterations += 1;
-            let Some(step) = system.solve(&rhs, mu)? else {
-                mu *= growth;
-                growth *= 2.0;
-                continue;
-            };
-            let largest = step.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-            if !largest.is_finite() || largest > settings.max_step * diagonal {
-                mu *= growth;
-                growth *= 2.0;
-                continue;
+            match system.solve(&rhs, mu)? {
+                Some(step) => break step,
+                None => mu = (4.0 * mu).max(floor),
             }
+        };
+        let largest = step.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        // −gᵀp > 0 since H + μI is positive definite.
+        let descent: f64 = step.iter().zip(&rhs).map(|(p, r)| p * r).sum();
+        if !largest.is_finite() || !descent.is_finite() {
+            return Err(ShellError::Numerical("the Newton step is not finite".into()));
+        }
+        let mut alpha = (settings.max_step * diagonal / largest).min(1.0);
+        let mut backtracks = 0;
+        loop {
             for (node, t) in trial.iter_mut().enumerate() {
                 *t = match system.dof(node) {
-                    Some(dof) => x[node] + Vector3::new(step[dof], step[dof + 1], step[dof + 2]),
+                    Some(dof) => x[node] + Vector3::new(step[dof], step[dof + 1], step[dof + 2]) * alpha,
                     None => x[node],
                 };
             }
             let trial_energy = objective.value(&trial);
-            // Model decrease: −gᵀp − ½pᵀHp = ½(−gᵀp + μ|p|²) since (H + μI)p = −g.
-            let descent: f64 = step.iter().zip(&rhs).map(|(p, r)| p * r).sum();
-            let predicted = 0.5 * (descent + mu * step.iter().map(|p| p * p).sum::<f64>());
-            let ratio = (energy - trial_energy) / predicted;
-            // Below round-off of the energy the ratio is noise: trust the model.
-            let negligible = predicted.abs() <= 1e-11 * energy.abs().max(f64::MIN_POSITIVE) && trial_energy.is_finite();
-            if negligible || (trial_energy.is_finite() && predicted > 0.0 && ratio > 0.0) {
-                let ratio = if negligible { 1.0 } else { ratio };
-                mu *= (1.0 - (2.0 * ratio - 1.0).powi(3)).max(1.0 / 3.0);
-                growth = 2.0;
+            // Below round-off of the energy the decrease is noise: trust the model.
+            let negligible = alpha * descent <= 1e-11 * energy.abs().max(f64::MIN_POSITIVE) && trial_energy.is_finite();
+            if negligible || energy - trial_energy >= ARMIJO * alpha * descent {
                 x.copy_from_slice(&trial);
                 break;
             }
-            if predicted.is_nan() || predicted <= 0.0 || largest <= 1e-14 * diagonal {
+            backtracks += 1;
+            if backtracks > MAX_BACKTRACKS || alpha * largest <= 1e-14 * diagonal || descent <= 0.0 {
                 // No decrease is representable: the energy is flat to round-off.
-                // Converged if the residual is within 100× the tolerance.
                 return Ok(NewtonReport {
                     iterations,
                     converged: residual <= 100.0 * settings.force_tolerance * reference,
                     energy,
                 });
             }
-            mu *= growth;
-            growth *= 2.0;
+            // Minimizer of the quadratic through E(0), E'(0) = −descent and
+            // E(α), safeguarded to [α/10, α/2] (Nocedal & Wright eq. 3.57).
+            let curvature = trial_energy - energy + alpha * descent;
+            let interpolated = if trial_energy.is_finite() && curvature > 0.0 {
+                0.5 * descent * alpha * alpha / curvature
+            } else {
+                0.1 * alpha
+            };
+            alpha = interpolated.clamp(0.1 * alpha, 0.5 * alpha);
         }
+        mu = if backtracks == 0 { mu / 3.0 } else { mu * 2.0 };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::boundary_shapes::box_mesh;
+    use super::super::loads::{Loads, PointForce};
+    use super::super::model::{MaterialLimits, ShellMaterial, ShellModel};
+    use super::super::sheet::SheetMesh;
+    use super::super::strain_boundary::StrainBoundary;
+    use super::*;
+
+    /// A 2 × 1 cm strip clamped along x = −1 cm and pulled along +x at its far
+    /// corners hard enough to reach a ±0.05 Green-strain box.
+    fn pulled_strip() -> (ShellModel, Loads) {
+        let limits = MaterialLimits {
+            stretch: StrainBoundary::stretch_from_mesh(&box_mesh(Vector3::repeat(-0.05), Vector3::repeat(0.05)))
+                .unwrap(),
+            bend: StrainBoundary::bending_from_mesh_per_mm(&box_mesh(Vector3::repeat(-0.1), Vector3::repeat(0.1)))
+                .unwrap(),
+        };
+        let material = ShellMaterial { penalty_stiffness: 1e3, ..ShellMaterial::default() };
+        let model = ShellModel::new(SheetMesh::rectangle(0.02, 0.01, 4, 2).unwrap(), material, limits).unwrap();
+        let clamped: Vec<bool> = model.sheet.nodes.iter().map(|p| p.x < -0.0099).collect();
+        let point_forces = (0..model.node_count())
+            .filter(|&v| model.sheet.nodes[v].x > 0.0099)
+            .map(|node| PointForce { node, force: Vector3::new(0.02, 0.0, 0.0) })
+            .collect();
+        (model, Loads { gravity: Vector3::zeros(), point_forces, clamped })
+    }
+
+    #[test]
+    fn converged_solutions_meet_the_force_tolerance_at_the_limit() {
+        let (model, loads) = pulled_strip();
+        let objective = Objective::new(&model, &loads, None);
+        let mut system = SparseSystem::new(model.node_count(), &loads.clamped, &model.coupled_node_sets()).unwrap();
+        let mut x = model.sheet.nodes.clone();
+        let settings = NewtonSettings::default();
+        let report = minimize(&objective, &mut x, &mut system, &settings).unwrap();
+        assert!(report.converged, "{report:?}");
+        assert!(report.iterations < settings.max_iterations);
+        let (energy, gradient) = objective.value_gradient(&x, None).unwrap();
+        assert_eq!(energy, report.energy);
+        let residual = largest_free(&gradient, &system);
+        assert!(residual <= settings.force_tolerance * 0.02, "residual {residual} N");
+        // The strip is held by its stretch limit: strain points just outside the box.
+        let states = model.triangle_states(&x);
+        let worst = states.stretch_distance.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        assert!(worst > 0.0 && worst < 1e-2, "largest normalized violation {worst}");
+        for v in (0..x.len()).filter(|&v| loads.clamped[v]) {
+            assert_eq!(x[v], model.sheet.nodes[v]);
+        }
+    }
+
+    #[test]
+    fn running_out_of_iterations_is_reported_as_not_converged() {
+        let (model, loads) = pulled_strip();
+        let objective = Objective::new(&model, &loads, None);
+        let mut system = SparseSystem::new(model.node_count(), &loads.clamped, &model.coupled_node_sets()).unwrap();
+        let mut x = model.sheet.nodes.clone();
+        let settings = NewtonSettings { max_iterations: 2, ..NewtonSettings::default() };
+        let report = minimize(&objective, &mut x, &mut system, &settings).unwrap();
+        assert_eq!(report.iterations, 2);
+        assert!(!report.converged);
+        assert!(report.energy < objective.value(&model.sheet.nodes));
     }
 }

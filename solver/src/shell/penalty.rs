@@ -1,7 +1,8 @@
 //! The unilateral strain-space limit penalty of paper eq. 5,
 //! `E_ss = k·d̂³` per unit rest area for d̂ > 0, else 0, where d̂ = d/D is the
 //! signed distance outside the boundary divided by the boundary's bounding-box
-//! diagonal D. C² at d̂ = 0; the Hessian in strain space is exact. `k` here is in SI (J/m²); see [`super::units`].
+//! diagonal D. C² at d̂ = 0; the Hessian in strain space is exact.
+//! `k` here is in SI (J/m²); see [`super::units`].
 
 use super::strain_boundary::StrainBoundary;
 use nalgebra::{Matrix3, Vector3};
@@ -13,28 +14,22 @@ pub struct PenaltyDensity {
     pub value: f64,
     /// `3k d̂² ∇d / D`.
     pub gradient: Vector3<f64>,
-    /// `6k max(d̂, δ) ∇d∇dᵀ / D² + 3k d̂² ∇²d / D` (δ = [`STIFFNESS_FLOOR`]): the
-    /// Gauss–Newton term of the brief plus the distance field's own curvature
-    /// (zero near a face, PSD near an edge or vertex), PSD, and exact for
-    /// d̂ ≥ δ. Without the second term Newton stalls while violations are large.
+    /// The exact Hessian `6k d̂ ∇d∇dᵀ / D² + 3k d̂² ∇²d / D` (d̂ > 0; zero
+    /// inside): the Gauss–Newton term of DESIGN §5 plus the distance field's
+    /// own curvature (zero near a face, PSD near an edge or vertex), so PSD.
+    /// It vanishes continuously at d̂ = 0 (the penalty is C²); Newton's line
+    /// search, not a stiffness floor, stops steps that cross a limit too far.
     pub hessian: Matrix3<f64>,
     /// d̂, the normalized signed distance; inside, an upper bound (< 0).
     pub normalized_distance: f64,
 }
-
-/// Normalized distance below which the penalty Hessian's Gauss–Newton term is
-/// evaluated as if the point were this far outside, also for points up to this
-/// far inside: a cubic has no curvature at d = 0, so without this floor Newton
-/// cannot see a limit until it has crossed it (the step is then rejected).
-/// Far below the paper's 0.01 % accuracy target.
-pub const STIFFNESS_FLOOR: f64 = 1e-5;
 
 /// The penalty density of the strain point `p` against `boundary` with stiffness `k` (J/m²).
 pub fn limit_penalty(boundary: &StrainBoundary, k: f64, p: &Vector3<f64>) -> PenaltyDensity {
     let signed = boundary.signed_distance_bound(p);
     let diagonal = boundary.diagonal();
     let d = signed.distance / diagonal;
-    if d <= -STIFFNESS_FLOOR {
+    if d <= 0.0 {
         return PenaltyDensity {
             value: 0.0,
             gradient: Vector3::zeros(),
@@ -42,13 +37,12 @@ pub fn limit_penalty(boundary: &StrainBoundary, k: f64, p: &Vector3<f64>) -> Pen
             normalized_distance: d,
         };
     }
+    // Paper eq. 5 with d̂ = d/D: E = k d̂³, ∇E = 3k d̂² ∇d/D, ∇²E = 6k d̂ ∇d∇dᵀ/D² + 3k d̂² ∇²d/D.
     let direction = signed.gradient / diagonal;
-    let outside = d.max(0.0);
     PenaltyDensity {
-        value: k * outside.powi(3),
-        gradient: direction * (3.0 * k * outside * outside),
-        hessian: direction * direction.transpose() * (6.0 * k * d.max(STIFFNESS_FLOOR))
-            + signed.hessian * (3.0 * k * outside * outside / diagonal),
+        value: k * d.powi(3),
+        gradient: direction * (3.0 * k * d * d),
+        hessian: direction * direction.transpose() * (6.0 * k * d) + signed.hessian * (3.0 * k * d * d / diagonal),
         normalized_distance: d,
     }
 }
@@ -90,5 +84,29 @@ mod tests {
                 assert!((column[i] - at.hessian[(i, j)]).abs() < 1e-5 * at.hessian.norm());
             }
         }
+    }
+
+    #[test]
+    fn hessian_is_exact_near_an_edge_and_vanishes_at_the_limit() {
+        let b = StrainBoundary::stretch_from_mesh(&box_mesh(Vector3::repeat(-0.1), Vector3::repeat(0.1))).unwrap();
+        let k = 1e4;
+        // Closest feature: the box edge x = y = 0.1, so ∇²d ≠ 0.
+        let p = Vector3::new(0.13, 0.12, 0.02);
+        let at = limit_penalty(&b, k, &p);
+        let h = 1e-7;
+        for j in 0..3 {
+            let mut e = Vector3::zeros();
+            e[j] = h;
+            let column =
+                (limit_penalty(&b, k, &(p + e)).gradient - limit_penalty(&b, k, &(p - e)).gradient) / (2.0 * h);
+            for i in 0..3 {
+                assert!((column[i] - at.hessian[(i, j)]).abs() < 1e-5 * at.hessian.norm(), "({i},{j})");
+            }
+        }
+        // C² at d = 0: the Hessian shrinks linearly with the violation, and is zero inside.
+        let near = limit_penalty(&b, k, &Vector3::new(0.1 + 1e-9, 0.0, 0.0)).hessian.norm();
+        let far = limit_penalty(&b, k, &Vector3::new(0.1 + 1e-6, 0.0, 0.0)).hessian.norm();
+        assert!((far / near - 1e3).abs() < 1.0, "{near} {far}");
+        assert_eq!(limit_penalty(&b, k, &Vector3::new(0.1 - 1e-9, 0.0, 0.0)).hessian, Matrix3::zeros());
     }
 }

@@ -1,30 +1,55 @@
 //! The Newton system over the free node coordinates: a fixed lower-triangular
 //! CSC pattern, its symbolic Cholesky factorization computed once (faer, with a
-//! fill-reducing ordering) and numeric factorizations reused per iteration.
+//! fill-reducing AMD ordering) and numeric factorizations into buffers that are
+//! allocated once and reused for every iteration (and every continuation stage).
+//!
+//! Assembly is block-wise: the lower part of column `3b + k` holds, after the
+//! diagonal block's `3 − k` rows, three consecutive rows for each coupled node
+//! of higher index, so a 3×3 block lands at offsets found by one binary search
+//! over the node's neighbours. The factorization runs sequentially: the
+//! systems are small enough that thread hand-offs cost more than they gain.
 
 use super::hessian_sink::HessianSink;
 use super::ShellError;
-use faer::linalg::solvers::SolveCore;
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::solvers::LltError;
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, CholeskySymbolicParams, SymbolicCholesky, SymmetricOrdering,
+};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
-use faer::{Conj, MatMut, Side};
+use faer::{Conj, MatMut, Par, Side};
 use nalgebra::Matrix3;
 
 /// A sparse symmetric matrix over free coordinates with a reusable symbolic factorization.
 pub struct SparseSystem {
     /// First free coordinate of each node (`None` for clamped nodes).
     dof_of_node: Vec<Option<usize>>,
+    /// Free nodes coupled to each free node with a higher first coordinate, in
+    /// increasing coordinate order (empty for clamped nodes).
+    lower_neighbours: Vec<Vec<usize>>,
     size: usize,
     col_ptr: Vec<usize>,
     row_idx: Vec<usize>,
     values: Vec<f64>,
     diagonal: Vec<usize>,
-    symbolic: SymbolicLlt<usize>,
+    symbolic: SymbolicCholesky<usize>,
+    /// `values` plus the shift, handed to the numeric factorization.
+    shifted: Vec<f64>,
+    /// Numeric values of the Cholesky factor.
+    factor: Vec<f64>,
+    /// Workspace of the numeric factorization and the triangular solves.
+    workspace: MemBuffer,
 }
 
 impl SparseSystem {
     /// The pattern coupling every pair of free nodes that share one of `node_sets`.
     pub fn new(node_count: usize, clamped: &[bool], node_sets: &[Vec<usize>]) -> Result<Self, ShellError> {
+        if clamped.len() != node_count {
+            return Err(ShellError::Input(format!("{} clamp flags given for {node_count} nodes", clamped.len())));
+        }
+        if let Some(bad) = node_sets.iter().flatten().find(|&&n| n >= node_count) {
+            return Err(ShellError::Input(format!("a coupled node set names node {bad} of {node_count}")));
+        }
         let mut dof_of_node = vec![None; node_count];
         let mut size = 0;
         for (node, dof) in dof_of_node.iter_mut().enumerate() {
@@ -36,47 +61,65 @@ impl SparseSystem {
         if size == 0 {
             return Err(ShellError::Input("every node is clamped: nothing to solve".into()));
         }
-        let mut neighbours: Vec<Vec<usize>> = vec![Vec::new(); node_count];
+        let mut lower_neighbours: Vec<Vec<usize>> = vec![Vec::new(); node_count];
         for set in node_sets {
             for &a in set {
                 for &b in set {
-                    if dof_of_node[a].is_some() && dof_of_node[b].is_some() {
-                        neighbours[b].push(a);
+                    if let (Some(ra), Some(cb)) = (dof_of_node[a], dof_of_node[b]) {
+                        if ra > cb {
+                            lower_neighbours[b].push(a);
+                        }
                     }
                 }
             }
         }
-        for (node, list) in neighbours.iter_mut().enumerate() {
-            if dof_of_node[node].is_some() {
-                list.push(node);
-            }
+        // Free nodes are numbered in node order, so sorting by node sorts by coordinate.
+        for list in &mut lower_neighbours {
             list.sort_unstable();
             list.dedup();
         }
         let mut col_ptr = vec![0];
         let mut row_idx = Vec::new();
         let mut diagonal = Vec::with_capacity(size);
-        for (b, list) in neighbours.iter().enumerate() {
+        for (b, list) in lower_neighbours.iter().enumerate() {
             let Some(cb) = dof_of_node[b] else { continue };
             for kb in 0..3 {
-                let column = cb + kb;
                 diagonal.push(row_idx.len());
+                row_idx.extend(cb + kb..cb + 3);
                 for &a in list {
-                    let ra = dof_of_node[a].unwrap_or(0);
-                    for ka in 0..3 {
-                        if ra + ka >= column {
-                            row_idx.push(ra + ka);
-                        }
-                    }
+                    let ra = dof_of_node[a].unwrap_or_else(|| unreachable!("only free nodes are neighbours"));
+                    row_idx.extend(ra..ra + 3);
                 }
                 col_ptr.push(row_idx.len());
             }
         }
         let structure = SymbolicSparseColMatRef::new_checked(size, size, &col_ptr, None, &row_idx);
-        let symbolic = SymbolicLlt::try_new(structure, Side::Lower)
-            .map_err(|e| ShellError::Numerical(format!("symbolic Cholesky failed: {e:?}")))?;
+        let symbolic = factorize_symbolic_cholesky(
+            structure,
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            CholeskySymbolicParams::default(),
+        )
+        .map_err(|e| ShellError::Numerical(format!("symbolic Cholesky failed: {e:?}")))?;
+        let scratch = symbolic
+            .factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())
+            .or(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
+        let workspace = MemBuffer::try_new(scratch)
+            .map_err(|_| ShellError::Numerical("out of memory for the Cholesky workspace".into()))?;
         let values = vec![0.0; row_idx.len()];
-        Ok(Self { dof_of_node, size, col_ptr, row_idx, values, diagonal, symbolic })
+        Ok(Self {
+            dof_of_node,
+            lower_neighbours,
+            size,
+            col_ptr,
+            row_idx,
+            shifted: values.clone(),
+            values,
+            diagonal,
+            factor: vec![0.0; symbolic.len_val()],
+            symbolic,
+            workspace,
+        })
     }
 
     /// Number of free coordinates.
@@ -105,28 +148,41 @@ impl SparseSystem {
     }
 
     /// Solves `(A + shift·I) y = rhs` by sparse Cholesky; `None` if a pivot is not positive.
-    pub fn solve(&self, rhs: &[f64], shift: f64) -> Result<Option<Vec<f64>>, ShellError> {
-        let mut values = self.values.clone();
+    pub fn solve(&mut self, rhs: &[f64], shift: f64) -> Result<Option<Vec<f64>>, ShellError> {
+        if rhs.len() != self.size {
+            return Err(ShellError::Input(format!(
+                "right-hand side of length {} for {} unknowns",
+                rhs.len(),
+                self.size
+            )));
+        }
+        self.shifted.copy_from_slice(&self.values);
         for &i in &self.diagonal {
-            values[i] += shift;
+            self.shifted[i] += shift;
         }
         let structure = SymbolicSparseColMatRef::new_checked(self.size, self.size, &self.col_ptr, None, &self.row_idx);
-        let matrix = SparseColMatRef::new(structure, &values);
-        let factor = match Llt::try_new_with_symbolic(self.symbolic.clone(), matrix, Side::Lower) {
+        let matrix = SparseColMatRef::new(structure, &self.shifted);
+        let stack = MemStack::new(&mut self.workspace);
+        let factor = match self.symbolic.factorize_numeric_llt(
+            &mut self.factor,
+            matrix,
+            Side::Lower,
+            Default::default(),
+            Par::Seq,
+            stack,
+            Default::default(),
+        ) {
             Ok(f) => f,
-            Err(faer::sparse::linalg::LltError::Numeric(_)) => return Ok(None),
-            Err(e) => return Err(ShellError::Numerical(format!("Cholesky factorization failed: {e:?}"))),
+            Err(LltError::NonPositivePivot { .. }) => return Ok(None),
         };
         let mut solution = rhs.to_vec();
-        factor.solve_in_place_with_conj(Conj::No, MatMut::from_column_major_slice_mut(&mut solution, self.size, 1));
+        factor.solve_in_place_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(&mut solution, self.size, 1),
+            Par::Seq,
+            MemStack::new(&mut self.workspace),
+        );
         Ok(Some(solution))
-    }
-
-    fn entry(&self, row: usize, column: usize) -> usize {
-        let range = self.col_ptr[column]..self.col_ptr[column + 1];
-        // Every coupled pair was put in the pattern by `new`.
-        range.start
-            + self.row_idx[range].binary_search(&row).unwrap_or_else(|_| unreachable!("entry outside the pattern"))
     }
 }
 
@@ -135,13 +191,27 @@ impl HessianSink for SparseSystem {
         let (Some(ra), Some(cb)) = (self.dof_of_node[a], self.dof_of_node[b]) else {
             return;
         };
-        for kb in 0..3 {
-            for ka in 0..3 {
-                let (row, column) = (ra + ka, cb + kb);
-                if row >= column {
-                    let index = self.entry(row, column);
-                    self.values[index] += block[(ka, kb)];
+        if ra < cb {
+            // Upper triangle: its transpose (b, a) is delivered too.
+            return;
+        }
+        if ra == cb {
+            for kb in 0..3 {
+                let start = self.col_ptr[cb + kb];
+                for ka in kb..3 {
+                    self.values[start + ka - kb] += block[(ka, kb)];
                 }
+            }
+            return;
+        }
+        // Every coupled pair was put in the pattern by `new`.
+        let slot = self.lower_neighbours[b]
+            .binary_search(&a)
+            .unwrap_or_else(|_| unreachable!("block ({a}, {b}) outside the pattern"));
+        for kb in 0..3 {
+            let start = self.col_ptr[cb + kb] + (3 - kb) + 3 * slot;
+            for ka in 0..3 {
+                self.values[start + ka] += block[(ka, kb)];
             }
         }
     }
