@@ -13,13 +13,14 @@
 //!
 //! Reading order: [`sheet`] and [`topology`] (the mesh), [`rest_state`],
 //! [`membrane`], [`dihedral`], [`shape_operator`] (kinematics), [`regularizer`],
-//! [`strain_boundary`], [`penalty`] (energies), [`model`] (their sum),
+//! [`strain_boundary`] (with [`distance_grid`]), [`penalty`] (energies), [`model`] (their sum),
 //! [`loads`], [`objective`], [`sparse_system`], [`newton`], [`dynamics`]
 //! (solvers), [`metrics`], [`scenario`] (a run described as data), [`bench`].
 
 pub mod bench;
 pub mod boundary_shapes;
 pub mod dihedral;
+pub mod distance_grid;
 pub mod dynamics;
 pub mod hessian_sink;
 pub mod loads;

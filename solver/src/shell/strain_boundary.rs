@@ -6,6 +6,7 @@
 //! the angle-weighted pseudo-normal of the closest feature (Bærentzen & Aanæs
 //! 2005), which is robust for points far outside and deep inside.
 
+use super::distance_grid::DistanceGrid;
 use super::units::PER_METRE_PER_PER_MM;
 use super::ShellError;
 use crate::mesh_io::TriangleMesh;
@@ -22,6 +23,8 @@ pub struct StrainBoundary {
     mesh: TriMesh,
     diagonal: f64,
     inner_radius: f64,
+    /// Certifies points inside without a search (built after the mesh checks).
+    grid: Option<DistanceGrid>,
 }
 
 /// Signed distance of a strain point to a boundary.
@@ -98,12 +101,13 @@ impl StrainBoundary {
         let indices = mesh.triangles.iter().map(|t| t.map(|i| i as u32)).collect();
         let trimesh = TriMesh::with_flags(vertices, indices, TriMeshFlags::ORIENTED)
             .map_err(|e| invalid(format!("cannot build the distance structure: {e:?}")))?;
-        let mut boundary = Self { mesh: trimesh, diagonal: (hi - lo).norm(), inner_radius: 0.0 };
+        let mut boundary = Self { mesh: trimesh, diagonal: (hi - lo).norm(), inner_radius: 0.0, grid: None };
         let rest = boundary.signed_distance(&Vector3::zeros()).distance;
         if rest >= 0.0 {
             return Err(invalid("the rest state (origin) is not inside the boundary".into()));
         }
         boundary.inner_radius = -rest;
+        boundary.grid = Some(DistanceGrid::new(lo, hi, |p| boundary.signed_distance(p).distance));
         Ok(boundary)
     }
 
@@ -119,7 +123,9 @@ impl StrainBoundary {
 
     /// [`Self::signed_distance`] where it is positive; for points inside the
     /// inner ball it returns the upper bound `|p| − r_in` (< 0, zero gradient)
-    /// without a search. Enough for the penalty, which only needs `max(d, 0)`.
+    /// without a search, and likewise for points certified inside by the
+    /// distance grid ([`DistanceGrid::inside_bound`]). Enough for the penalty,
+    /// which only needs `max(d, 0)`.
     pub fn signed_distance_bound(&self, point: &Vector3<f64>) -> SignedDistance {
         let radius = point.norm();
         if radius < self.inner_radius {
@@ -128,6 +134,8 @@ impl StrainBoundary {
                 gradient: Vector3::zeros(),
                 hessian: Matrix3::zeros(),
             }
+        } else if let Some(bound) = self.grid.as_ref().and_then(|g| g.inside_bound(point)) {
+            SignedDistance { distance: bound, gradient: Vector3::zeros(), hessian: Matrix3::zeros() }
         } else {
             self.signed_distance(point)
         }
