@@ -104,7 +104,7 @@ async fn watch(queue: &Queue, id: &str) -> Result<MaterialState, String> {
         let finished = p.done + p.failed;
         if terminal {
             let width = 30;
-            let filled = if p.total == 0 { 0 } else { (width as u64 * finished / p.total) as usize };
+            let filled = (width as u64 * finished).checked_div(p.total).unwrap_or(0) as usize;
             eprint!(
                 "\r[{}{}] {finished}/{} probes, {} running, {} failed, stage {}, {:.0} s ",
                 "#".repeat(filled),
