@@ -35,6 +35,11 @@ impl Rng {
 }
 
 /// Stacks four points into one 12-vector `[x0, x1, x2, x3]`.
+/// Three points from a 9-vector.
+pub fn unpack3(x: &SVector<f64, 9>) -> [Vector3<f64>; 3] {
+    [0, 1, 2].map(|k| x.fixed_rows::<3>(3 * k).into_owned())
+}
+
 pub fn pack(x: &[Vector3<f64>; 4]) -> SVector<f64, 12> {
     SVector::<f64, 12>::from_fn(|i, _| x[i / 3][i % 3])
 }

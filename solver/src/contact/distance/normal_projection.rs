@@ -76,11 +76,7 @@ pub(crate) fn normal_projection_hessian(r: &Vector3<f64>, u: &Vector3<f64>, v: &
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::contact::test_support::{assert_close, fd_gradient, fd_hessian, Rng};
-
-    fn split(x: &SVector<f64, 9>) -> [Vector3<f64>; 3] {
-        [0, 1, 2].map(|k| x.fixed_rows::<3>(3 * k).into_owned())
-    }
+    use crate::contact::test_support::{assert_close, fd_gradient, fd_hessian, unpack3 as split, Rng};
 
     #[test]
     fn derivatives_match_finite_differences() {

@@ -55,11 +55,7 @@ pub fn point_line_distance_hessian(p: &Vector3<f64>, e0: &Vector3<f64>, e1: &Vec
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::contact::test_support::{assert_close, fd_gradient, fd_hessian, Rng};
-
-    fn split(x: &SVector<f64, 9>) -> [Vector3<f64>; 3] {
-        [0, 1, 2].map(|k| x.fixed_rows::<3>(3 * k).into_owned())
-    }
+    use crate::contact::test_support::{assert_close, fd_gradient, fd_hessian, unpack3 as split, Rng};
 
     #[test]
     fn derivatives_match_finite_differences() {
