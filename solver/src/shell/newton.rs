@@ -51,6 +51,10 @@ pub struct NewtonReport {
 /// Armijo sufficient-decrease constant c₁ (Nocedal & Wright eq. 3.4).
 const ARMIJO: f64 = 1e-4;
 
+/// Smallest shift μ relative to the largest diagonal entry of H: about 500
+/// machine epsilons, where round-off in the factorization decides the pivots.
+const SHIFT_FLOOR: f64 = 1e-13;
+
 /// Backtracking steps before the line search gives up (α then ≈ 10⁻¹⁸ or less).
 const MAX_BACKTRACKS: usize = 60;
 
@@ -75,7 +79,7 @@ pub fn minimize(
 ) -> Result<NewtonReport, ShellError> {
     let diagonal = objective.model.sheet.diagonal();
     let external = objective.forces.iter().fold(0.0_f64, |m, f| m.max(f.abs().max()));
-    let mut mu = 0.0;
+    let mut mu: f64 = 0.0;
     let mut reference = external;
     let mut trial = x.to_vec();
     let mut rhs = vec![0.0; system.size()];
@@ -90,9 +94,12 @@ pub fn minimize(
         if residual <= settings.force_tolerance * reference || residual == 0.0 {
             return Ok(NewtonReport { iterations, converged: true, energy });
         }
-        // The shift never drops below round-off of the largest stiffness.
-        let floor = 1e-10 * system.max_diagonal();
-        mu = if mu == 0.0 { 1e-8 * system.max_diagonal() } else { mu.max(floor) };
+        // The shift starts at, and never drops below, round-off of the largest
+        // stiffness. Any larger floor swamps the soft transverse stiffness of
+        // a taut sheet (its tension, ~10⁻⁸ of the penalty's) and turns Newton
+        // into gradient descent there.
+        let floor = SHIFT_FLOOR * system.max_diagonal();
+        mu = mu.max(floor);
         for (node, g) in gradient.iter().enumerate() {
             if let Some(dof) = system.dof(node) {
                 for k in 0..3 {
