@@ -47,13 +47,14 @@ impl ContactSystem {
             let x = Self::pair_positions(&candidate, self, &positions);
             let kind = self.pair_kind(&candidate);
             let d_min = candidate.min_distance(self);
-            if pair_distance_squared(&kind, &x) <= d_min * d_min {
-                return f64::INFINITY;
-            }
             let kappa = self.pair_stiffness(d_min);
             let Some(eval) = pair_potential(&kind, &x, d_min, p.d_hat, kappa, p.project_hessians) else {
                 continue;
             };
+            // pair_potential reports a pair at or inside its minimum distance as +∞.
+            if !eval.energy.is_finite() {
+                return f64::INFINITY;
+            }
             energy += eval.energy;
             if let Some((gradient, hessian)) = derivatives.as_mut() {
                 let jacobians: [VertexJacobian; 4] = candidate.vertices(self).map(|(c, v)| self.vertex_jacobian(c, v));
