@@ -81,7 +81,12 @@ impl ProbeSettings {
 
     /// The far target on a principal stretch λ toward `sign`.
     pub fn far_stretch_target(&self, sign: Sign) -> Target {
-        Target::Toward { value: 1.0 + sign.factor() * self.stretch_reach, weight: self.target_weight }
+        self.far_target(sign, 1.0, self.stretch_reach)
+    }
+
+    /// The far target `center ± reach` toward `sign`, with the target weight.
+    fn far_target(&self, sign: Sign, center: f64, reach: f64) -> Target {
+        Target::Toward { value: center + sign.factor() * reach, weight: self.target_weight }
     }
 }
 
@@ -93,20 +98,18 @@ fn shortest_cell_vector(material: &Material) -> f64 {
 /// (the solve did not converge, or left bodies interpenetrating).
 pub fn run_probe(material: &Material, probe: &Probe, settings: &ProbeSettings) -> Result<ProbeValue, String> {
     let newton = settings.newton();
-    let far = |sign: Sign, center: f64, reach: f64| Target::Toward {
-        value: center + sign.factor() * reach,
-        weight: settings.target_weight,
-    };
     let (principal_reach, center) = match probe.space {
         Space::Stretch => (settings.stretch_reach, 1.0),
         Space::Bend => (settings.bend_reach / shortest_cell_vector(material), 0.0),
     };
     let (principal, orthogonal, hold) = match probe.kind {
-        ProbeKind::Uniaxial { direction } => (far(direction, center, principal_reach), Target::Free, false),
+        ProbeKind::Uniaxial { direction } => {
+            (settings.far_target(direction, center, principal_reach), Target::Free, false)
+        }
         ProbeKind::Level { level, direction, .. } => {
             // Levels are principal strains (λ − 1) or curvatures; the dof is λ or κ.
             let held = Target::Toward { value: level + center, weight: settings.hold_weight };
-            (held, far(direction, center, principal_reach), true)
+            (held, settings.far_target(direction, center, principal_reach), true)
         }
     };
     let (point, principal_value, orthogonal_value, stats): (Vector3<f64>, f64, f64, SolveStats) = match probe.space {
