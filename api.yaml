@@ -5,7 +5,8 @@ info:
   description: |
     Submit a discrete interlocking material, follow the characterization (thousands of
     native-scale probes run by workers through a job queue), and fetch its strain-space
-    boundary meshes and directional limits.
+    boundary meshes and directional limits; then run macro-scale shell simulations held inside
+    those boundaries.
 
     Errors are always JSON `{"error": {"code", "message", "field"}}` with a 4xx status for
     client mistakes. Request bodies are limited to 8 MiB (413 `body_too_large` beyond).
@@ -175,6 +176,76 @@ paths:
               schema: { type: string }
         "404": { $ref: "#/components/responses/NotFound" }
         "409": { $ref: "#/components/responses/Conflict" }
+  /v1/simulations:
+    post:
+      summary: Run a macro-scale shell scenario over a characterized material's boundaries.
+      description: |
+        The body is a scenario as `dim simulate` takes it, except that the material is a stored,
+        characterized one: `"material": {"stored": {"id": "<material id>"}}`, and the sheet is a
+        generated `disk` or `rectangle` (the service reads no files). Every problem with the
+        numbers is listed in `error.details` (sizes, Poisson's ratio, time step, at most 250,000
+        nodes, at most 5,000,000 stored node-frames for dynamics). An identical scenario
+        submitted before returns the existing simulation with 200.
+      operationId: submitSimulation
+      security: [{ bearer: [] }, {}]
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: { $ref: "#/components/schemas/Scenario" }
+      responses:
+        "202":
+          description: Accepted; a worker runs it.
+          headers:
+            Location: { $ref: "#/components/headers/SimulationLocation" }
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Simulation" }
+        "200":
+          description: The same scenario was submitted before; this is that simulation.
+          headers:
+            Location: { $ref: "#/components/headers/SimulationLocation" }
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Simulation" }
+        "400": { $ref: "#/components/responses/MalformedJson" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "409": { $ref: "#/components/responses/Conflict" }
+        "413": { $ref: "#/components/responses/TooLarge" }
+        "415": { $ref: "#/components/responses/UnsupportedMediaType" }
+        "422": { $ref: "#/components/responses/Invalid" }
+  /v1/simulations/{id}:
+    parameters:
+      - $ref: "#/components/parameters/SimulationId"
+    get:
+      summary: A simulation's status, its figures once done, and its files.
+      operationId: getSimulation
+      responses:
+        "200":
+          description: The simulation.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Simulation" }
+        "404": { $ref: "#/components/responses/NotFound" }
+  /v1/simulations/{id}/files/{name}:
+    parameters:
+      - $ref: "#/components/parameters/SimulationId"
+      - name: name
+        in: path
+        required: true
+        description: "`final.obj` (the equilibrium or last frame), or `frame_NNNN.obj` of a dynamic run."
+        schema: { type: string }
+    get:
+      summary: A deformed sheet as OBJ (metres, world frame).
+      operationId: getSimulationFile
+      responses:
+        "200":
+          description: The mesh.
+          content:
+            model/obj:
+              schema: { type: string }
+        "404": { $ref: "#/components/responses/NotFound" }
+        "409": { $ref: "#/components/responses/Conflict" }
 components:
   securitySchemes:
     bearer:
@@ -182,10 +253,19 @@ components:
       scheme: bearer
       description: Required on POST and DELETE when the server has DIM_API_TOKEN set.
   headers:
+    SimulationLocation:
+      description: 'The simulation''s status URL, `/v1/simulations/{id}`.'
+      schema: { type: string }
     Location:
       description: 'The material''s status URL, `/v1/materials/{id}`.'
       schema: { type: string }
   parameters:
+    SimulationId:
+      name: id
+      in: path
+      required: true
+      description: The simulation id (32 hex digits, derived from the canonical scenario).
+      schema: { type: string }
     Id:
       name: id
       in: path
@@ -242,6 +322,81 @@ components:
             bend: { type: string }
             limits: { type: string }
             limits_svg: { type: string }
+    Scenario:
+      type: object
+      required: [sheet, material, solve]
+      additionalProperties: false
+      description: 'SI units (m, N, kg/m³, s, degrees). Fields as in `examples/scenarios/README.md`.'
+      properties:
+        sheet:
+          description: '`{"disk": {"radius", "rings"}}` or `{"rectangle": {"width", "height", "nx", "ny"}}`.'
+          type: object
+        material:
+          type: object
+          required: [stored]
+          properties:
+            stored:
+              type: object
+              required: [id]
+              properties:
+                id: { type: string, description: "A material whose status is done." }
+        frame_angle_deg: { type: number, default: 0 }
+        regularizer:
+          type: object
+          properties:
+            young: { type: number, default: 1250 }
+            poisson: { type: number, default: 0.4 }
+            density: { type: number, default: 250 }
+            thickness: { type: number, default: 0.002 }
+            penalty_stiffness: { type: number, default: 1.0e7 }
+        gravity: { type: array, items: { type: number }, minItems: 3, maxItems: 3 }
+        point_loads:
+          type: array
+          items:
+            type: object
+            required: [position, force]
+            properties:
+              position: { type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+              force: { type: array, items: { type: number }, minItems: 3, maxItems: 3 }
+        clamps:
+          type: array
+          items: { description: '`"boundary"`, `{"nodes": {"indices"}}` or `{"half_plane": {"normal", "offset"}}`.' }
+        upside_down: { type: boolean, default: false }
+        solve:
+          description: '`{"static": {"max_iterations"}}` or `{"dynamic": {"time_step", "steps", "max_iterations"}}`.'
+          type: object
+    Simulation:
+      type: object
+      required: [id, material_id, status, attempts, error, scenario, report, files, created_at, updated_at, links]
+      properties:
+        id: { type: string }
+        material_id: { type: string }
+        status: { type: string, enum: [queued, running, done, failed] }
+        attempts: { type: integer, minimum: 0 }
+        error: { type: [string, "null"], description: "The last attempt's error; the reason once failed." }
+        scenario: { $ref: "#/components/schemas/Scenario" }
+        report:
+          type: [object, "null"]
+          description: Once done.
+          properties:
+            iterations: { type: integer }
+            converged: { type: boolean }
+            seconds: { type: number }
+            max_stretch_violation: { type: number, description: "Largest per-triangle distance outside the stretch boundary over its bounding-box diagonal." }
+            max_bend_violation: { type: number }
+            energy: { type: number, description: "Final objective (J)." }
+            nodes: { type: integer }
+            triangles: { type: integer }
+            frames: { type: integer }
+        files: { type: array, items: { type: string } }
+        created_at: { type: integer, description: "Milliseconds since the Unix epoch." }
+        updated_at: { type: integer, description: "Milliseconds since the Unix epoch." }
+        links:
+          type: object
+          properties:
+            self: { type: string }
+            material: { type: string }
+            files: { type: object, additionalProperties: { type: string } }
     Mesh:
       type: object
       required: [vertices, triangles]
@@ -284,13 +439,13 @@ components:
       description: "`unauthorized`: missing or wrong bearer token."
       content: { application/json: { schema: { $ref: "#/components/schemas/Error" } } }
     NotFound:
-      description: "`not_found`: unknown material id (or route)."
+      description: "`not_found`: unknown material or simulation id, file (or route)."
       content: { application/json: { schema: { $ref: "#/components/schemas/Error" } } }
     NotAcceptable:
       description: "`not_acceptable`: Accept names no supported mesh format."
       content: { application/json: { schema: { $ref: "#/components/schemas/Error" } } }
     Conflict:
-      description: "`not_ready` (results exist once the material is done) or `finished` (cannot cancel)."
+      description: "`not_ready` (results exist once the material or simulation is done; a simulation needs a done material) or `finished` (cannot cancel)."
       content: { application/json: { schema: { $ref: "#/components/schemas/Error" } } }
     TooLarge:
       description: "`body_too_large`: the body exceeds 8 MiB."

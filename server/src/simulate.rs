@@ -6,10 +6,8 @@
 
 use clap::Args;
 use solver::mesh_io::{parse_obj, write_obj, TriangleMesh};
-use solver::shell::model::MaterialLimits;
 use solver::shell::scenario::{run_scenario, MaterialSource, PreparedScenario, Scenario, SheetSpec};
-use solver::shell::sheet::SheetMesh;
-use solver::shell::strain_boundary::StrainBoundary;
+use solver::shell::scenario_input::{prepare_scenario, scenario_problems};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `dim simulate`.
@@ -43,31 +41,31 @@ fn resolve(base: &Path, path: &str) -> PathBuf {
 pub fn prepare(path: &Path) -> Result<PreparedScenario, String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let scenario: Scenario = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-    let base = path.parent().unwrap_or(Path::new("."));
-    let sheet = match &scenario.sheet {
-        SheetSpec::Disk { radius, rings } => SheetMesh::disk(*radius, *rings),
-        SheetSpec::Rectangle { width, height, nx, ny } => SheetMesh::rectangle(*width, *height, *nx, *ny),
-        SheetSpec::Obj { path, scale } => {
-            let mut mesh = read_obj(&resolve(base, path))?;
-            mesh.vertices.iter_mut().for_each(|v| *v *= *scale);
-            SheetMesh::from_mesh(&mesh)
-        }
+    if let Some(problem) = scenario_problems(&scenario).first() {
+        return Err(format!("{}: {}: {}", path.display(), problem.field, problem.message));
     }
-    .map_err(|e| format!("sheet: {e}"))?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    let sheet_mesh = match &scenario.sheet {
+        SheetSpec::Obj { path, .. } => Some(read_obj(&resolve(base, path))?),
+        SheetSpec::Disk { .. } | SheetSpec::Rectangle { .. } => None,
+    };
     let (stretch, bend) = match &scenario.material {
         MaterialSource::Characterized { dir } => {
             let dir = resolve(base, dir);
             (dir.join("stretch.obj"), dir.join("bend.obj"))
         }
         MaterialSource::Files { stretch, bend } => (resolve(base, stretch), resolve(base, bend)),
+        MaterialSource::Stored { id } => {
+            return Err(format!(
+                "{}: material.stored names material {id} of the service; run it with POST /v1/simulations, or \
+                 give `characterized` or `files` here",
+                path.display()
+            ))
+        }
     };
-    let limits = MaterialLimits {
-        stretch: StrainBoundary::stretch_from_mesh(&read_obj(&stretch)?)
-            .map_err(|e| format!("{}: {e}", stretch.display()))?,
-        bend: StrainBoundary::bending_from_mesh_per_mm(&read_obj(&bend)?)
-            .map_err(|e| format!("{}: {e}", bend.display()))?,
-    };
-    Ok(PreparedScenario { scenario, sheet, limits })
+    let (stretch_mesh, bend_mesh) = (read_obj(&stretch)?, read_obj(&bend)?);
+    prepare_scenario(scenario, sheet_mesh.as_ref(), &stretch_mesh, &bend_mesh)
+        .map_err(|e| format!("{}: {e}", path.display()))
 }
 
 fn write_mesh(

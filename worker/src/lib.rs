@@ -3,13 +3,15 @@
 //! A submitted material becomes plan, probe and finish jobs in a SQLite database (`db`,
 //! `queue`); worker pools (`pool`) claim them under leases and run them through a
 //! [`Pipeline`], the queue's only view of the physics. `trivial` is a physics-free pipeline
-//! for benchmarks, `solver_pipeline` the physics.
+//! for benchmarks, `solver_pipeline` the physics. Shell simulations of characterized
+//! materials (`simulation`) are single leased jobs the same pools run.
 
 pub mod db;
 pub mod error;
 pub mod pipeline;
 pub mod pool;
 pub mod queue;
+pub mod simulation;
 pub mod solver_pipeline;
 pub mod time;
 pub mod trivial;

@@ -1,9 +1,11 @@
-//! The worker pool: N slots in one process, each claiming a job, running it on a blocking
-//! thread while renewing its lease every lease/3, and storing the outcome.
+//! The worker pool: N slots in one process, each claiming a job (a material's plan, probe or
+//! finish job, or a shell simulation), running it on a blocking thread while renewing
+//! its lease every lease/3, and storing the outcome.
 
 use crate::error::QueueError;
 use crate::pipeline::{Pipeline, ProbeOutcome};
-use crate::queue::{ClaimedJob, JobKind, JobOutput, Queue};
+use crate::queue::{ClaimedJob, ClaimedSimulation, JobKind, JobOutput, Queue};
+use crate::simulation::{run_simulation, BOUNDARY_FILES};
 use crate::time::now_millis;
 use serde_json::Value;
 use std::collections::HashMap;
@@ -112,13 +114,44 @@ async fn idle(stopped: &mut watch::Receiver<bool>, pause: Duration) {
     }
 }
 
+/// Work claimed by a slot.
+enum Claimed {
+    Job(ClaimedJob),
+    Simulation(ClaimedSimulation),
+}
+
+/// Claims a material's job or a simulation, in the slot's order of preference: odd slots
+/// prefer simulations so that one stays free for them during a long characterization.
+async fn claim_next(
+    context: &Context,
+    owner: &str,
+    lease_ms: i64,
+    index: usize,
+) -> Result<Option<Claimed>, QueueError> {
+    let simulations_first = index % 2 == 1;
+    for simulation in [simulations_first, !simulations_first] {
+        let claimed = if simulation {
+            context.queue.claim_simulation(owner, lease_ms, now_millis()).await?.map(Claimed::Simulation)
+        } else {
+            context.queue.claim(owner, lease_ms, now_millis()).await?.map(Claimed::Job)
+        };
+        if claimed.is_some() {
+            return Ok(claimed);
+        }
+    }
+    Ok(None)
+}
+
 async fn run_slot(context: Arc<Context>, index: usize, mut stopped: watch::Receiver<bool>) -> PoolReport {
     let owner = format!("{}#{index}", context.config.name);
     let lease_ms = i64::try_from(context.config.lease.as_millis()).unwrap_or(i64::MAX);
     let mut report = PoolReport::default();
     while !*stopped.borrow() {
-        match context.queue.claim(&owner, lease_ms, now_millis()).await {
-            Ok(Some(job)) => report.add(run_job(&context, job, &mut stopped).await),
+        match claim_next(&context, &owner, lease_ms, index).await {
+            Ok(Some(Claimed::Job(job))) => report.add(run_job(&context, job, &mut stopped).await),
+            Ok(Some(Claimed::Simulation(simulation))) => {
+                report.add(run_simulation_job(&context, simulation, &mut stopped).await)
+            }
             Ok(None) => {
                 if let Err(error) = context.queue.fail_exhausted_leases(now_millis()).await {
                     tracing::warn!("could not fail exhausted leases: {error}");
@@ -187,58 +220,165 @@ async fn prepare(context: &Context, job: &ClaimedJob) -> Result<(Arc<(Value, Val
     Ok((inputs, outcomes))
 }
 
-async fn run_job(context: &Arc<Context>, job: ClaimedJob, stopped: &mut watch::Receiver<bool>) -> PoolReport {
+/// A lease the pool keeps alive while its work runs.
+trait Lease {
+    /// Renews the lease until `now + lease_ms`.
+    async fn renew(&self, queue: &Queue, lease_ms: i64, now: i64) -> Result<i64, QueueError>;
+    /// Gives the work back without counting the attempt.
+    async fn give_back(&self, queue: &Queue) -> Result<(), QueueError>;
+    /// Names the work in log lines.
+    fn describe(&self) -> String;
+}
+
+impl Lease for ClaimedJob {
+    async fn renew(&self, queue: &Queue, lease_ms: i64, now: i64) -> Result<i64, QueueError> {
+        queue.heartbeat(self, lease_ms, now).await
+    }
+    async fn give_back(&self, queue: &Queue) -> Result<(), QueueError> {
+        queue.release(self).await
+    }
+    fn describe(&self) -> String {
+        format!("job {}", self.id)
+    }
+}
+
+impl Lease for ClaimedSimulation {
+    async fn renew(&self, queue: &Queue, lease_ms: i64, now: i64) -> Result<i64, QueueError> {
+        queue.heartbeat_simulation(self, lease_ms, now).await
+    }
+    async fn give_back(&self, queue: &Queue) -> Result<(), QueueError> {
+        queue.release_simulation(self).await
+    }
+    fn describe(&self) -> String {
+        format!("simulation {}", self.id)
+    }
+}
+
+fn is_lost(error: &QueueError) -> bool {
+    matches!(error, QueueError::LeaseLost { .. } | QueueError::SimulationLeaseLost { .. })
+}
+
+/// How supervised work ended: its result, or a report of a lost or released lease.
+enum Supervised<T> {
+    Finished(Result<T, String>),
+    Ended(PoolReport),
+}
+
+/// Runs `work` on a blocking thread while renewing `lease` every lease/3; on shutdown the
+/// work may finish within the grace period, else its lease is given back.
+async fn supervise<T, L>(
+    context: &Context,
+    lease: &L,
+    work: impl FnOnce() -> Result<T, String> + Send + 'static,
+    stopped: &mut watch::Receiver<bool>,
+) -> Supervised<T>
+where
+    T: Send + 'static,
+    L: Lease,
+{
     let lease_ms = i64::try_from(context.config.lease.as_millis()).unwrap_or(i64::MAX);
+    let mut work = tokio::task::spawn_blocking(work);
+    let mut beat = tokio::time::interval(context.config.lease / 3);
+    beat.tick().await;
+    let mut deadline: Option<Instant> = None;
+    loop {
+        tokio::select! {
+            joined = &mut work => {
+                return Supervised::Finished(joined.unwrap_or_else(|panic| Err(format!("the job panicked: {panic}"))));
+            }
+            _ = beat.tick() => match lease.renew(&context.queue, lease_ms, now_millis()).await {
+                Ok(_) => {}
+                Err(error) if is_lost(&error) => return Supervised::Ended(PoolReport { lost: 1, ..Default::default() }),
+                Err(error) => tracing::warn!("heartbeat of {} failed: {error}", lease.describe()),
+            },
+            _ = stopped.changed(), if deadline.is_none() => {
+                deadline = Some(Instant::now() + context.config.shutdown_grace);
+            }
+            _ = tokio::time::sleep_until(deadline.unwrap_or_else(Instant::now)), if deadline.is_some() => {
+                return Supervised::Ended(match lease.give_back(&context.queue).await {
+                    Ok(()) => PoolReport { released: 1, ..Default::default() },
+                    Err(error) => {
+                        tracing::warn!("could not release {}: {error}", lease.describe());
+                        PoolReport { lost: 1, ..Default::default() }
+                    }
+                });
+            }
+        }
+    }
+}
+
+/// The pool's report for storing an outcome (`failed` says which way it went).
+fn stored_report(stored: Result<(), QueueError>, failed: bool, lease: &impl Lease) -> PoolReport {
+    match stored {
+        Ok(()) if failed => PoolReport { failed: 1, ..Default::default() },
+        Ok(()) => PoolReport { completed: 1, ..Default::default() },
+        Err(error) => {
+            if !is_lost(&error) {
+                tracing::warn!("could not store the outcome of {}: {error}", lease.describe());
+            }
+            PoolReport { lost: 1, ..Default::default() }
+        }
+    }
+}
+
+async fn run_job(context: &Arc<Context>, job: ClaimedJob, stopped: &mut watch::Receiver<bool>) -> PoolReport {
     let result = match prepare(context, &job).await {
         Err(error) => Err(error),
         Ok((inputs, outcomes)) => {
-            let mut work = {
-                let context = context.clone();
-                let job = job.clone();
-                tokio::task::spawn_blocking(move || execute(context.pipeline.as_ref(), &job, &inputs, &outcomes))
-            };
-            let mut beat = tokio::time::interval(context.config.lease / 3);
-            beat.tick().await;
-            let mut deadline: Option<Instant> = None;
-            loop {
-                tokio::select! {
-                    joined = &mut work => {
-                        break joined.unwrap_or_else(|panic| Err(format!("the job panicked: {panic}")));
-                    }
-                    _ = beat.tick() => match context.queue.heartbeat(&job, lease_ms, now_millis()).await {
-                        Ok(_) => {}
-                        Err(QueueError::LeaseLost { .. }) => return PoolReport { lost: 1, ..Default::default() },
-                        Err(error) => tracing::warn!("heartbeat of job {} failed: {error}", job.id),
-                    },
-                    _ = stopped.changed(), if deadline.is_none() => {
-                        deadline = Some(Instant::now() + context.config.shutdown_grace);
-                    }
-                    _ = tokio::time::sleep_until(deadline.unwrap_or_else(Instant::now)), if deadline.is_some() => {
-                        return match context.queue.release(&job).await {
-                            Ok(()) => PoolReport { released: 1, ..Default::default() },
-                            Err(error) => {
-                                tracing::warn!("could not release job {}: {error}", job.id);
-                                PoolReport { lost: 1, ..Default::default() }
-                            }
-                        };
-                    }
-                }
+            let pipeline = context.pipeline.clone();
+            let claimed = job.clone();
+            let work = move || execute(pipeline.as_ref(), &claimed, &inputs, &outcomes);
+            match supervise(context, &job, work, stopped).await {
+                Supervised::Finished(result) => result,
+                Supervised::Ended(report) => return report,
             }
         }
     };
     let now = now_millis();
+    let failed = result.is_err();
     let stored = match result {
-        Ok(output) => {
-            context.queue.complete(&job, output, now).await.map(|()| PoolReport { completed: 1, ..Default::default() })
-        }
-        Err(error) => {
-            context.queue.fail(&job, &error, now).await.map(|()| PoolReport { failed: 1, ..Default::default() })
+        Ok(output) => context.queue.complete(&job, output, now).await,
+        Err(error) => context.queue.fail(&job, &error, now).await,
+    };
+    stored_report(stored, failed, &job)
+}
+
+/// The stored boundary meshes a simulation reads, from its material's artifacts.
+async fn boundary_meshes(context: &Context, simulation: &ClaimedSimulation) -> Result<[Vec<u8>; 2], String> {
+    let mut meshes = [Vec::new(), Vec::new()];
+    for (mesh, name) in meshes.iter_mut().zip(BOUNDARY_FILES) {
+        *mesh = context
+            .queue
+            .artifact(&simulation.material_id, name)
+            .await
+            .map_err(|e| e.to_string())?
+            .ok_or_else(|| format!("material {} has no {name}", simulation.material_id))?
+            .body;
+    }
+    Ok(meshes)
+}
+
+async fn run_simulation_job(
+    context: &Arc<Context>,
+    simulation: ClaimedSimulation,
+    stopped: &mut watch::Receiver<bool>,
+) -> PoolReport {
+    let result = match boundary_meshes(context, &simulation).await {
+        Err(error) => Err(error),
+        Ok([stretch, bend]) => {
+            let scenario = simulation.scenario.clone();
+            let work = move || run_simulation(&scenario, &stretch, &bend);
+            match supervise(context, &simulation, work, stopped).await {
+                Supervised::Finished(result) => result,
+                Supervised::Ended(report) => return report,
+            }
         }
     };
-    stored.unwrap_or_else(|error| {
-        if !matches!(error, QueueError::LeaseLost { .. }) {
-            tracing::warn!("could not store the outcome of job {}: {error}", job.id);
-        }
-        PoolReport { lost: 1, ..Default::default() }
-    })
+    let now = now_millis();
+    let failed = result.is_err();
+    let stored = match result {
+        Ok(output) => context.queue.complete_simulation(&simulation, &output.report, &output.files, now).await,
+        Err(error) => context.queue.fail_simulation(&simulation, &error, now).await,
+    };
+    stored_report(stored, failed, &simulation)
 }

@@ -8,6 +8,7 @@ pub mod health;
 pub mod json_body;
 pub mod materials;
 pub mod routes;
+pub mod simulations;
 
 use axum::extract::DefaultBodyLimit;
 use axum::http::StatusCode;

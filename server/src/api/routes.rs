@@ -1,7 +1,7 @@
 //! The route table: the one list of (method, path, handler) that both the router and the
 //! `api.yaml` agreement test read.
 
-use super::{artifacts, health, materials, AppState};
+use super::{artifacts, health, materials, simulations, AppState};
 use axum::handler::Handler;
 use axum::http::Method;
 use axum::routing::{on, MethodFilter, MethodRouter};
@@ -59,5 +59,8 @@ pub fn route_table() -> Vec<Route> {
         route(Verb::Get, "/v1/materials/{id}/boundaries/{space}", artifacts::boundary),
         route(Verb::Get, "/v1/materials/{id}/limits", artifacts::limits),
         route(Verb::Get, "/v1/materials/{id}/limits.svg", artifacts::limits_svg),
+        route(Verb::Post, "/v1/simulations", simulations::submit),
+        route(Verb::Get, "/v1/simulations/{id}", simulations::show),
+        route(Verb::Get, "/v1/simulations/{id}/files/{name}", simulations::file),
     ]
 }

@@ -15,7 +15,7 @@
 //! [`membrane`], [`dihedral`], [`shape_operator`] (kinematics), [`regularizer`],
 //! [`strain_boundary`] (with [`distance_grid`]), [`penalty`] (energies), [`model`] (their sum),
 //! [`loads`], [`objective`], [`sparse_system`], [`newton`], [`dynamics`]
-//! (solvers), [`metrics`], [`scenario`] (a run described as data), [`bench`].
+//! (solvers), [`metrics`], [`scenario`] (a run described as data), [`scenario_input`] (its checks), [`bench`].
 
 pub mod bench;
 pub mod boundary_shapes;
@@ -33,6 +33,7 @@ pub mod penalty;
 pub mod regularizer;
 pub mod rest_state;
 pub mod scenario;
+pub mod scenario_input;
 pub mod shape_operator;
 pub mod sheet;
 pub mod sparse_system;

@@ -75,6 +75,8 @@ pub enum MaterialSource {
     Characterized { dir: String },
     /// Two OBJ files: Green strain, and curvature in 1/mm.
     Files { stretch: String, bend: String },
+    /// A material characterized by the service, by its id (`POST /v1/simulations`).
+    Stored { id: String },
 }
 
 /// Regularizer and penalty parameters.

@@ -11,7 +11,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// Claims made by this process, to make lease tokens unique.
 static CLAIMS: AtomicU64 = AtomicU64::new(0);
 
-fn new_lease_token(owner: &str, now: i64) -> String {
+pub(super) fn new_lease_token(owner: &str, now: i64) -> String {
     let claim = CLAIMS.fetch_add(1, Ordering::Relaxed);
     format!("{owner}/{now:x}/{claim:x}")
 }

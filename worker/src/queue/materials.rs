@@ -12,18 +12,27 @@ use sqlx::Row;
 use std::collections::HashMap;
 use std::fmt::Write as _;
 
-/// A material's id: the first 32 hex digits of SHA-256 over the canonical spec and sampling.
-/// `serde_json` keeps object keys sorted, so equal documents serialize to equal text.
-pub fn material_id(spec: &Value, sampling: &Value) -> String {
+/// The id of a stored document: the first 32 hex digits of SHA-256 over the canonical JSON of
+/// `documents`, newline-separated. `serde_json` keeps object keys sorted, so equal documents
+/// serialize to equal text.
+pub fn content_id(documents: &[&Value]) -> String {
     let mut hasher = Sha256::new();
-    hasher.update(spec.to_string().as_bytes());
-    hasher.update(b"\n");
-    hasher.update(sampling.to_string().as_bytes());
+    for (k, document) in documents.iter().enumerate() {
+        if k > 0 {
+            hasher.update(b"\n");
+        }
+        hasher.update(document.to_string().as_bytes());
+    }
     let digest = hasher.finalize();
     digest.iter().take(16).fold(String::new(), |mut hex, byte| {
         let _ = write!(hex, "{byte:02x}");
         hex
     })
+}
+
+/// A material's id: the [`content_id`] of its canonical spec and sampling.
+pub fn material_id(spec: &Value, sampling: &Value) -> String {
+    content_id(&[spec, sampling])
 }
 
 fn parse_json(text: &str, what: &str) -> Result<Value, QueueError> {

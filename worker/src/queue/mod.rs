@@ -1,5 +1,5 @@
 //! The job queue over the database: materials, their plan/probe/finish jobs, leases, results
-//! and artifacts.
+//! and artifacts; and shell simulations, one leased job each (`simulations`).
 //!
 //! A material moves through stages. Submission enqueues a *plan* job for stage 0. A worker that
 //! completes a plan job enqueues that stage's *probe* jobs, or a *finish* job when the pipeline
@@ -19,10 +19,11 @@ mod leases;
 mod materials;
 mod model;
 mod outcomes;
+mod simulations;
 
 pub use model::{
-    CancelOutcome, ClaimedJob, JobKind, JobOutput, MaterialState, MaterialStatus, ProbeError, Progress, StoredArtifact,
-    Submitted, PROBE_ERRORS_SHOWN,
+    CancelOutcome, ClaimedJob, ClaimedSimulation, JobKind, JobOutput, MaterialState, MaterialStatus, ProbeError,
+    Progress, SimulationState, SimulationStatus, SimulationSubmission, StoredArtifact, Submitted, PROBE_ERRORS_SHOWN,
 };
 
 use crate::db::Database;

@@ -171,3 +171,89 @@ pub struct StoredArtifact {
     pub content_type: String,
     pub body: Vec<u8>,
 }
+
+/// Where a simulation is in its life.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SimulationState {
+    Queued,
+    Running,
+    /// Report and files stored.
+    Done,
+    /// Failed after its retries; `error` says why.
+    Failed,
+}
+
+impl SimulationState {
+    /// The name stored in the database and shown by the API.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Queued => "queued",
+            Self::Running => "running",
+            Self::Done => "done",
+            Self::Failed => "failed",
+        }
+    }
+
+    /// Parses a stored name.
+    pub fn parse(text: &str) -> Result<Self, QueueError> {
+        Ok(match text {
+            "queued" => Self::Queued,
+            "running" => Self::Running,
+            "done" => Self::Done,
+            "failed" => Self::Failed,
+            other => return Err(QueueError::Corrupt(format!("simulation state {other:?}"))),
+        })
+    }
+
+    /// True for done and failed: nothing more will happen.
+    pub fn is_terminal(self) -> bool {
+        matches!(self, Self::Done | Self::Failed)
+    }
+}
+
+/// What the API shows about one simulation. Times are milliseconds since the Unix epoch.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SimulationStatus {
+    pub id: String,
+    /// The material whose boundaries the scenario uses.
+    pub material_id: String,
+    pub status: SimulationState,
+    /// Claims so far (retries after failures or lost workers included).
+    pub attempts: u32,
+    /// The last attempt's error (the reason, once failed).
+    pub error: Option<String>,
+    /// The canonical scenario.
+    pub scenario: Value,
+    /// The run's figures once done.
+    pub report: Option<Value>,
+    /// Names of the stored files (`final.obj`, `frame_NNNN.obj`).
+    pub files: Vec<String>,
+    pub created_at: i64,
+    pub updated_at: i64,
+}
+
+/// The answer to a simulation's submission.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SimulationSubmission {
+    /// Stored now (`created`) or found identical from before.
+    Stored { status: SimulationStatus, created: bool },
+    /// No material has the given id.
+    UnknownMaterial,
+    /// The material is not characterized (yet, or ever): its state.
+    MaterialNotDone(MaterialState),
+}
+
+/// A simulation held by a worker under a lease.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClaimedSimulation {
+    pub id: String,
+    pub material_id: String,
+    pub scenario: Value,
+    /// 1 for the first claim, 2 for the first retry, …
+    pub attempt: u32,
+    /// Proves the lease.
+    pub lease_token: String,
+    /// When the lease expires unless renewed (ms since the Unix epoch).
+    pub lease_expires_at: i64,
+}

@@ -1,0 +1,299 @@
+//! Shell simulations: one leased job each, without stages.
+//!
+//! A simulation row is its own job: it is claimed, renewed, released, completed and failed
+//! with the same lease rules as probe jobs (current token required, expired leases reclaimed,
+//! exponential backoff, `failed` after the last attempt with the error kept).
+
+use super::materials::content_id;
+use super::model::{ClaimedSimulation, MaterialState, SimulationState, SimulationStatus, SimulationSubmission};
+use super::{Queue, BEGIN_WRITE};
+use crate::error::QueueError;
+use crate::pipeline::Artifact;
+use serde_json::Value;
+use sqlx::sqlite::SqliteRow;
+use sqlx::Row;
+
+/// Fails the simulations whose workers died on their last attempt.
+const FAIL_EXHAUSTED: &str = "UPDATE simulations SET state = 'failed', updated_at = $1, lease_owner = NULL, \
+     lease_token = NULL, lease_expires_at = NULL, \
+     last_error = 'the worker running this simulation stopped responding (' || attempts || ' attempts)' \
+     WHERE state = 'running' AND lease_expires_at <= $1 AND attempts >= max_attempts";
+
+/// Reclaims the simulation whose lease expired first (Postgres: `FOR UPDATE SKIP LOCKED`).
+const RECLAIM_EXPIRED: &str = "UPDATE simulations SET lease_owner = $1, lease_token = $2, lease_expires_at = $3, \
+     attempts = attempts + 1, updated_at = $4 \
+     WHERE id = (SELECT id FROM simulations WHERE state = 'running' AND lease_expires_at <= $4 \
+                 AND attempts < max_attempts ORDER BY lease_expires_at LIMIT 1) \
+       AND state = 'running' AND lease_expires_at <= $4 \
+     RETURNING id, material_id, scenario, attempts";
+
+/// Claims the oldest ready queued simulation (Postgres: `FOR UPDATE SKIP LOCKED`).
+const CLAIM_QUEUED: &str = "UPDATE simulations SET state = 'running', lease_owner = $1, lease_token = $2, \
+     lease_expires_at = $3, attempts = attempts + 1, updated_at = $4 \
+     WHERE id = (SELECT id FROM simulations WHERE state = 'queued' AND available_at <= $4 \
+                 ORDER BY created_at, id LIMIT 1) \
+       AND state = 'queued' \
+     RETURNING id, material_id, scenario, attempts";
+
+fn lost(simulation: &ClaimedSimulation) -> QueueError {
+    QueueError::SimulationLeaseLost { simulation_id: simulation.id.clone() }
+}
+
+fn status_from_row(row: &SqliteRow, files: Vec<String>) -> Result<SimulationStatus, QueueError> {
+    let report: Option<String> = row.try_get("report")?;
+    let scenario: String = row.try_get("scenario")?;
+    Ok(SimulationStatus {
+        id: row.try_get("id")?,
+        material_id: row.try_get("material_id")?,
+        status: SimulationState::parse(row.try_get("state")?)?,
+        attempts: u32::try_from(row.try_get::<i64, _>("attempts")?).unwrap_or(u32::MAX),
+        error: row.try_get("last_error")?,
+        scenario: serde_json::from_str(&scenario).map_err(|e| QueueError::Corrupt(format!("scenario: {e}")))?,
+        report: report
+            .map(|text| serde_json::from_str(&text).map_err(|e| QueueError::Corrupt(format!("report: {e}"))))
+            .transpose()?,
+        files,
+        created_at: row.try_get("created_at")?,
+        updated_at: row.try_get("updated_at")?,
+    })
+}
+
+impl Queue {
+    /// Stores a simulation of the (already validated, canonical) `scenario` over the boundaries
+    /// of material `material_id`, which must be done. An identical earlier submission is
+    /// returned instead.
+    pub async fn submit_simulation(
+        &self,
+        scenario: &Value,
+        material_id: &str,
+        now: i64,
+    ) -> Result<SimulationSubmission, QueueError> {
+        let id = content_id(&[scenario]);
+        let mut tx = self.db.writer().begin_with(BEGIN_WRITE).await?;
+        let material: Option<String> = sqlx::query_scalar("SELECT status FROM materials WHERE id = $1")
+            .bind(material_id)
+            .fetch_optional(&mut *tx)
+            .await?;
+        match material.as_deref().map(MaterialState::parse).transpose()? {
+            None => {
+                tx.rollback().await?;
+                return Ok(SimulationSubmission::UnknownMaterial);
+            }
+            Some(state) if state != MaterialState::Done => {
+                tx.rollback().await?;
+                return Ok(SimulationSubmission::MaterialNotDone(state));
+            }
+            Some(_) => {}
+        }
+        let created = sqlx::query(
+            "INSERT INTO simulations (id, scenario, material_id, state, max_attempts, available_at, created_at, \
+             updated_at) VALUES ($1, $2, $3, 'queued', $4, $5, $5, $5) ON CONFLICT (id) DO NOTHING",
+        )
+        .bind(&id)
+        .bind(scenario.to_string())
+        .bind(material_id)
+        .bind(i64::from(self.config.max_attempts))
+        .bind(now)
+        .execute(&mut *tx)
+        .await?
+        .rows_affected()
+            == 1;
+        tx.commit().await?;
+        let status = self
+            .simulation(&id)
+            .await?
+            .ok_or_else(|| QueueError::Corrupt(format!("simulation {id} vanished after its submission")))?;
+        Ok(SimulationSubmission::Stored { status, created })
+    }
+
+    /// The status of simulation `id` with the names of its stored files; `None` if unknown.
+    pub async fn simulation(&self, id: &str) -> Result<Option<SimulationStatus>, QueueError> {
+        let reader = self.db.reader();
+        let Some(row) = sqlx::query(
+            "SELECT id, material_id, scenario, state, attempts, last_error, report, created_at, updated_at \
+             FROM simulations WHERE id = $1",
+        )
+        .bind(id)
+        .fetch_optional(reader)
+        .await?
+        else {
+            return Ok(None);
+        };
+        let files = sqlx::query_scalar("SELECT name FROM simulation_files WHERE simulation_id = $1 ORDER BY name")
+            .bind(id)
+            .fetch_all(reader)
+            .await?;
+        status_from_row(&row, files).map(Some)
+    }
+
+    /// The stored file `name` of simulation `id`.
+    pub async fn simulation_file(&self, id: &str, name: &str) -> Result<Option<Artifact>, QueueError> {
+        let row = sqlx::query("SELECT content_type, body FROM simulation_files WHERE simulation_id = $1 AND name = $2")
+            .bind(id)
+            .bind(name)
+            .fetch_optional(self.db.reader())
+            .await?;
+        row.map(|row| {
+            Ok(Artifact {
+                name: name.to_owned(),
+                content_type: row.try_get("content_type")?,
+                body: row.try_get("body")?,
+            })
+        })
+        .transpose()
+    }
+
+    /// Claims one simulation for `owner` with a lease of `lease_ms`: first one whose lease
+    /// expired, else the oldest ready queued one; simulations whose workers died on their
+    /// last attempt are failed on the way.
+    pub async fn claim_simulation(
+        &self,
+        owner: &str,
+        lease_ms: i64,
+        now: i64,
+    ) -> Result<Option<ClaimedSimulation>, QueueError> {
+        let token = super::leases::new_lease_token(owner, now);
+        let expires_at = now.saturating_add(lease_ms);
+        let mut tx = self.db.writer().begin_with(BEGIN_WRITE).await?;
+        sqlx::query(FAIL_EXHAUSTED).bind(now).execute(&mut *tx).await?;
+        let mut row = None;
+        for statement in [RECLAIM_EXPIRED, CLAIM_QUEUED] {
+            row = sqlx::query(statement)
+                .bind(owner)
+                .bind(&token)
+                .bind(expires_at)
+                .bind(now)
+                .fetch_optional(&mut *tx)
+                .await?;
+            if row.is_some() {
+                break;
+            }
+        }
+        tx.commit().await?;
+        let Some(row) = row else { return Ok(None) };
+        let scenario: String = row.try_get("scenario")?;
+        let attempts: i64 = row.try_get("attempts")?;
+        Ok(Some(ClaimedSimulation {
+            id: row.try_get("id")?,
+            material_id: row.try_get("material_id")?,
+            scenario: serde_json::from_str(&scenario).map_err(|e| QueueError::Corrupt(format!("scenario: {e}")))?,
+            attempt: u32::try_from(attempts).map_err(|_| QueueError::Corrupt(format!("attempts {attempts}")))?,
+            lease_token: token,
+            lease_expires_at: expires_at,
+        }))
+    }
+
+    /// Renews the lease of `simulation` until `now + lease_ms`; returns the new expiry.
+    pub async fn heartbeat_simulation(
+        &self,
+        simulation: &ClaimedSimulation,
+        lease_ms: i64,
+        now: i64,
+    ) -> Result<i64, QueueError> {
+        let expires_at = now.saturating_add(lease_ms);
+        let renewed = sqlx::query(
+            "UPDATE simulations SET lease_expires_at = $1 WHERE id = $2 AND lease_token = $3 AND state = 'running'",
+        )
+        .bind(expires_at)
+        .bind(&simulation.id)
+        .bind(&simulation.lease_token)
+        .execute(self.db.writer())
+        .await?
+        .rows_affected();
+        if renewed == 1 {
+            Ok(expires_at)
+        } else {
+            Err(lost(simulation))
+        }
+    }
+
+    /// Gives `simulation` back without counting the attempt (a worker shutting down).
+    pub async fn release_simulation(&self, simulation: &ClaimedSimulation) -> Result<(), QueueError> {
+        let released = sqlx::query(
+            "UPDATE simulations SET state = 'queued', attempts = attempts - 1, lease_owner = NULL, \
+             lease_token = NULL, lease_expires_at = NULL WHERE id = $1 AND lease_token = $2 AND state = 'running'",
+        )
+        .bind(&simulation.id)
+        .bind(&simulation.lease_token)
+        .execute(self.db.writer())
+        .await?
+        .rows_affected();
+        if released == 1 {
+            Ok(())
+        } else {
+            Err(lost(simulation))
+        }
+    }
+
+    /// Stores the report and files of `simulation` and marks it done, if the caller still
+    /// holds its lease; all in one transaction.
+    pub async fn complete_simulation(
+        &self,
+        simulation: &ClaimedSimulation,
+        report: &Value,
+        files: &[Artifact],
+        now: i64,
+    ) -> Result<(), QueueError> {
+        let mut tx = self.db.writer().begin_with(BEGIN_WRITE).await?;
+        let taken = sqlx::query(
+            "UPDATE simulations SET state = 'done', report = $1, last_error = NULL, lease_owner = NULL, \
+             lease_token = NULL, lease_expires_at = NULL, updated_at = $2 \
+             WHERE id = $3 AND lease_token = $4 AND state = 'running'",
+        )
+        .bind(report.to_string())
+        .bind(now)
+        .bind(&simulation.id)
+        .bind(&simulation.lease_token)
+        .execute(&mut *tx)
+        .await?
+        .rows_affected();
+        if taken != 1 {
+            tx.rollback().await?;
+            return Err(lost(simulation));
+        }
+        for file in files {
+            sqlx::query(
+                "INSERT INTO simulation_files (simulation_id, name, content_type, body) VALUES ($1, $2, $3, $4) \
+                 ON CONFLICT (simulation_id, name) DO UPDATE SET content_type = excluded.content_type, \
+                 body = excluded.body",
+            )
+            .bind(&simulation.id)
+            .bind(&file.name)
+            .bind(&file.content_type)
+            .bind(&file.body)
+            .execute(&mut *tx)
+            .await?;
+        }
+        tx.commit().await?;
+        Ok(())
+    }
+
+    /// Records a failed attempt of `simulation`: queued again after the backoff, or failed for
+    /// good with `error` kept after its last attempt.
+    pub async fn fail_simulation(
+        &self,
+        simulation: &ClaimedSimulation,
+        error: &str,
+        now: i64,
+    ) -> Result<(), QueueError> {
+        let retry_at = now.saturating_add(self.config.backoff_ms(simulation.attempt));
+        let updated = sqlx::query(
+            "UPDATE simulations SET state = CASE WHEN attempts >= max_attempts THEN 'failed' ELSE 'queued' END, \
+             available_at = $1, last_error = $2, lease_owner = NULL, lease_token = NULL, lease_expires_at = NULL, \
+             updated_at = $3 WHERE id = $4 AND lease_token = $5 AND state = 'running'",
+        )
+        .bind(retry_at)
+        .bind(error)
+        .bind(now)
+        .bind(&simulation.id)
+        .bind(&simulation.lease_token)
+        .execute(self.db.writer())
+        .await?
+        .rows_affected();
+        if updated == 1 {
+            Ok(())
+        } else {
+            Err(lost(simulation))
+        }
+    }
+}
