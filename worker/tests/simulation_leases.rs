@@ -76,7 +76,7 @@ async fn simulations_are_leased_reclaimed_and_failed_like_jobs() {
     assert!(queue.claim_simulation("a", LEASE, 3_109).await.unwrap().is_none(), "backing off");
     let retry = queue.claim_simulation("a", LEASE, 3_110).await.unwrap().unwrap();
     let file = Artifact { name: "final.obj".into(), content_type: "model/obj".into(), body: b"v 0 0 0\n".to_vec() };
-    queue.complete_simulation(&retry, &json!({"iterations": 3}), &[file.clone()], 3_200).await.unwrap();
+    queue.complete_simulation(&retry, &json!({"iterations": 3}), std::slice::from_ref(&file), 3_200).await.unwrap();
     let done = queue.simulation(&status.id).await.unwrap().unwrap();
     assert_eq!(
         (done.status, done.report, done.files),
