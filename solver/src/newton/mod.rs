@@ -34,6 +34,13 @@ pub trait Objective {
     fn retract(&mut self, _q: &DVector<f64>) -> Option<DVector<f64>> {
         None
     }
+    /// Dimensionless equilibrium residual at `q` with (clamp-zeroed) `gradient`: how far
+    /// the state is from balancing its loads, 1 meaning an imbalance as large as the loads
+    /// themselves. `None`: the objective has no force-residual stopping rule and the
+    /// step/decrement rule applies.
+    fn force_residual(&self, _q: &DVector<f64>, _gradient: &DVector<f64>) -> Option<f64> {
+        None
+    }
     /// Dofs held fixed (clamps).
     fn fixed(&self) -> Vec<bool> {
         vec![false; self.dofs()]
@@ -52,11 +59,15 @@ pub struct NewtonSettings {
     pub armijo: f64,
     /// Smallest line-search step before the solve is declared stalled.
     pub min_step: f64,
+    /// For objectives with a force residual ([`Objective::force_residual`]): stop when it is
+    /// at most this (dimensionless); the step and decrement rules then do not apply, so a
+    /// converged state is a measured equilibrium, not merely a stalled creep.
+    pub force_tolerance: f64,
 }
 
 impl Default for NewtonSettings {
     fn default() -> Self {
-        Self { max_iterations: 1000, step_tolerance: 1e-4, decrement_tolerance: 1e-8, armijo: 1e-6, min_step: 1e-12 }
+        Self { max_iterations: 1000, step_tolerance: 1e-4, decrement_tolerance: 1e-8, armijo: 1e-6, min_step: 1e-12, force_tolerance: 1e-2 }
     }
 }
 
@@ -80,7 +91,35 @@ pub struct NewtonReport {
     pub energy_history: Vec<f64>,
     /// Final scaled step norm (mm).
     pub last_step: f64,
+    /// Final equilibrium residual ([`Objective::force_residual`]), NaN without one.
+    pub residual: f64,
     pub seconds: f64,
+    /// What each accepted or rejected iteration did, in order (for diagnosis).
+    #[serde(skip)]
+    pub trace: Vec<IterationRecord>,
+}
+
+/// One Newton iteration, for diagnosing slow convergence.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IterationRecord {
+    /// Energy at the start of the iteration (N·mm).
+    pub energy: f64,
+    /// Newton decrement `−g·d` (N·mm).
+    pub decrement: f64,
+    /// Scaled step ∞-norm (mm).
+    pub step: f64,
+    /// Dof with the largest scaled step.
+    pub largest_dof: usize,
+    /// Levenberg–Marquardt damping used for the step (N/mm).
+    pub damping: f64,
+    /// Fraction of the step CCD certifies (`max_step`, ≤ 1).
+    pub ccd_fraction: f64,
+    /// Accepted line-search fraction of the step (0: none accepted).
+    pub alpha: f64,
+    /// Whether the accepted point is the retracted (rigid) one.
+    pub retracted: bool,
+    /// Equilibrium residual ([`Objective::force_residual`]) at the start, NaN without one.
+    pub residual: f64,
 }
 
 /// Minimizes `objective` from `q` (modified in place).
@@ -96,7 +135,9 @@ pub fn minimize(objective: &mut dyn Objective, q: &mut DVector<f64>, settings: &
     let metric: DVector<f64> = scales.map(|s| s * s);
     let mut damping = 0.0_f64;
     let mut history = Vec::new();
+    let mut trace = Vec::new();
     let mut last_step = f64::INFINITY;
+    let mut last_residual = f64::NAN;
     let mut termination = Termination::MaxIterations;
     let mut iterations = 0;
     while iterations < settings.max_iterations {
@@ -110,15 +151,36 @@ pub fn minimize(objective: &mut dyn Objective, q: &mut DVector<f64>, settings: &
             hessian.column_mut(i).fill(0.0);
             hessian[(i, i)] = 1.0;
         }
+        let residual = objective.force_residual(q, &gradient).unwrap_or(f64::NAN);
         let step = solve_damped(&hessian, &gradient, &metric, &mut damping);
         last_step = step.iter().zip(scales.iter()).map(|(d, s)| (d * s).abs()).fold(0.0, f64::max);
         let descent = gradient.dot(&step);
-        if last_step < settings.step_tolerance || -descent < settings.decrement_tolerance {
+        last_residual = residual;
+        let converged = if residual.is_nan() {
+            last_step < settings.step_tolerance || -descent < settings.decrement_tolerance
+        } else {
+            residual <= settings.force_tolerance
+        };
+        if converged {
             termination = Termination::Converged;
             break;
         }
         iterations += 1;
-        let mut alpha = objective.max_step(q, &step).min(1.0);
+        let largest_dof =
+            (0..n).max_by(|&a, &b| (step[a] * scales[a]).abs().total_cmp(&(step[b] * scales[b]).abs())).unwrap_or(0);
+        let ccd_fraction = objective.max_step(q, &step).min(1.0);
+        let mut alpha = ccd_fraction;
+        let mut record = IterationRecord {
+            energy,
+            decrement: -descent,
+            step: last_step,
+            largest_dof,
+            damping,
+            ccd_fraction,
+            alpha: 0.0,
+            retracted: false,
+            residual,
+        };
         let mut accepted = None;
         while alpha > settings.min_step {
             let mut trial = &*q + alpha * &step;
@@ -130,15 +192,20 @@ pub fn minimize(objective: &mut dyn Objective, q: &mut DVector<f64>, settings: &
                     let retracted_energy = objective.energy(&retracted);
                     if retracted_energy < trial_energy {
                         (trial, trial_energy) = (retracted, retracted_energy);
+                        record.retracted = true;
+                    } else {
+                        record.retracted = false;
                     }
                 }
             }
             if trial_energy <= energy + settings.armijo * alpha * descent {
+                record.alpha = alpha;
                 accepted = Some((trial, trial_energy));
                 break;
             }
             alpha *= 0.5;
         }
+        trace.push(record);
         match accepted {
             Some((trial, trial_energy)) => {
                 *q = trial;
@@ -171,7 +238,9 @@ pub fn minimize(objective: &mut dyn Objective, q: &mut DVector<f64>, settings: &
         energy: *history.last().unwrap_or(&f64::NAN),
         energy_history: history,
         last_step,
+        residual: last_residual,
         seconds: start.elapsed().as_secs_f64(),
+        trace,
     }
 }
 

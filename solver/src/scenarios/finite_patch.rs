@@ -5,7 +5,7 @@ use super::objective::{ExtraEnergy, ScenarioObjective};
 use super::tiling::all_pairs;
 use super::SolveStats;
 use crate::bodies::affine::{self, DOFS_PER_BODY};
-use crate::newton::{minimize, NewtonSettings};
+use crate::newton::{minimize, NewtonSettings, Objective};
 use crate::system::{Body, ContactParams, ContactSystem, Copy};
 use nalgebra::{DMatrix, DVector, Vector3};
 use std::time::Instant;
@@ -93,17 +93,124 @@ pub fn solve_patch(
     for &d in &loads.fixed_dofs {
         fixed[d] = true;
     }
+    let carried = carried_forces(&system, loads);
+    let free_bodies = (0..system.bodies.len()).map(|b| !loads.clamped.contains(&b)).collect();
     let loads_potential = LoadPotential { gradient };
-    let mut objective = ScenarioObjective {
-        system: &system,
-        targets: Vec::new(),
-        extra: &loads_potential,
-        fixed,
-        extra_scales: Vec::new(),
+    let mut objective = PatchObjective {
+        inner: ScenarioObjective {
+            system: &system,
+            targets: Vec::new(),
+            extra: &loads_potential,
+            fixed,
+            extra_scales: Vec::new(),
+        },
+        carried,
+        free_bodies,
+        iterate: DVector::zeros(n),
     };
     let mut q = system.rest_dofs();
     let report = minimize(&mut objective, &mut q, settings);
     let centers = (0..system.bodies.len()).map(|b| affine::translation(system.body_dofs(&q, b))).collect();
     let stats = SolveStats::finish(vec![report], &system, &q, start);
     PatchResult { centers, dofs: q, stats }
+}
+
+/// Per body, the force it carries: its weight plus the magnitude of the point loads on it (N).
+fn carried_forces(system: &ContactSystem, loads: &PatchLoads) -> Vec<f64> {
+    (0..system.bodies.len())
+        .map(|b| {
+            let weight = loads.density * system.bodies[b].shape.volume * loads.gravity.norm();
+            let applied: f64 = loads.point_loads.iter().filter(|(l, _)| *l == b).map(|(_, f)| f.norm()).sum();
+            weight + applied
+        })
+        .collect()
+}
+
+/// The rigid-body equilibrium residual of the free bodies at `q`: the largest, over bodies,
+/// of the net force `‖∂E/∂p‖` over the force the body carries `F_b` ([`carried_forces`]) and
+/// the net torque `‖τ‖` over `F_b·ℓ_b` (ℓ_b: the body's size, mm). The torque is the energy's
+/// rate under a rigid rotation of the body, `τ_k = ⟨∂E/∂A, [e_k]×A⟩` (Lan et al. 2022: the
+/// rotations of an affine body are `δA = [ω]×A`); the symmetric rest of `∂E/∂A` only strains
+/// the body against its stiff orthogonality potential and is not a rigid-body imbalance.
+pub fn rigid_residual(
+    system: &ContactSystem,
+    q: &DVector<f64>,
+    gradient: &DVector<f64>,
+    carried: &[f64],
+    free: &[bool],
+) -> f64 {
+    let mut worst = 0.0_f64;
+    for (b, body) in system.bodies.iter().enumerate().filter(|(b, _)| free[*b]) {
+        let g = gradient.as_slice();
+        let force = affine::translation(&g[DOFS_PER_BODY * b..]).norm();
+        let a = affine::linear_part(system.body_dofs(q, b));
+        let g_a = affine::linear_part(&g[DOFS_PER_BODY * b..]);
+        let torque = Vector3::from_fn(|k, _| {
+            let axis = Vector3::ith(k, 1.0);
+            g_a.dot(&(axis.cross_matrix() * a))
+        });
+        let size = body.rest_offsets.iter().map(|x| x.norm()).fold(0.0, f64::max);
+        worst = worst.max(force / carried[b]).max(torque.norm() / (carried[b] * size));
+    }
+    worst
+}
+
+/// The patch energy with the force-residual stopping rule of [`carried_forces`].
+struct PatchObjective<'a> {
+    inner: ScenarioObjective<'a>,
+    /// Per body, the force it carries (N).
+    carried: Vec<f64>,
+    /// Per body, whether it is free (not clamped).
+    free_bodies: Vec<bool>,
+    /// The iterate of the current Newton iteration (where the line search starts).
+    iterate: DVector<f64>,
+}
+
+impl Objective for PatchObjective<'_> {
+    fn dofs(&self) -> usize {
+        self.inner.dofs()
+    }
+    fn energy(&mut self, q: &DVector<f64>) -> f64 {
+        self.inner.energy(q)
+    }
+    fn energy_gradient_hessian(&mut self, q: &DVector<f64>) -> (f64, DVector<f64>, DMatrix<f64>) {
+        self.iterate = q.clone();
+        self.inner.energy_gradient_hessian(q)
+    }
+    fn max_step(&mut self, q: &DVector<f64>, dq: &DVector<f64>) -> f64 {
+        self.inner.max_step(q, dq)
+    }
+    fn dof_scales(&self) -> DVector<f64> {
+        self.inner.dof_scales()
+    }
+    fn retract(&mut self, q: &DVector<f64>) -> Option<DVector<f64>> {
+        Some(rotate_steps(self.inner.system, &self.iterate, q, &self.free_bodies))
+    }
+    fn force_residual(&self, q: &DVector<f64>, gradient: &DVector<f64>) -> Option<f64> {
+        Some(rigid_residual(self.inner.system, q, gradient, &self.carried, &self.free_bodies))
+    }
+    fn fixed(&self) -> Vec<bool> {
+        self.inner.fixed()
+    }
+}
+
+/// `trial` with each free body's step from `base` taken as a rotation: the step of the
+/// linear part `δA = A_t − A_b` splits into an infinitesimal rotation `Ω·A_b` (Ω the skew
+/// part of `δA·A_b⁻¹`) and a rest, and the rotation is applied exactly, `A = exp(Ω)·A_b +
+/// (δA − Ω·A_b)`. A straight step rotates a body by stretching it, which the orthogonality
+/// potential penalizes to fourth order in the angle (Lan et al. 2022, eq. 9); the exponential
+/// map keeps a rotating body rigid while keeping the strain the step asks for.
+fn rotate_steps(system: &ContactSystem, base: &DVector<f64>, trial: &DVector<f64>, free: &[bool]) -> DVector<f64> {
+    let mut rotated = trial.clone();
+    for b in (0..system.bodies.len()).filter(|&b| free[b]) {
+        let a_base = affine::linear_part(system.body_dofs(base, b));
+        let Some(inverse) = a_base.try_inverse() else { continue };
+        let step = affine::linear_part(system.body_dofs(trial, b)) - a_base;
+        let w = step * inverse;
+        let omega = 0.5 * (w - w.transpose());
+        let axis_angle = Vector3::new(omega[(2, 1)], omega[(0, 2)], omega[(1, 0)]);
+        let exact = nalgebra::Rotation3::new(axis_angle).into_inner() * a_base + (step - omega * a_base);
+        rotated.rows_mut(DOFS_PER_BODY * b + 3, 9).copy_from_slice(exact.as_slice());
+    }
+    rotated
 }
