@@ -97,12 +97,13 @@ pub fn run(material_path: &Path, repeats: usize) -> Result<(), String> {
     };
     let result = solve_patch(bodies, &loads, settings.contact.clone(), &settings.newton());
     println!(
-        "finite patch: {} elements ({} clamped), 0.5 N point load: {:.2} s, {} Newton iterations, {}, loaded element moved {:.3} mm, {} interpenetrating pairs",
+        "finite patch: {} elements ({} clamped), 0.5 N point load: {:.2} s, {} Newton iterations, {} (residual {:.1e}: largest net force or torque on a free body over its weight and load), loaded element moved {:.3} mm, {} interpenetrating pairs",
         count,
         clamped.len(),
         result.stats.seconds,
         result.stats.newton_iterations,
         if result.stats.converged { "converged" } else { "NOT converged" },
+        result.residual,
         (result.centers[loaded] - rest).norm(),
         result.stats.intersecting_pairs
     );

@@ -67,7 +67,14 @@ pub struct NewtonSettings {
 
 impl Default for NewtonSettings {
     fn default() -> Self {
-        Self { max_iterations: 1000, step_tolerance: 1e-4, decrement_tolerance: 1e-8, armijo: 1e-6, min_step: 1e-12, force_tolerance: 1e-2 }
+        Self {
+            max_iterations: 1000,
+            step_tolerance: 1e-4,
+            decrement_tolerance: 1e-8,
+            armijo: 1e-6,
+            min_step: 1e-12,
+            force_tolerance: 1e-2,
+        }
     }
 }
 

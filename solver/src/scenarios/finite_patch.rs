@@ -44,6 +44,10 @@ pub struct PatchResult {
     pub centers: Vec<Vector3<f64>>,
     #[serde(skip)]
     pub dofs: DVector<f64>,
+    /// Rigid-body equilibrium residual at the end ([`rigid_residual`]): the largest net force
+    /// (torque) on a free body over the force (moment) it carries; `converged` means ≤ the
+    /// Newton settings' `force_tolerance`. NaN when nothing is loaded.
+    pub residual: f64,
     pub stats: SolveStats,
 }
 
@@ -110,20 +114,29 @@ pub fn solve_patch(
     };
     let mut q = system.rest_dofs();
     let report = minimize(&mut objective, &mut q, settings);
+    let (_, mut final_gradient, _) = objective.energy_gradient_hessian(&q);
+    for (g, _) in final_gradient.iter_mut().zip(objective.fixed()).filter(|(_, fixed)| *fixed) {
+        *g = 0.0;
+    }
+    let residual = objective.force_residual(&q, &final_gradient).unwrap_or(f64::NAN);
     let centers = (0..system.bodies.len()).map(|b| affine::translation(system.body_dofs(&q, b))).collect();
     let stats = SolveStats::finish(vec![report], &system, &q, start);
-    PatchResult { centers, dofs: q, stats }
+    PatchResult { centers, dofs: q, residual, stats }
 }
 
-/// Per body, the force it carries: its weight plus the magnitude of the point loads on it (N).
-fn carried_forces(system: &ContactSystem, loads: &PatchLoads) -> Vec<f64> {
-    (0..system.bodies.len())
+/// Per body, the force it carries (N): its weight plus the magnitude of the point loads on
+/// it; a body that carries nothing is judged against the smallest force another body carries.
+/// `None` when nothing is loaded at all (no force scale to judge a residual against).
+fn carried_forces(system: &ContactSystem, loads: &PatchLoads) -> Option<Vec<f64>> {
+    let own: Vec<f64> = (0..system.bodies.len())
         .map(|b| {
             let weight = loads.density * system.bodies[b].shape.volume * loads.gravity.norm();
             let applied: f64 = loads.point_loads.iter().filter(|(l, _)| *l == b).map(|(_, f)| f.norm()).sum();
             weight + applied
         })
-        .collect()
+        .collect();
+    let smallest = own.iter().copied().filter(|&f| f > 0.0).fold(f64::INFINITY, f64::min);
+    smallest.is_finite().then(|| own.iter().map(|&f| if f > 0.0 { f } else { smallest }).collect())
 }
 
 /// The rigid-body equilibrium residual of the free bodies at `q`: the largest, over bodies,
@@ -158,8 +171,8 @@ pub fn rigid_residual(
 /// The patch energy with the force-residual stopping rule of [`carried_forces`].
 struct PatchObjective<'a> {
     inner: ScenarioObjective<'a>,
-    /// Per body, the force it carries (N).
-    carried: Vec<f64>,
+    /// Per body, the force it carries (N); `None`: nothing is loaded.
+    carried: Option<Vec<f64>>,
     /// Per body, whether it is free (not clamped).
     free_bodies: Vec<bool>,
     /// The iterate of the current Newton iteration (where the line search starts).
@@ -187,7 +200,8 @@ impl Objective for PatchObjective<'_> {
         Some(rotate_steps(self.inner.system, &self.iterate, q, &self.free_bodies))
     }
     fn force_residual(&self, q: &DVector<f64>, gradient: &DVector<f64>) -> Option<f64> {
-        Some(rigid_residual(self.inner.system, q, gradient, &self.carried, &self.free_bodies))
+        let carried = self.carried.as_ref()?;
+        Some(rigid_residual(self.inner.system, q, gradient, carried, &self.free_bodies))
     }
     fn fixed(&self) -> Vec<bool> {
         self.inner.fixed()
@@ -213,4 +227,83 @@ fn rotate_steps(system: &ContactSystem, base: &DVector<f64>, trial: &DVector<f64
         rotated.rows_mut(DOFS_PER_BODY * b + 3, 9).copy_from_slice(exact.as_slice());
     }
     rotated
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Matrix3, Rotation3};
+    use std::sync::Arc;
+
+    fn one_ring() -> ContactSystem {
+        let shape = crate::geometry::torus(2.5, 0.5, crate::geometry::default_torus_segments(2.5, 0.5)).unwrap();
+        let body = Body::placed(Arc::new(shape), &Vector3::new(1.0, 2.0, 3.0), &Matrix3::identity());
+        patch_system(vec![body], ContactParams::default())
+    }
+
+    fn with_linear_part(system: &ContactSystem, a: &Matrix3<f64>) -> DVector<f64> {
+        let mut q = system.rest_dofs();
+        q.rows_mut(3, 9).copy_from_slice(a.as_slice());
+        q
+    }
+
+    #[test]
+    fn a_straight_rotation_step_becomes_an_exact_rotation() {
+        let system = one_ring();
+        let base_rotation = Rotation3::from_euler_angles(0.3, -0.2, 0.9).into_inner();
+        let base = with_linear_part(&system, &base_rotation);
+        let omega = Vector3::new(0.4, -0.3, 0.2);
+        // The straight step of an infinitesimal rotation: δA = [ω]×·A.
+        let trial = with_linear_part(&system, &(base_rotation + omega.cross_matrix() * base_rotation));
+        let rotated = rotate_steps(&system, &base, &trial, &[true]);
+        let expected = Rotation3::new(omega).into_inner() * base_rotation;
+        let a = affine::linear_part(system.body_dofs(&rotated, 0));
+        assert!((a - expected).norm() < 1e-12, "{a} vs {expected}");
+        assert!((a.transpose() * a - Matrix3::identity()).norm() < 1e-12);
+        assert_eq!(rotated.rows(0, 3), trial.rows(0, 3), "translations are untouched");
+    }
+
+    #[test]
+    fn a_stretch_step_and_a_clamped_body_are_left_as_they_are() {
+        let system = one_ring();
+        let base = system.rest_dofs();
+        let stretch = Matrix3::new(1.01, 0.002, 0.0, 0.002, 0.99, 0.0, 0.0, 0.0, 1.0);
+        let trial = with_linear_part(&system, &stretch);
+        assert!((rotate_steps(&system, &base, &trial, &[true]) - &trial).norm() < 1e-15);
+        let twisted = with_linear_part(&system, &(Matrix3::identity() + Vector3::z().cross_matrix() * 0.3));
+        assert_eq!(rotate_steps(&system, &base, &twisted, &[false]), twisted);
+    }
+
+    #[test]
+    fn the_residual_torque_is_the_energy_rate_under_a_rigid_rotation() {
+        // A linear energy E = c·q: its gradient is c everywhere.
+        let system = one_ring();
+        let a0 = Rotation3::from_euler_angles(-0.5, 0.1, 0.7).into_inner();
+        let q = with_linear_part(&system, &a0);
+        let c = DVector::from_fn(12, |i, _| if i < 3 { 1e-9 } else { ((i * 7) % 5) as f64 - 2.0 });
+        let energy_after_turn = |axis: Vector3<f64>, angle: f64| {
+            c.dot(&with_linear_part(&system, &(Rotation3::new(axis * angle).into_inner() * a0)))
+        };
+        let h = 1e-6;
+        let torque = Vector3::from_fn(|k, _| {
+            let axis = Vector3::ith(k, 1.0);
+            (energy_after_turn(axis, h) - energy_after_turn(axis, -h)) / (2.0 * h)
+        });
+        let size = system.bodies[0].rest_offsets.iter().map(|x| x.norm()).fold(0.0, f64::max);
+        let carried = 0.25;
+        let residual = rigid_residual(&system, &q, &c, &[carried], &[true]);
+        assert!((residual - torque.norm() / (carried * size)).abs() < 1e-6 * residual, "{residual}");
+        assert_eq!(rigid_residual(&system, &q, &c, &[carried], &[false]), 0.0, "clamped bodies do not count");
+    }
+
+    #[test]
+    fn carried_forces_are_weight_plus_load_and_absent_without_any_load() {
+        let system = one_ring();
+        let loads = PatchLoads { point_loads: vec![(0, Vector3::new(0.0, 0.3, -0.4))], ..PatchLoads::default() };
+        let weight = loads.density * system.bodies[0].shape.volume * 9.81;
+        let carried = carried_forces(&system, &loads).unwrap();
+        assert!((carried[0] - (weight + 0.5)).abs() < 1e-12);
+        let unloaded = PatchLoads { gravity: Vector3::zeros(), ..PatchLoads::default() };
+        assert_eq!(carried_forces(&system, &unloaded), None);
+    }
 }
