@@ -6,7 +6,10 @@
 //! §4.4 use the same criterion in length units), or the Newton decrement `−g·d` (twice the
 //! energy the quadratic model still expects to gain) is below `decrement_tolerance`: in the
 //! slack regime bodies can creep along nearly neutral contacts for thousands of tiny steps
-//! that change nothing measurable. Every accepted step
+//! that change nothing measurable. An objective that can measure its equilibrium residual
+//! ([`Objective::force_residual`], e.g. net force and torque per body against the loads it
+//! carries) replaces both rules by `residual ≤ force_tolerance`, so its `Converged` is a
+//! measured equilibrium. Every accepted step
 //! stays within the largest step the objective certifies as intersection-free
 //! ([`Objective::max_step`]) and decreases the energy. Trial points may be retracted
 //! onto a manifold the energy prefers (Riemannian-style Newton: for affine bodies, back
