@@ -7,9 +7,8 @@
 use crate::material_file::load_material;
 use nalgebra::{DMatrix, DVector, Vector3};
 use solver::sampling::{ProbeSettings, Sign};
-use solver::scenarios::finite_patch::{solve_patch, PatchLoads};
 use solver::scenarios::periodic_cell::{cell_system, run_cell_probe, CellProbe};
-use solver::scenarios::tiling::disk_patch_bodies;
+use solver::scenarios::point_loaded_disk::PointLoadedDisk;
 use solver::scenarios::Target;
 use std::path::Path;
 use std::time::Instant;
@@ -78,24 +77,10 @@ pub fn run(material_path: &Path, repeats: usize) -> Result<(), String> {
     );
 
     // 3. A disk patch of about 61 elements, rim clamped, 0.5 N at the centre element.
-    let shortest = material.lattice[0].norm().min(material.lattice[1].norm());
-    let mut radius = shortest;
-    while disk_patch_bodies(&material, radius).len() < 61 {
-        radius += 0.05 * shortest;
-    }
-    let bodies = disk_patch_bodies(&material, radius);
-    let center = material.instances[0].position.xy();
-    let distance = |b: &solver::system::Body| (b.rest_center.xy() - center).norm();
-    let loaded = (0..bodies.len()).min_by(|&a, &b| distance(&bodies[a]).total_cmp(&distance(&bodies[b]))).unwrap();
-    let clamped: Vec<usize> = (0..bodies.len()).filter(|&b| distance(&bodies[b]) > 0.75 * radius).collect();
-    let count = bodies.len();
-    let rest = bodies[loaded].rest_center;
-    let loads = PatchLoads {
-        point_loads: vec![(loaded, Vector3::new(0.0, 0.0, -0.5))],
-        clamped: clamped.clone(),
-        ..PatchLoads::default()
-    };
-    let result = solve_patch(bodies, &loads, settings.contact.clone(), &settings.newton());
+    let disk = PointLoadedDisk::new(&material, 61, Vector3::new(0.0, 0.0, -0.5));
+    let (count, clamped, loaded) = (disk.bodies.len(), disk.loads.clamped.clone(), disk.loaded);
+    let rest = disk.bodies[loaded].rest_center;
+    let result = disk.solve(settings.contact.clone(), &settings.newton());
     println!(
         "finite patch: {} elements ({} clamped), 0.5 N point load: {:.2} s, {} Newton iterations, {} (residual {:.1e}: largest net force or torque on a free body over its weight and load), loaded element moved {:.3} mm, {} interpenetrating pairs",
         count,

@@ -1,11 +1,12 @@
 //! The `dim` service and command line: the HTTP API (`api`), and the `serve`, `worker`,
-//! `probe`, `validate`, `characterize` and `bench` commands.
+//! `probe`, `validate`, `characterize`, `simulate`, `compare` and `bench` commands.
 //! `main.rs` only parses the command line and dispatches here.
 
 pub mod api;
 pub mod bench;
 mod bench_native;
 pub mod characterize;
+pub mod compare;
 pub mod material_file;
 pub mod pipeline_choice;
 pub mod probe;

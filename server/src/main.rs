@@ -1,7 +1,7 @@
 //! The `dim` command line: parses arguments and dispatches to the command modules.
 
 use clap::{Parser, Subcommand};
-use server::{bench, characterize, probe, serve, simulate, validate, worker_command};
+use server::{bench, characterize, compare, probe, serve, simulate, validate, worker_command};
 use std::process::ExitCode;
 
 #[derive(Debug, Parser)]
@@ -21,6 +21,8 @@ enum Command {
     Characterize(characterize::CharacterizeArgs),
     /// Run a macro-scale shell scenario (JSON) and write the deformed sheet.
     Simulate(simulate::SimulateArgs),
+    /// Solve one point-loaded disk patch at both scales and compare (paper Fig. 9).
+    Compare(compare::CompareArgs),
     /// Serve the HTTP API (and run a worker pool unless --workers 0).
     Serve(serve::ServeArgs),
     /// Run a worker process on a shared queue database.
@@ -37,6 +39,7 @@ fn main() -> ExitCode {
         Command::Validate(args) => validate::run(&args),
         Command::Characterize(args) => characterize::run(&args),
         Command::Simulate(args) => simulate::run(&args),
+        Command::Compare(args) => compare::run(&args),
         Command::Serve(args) => serve::run(args),
         Command::Worker(args) => worker_command::run(args),
         Command::Bench(command) => bench::run(command),

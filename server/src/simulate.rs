@@ -23,7 +23,8 @@ pub struct SimulateArgs {
     pub out: Option<PathBuf>,
 }
 
-fn read_obj(path: &Path) -> Result<TriangleMesh, String> {
+/// Reads an OBJ file.
+pub fn read_obj(path: &Path) -> Result<TriangleMesh, String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     parse_obj(&text).map_err(|e| format!("{}: {e}", path.display()))
 }

@@ -12,6 +12,7 @@
 pub mod bodies;
 pub mod boundary;
 pub mod characterization;
+pub mod comparison;
 pub mod contact;
 pub mod geometry;
 pub mod material;

@@ -6,6 +6,7 @@ pub mod finite_patch;
 pub mod objective;
 pub mod paraboloid_patch;
 pub mod periodic_cell;
+pub mod point_loaded_disk;
 pub mod tiling;
 
 pub use objective::{ScenarioObjective, Target};

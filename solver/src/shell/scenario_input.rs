@@ -167,13 +167,18 @@ pub fn prepare_scenario(
             SheetMesh::from_mesh(&scaled)
         }
     }?;
-    let limits = MaterialLimits {
+    Ok(PreparedScenario { scenario, sheet, limits: material_limits(stretch, bend)? })
+}
+
+/// A material's limits from its boundary meshes (stretch: Green strain; bend: curvature in
+/// 1/mm, as `dim characterize` writes them).
+pub fn material_limits(stretch: &TriangleMesh, bend: &TriangleMesh) -> Result<MaterialLimits, ShellError> {
+    Ok(MaterialLimits {
         stretch: StrainBoundary::stretch_from_mesh(stretch)
             .map_err(|e| ShellError::Boundary(format!("stretch boundary: {e}")))?,
         bend: StrainBoundary::bending_from_mesh_per_mm(bend)
             .map_err(|e| ShellError::Boundary(format!("bend boundary: {e}")))?,
-    };
-    Ok(PreparedScenario { scenario, sheet, limits })
+    })
 }
 
 #[cfg(test)]
