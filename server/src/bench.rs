@@ -15,6 +15,19 @@ pub enum BenchCommand {
     Queue(QueueBenchArgs),
     /// Native-scale solver: contact evaluation, one probe, a 61-element patch.
     Native(NativeBenchArgs),
+    /// Macro-scale shell: the 217-node disk and a large sheet to static equilibrium.
+    Shell(ShellBenchArgs),
+}
+
+/// Arguments of `dim bench shell`.
+#[derive(Debug, clap::Args)]
+pub struct ShellBenchArgs {
+    /// Repeats of the 217-node disk (the median is reported).
+    #[arg(long, default_value_t = 5)]
+    pub repeats: usize,
+    /// Nodes along each side of the square sheet (100: 10,000 nodes).
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(2..=500))]
+    pub side: u64,
 }
 
 /// Arguments of `dim bench native`.
@@ -113,6 +126,7 @@ pub fn run(command: BenchCommand) -> Result<(), String> {
     let args = match command {
         BenchCommand::Queue(args) => args,
         BenchCommand::Native(args) => return crate::bench_native::run(&args.material, args.repeats),
+        BenchCommand::Shell(args) => return crate::bench_shell::run(args.repeats, args.side as usize),
     };
     let scratch = std::env::temp_dir().join(format!("dim-bench-{}-{:x}.db", std::process::id(), now_millis()));
     let path = args.db.clone().unwrap_or_else(|| scratch.display().to_string());

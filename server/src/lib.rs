@@ -5,6 +5,7 @@
 pub mod api;
 pub mod bench;
 mod bench_native;
+mod bench_shell;
 pub mod characterize;
 pub mod compare;
 pub mod material_file;
