@@ -1,6 +1,6 @@
 //! Benchmarks of the macro-scale solver (called from ignored tests that print
 //! their figures, and usable from a command line): the paper's 217-node disk
-//! under a 0.5 N point load (Fig. 9) and a 10,000-node sheet.
+//! under a 0.5 N point load (Fig. 9) and 2,500- and 10,000-node sheets.
 
 use super::boundary_shapes::ellipsoid_mesh;
 use super::model::MaterialLimits;
@@ -77,6 +77,14 @@ mod tests {
             println!("disk r = {radius} m: {report:?}");
             assert!(report.max_stretch_violation < 1e-4 && report.max_bend_violation < 1e-4);
         }
+    }
+
+    #[test]
+    #[ignore = "benchmark: run with --ignored --nocapture"]
+    fn benchmark_medium_sheet() {
+        let report = bench_large_sheet(0.1, 50).unwrap();
+        println!("2,500-node sheet: {report:?}");
+        assert!(report.max_stretch_violation < 1e-4 && report.max_bend_violation < 1e-4);
     }
 
     #[test]

@@ -35,7 +35,7 @@ pub fn simulate_dynamics(
     if !(time_step.is_finite() && time_step > 0.0) {
         return Err(ShellError::Input(format!("time_step must be positive, got {time_step}")));
     }
-    let mut system = SparseSystem::new(model.node_count(), &loads.clamped, &model.coupled_node_sets())?;
+    let mut system = SparseSystem::new(&model.sheet.nodes, &loads.clamped, &model.coupled_node_sets())?;
     let mut velocity = vec![Vector3::zeros(); x.len()];
     let mut report = DynamicsReport { iterations: 0, converged_steps: 0, energy: 0.0 };
     for step in 0..steps {

@@ -29,6 +29,7 @@ pub mod metrics;
 pub mod model;
 pub mod newton;
 pub mod objective;
+pub mod ordering;
 pub mod penalty;
 pub mod regularizer;
 pub mod rest_state;

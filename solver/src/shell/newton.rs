@@ -195,7 +195,7 @@ mod tests {
     fn converged_solutions_meet_the_force_tolerance_at_the_limit() {
         let (model, loads) = pulled_strip();
         let objective = Objective::new(&model, &loads, None);
-        let mut system = SparseSystem::new(model.node_count(), &loads.clamped, &model.coupled_node_sets()).unwrap();
+        let mut system = SparseSystem::new(&model.sheet.nodes, &loads.clamped, &model.coupled_node_sets()).unwrap();
         let mut x = model.sheet.nodes.clone();
         let settings = NewtonSettings::default();
         let report = minimize(&objective, &mut x, &mut system, &settings).unwrap();
@@ -218,7 +218,7 @@ mod tests {
     fn running_out_of_iterations_is_reported_as_not_converged() {
         let (model, loads) = pulled_strip();
         let objective = Objective::new(&model, &loads, None);
-        let mut system = SparseSystem::new(model.node_count(), &loads.clamped, &model.coupled_node_sets()).unwrap();
+        let mut system = SparseSystem::new(&model.sheet.nodes, &loads.clamped, &model.coupled_node_sets()).unwrap();
         let mut x = model.sheet.nodes.clone();
         let settings = NewtonSettings { max_iterations: 2, ..NewtonSettings::default() };
         let report = minimize(&objective, &mut x, &mut system, &settings).unwrap();

@@ -24,7 +24,7 @@ pub fn solve_static(
     x: &mut [Vector3<f64>],
     settings: &NewtonSettings,
 ) -> Result<NewtonReport, ShellError> {
-    let mut system = SparseSystem::new(model.node_count(), &loads.clamped, &model.coupled_node_sets())?;
+    let mut system = SparseSystem::new(&model.sheet.nodes, &loads.clamped, &model.coupled_node_sets())?;
     let mut total = NewtonReport { iterations: 0, converged: false, energy: 0.0 };
     for decade in (0..=CONTINUATION_DECADES).rev() {
         model.set_penalty_scale(10f64.powi(-decade));
