@@ -11,16 +11,16 @@
 //! systems are small enough that thread hand-offs cost more than they gain.
 
 use super::hessian_sink::HessianSink;
+use super::ordering::nested_dissection;
 use super::ShellError;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::solvers::LltError;
+use faer::perm::PermRef;
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, CholeskySymbolicParams, SymbolicCholesky, SymmetricOrdering,
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
-use super::ordering::nested_dissection;
-use faer::perm::PermRef;
 use nalgebra::{Matrix3, Vector3};
 
 /// A sparse symmetric matrix over free coordinates with a reusable symbolic factorization.

@@ -6,6 +6,7 @@ use super::{stage_from_db, Queue, BEGIN_WRITE};
 use crate::error::QueueError;
 use sqlx::sqlite::SqliteRow;
 use sqlx::Row;
+use sqlx::{Sqlite, Transaction};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Claims made by this process, to make lease tokens unique.
@@ -33,6 +34,26 @@ const CLAIM_QUEUED: &str = "UPDATE jobs SET state = 'running', lease_owner = $1,
        AND state = 'queued' \
      RETURNING id, material_id, kind, stage, payload, attempts";
 
+/// Runs claim `statements` (each binding owner, token, expiry, now and returning the claimed
+/// row) in order inside `tx`; the first row claimed, if any.
+pub(super) async fn first_claimed(
+    tx: &mut Transaction<'_, Sqlite>,
+    statements: [&'static str; 2],
+    owner: &str,
+    token: &str,
+    expires_at: i64,
+    now: i64,
+) -> Result<Option<SqliteRow>, QueueError> {
+    for statement in statements {
+        let row =
+            sqlx::query(statement).bind(owner).bind(token).bind(expires_at).bind(now).fetch_optional(&mut **tx).await?;
+        if row.is_some() {
+            return Ok(row);
+        }
+    }
+    Ok(None)
+}
+
 fn claimed_from_row(row: &SqliteRow, lease_token: String, lease_expires_at: i64) -> Result<ClaimedJob, QueueError> {
     let payload: String = row.try_get("payload")?;
     let attempts: i64 = row.try_get("attempts")?;
@@ -57,19 +78,7 @@ impl Queue {
         let token = new_lease_token(owner, now);
         let expires_at = now.saturating_add(lease_ms);
         let mut tx = self.db.writer().begin_with(BEGIN_WRITE).await?;
-        let mut row = None;
-        for statement in [RECLAIM_EXPIRED, CLAIM_QUEUED] {
-            row = sqlx::query(statement)
-                .bind(owner)
-                .bind(&token)
-                .bind(expires_at)
-                .bind(now)
-                .fetch_optional(&mut *tx)
-                .await?;
-            if row.is_some() {
-                break;
-            }
-        }
+        let row = first_claimed(&mut tx, [RECLAIM_EXPIRED, CLAIM_QUEUED], owner, &token, expires_at, now).await?;
         let Some(row) = row else {
             tx.rollback().await?;
             return Ok(None);

@@ -4,6 +4,7 @@
 //! with the same lease rules as probe jobs (current token required, expired leases reclaimed,
 //! exponential backoff, `failed` after the last attempt with the error kept).
 
+use super::leases::{first_claimed, new_lease_token};
 use super::materials::content_id;
 use super::model::{ClaimedSimulation, MaterialState, SimulationState, SimulationStatus, SimulationSubmission};
 use super::{Queue, BEGIN_WRITE};
@@ -152,23 +153,11 @@ impl Queue {
         lease_ms: i64,
         now: i64,
     ) -> Result<Option<ClaimedSimulation>, QueueError> {
-        let token = super::leases::new_lease_token(owner, now);
+        let token = new_lease_token(owner, now);
         let expires_at = now.saturating_add(lease_ms);
         let mut tx = self.db.writer().begin_with(BEGIN_WRITE).await?;
         sqlx::query(FAIL_EXHAUSTED).bind(now).execute(&mut *tx).await?;
-        let mut row = None;
-        for statement in [RECLAIM_EXPIRED, CLAIM_QUEUED] {
-            row = sqlx::query(statement)
-                .bind(owner)
-                .bind(&token)
-                .bind(expires_at)
-                .bind(now)
-                .fetch_optional(&mut *tx)
-                .await?;
-            if row.is_some() {
-                break;
-            }
-        }
+        let row = first_claimed(&mut tx, [RECLAIM_EXPIRED, CLAIM_QUEUED], owner, &token, expires_at, now).await?;
         tx.commit().await?;
         let Some(row) = row else { return Ok(None) };
         let scenario: String = row.try_get("scenario")?;
