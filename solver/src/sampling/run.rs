@@ -27,6 +27,10 @@ pub struct ProbeSettings {
     pub patch_radius_cells: f64,
     /// Height tie stiffness of the bending patch (N/mm per body).
     pub tie_stiffness: f64,
+    /// Stiffness K (N·mm) of the bending patch's mean-stretch tie
+    /// `½K[(λp − 1)² + (λo − 1)²]`, which keeps the patch from shrinking in-plane instead of
+    /// bending (see [`crate::scenarios::paraboloid_patch`]).
+    pub stretch_tie_stiffness: f64,
     pub newton_max_iterations: usize,
     /// Newton stopping tolerance on the scaled step (mm).
     pub step_tolerance: f64,
@@ -42,6 +46,7 @@ impl Default for ProbeSettings {
             bend_reach: 3.0,
             patch_radius_cells: 1.6,
             tie_stiffness: 10.0,
+            stretch_tie_stiffness: 1e3,
             newton_max_iterations: 1000,
             step_tolerance: 1e-4,
         }
@@ -127,6 +132,7 @@ pub fn run_probe(material: &Material, probe: &Probe, settings: &ProbeSettings) -
                 hold_principal: hold,
                 patch_radius: settings.patch_radius_cells * shortest_cell_vector(material),
                 tie_stiffness: settings.tie_stiffness,
+                stretch_tie_stiffness: settings.stretch_tie_stiffness,
             };
             let r = run_bend_probe(material, &bend, settings.contact.clone(), &newton);
             (r.curvature, r.kappa_p, r.kappa_o, r.stats)

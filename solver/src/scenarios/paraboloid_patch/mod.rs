@@ -1,0 +1,163 @@
+//! The bending test on a finite patch (paper §3.2, eq. 4).
+//!
+//! A disk patch of the tiled material is drawn toward a target surface with principal
+//! curvatures (κp, κo) along `dp`, `do` at angle θ (`C' = 0`), apex at the patch centre.
+//! The curvatures are the two extra dofs. The paper's target is the paraboloid
+//! `z = A'u² + B'v²` (κ = 2A'); here it is closed into the quadric of [`bent_surface`], with
+//! the same curvatures at the apex but exactly cylindrical under uniaxial bending, so the
+//! curvature stays uniform over the patch however far it wraps (on the paraboloid it is
+//! concentrated at the apex and a large patch folds there like a hinge). Two ties make the
+//! patch follow the surface:
+//! - each body's centre is tied to the surface along its normal by a stiff quadratic
+//!   penalty (the paper "encourages" the curvature rather than enforcing it), so element
+//!   points stay linear in the body dofs ([`surface_tie`]);
+//! - the patch's mean in-plane stretch, measured along the surface, is held at 1
+//!   ([`stretch_tie`]). Without it a patch "bends" by shrinking in-plane and reaches
+//!   curvatures tighter than one element; with it the probe measures the curvature at
+//!   which contact stops the patch from following the surface without global in-plane
+//!   strain, while bodies stay free to rotate and to rearrange locally.
+
+mod bent_surface;
+mod jet;
+mod stretch_tie;
+mod surface_tie;
+
+use super::objective::{ExtraEnergy, ScenarioObjective, Target};
+use super::tiling::{all_pairs, disk_patch_bodies};
+use super::SolveStats;
+use crate::material::Material;
+use crate::newton::{minimize, NewtonSettings};
+use crate::system::{ContactParams, ContactSystem, Copy};
+use nalgebra::{DMatrix, DVector, Vector2, Vector3};
+use std::time::Instant;
+use stretch_tie::{StretchAxis, StretchTie};
+use surface_tie::SurfaceTie;
+
+/// One bending probe: targets on the principal curvatures (1/mm) at angle θ.
+#[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
+pub struct BendProbe {
+    pub theta: f64,
+    /// Target on κp (1/mm).
+    pub principal: Target,
+    /// Target on κo (1/mm).
+    pub orthogonal: Target,
+    /// Hold κp where the first stage left it while the orthogonal target acts.
+    pub hold_principal: bool,
+    /// Patch radius (mm).
+    pub patch_radius: f64,
+    /// Stiffness k of the surface tie (N/mm per body).
+    pub tie_stiffness: f64,
+    /// Stiffness K of the mean-stretch tie `½K[(λp − 1)² + (λo − 1)²]` (N·mm).
+    pub stretch_tie_stiffness: f64,
+}
+
+/// The state a bending probe reached.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct BendResult {
+    pub theta: f64,
+    pub kappa_p: f64,
+    pub kappa_o: f64,
+    /// Curvature tensor (κxx, κyy, κxy) in the material frame (1/mm).
+    pub curvature: Vector3<f64>,
+    /// Mean in-plane stretches (λp, λo) of the patch along the surface (1 = no global
+    /// in-plane strain).
+    pub mean_stretch: (f64, f64),
+    pub bodies: usize,
+    pub stats: SolveStats,
+    #[serde(skip)]
+    pub dofs: DVector<f64>,
+}
+
+/// Both ties of the patch as one scenario energy.
+struct PatchTies {
+    surface: SurfaceTie,
+    stretch: StretchTie,
+}
+
+impl ExtraEnergy for PatchTies {
+    fn extra(&self, q: &DVector<f64>, mut derivatives: Option<(&mut DVector<f64>, &mut DMatrix<f64>)>) -> f64 {
+        let surface = self.surface.energy(q, derivatives.as_mut().map(|(g, h)| (&mut **g, &mut **h)));
+        surface + self.stretch.energy(q, derivatives)
+    }
+}
+
+/// The contact system of a bending patch of `radius` (mm): every body once, every pair
+/// may touch, and the two principal curvatures (κp, κo) as extra dofs.
+pub fn bend_patch_system(material: &Material, radius: f64, params: ContactParams) -> ContactSystem {
+    let bodies = disk_patch_bodies(material, radius);
+    let count = bodies.len();
+    let copies = (0..count).map(|body| Copy { body, shift: Vec::new() }).collect();
+    ContactSystem { bodies, copies, copy_pairs: all_pairs(count), extra_dofs: 2, params }
+}
+
+/// Runs one bending probe from the flat rest state.
+pub fn run_bend_probe(
+    material: &Material,
+    probe: &BendProbe,
+    params: ContactParams,
+    settings: &NewtonSettings,
+) -> BendResult {
+    let start = Instant::now();
+    let system = bend_patch_system(material, probe.patch_radius, params);
+    let count = system.bodies.len();
+    let center = material.instances[0].position.xy();
+    let kappa_dof = system.first_extra_dof();
+    let (theta_cos, theta_sin) = (probe.theta.cos(), probe.theta.sin());
+    let (dp, dor) = (Vector2::new(theta_cos, theta_sin), Vector2::new(-theta_sin, theta_cos));
+    let project_hessians = system.params.project_hessians;
+    let axis = |direction: Vector2<f64>, kappa_dof| StretchAxis {
+        direction,
+        rest: system.bodies.iter().map(|b| direction.dot(&(b.rest_center.xy() - center))).collect(),
+        kappa_dof,
+    };
+    let rest_heights: Vec<f64> = system.bodies.iter().map(|b| b.rest_center.z).collect();
+    let ties = PatchTies {
+        surface: SurfaceTie {
+            dp,
+            dor,
+            center,
+            rest_heights: rest_heights.clone(),
+            stiffness: probe.tie_stiffness,
+            kappa_dof,
+            project_hessians,
+        },
+        stretch: StretchTie {
+            axes: [axis(dp, kappa_dof), axis(dor, kappa_dof + 1)],
+            center,
+            rest_heights,
+            stiffness: probe.stretch_tie_stiffness,
+            project_hessians,
+        },
+    };
+    // A unit change of κ moves the rim by ½R², the dof's length scale.
+    let scales = vec![0.5 * probe.patch_radius * probe.patch_radius; 2];
+    let mut q = system.rest_dofs();
+    let mut fixed = vec![false; system.dofs()];
+    let mut stages = Vec::new();
+    let mut targets = vec![(kappa_dof, probe.principal), (kappa_dof + 1, probe.orthogonal)];
+    if probe.hold_principal {
+        let mut objective = ScenarioObjective {
+            system: &system,
+            targets: vec![(kappa_dof, probe.principal)],
+            extra: &ties,
+            fixed: fixed.clone(),
+            extra_scales: scales.clone(),
+        };
+        stages.push(minimize(&mut objective, &mut q, settings));
+        fixed[kappa_dof] = true;
+        targets = vec![(kappa_dof + 1, probe.orthogonal)];
+    }
+    let mut objective = ScenarioObjective { system: &system, targets, extra: &ties, fixed, extra_scales: scales };
+    stages.push(minimize(&mut objective, &mut q, settings));
+    let (kappa_p, kappa_o) = (q[kappa_dof], q[kappa_dof + 1]);
+    BendResult {
+        theta: probe.theta,
+        kappa_p,
+        kappa_o,
+        curvature: crate::strain::curvature_tensor(probe.theta, kappa_p, kappa_o),
+        mean_stretch: ties.stretch.stretches(&q),
+        bodies: count,
+        stats: SolveStats::finish(stages, &system, &q, start),
+        dofs: q,
+    }
+}
