@@ -99,42 +99,59 @@ fn shortest_cell_vector(material: &Material) -> f64 {
     material.lattice[0].norm().min(material.lattice[1].norm())
 }
 
+impl ProbeSettings {
+    /// The far reach and the centre (rest value) of a probe's principal dof: λ around 1,
+    /// or κ around 0 with reach `bend_reach` per shortest lattice vector.
+    fn reach_and_center(&self, material: &Material, space: Space) -> (f64, f64) {
+        match space {
+            Space::Stretch => (self.stretch_reach, 1.0),
+            Space::Bend => (self.bend_reach / shortest_cell_vector(material), 0.0),
+        }
+    }
+
+    /// The targets `(principal, orthogonal, hold principal)` of a probe.
+    fn targets(&self, material: &Material, probe: &Probe) -> (Target, Target, bool) {
+        let (reach, center) = self.reach_and_center(material, probe.space);
+        match probe.kind {
+            ProbeKind::Uniaxial { direction } => (self.far_target(direction, center, reach), Target::Free, false),
+            ProbeKind::Level { level, direction, .. } => {
+                // Levels are principal strains (λ − 1) or curvatures; the dof is λ or κ.
+                let held = Target::Toward { value: level + center, weight: self.hold_weight };
+                (held, self.far_target(direction, center, reach), true)
+            }
+        }
+    }
+
+    /// The bending-patch test of a bend-space probe (patch radius and ties from these settings).
+    pub fn bend_probe(&self, material: &Material, probe: &Probe) -> BendProbe {
+        let (principal, orthogonal, hold_principal) = self.targets(material, probe);
+        BendProbe {
+            theta: probe.theta,
+            principal,
+            orthogonal,
+            hold_principal,
+            patch_radius: self.patch_radius_cells * shortest_cell_vector(material),
+            tie_stiffness: self.tie_stiffness,
+            stretch_tie_stiffness: self.stretch_tie_stiffness,
+        }
+    }
+}
+
 /// Runs one probe from the rest state. An error says why no boundary point was found
 /// (the solve did not converge, or left bodies interpenetrating).
 pub fn run_probe(material: &Material, probe: &Probe, settings: &ProbeSettings) -> Result<ProbeValue, String> {
     let newton = settings.newton();
-    let (principal_reach, center) = match probe.space {
-        Space::Stretch => (settings.stretch_reach, 1.0),
-        Space::Bend => (settings.bend_reach / shortest_cell_vector(material), 0.0),
-    };
-    let (principal, orthogonal, hold) = match probe.kind {
-        ProbeKind::Uniaxial { direction } => {
-            (settings.far_target(direction, center, principal_reach), Target::Free, false)
-        }
-        ProbeKind::Level { level, direction, .. } => {
-            // Levels are principal strains (λ − 1) or curvatures; the dof is λ or κ.
-            let held = Target::Toward { value: level + center, weight: settings.hold_weight };
-            (held, settings.far_target(direction, center, principal_reach), true)
-        }
-    };
+    let (principal_reach, _) = settings.reach_and_center(material, probe.space);
     let (point, principal_value, orthogonal_value, stats): (Vector3<f64>, f64, f64, SolveStats) = match probe.space {
         Space::Stretch => {
+            let (principal, orthogonal, hold) = settings.targets(material, probe);
             let cell =
                 CellProbe { theta: probe.theta, principal, orthogonal, hold_principal: hold, orthogonal_fixed: false };
             let r = run_cell_probe(material, &cell, settings.contact.clone(), &newton);
             (r.green_strain, r.lambda_p - 1.0, r.lambda_o - 1.0, r.stats)
         }
         Space::Bend => {
-            let bend = BendProbe {
-                theta: probe.theta,
-                principal,
-                orthogonal,
-                hold_principal: hold,
-                patch_radius: settings.patch_radius_cells * shortest_cell_vector(material),
-                tie_stiffness: settings.tie_stiffness,
-                stretch_tie_stiffness: settings.stretch_tie_stiffness,
-            };
-            let r = run_bend_probe(material, &bend, settings.contact.clone(), &newton);
+            let r = run_bend_probe(material, &settings.bend_probe(material, probe), settings.contact.clone(), &newton);
             (r.curvature, r.kappa_p, r.kappa_o, r.stats)
         }
     };

@@ -1,0 +1,59 @@
+//! Bending symmetry under κ → −κ (paper §4.2): a material that is mirror-symmetric through
+//! its thickness has equal curvature limits both ways; the scale mail, whose plates sit on
+//! one side of its rings, does not. Every solve is checked with the exact intersection test.
+//!
+//! Tolerance. The limit is where the barrier stops the far target; changing the tie
+//! stiffness, the mean-stretch stiffness or the target weight tenfold moves the threefold
+//! chainmail's limit by less than 0.7 % (0.3495–0.3518 /mm), so the solver resolves a limit to
+//! well within 2 %. A mirror-symmetric material must agree within that 2 %; an asymmetric
+//! one must differ by more.
+
+mod common;
+
+use solver::material::Material;
+use solver::sampling::{Probe, ProbeKind, ProbeSettings, Sign, Space};
+use solver::scenarios::paraboloid_patch::{bend_patch_system, run_bend_probe};
+
+/// Relative tolerance on |κ+| vs |κ−| (see the module comment).
+const SYMMETRY_TOLERANCE: f64 = 0.02;
+
+/// The uniaxial curvature limit at θ = 0 toward `direction` (1/mm), after checking the
+/// final state converged, did not just reach the far target, and is intersection-free by
+/// the exact triangle/segment tests.
+fn uniaxial_limit(material: &Material, direction: Sign) -> f64 {
+    let settings = ProbeSettings::default();
+    let probe = Probe { space: Space::Bend, direction_index: 0, theta: 0.0, kind: ProbeKind::Uniaxial { direction } };
+    let bend = settings.bend_probe(material, &probe);
+    let result = run_bend_probe(material, &bend, settings.contact.clone(), &settings.newton());
+    assert!(result.stats.converged, "{direction:?}: {} Newton iterations", result.stats.newton_iterations);
+    let system = bend_patch_system(material, bend.patch_radius, settings.contact.clone());
+    let intersecting = system.intersecting_pairs(&result.dofs);
+    assert!(intersecting.is_empty(), "{direction:?}: interpenetrating pairs {intersecting:?}");
+    assert!(result.stats.min_distance > 0.0, "{direction:?}: gap {}", result.stats.min_distance);
+    let far = settings.bend_reach / material.lattice[0].norm().min(material.lattice[1].norm());
+    assert!(result.kappa_p.abs() < 0.99 * far, "{direction:?}: reached the far target {}", result.kappa_p);
+    assert_eq!(result.kappa_p.signum(), direction.factor(), "{direction:?}: bent the wrong way");
+    // The patch follows the surface without global in-plane strain.
+    let (lp, lo) = result.mean_stretch;
+    assert!((lp - 1.0).abs() < 1e-3 && (lo - 1.0).abs() < 1e-3, "{direction:?}: mean stretch {lp} {lo}");
+    result.kappa_p
+}
+
+fn asymmetry(material: &Material) -> (f64, f64, f64) {
+    let (positive, negative) = (uniaxial_limit(material, Sign::Positive), uniaxial_limit(material, Sign::Negative));
+    let (a, b) = (positive.abs(), negative.abs());
+    (positive, negative, (a - b).abs() / a.max(b))
+}
+
+#[test]
+fn torus_knot_bends_equally_toward_both_sides() {
+    let (positive, negative, relative) = asymmetry(&common::example("torus-knot.json"));
+    assert!(relative < SYMMETRY_TOLERANCE, "κ+ {positive}, κ− {negative}: {relative}");
+}
+
+#[test]
+#[ignore = "about two minutes in the test profile"]
+fn scale_mail_bends_differently_toward_its_plates_and_away() {
+    let (positive, negative, relative) = asymmetry(&common::example("scale-mail.json"));
+    assert!(relative > SYMMETRY_TOLERANCE, "κ+ {positive}, κ− {negative}: {relative}");
+}
