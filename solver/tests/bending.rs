@@ -52,7 +52,6 @@ fn torus_knot_bends_equally_toward_both_sides() {
 }
 
 #[test]
-#[ignore = "about two minutes in the test profile"]
 fn scale_mail_bends_differently_toward_its_plates_and_away() {
     let (positive, negative, relative) = asymmetry(&common::example("scale-mail.json"));
     assert!(relative > SYMMETRY_TOLERANCE, "κ+ {positive}, κ− {negative}: {relative}");

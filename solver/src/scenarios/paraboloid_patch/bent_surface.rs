@@ -49,7 +49,10 @@ pub fn circle_arc_length<const N: usize>(u: Jet<N>, z: Jet<N>, kappa: Jet<N>) ->
         // s = u + κuz + κ²(uz² − u³/3) + κ³(uz³ − u³z) + O(κ⁴), from atan t = t − t³/3 + …
         // with t = κu/(1 − κz).
         let (uz, u3) = (u * z, u * u * u);
-        return u + kappa * uz + kappa * kappa * (uz * z - u3 * (1.0 / 3.0)) + kappa * kappa * kappa * (uz * z * z - u3 * z);
+        return u
+            + kappa * uz
+            + kappa * kappa * (uz * z - u3 * (1.0 / 3.0))
+            + kappa * kappa * kappa * (uz * z * z - u3 * z);
     }
     (kappa * u).atan2(&(-(kappa * z) + 1.0)) * kappa.recip()
 }
@@ -67,21 +70,26 @@ mod tests {
         for kappa in [0.3, -0.15] {
             for angle in [0.4, 1.5, 2.8] {
                 // A point of the circle of curvature κ through the apex, at the given angle.
-                let (u, z) = ((angle as f64).sin() / kappa, (1.0 - (angle as f64).cos()) / kappa);
-                let cylinder = surface_residual(constant(u), constant(7.0), constant(z), constant(kappa), constant(0.0));
+                let (u, z) = (f64::sin(angle) / kappa, (1.0 - f64::cos(angle)) / kappa);
+                let cylinder =
+                    surface_residual(constant(u), constant(7.0), constant(z), constant(kappa), constant(0.0));
                 // c differs from κ by at most ε (the smoothing of |κo| at κo = 0), so Q by ½εz².
                 let bound = 0.5 * ABS_SMOOTHING * z * z + 1e-12;
                 assert!(cylinder.value.abs() <= bound, "cylinder κ {kappa} angle {angle}: {}", cylinder.value);
                 // The same point turned about the z axis lies on the sphere of curvature κ.
                 let (cu, cv) = (u * 0.6, u * 0.8);
-                let sphere = surface_residual(constant(cu), constant(cv), constant(z), constant(kappa), constant(kappa));
+                let sphere =
+                    surface_residual(constant(cu), constant(cv), constant(z), constant(kappa), constant(kappa));
                 assert!(sphere.value.abs() < 1e-12, "sphere κ {kappa} angle {angle}: {}", sphere.value);
                 let arc = circle_arc_length(constant(u), constant(z), constant(kappa));
                 assert!((arc.value - angle / kappa).abs() < 1e-12, "arc κ {kappa} angle {angle}");
             }
         }
         // Flat: the plane z = 0, and arc length is the coordinate.
-        assert_eq!(surface_residual(constant(3.0), constant(2.0), constant(0.5), constant(0.0), constant(0.0)).value, -0.5);
+        assert_eq!(
+            surface_residual(constant(3.0), constant(2.0), constant(0.5), constant(0.0), constant(0.0)).value,
+            -0.5
+        );
         assert_eq!(circle_arc_length(constant(3.0), constant(0.5), constant(0.0)).value, 3.0);
     }
 
@@ -112,10 +120,19 @@ mod tests {
                 plus[i] += h;
                 minus[i] -= h;
                 let fd = (arc(plus).value - arc(minus).value) / (2.0 * h);
-                assert!((fd - jet.gradient[i]).abs() < 1e-6 * (1.0 + fd.abs()), "∂{i} at {point:?}: {fd} vs {}", jet.gradient[i]);
+                assert!(
+                    (fd - jet.gradient[i]).abs() < 1e-6 * (1.0 + fd.abs()),
+                    "∂{i} at {point:?}: {fd} vs {}",
+                    jet.gradient[i]
+                );
                 let column = (arc(plus).gradient - arc(minus).gradient) / (2.0 * h);
                 for j in 0..3 {
-                    assert!((column[j] - jet.hessian[(j, i)]).abs() < 1e-5 * (1.0 + column[j].abs()), "∂{j}∂{i} at {point:?}: {} vs {}", column[j], jet.hessian[(j, i)]);
+                    assert!(
+                        (column[j] - jet.hessian[(j, i)]).abs() < 1e-5 * (1.0 + column[j].abs()),
+                        "∂{j}∂{i} at {point:?}: {} vs {}",
+                        column[j],
+                        jet.hessian[(j, i)]
+                    );
                 }
             }
         }

@@ -71,12 +71,7 @@ impl<const N: usize> Jet<N> {
         let r2 = xv * xv + y * y;
         let r4 = r2 * r2;
         // ∂/∂y = x/r², ∂/∂x = −y/r²; ∂²/∂y² = −2xy/r⁴, ∂²/∂y∂x = (y² − x²)/r⁴, ∂²/∂x² = 2xy/r⁴.
-        self.map2(
-            x,
-            y.atan2(xv),
-            [xv / r2, -y / r2],
-            [-2.0 * xv * y / r4, (y * y - xv * xv) / r4, 2.0 * xv * y / r4],
-        )
+        self.map2(x, y.atan2(xv), [xv / r2, -y / r2], [-2.0 * xv * y / r4, (y * y - xv * xv) / r4, 2.0 * xv * y / r4])
     }
 }
 
