@@ -1,9 +1,6 @@
 //! Symmetries of the built-in materials show up in their limits: n-fold in-plane
 //! symmetry makes uniaxial limits periodic in θ with period 2π/n.
-//!
-//! (Bending symmetry under κ → −κ is not tested: with the paraboloid test's free in-plane
-//! positions, the built-in patches reach the far curvature target both ways, so such a
-//! test could not fail. See the closing notes of the characterization issue.)
+//! Bending symmetry under κ → −κ (and the scale mail's asymmetry) is tested in `bending.rs`.
 
 mod common;
 
