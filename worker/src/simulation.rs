@@ -6,7 +6,7 @@ use crate::pipeline::{Artifact, FieldError};
 use serde_json::Value;
 use solver::mesh_io::{parse_obj, write_obj, TriangleMesh};
 use solver::shell::scenario::{run_scenario, MaterialSource, Scenario, SheetSpec, SolveSpec};
-use solver::shell::scenario_input::{prepare_scenario, scenario_problems};
+use solver::shell::scenario_input::{generated_nodes, prepare_scenario, scenario_problems};
 
 /// Largest `nodes × frames` a dynamic run may store (each frame is one OBJ file).
 pub const MAX_STORED_NODE_FRAMES: usize = 5_000_000;
@@ -21,15 +21,6 @@ pub struct CheckedScenario {
     pub scenario: Value,
     /// The stored material it reads its boundaries from.
     pub material_id: String,
-}
-
-/// Nodes of a generated sheet (after [`scenario_problems`] passed).
-fn sheet_nodes(sheet: &SheetSpec) -> usize {
-    match *sheet {
-        SheetSpec::Disk { rings, .. } => 1 + 3 * rings * (rings + 1),
-        SheetSpec::Rectangle { nx, ny, .. } => (nx + 1) * (ny + 1),
-        SheetSpec::Obj { .. } => 0,
-    }
 }
 
 /// Checks a submitted scenario: its shape, its numbers, a stored material, a generated sheet
@@ -53,7 +44,7 @@ pub fn check_scenario(document: &Value) -> Result<CheckedScenario, Vec<FieldErro
         problems.push(FieldError::new("sheet.obj", "the service reads no files; use a disk or a rectangle"));
     }
     if let (SolveSpec::Dynamic { steps, .. }, true) = (scenario.solve, problems.is_empty()) {
-        let stored = sheet_nodes(&scenario.sheet).saturating_mul(steps);
+        let stored = generated_nodes(&scenario.sheet).unwrap_or(0).saturating_mul(steps);
         if stored > MAX_STORED_NODE_FRAMES {
             problems.push(FieldError::new(
                 "solve.dynamic.steps",

@@ -59,8 +59,9 @@ impl Problems {
     }
 }
 
-/// Nodes of a generated sheet (saturating: absurd sizes stay absurd, never wrap).
-fn generated_nodes(sheet: &SheetSpec) -> Option<usize> {
+/// Nodes of a generated sheet; `None` for an OBJ sheet (saturating: absurd sizes stay absurd,
+/// never wrap).
+pub fn generated_nodes(sheet: &SheetSpec) -> Option<usize> {
     match *sheet {
         // A disk of r rings: 1 + 6·(1 + 2 + … + r) nodes.
         SheetSpec::Disk { rings, .. } => {
