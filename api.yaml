@@ -35,7 +35,8 @@ paths:
       description: |
         The spec and sampling are validated by the physics pipeline; every problem is listed in
         `error.details`. An identical spec and sampling submitted before returns the existing
-        material with 200 instead of 202.
+        material with 200 instead of 202; if that material had failed or was cancelled, its
+        unfinished probes are queued again (finished probes are kept) and the answer is 202.
       operationId: submitMaterial
       security: [{ bearer: [] }, {}]
       requestBody:
@@ -349,7 +350,12 @@ components:
             density: { type: number, default: 250 }
             thickness: { type: number, default: 0.002 }
             penalty_stiffness: { type: number, default: 1.0e7 }
-        gravity: { type: array, items: { type: number }, minItems: 3, maxItems: 3 }
+        gravity:
+          description: Gravitational acceleration (m/s², world frame); null or absent for none.
+          type: [array, "null"]
+          items: { type: number }
+          minItems: 3
+          maxItems: 3
         point_loads:
           type: array
           items:

@@ -23,8 +23,8 @@ pub enum BenchCommand {
 #[derive(Debug, clap::Args)]
 pub struct ShellBenchArgs {
     /// Repeats of the 217-node disk (the median is reported).
-    #[arg(long, default_value_t = 5)]
-    pub repeats: usize,
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..=1000))]
+    pub repeats: u64,
     /// Nodes along each side of the square sheet (100: 10,000 nodes).
     #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(2..=500))]
     pub side: u64,
@@ -37,8 +37,8 @@ pub struct NativeBenchArgs {
     #[arg(long, default_value = "examples/square-4in1.json")]
     pub material: std::path::PathBuf,
     /// Repeats of each timing (the median is reported).
-    #[arg(long, default_value_t = 5)]
-    pub repeats: usize,
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..=1000))]
+    pub repeats: u64,
 }
 
 /// Arguments of `dim bench queue`.
@@ -125,8 +125,8 @@ pub async fn bench_queue(queue: &Queue, jobs: u64, threads: usize) -> Result<Que
 pub fn run(command: BenchCommand) -> Result<(), String> {
     let args = match command {
         BenchCommand::Queue(args) => args,
-        BenchCommand::Native(args) => return crate::bench_native::run(&args.material, args.repeats),
-        BenchCommand::Shell(args) => return crate::bench_shell::run(args.repeats, args.side as usize),
+        BenchCommand::Native(args) => return crate::bench_native::run(&args.material, args.repeats as usize),
+        BenchCommand::Shell(args) => return crate::bench_shell::run(args.repeats as usize, args.side as usize),
     };
     let scratch = std::env::temp_dir().join(format!("dim-bench-{}-{:x}.db", std::process::id(), now_millis()));
     let path = args.db.clone().unwrap_or_else(|| scratch.display().to_string());

@@ -140,14 +140,26 @@ async fn watch(queue: &Queue, id: &str) -> Result<MaterialState, String> {
     }
 }
 
-/// Writes every stored artifact of material `id` into `out`.
+/// Writes every stored artifact of material `id` into `out`, and removes the boundary files
+/// an earlier run over other spaces left there (so that `dim simulate` and `dim compare` never
+/// pick up a boundary from another run).
 async fn export(queue: &Queue, id: &str, out: &Path) -> Result<(), String> {
-    for name in queue.artifact_names(id).await.map_err(|e| e.to_string())? {
+    let names = queue.artifact_names(id).await.map_err(|e| e.to_string())?;
+    for name in &names {
         let artifact =
-            queue.artifact(id, &name).await.map_err(|e| e.to_string())?.ok_or(format!("artifact {name} vanished"))?;
-        let path = out.join(&name);
+            queue.artifact(id, name).await.map_err(|e| e.to_string())?.ok_or(format!("artifact {name} vanished"))?;
+        let path = out.join(name);
         std::fs::write(&path, &artifact.body).map_err(|e| format!("{}: {e}", path.display()))?;
         println!("wrote {}", path.display());
+    }
+    let entries = std::fs::read_dir(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let space_file = ["stretch", "bend"].iter().any(|space| name.starts_with(space));
+        if space_file && !names.contains(&name) {
+            std::fs::remove_file(entry.path()).map_err(|e| format!("{}: {e}", entry.path().display()))?;
+            println!("removed {} (from an earlier run over other spaces)", entry.path().display());
+        }
     }
     Ok(())
 }

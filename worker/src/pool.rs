@@ -147,17 +147,16 @@ async fn run_slot(context: Arc<Context>, index: usize, mut stopped: watch::Recei
     let lease_ms = i64::try_from(context.config.lease.as_millis()).unwrap_or(i64::MAX);
     let mut report = PoolReport::default();
     while !*stopped.borrow() {
+        // A job whose workers all died holds up its stage: fail it before claiming more work.
+        if let Err(error) = context.queue.fail_exhausted_leases(now_millis()).await {
+            tracing::warn!("could not fail exhausted leases: {error}");
+        }
         match claim_next(&context, &owner, lease_ms, index).await {
             Ok(Some(Claimed::Job(job))) => report.add(run_job(&context, job, &mut stopped).await),
             Ok(Some(Claimed::Simulation(simulation))) => {
                 report.add(run_simulation_job(&context, simulation, &mut stopped).await)
             }
-            Ok(None) => {
-                if let Err(error) = context.queue.fail_exhausted_leases(now_millis()).await {
-                    tracing::warn!("could not fail exhausted leases: {error}");
-                }
-                idle(&mut stopped, context.config.poll_interval).await;
-            }
+            Ok(None) => idle(&mut stopped, context.config.poll_interval).await,
             Err(error) => {
                 tracing::warn!("claim failed: {error}");
                 idle(&mut stopped, context.config.poll_interval).await;

@@ -4,7 +4,7 @@ mod common;
 
 use common::{FakePipeline, ScratchDb};
 use serde_json::{json, Value};
-use worker::queue::{CancelOutcome, ClaimedJob, JobKind, JobOutput, MaterialState};
+use worker::queue::{CancelOutcome, ClaimedJob, JobKind, JobOutput, MaterialState, Submitted};
 use worker::{Database, Pipeline, Queue, QueueConfig, QueueError};
 
 const LEASE: i64 = 1_000;
@@ -18,10 +18,14 @@ fn config() -> QueueConfig {
 }
 
 async fn submit(queue: &Queue, jobs: u64, stages: u64) -> String {
+    submit_full(queue, jobs, stages, 0).await.material.id
+}
+
+async fn submit_full(queue: &Queue, jobs: u64, stages: u64, now: i64) -> Submitted {
     let pipeline = FakePipeline::default();
     let spec = pipeline.validate(&json!({ "size": 2.0, "name": "a" })).unwrap();
     let sampling = pipeline.validate_sampling(&json!({ "jobs": jobs, "stages": stages })).unwrap();
-    queue.submit(&spec, &sampling, 0).await.unwrap().material.id
+    queue.submit(&spec, &sampling, now).await.unwrap()
 }
 
 /// Claims and completes a plan job as the fake pipeline would plan it.
@@ -191,4 +195,69 @@ async fn identical_submissions_return_the_same_material() {
     assert_eq!(first.material.id, again.material.id);
     assert_ne!(first.material.id, other.material.id);
     assert_eq!(queue.materials(10).await.unwrap().len(), 2);
+}
+
+/// Claims the next job, which must be of `kind`.
+async fn claim_kind(queue: &Queue, kind: JobKind, now: i64) -> ClaimedJob {
+    let job = queue.claim("w", LEASE, now).await.unwrap().expect("a job is ready");
+    assert_eq!(job.kind, kind, "claimed {job:?}");
+    job
+}
+
+#[tokio::test]
+async fn resubmitting_a_failed_material_reruns_only_what_failed() {
+    let db = ScratchDb::new("resume-failed");
+    let queue = queue(&db, QueueConfig { max_attempts: 1, ..config() }).await;
+    let id = submit(&queue, 2, 1).await;
+    plan(&queue, &claim_kind(&queue, JobKind::Plan, 0).await, 2, 1, 0).await;
+    let good = claim_kind(&queue, JobKind::Probe, 1).await;
+    queue.complete(&good, JobOutput::Probe(json!({"kept": true})), 2).await.unwrap();
+    let bad = claim_kind(&queue, JobKind::Probe, 3).await;
+    queue.fail(&bad, "did not converge", 4).await.unwrap();
+    plan(&queue, &claim_kind(&queue, JobKind::Plan, 5).await, 2, 1, 5).await;
+    let finish = claim_kind(&queue, JobKind::Finish, 6).await;
+    queue.fail(&finish, "too few probes", 7).await.unwrap();
+    assert_eq!(queue.material(&id).await.unwrap().unwrap().status, MaterialState::Failed);
+
+    let again = submit_full(&queue, 2, 1, 10).await;
+    assert!(!again.created && again.resumed);
+    assert_eq!(again.material.status, MaterialState::Queued);
+    assert_eq!(again.material.error, None);
+    assert_eq!((again.material.progress.done, again.material.progress.queued), (1, 1));
+    // The stage is planned again; the unchanged finished probe is kept, the failed one reruns.
+    plan(&queue, &claim_kind(&queue, JobKind::Plan, 11).await, 2, 1, 11).await;
+    let rerun = claim_kind(&queue, JobKind::Probe, 12).await;
+    assert_eq!(rerun.id, bad.id);
+    queue.complete(&rerun, JobOutput::Probe(json!({"second": true})), 13).await.unwrap();
+    plan(&queue, &claim_kind(&queue, JobKind::Plan, 14).await, 2, 1, 14).await;
+    let finish = claim_kind(&queue, JobKind::Finish, 15).await;
+    let outcomes = queue.outcomes(&id, None).await.unwrap();
+    let results: Vec<_> = outcomes.iter().map(|outcome| outcome.result.clone()).collect();
+    assert_eq!(results, [Ok(json!({"kept": true})), Ok(json!({"second": true}))]);
+    queue.complete(&finish, JobOutput::Finish(Vec::new()), 16).await.unwrap();
+    assert_eq!(queue.material(&id).await.unwrap().unwrap().status, MaterialState::Done);
+    // A done material is not resumed.
+    assert!(!submit_full(&queue, 2, 1, 17).await.resumed);
+}
+
+#[tokio::test]
+async fn resubmitting_a_cancelled_material_restores_the_removed_probes() {
+    let db = ScratchDb::new("resume-cancelled");
+    let queue = queue(&db, config()).await;
+    let id = submit(&queue, 3, 1).await;
+    plan(&queue, &claim_kind(&queue, JobKind::Plan, 0).await, 3, 1, 0).await;
+    let done = claim_kind(&queue, JobKind::Probe, 1).await;
+    queue.complete(&done, JobOutput::Probe(json!(1)), 2).await.unwrap();
+    assert!(matches!(queue.cancel(&id, 3).await.unwrap(), CancelOutcome::Cancelled(_)));
+
+    assert!(submit_full(&queue, 3, 1, 4).await.resumed);
+    plan(&queue, &claim_kind(&queue, JobKind::Plan, 5).await, 3, 1, 5).await;
+    let material = queue.material(&id).await.unwrap().unwrap();
+    assert_eq!((material.progress.total, material.progress.done, material.progress.queued), (3, 1, 2));
+    for now in 6..8 {
+        let probe = claim_kind(&queue, JobKind::Probe, now).await;
+        assert_ne!(probe.id, done.id, "the finished probe is not run again");
+        queue.complete(&probe, JobOutput::Probe(json!(now)), now).await.unwrap();
+    }
+    assert_eq!(claim_kind(&queue, JobKind::Plan, 8).await.stage, 1);
 }

@@ -13,6 +13,11 @@ const LEASE: i64 = 1_000;
 
 /// A queue with one material, done (no probes; the fake pipeline's boundaries stored).
 async fn queue_with_done_material(db: &ScratchDb) -> (Queue, String) {
+    queue_with_done_material_storing(db, |_| true).await
+}
+
+/// As [`queue_with_done_material`], storing only the finished files that `keep` accepts.
+async fn queue_with_done_material_storing(db: &ScratchDb, keep: impl Fn(&Artifact) -> bool) -> (Queue, String) {
     let config = QueueConfig { max_attempts: 2, backoff_base_ms: 100, backoff_max_ms: 10_000 };
     let queue = Queue::new(Database::open(&db.url()).await.unwrap(), config);
     let pipeline = FakePipeline::default();
@@ -23,7 +28,8 @@ async fn queue_with_done_material(db: &ScratchDb) -> (Queue, String) {
     queue.complete(&plan, JobOutput::Plan(Vec::new()), 1).await.unwrap();
     let finish = queue.claim("w", LEASE, 2).await.unwrap().unwrap();
     assert_eq!(finish.kind, JobKind::Finish);
-    let artifacts: Vec<Artifact> = pipeline.finish(&spec, &sampling, &[]).unwrap();
+    let mut artifacts: Vec<Artifact> = pipeline.finish(&spec, &sampling, &[]).unwrap();
+    artifacts.retain(keep);
     queue.complete(&finish, JobOutput::Finish(artifacts), 3).await.unwrap();
     assert_eq!(queue.status(&id).await.unwrap(), Some(MaterialState::Done));
     (queue, id)
@@ -83,4 +89,15 @@ async fn simulations_are_leased_reclaimed_and_failed_like_jobs() {
         (SimulationState::Done, Some(json!({"iterations": 3})), vec!["final.obj".to_owned()])
     );
     assert_eq!(queue.simulation_file(&status.id, "final.obj").await.unwrap(), Some(file));
+}
+
+#[tokio::test]
+async fn a_material_without_a_bending_boundary_cannot_be_simulated() {
+    let db = ScratchDb::new("simulation-no-bend");
+    let (queue, material) = queue_with_done_material_storing(&db, |artifact| !artifact.name.starts_with("bend")).await;
+    assert_eq!(
+        queue.submit_simulation(&json!({"s": 1}), &material, 10).await.unwrap(),
+        SimulationSubmission::MaterialLacksBoundary("bend.obj")
+    );
+    assert!(queue.claim_simulation("a", LEASE, 20).await.unwrap().is_none(), "nothing was stored");
 }

@@ -86,15 +86,15 @@ fn join(prefix: &str, field: &str) -> String {
     }
 }
 
-/// `POST /v1/materials`: 202 with the new material, or 200 with an identical earlier one;
-/// `Location` is its status URL either way.
+/// `POST /v1/materials`: 202 with the new (or resumed: failed or cancelled before) material,
+/// or 200 with an identical earlier one; `Location` is its status URL either way.
 pub async fn submit(
     State(state): State<AppState>,
     JsonBody(request): JsonBody<SubmitRequest>,
 ) -> Result<Response, ApiError> {
     let (spec, sampling) = validate(&state, request).await?;
     let submitted = state.queue.submit(&spec, &sampling, now_millis()).await?;
-    let status = if submitted.created { StatusCode::ACCEPTED } else { StatusCode::OK };
+    let status = if submitted.created || submitted.resumed { StatusCode::ACCEPTED } else { StatusCode::OK };
     let location = material_url(&submitted.material.id);
     Ok((status, [(header::LOCATION, location)], Json(view(&submitted.material))).into_response())
 }

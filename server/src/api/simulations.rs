@@ -62,6 +62,16 @@ pub async fn submit(State(state): State<AppState>, JsonBody(document): JsonBody<
             ),
         )
         .with_field(id_field)),
+        SimulationSubmission::MaterialLacksBoundary(name) => Err(ApiError::new(
+            StatusCode::CONFLICT,
+            "not_ready",
+            format!(
+                "material {} has no {name}: a shell simulation needs both boundaries, so characterize \
+                 it with spaces [\"stretch\", \"bend\"]",
+                checked.material_id
+            ),
+        )
+        .with_field(id_field)),
     }
 }
 

@@ -104,8 +104,14 @@ impl Queue {
     }
 
     /// Enqueues the probes a plan job produced, or the finish job when there are none.
+    ///
+    /// Planning a stage again (a resumed material) is idempotent: a probe whose payload is
+    /// unchanged keeps its state and result, a changed one is queued afresh, probes beyond the
+    /// new plan are dropped, and if every probe of the stage had already finished the next
+    /// stage is planned at once.
     async fn enqueue_stage(&self, tx: &mut Tx, job: &ClaimedJob, probes: &[Value], now: i64) -> Result<(), QueueError> {
         let max_attempts = i64::from(self.config.max_attempts);
+        let stage = i64::from(job.stage);
         if probes.is_empty() {
             sqlx::query(
                 "INSERT INTO jobs (material_id, kind, stage, seq, payload, state, max_attempts, available_at) \
@@ -113,7 +119,7 @@ impl Queue {
                  ON CONFLICT (material_id, kind, stage, seq) DO NOTHING",
             )
             .bind(&job.material_id)
-            .bind(i64::from(job.stage))
+            .bind(stage)
             .bind(max_attempts)
             .bind(now)
             .execute(&mut **tx)
@@ -123,10 +129,13 @@ impl Queue {
             sqlx::query(
                 "INSERT INTO jobs (material_id, kind, stage, seq, payload, state, max_attempts, available_at) \
                  VALUES ($1, 'probe', $2, $3, $4, 'queued', $5, $6) \
-                 ON CONFLICT (material_id, kind, stage, seq) DO NOTHING",
+                 ON CONFLICT (material_id, kind, stage, seq) DO UPDATE SET payload = excluded.payload, \
+                 state = 'queued', attempts = 0, available_at = excluded.available_at, last_error = NULL, \
+                 lease_owner = NULL, lease_token = NULL, lease_expires_at = NULL \
+                 WHERE jobs.payload <> excluded.payload",
             )
             .bind(&job.material_id)
-            .bind(i64::from(job.stage))
+            .bind(stage)
             .bind(i64::try_from(seq).unwrap_or(i64::MAX))
             .bind(probe.to_string())
             .bind(max_attempts)
@@ -134,9 +143,28 @@ impl Queue {
             .execute(&mut **tx)
             .await?;
         }
+        if !probes.is_empty() {
+            // A queued probe has no result: drop those of probes requeued above.
+            sqlx::query(
+                "DELETE FROM results WHERE job_id IN (SELECT id FROM jobs WHERE material_id = $1 \
+                 AND kind = 'probe' AND stage = $2 AND state = 'queued')",
+            )
+            .bind(&job.material_id)
+            .bind(stage)
+            .execute(&mut **tx)
+            .await?;
+            // Results go with their jobs (ON DELETE CASCADE).
+            sqlx::query("DELETE FROM jobs WHERE material_id = $1 AND kind = 'probe' AND stage = $2 AND seq >= $3")
+                .bind(&job.material_id)
+                .bind(stage)
+                .bind(i64::try_from(probes.len()).unwrap_or(i64::MAX))
+                .execute(&mut **tx)
+                .await?;
+            self.plan_next_stage(tx, job, now).await?;
+        }
         sqlx::query("UPDATE materials SET stage = $2, updated_at = $3 WHERE id = $1 AND status = 'running'")
             .bind(&job.material_id)
-            .bind(i64::from(job.stage))
+            .bind(stage)
             .bind(now)
             .execute(&mut **tx)
             .await?;

@@ -67,7 +67,8 @@ fn add_count(progress: &mut Progress, state: &str, count: i64) -> Result<(), Que
 
 impl Queue {
     /// Stores a material (its spec and sampling already validated and canonical) and enqueues
-    /// its first plan job; an identical earlier submission is returned instead.
+    /// its first plan job. An identical earlier submission is returned instead, resumed first
+    /// if it had failed or was cancelled (see [`super::resume`]).
     pub async fn submit(&self, spec: &Value, sampling: &Value, now: i64) -> Result<Submitted, QueueError> {
         let id = material_id(spec, sampling);
         let mut tx = self.db.writer().begin_with(BEGIN_WRITE).await?;
@@ -94,12 +95,13 @@ impl Queue {
             .execute(&mut *tx)
             .await?;
         }
+        let resumed = !inserted && self.resume(&mut tx, &id, now).await?;
         tx.commit().await?;
         let material = self
             .material(&id)
             .await?
             .ok_or_else(|| QueueError::Corrupt(format!("material {id} vanished after its submission")))?;
-        Ok(Submitted { material, created: inserted })
+        Ok(Submitted { material, created: inserted, resumed })
     }
 
     /// The status of material `id`, with its first failed probes; `None` if unknown.

@@ -19,6 +19,7 @@ mod leases;
 mod materials;
 mod model;
 mod outcomes;
+mod resume;
 mod simulations;
 
 pub use model::{
@@ -73,11 +74,6 @@ impl Queue {
     /// The underlying database.
     pub fn database(&self) -> &Database {
         &self.db
-    }
-
-    /// The retry policy.
-    pub fn config(&self) -> QueueConfig {
-        self.config
     }
 }
 

@@ -126,6 +126,9 @@ pub struct Submitted {
     pub material: MaterialStatus,
     /// False when an identical spec and sampling had been submitted before.
     pub created: bool,
+    /// True when that earlier submission had failed or was cancelled and its unfinished work
+    /// was queued again.
+    pub resumed: bool,
 }
 
 /// The answer to a cancellation.
@@ -242,6 +245,9 @@ pub enum SimulationSubmission {
     UnknownMaterial,
     /// The material is not characterized (yet, or ever): its state.
     MaterialNotDone(MaterialState),
+    /// The material is done but has no boundary mesh of this name (a space it was not
+    /// characterized in).
+    MaterialLacksBoundary(&'static str),
 }
 
 /// A simulation held by a worker under a lease.

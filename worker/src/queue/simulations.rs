@@ -10,6 +10,7 @@ use super::model::{ClaimedSimulation, MaterialState, SimulationState, Simulation
 use super::{Queue, BEGIN_WRITE};
 use crate::error::QueueError;
 use crate::pipeline::Artifact;
+use crate::simulation::BOUNDARY_FILES;
 use serde_json::Value;
 use sqlx::sqlite::SqliteRow;
 use sqlx::Row;
@@ -61,7 +62,7 @@ fn status_from_row(row: &SqliteRow, files: Vec<String>) -> Result<SimulationStat
 
 impl Queue {
     /// Stores a simulation of the (already validated, canonical) `scenario` over the boundaries
-    /// of material `material_id`, which must be done. An identical earlier submission is
+    /// of material `material_id`, which must be done with both boundary meshes. An identical earlier submission is
     /// returned instead.
     pub async fn submit_simulation(
         &self,
@@ -85,6 +86,18 @@ impl Queue {
                 return Ok(SimulationSubmission::MaterialNotDone(state));
             }
             Some(_) => {}
+        }
+        for name in BOUNDARY_FILES {
+            let stored: bool =
+                sqlx::query_scalar("SELECT EXISTS (SELECT 1 FROM artifacts WHERE material_id = $1 AND name = $2)")
+                    .bind(material_id)
+                    .bind(name)
+                    .fetch_one(&mut *tx)
+                    .await?;
+            if !stored {
+                tx.rollback().await?;
+                return Ok(SimulationSubmission::MaterialLacksBoundary(name));
+            }
         }
         let created = sqlx::query(
             "INSERT INTO simulations (id, scenario, material_id, state, max_attempts, available_at, created_at, \
