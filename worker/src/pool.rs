@@ -287,7 +287,16 @@ where
             }
             _ = beat.tick() => match lease.renew(&context.queue, lease_ms, now_millis()).await {
                 Ok(_) => {}
-                Err(error) if is_lost(&error) => return Supervised::Ended(PoolReport { lost: 1, ..Default::default() }),
+                Err(error) if is_lost(&error) => {
+                    // The result can no longer be stored, but the blocking thread keeps its core
+                    // busy: hold the slot until it ends (or the pool stops), so that no more than
+                    // `threads` solves ever run at once.
+                    tokio::select! {
+                        _ = &mut work => {}
+                        _ = stopped.changed() => {}
+                    }
+                    return Supervised::Ended(PoolReport { lost: 1, ..Default::default() });
+                }
                 Err(error) => tracing::warn!("heartbeat of {} failed: {error}", lease.describe()),
             },
             _ = stopped.changed(), if deadline.is_none() => {

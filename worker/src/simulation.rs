@@ -9,7 +9,7 @@ use solver::shell::scenario::{run_scenario, MaterialSource, Scenario, SheetSpec,
 use solver::shell::scenario_input::{generated_nodes, prepare_scenario, scenario_problems};
 
 /// Largest `nodes × frames` a dynamic run may store (each frame is one OBJ file).
-pub const MAX_STORED_NODE_FRAMES: usize = 5_000_000;
+pub const MAX_STORED_NODE_FRAMES: usize = 1_000_000;
 
 /// The names of the stored boundary artifacts a simulation reads.
 pub const BOUNDARY_FILES: [&str; 2] = ["stretch.obj", "bend.obj"];
