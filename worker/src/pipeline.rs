@@ -7,6 +7,10 @@
 use serde_json::Value;
 
 /// What the queue needs from the physics. Payloads are JSON so that the queue stays generic.
+///
+/// A pipeline is deterministic: an `Err` from `plan`, `run` or `finish` is final for that job
+/// (the pool does not retry it; only work whose worker died or whose inputs could not be
+/// loaded is tried again).
 pub trait Pipeline: Send + Sync + 'static {
     /// Validates a submitted material spec; Ok(canonical spec JSON) or every problem found.
     fn validate(&self, spec: &Value) -> Result<Value, Vec<FieldError>>;

@@ -329,15 +329,24 @@ fn stored_report(stored: Result<(), QueueError>, failed: bool, lease: &impl Leas
     }
 }
 
+/// How a job's attempt failed, which decides whether it is tried again.
+enum Failure {
+    /// Its inputs could not be loaded (database trouble): another attempt may succeed.
+    Inputs(String),
+    /// The pipeline's answer. The pipeline is deterministic, so another attempt would fail
+    /// the same way (a solve that does not converge, a boundary that cannot be built).
+    Pipeline(String),
+}
+
 async fn run_job(context: &Arc<Context>, job: ClaimedJob, stopped: &mut watch::Receiver<bool>) -> PoolReport {
     let result = match prepare(context, &job).await {
-        Err(error) => Err(error),
+        Err(error) => Err(Failure::Inputs(error)),
         Ok((inputs, outcomes)) => {
             let pipeline = context.pipeline.clone();
             let claimed = job.clone();
             let work = move || execute(pipeline.as_ref(), &claimed, &inputs, &outcomes);
             match supervise(context, &job, work, stopped).await {
-                Supervised::Finished(result) => result,
+                Supervised::Finished(result) => result.map_err(Failure::Pipeline),
                 Supervised::Ended(report) => return report,
             }
         }
@@ -346,7 +355,8 @@ async fn run_job(context: &Arc<Context>, job: ClaimedJob, stopped: &mut watch::R
     let failed = result.is_err();
     let stored = match result {
         Ok(output) => context.queue.complete(&job, output, now).await,
-        Err(error) => context.queue.fail(&job, &error, now).await,
+        Err(Failure::Inputs(error)) => context.queue.fail(&job, &error, now).await,
+        Err(Failure::Pipeline(error)) => context.queue.fail_finally(&job, &error, now).await,
     };
     stored_report(stored, failed, &job)
 }
@@ -372,12 +382,12 @@ async fn run_simulation_job(
     stopped: &mut watch::Receiver<bool>,
 ) -> PoolReport {
     let result = match boundary_meshes(context, &simulation).await {
-        Err(error) => Err(error),
+        Err(error) => Err(Failure::Inputs(error)),
         Ok([stretch, bend]) => {
             let scenario = simulation.scenario.clone();
             let work = move || run_simulation(&scenario, &stretch, &bend);
             match supervise(context, &simulation, work, stopped).await {
-                Supervised::Finished(result) => result,
+                Supervised::Finished(result) => result.map_err(Failure::Pipeline),
                 Supervised::Ended(report) => return report,
             }
         }
@@ -386,7 +396,8 @@ async fn run_simulation_job(
     let failed = result.is_err();
     let stored = match result {
         Ok(output) => context.queue.complete_simulation(&simulation, &output.report, &output.files, now).await,
-        Err(error) => context.queue.fail_simulation(&simulation, &error, now).await,
+        Err(Failure::Inputs(error)) => context.queue.fail_simulation(&simulation, &error, now).await,
+        Err(Failure::Pipeline(error)) => context.queue.fail_simulation_finally(&simulation, &error, now).await,
     };
     stored_report(stored, failed, &simulation)
 }

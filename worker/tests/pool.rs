@@ -82,6 +82,7 @@ async fn two_pools_transition_every_stage_exactly_once() {
         assert_eq!(pipeline.calls(&format!("finish:\"{name}\"")), 1);
         assert_eq!(counts(&first, id).await.0, 36);
         assert_eq!(counts(&first, id).await.1, 36, "one result per probe");
+        assert_eq!(counts(&first, id).await.2, 1, "a deterministic failure is not retried");
         let material = first.material(id).await.unwrap().unwrap();
         assert_eq!((material.progress.done, material.progress.failed), (33, 3));
     }

@@ -62,10 +62,20 @@ impl Queue {
     /// finally failed probe stores its error as its result and counts as finished for the
     /// stage; a finally failed plan or finish job fails the material.
     pub async fn fail(&self, job: &ClaimedJob, error: &str, now: i64) -> Result<(), QueueError> {
+        self.record_failure(job, error, false, now).await
+    }
+
+    /// Fails `job` for good on this attempt (an error that another attempt would repeat), with
+    /// the same consequences as a failure after the last attempt.
+    pub async fn fail_finally(&self, job: &ClaimedJob, error: &str, now: i64) -> Result<(), QueueError> {
+        self.record_failure(job, error, true, now).await
+    }
+
+    async fn record_failure(&self, job: &ClaimedJob, error: &str, last: bool, now: i64) -> Result<(), QueueError> {
         let retry_at = now.saturating_add(self.config.backoff_ms(job.attempt));
         let mut tx = self.db.writer().begin_with(BEGIN_WRITE).await?;
         let state: Option<String> = sqlx::query_scalar(
-            "UPDATE jobs SET state = CASE WHEN attempts >= max_attempts THEN 'failed' ELSE 'queued' END, \
+            "UPDATE jobs SET state = CASE WHEN $5 OR attempts >= max_attempts THEN 'failed' ELSE 'queued' END, \
              available_at = $1, last_error = $2, lease_owner = NULL, lease_token = NULL, lease_expires_at = NULL \
              WHERE id = $3 AND lease_token = $4 AND state = 'running' RETURNING state",
         )
@@ -73,6 +83,7 @@ impl Queue {
         .bind(error)
         .bind(job.id)
         .bind(&job.lease_token)
+        .bind(last)
         .fetch_optional(&mut *tx)
         .await?;
         match state.as_deref() {

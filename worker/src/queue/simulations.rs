@@ -278,9 +278,29 @@ impl Queue {
         error: &str,
         now: i64,
     ) -> Result<(), QueueError> {
+        self.record_simulation_failure(simulation, error, false, now).await
+    }
+
+    /// Fails `simulation` for good on this attempt (an error another attempt would repeat).
+    pub async fn fail_simulation_finally(
+        &self,
+        simulation: &ClaimedSimulation,
+        error: &str,
+        now: i64,
+    ) -> Result<(), QueueError> {
+        self.record_simulation_failure(simulation, error, true, now).await
+    }
+
+    async fn record_simulation_failure(
+        &self,
+        simulation: &ClaimedSimulation,
+        error: &str,
+        last: bool,
+        now: i64,
+    ) -> Result<(), QueueError> {
         let retry_at = now.saturating_add(self.config.backoff_ms(simulation.attempt));
         let updated = sqlx::query(
-            "UPDATE simulations SET state = CASE WHEN attempts >= max_attempts THEN 'failed' ELSE 'queued' END, \
+            "UPDATE simulations SET state = CASE WHEN $6 OR attempts >= max_attempts THEN 'failed' ELSE 'queued' END, \
              available_at = $1, last_error = $2, lease_owner = NULL, lease_token = NULL, lease_expires_at = NULL, \
              updated_at = $3 WHERE id = $4 AND lease_token = $5 AND state = 'running'",
         )
@@ -289,6 +309,7 @@ impl Queue {
         .bind(now)
         .bind(&simulation.id)
         .bind(&simulation.lease_token)
+        .bind(last)
         .execute(self.db.writer())
         .await?
         .rows_affected();
