@@ -53,12 +53,23 @@ impl ApiError {
 impl From<QueueError> for ApiError {
     fn from(error: QueueError) -> Self {
         tracing::error!("queue error: {error}");
-        match error {
-            QueueError::Database(sqlx::Error::PoolTimedOut) => {
-                Self::new(StatusCode::SERVICE_UNAVAILABLE, "busy", "the database is busy; retry shortly")
-            }
-            _ => Self::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", "internal error; see the server log"),
+        if is_busy(&error) {
+            Self::new(StatusCode::SERVICE_UNAVAILABLE, "busy", "the database is busy; retry shortly")
+        } else {
+            Self::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", "internal error; see the server log")
         }
+    }
+}
+
+/// No connection within the pool's timeout, or SQLite still locked after its busy timeout
+/// (SQLITE_BUSY = 5, SQLITE_LOCKED = 6, and their extended codes in the low byte).
+fn is_busy(error: &QueueError) -> bool {
+    match error {
+        QueueError::Database(sqlx::Error::PoolTimedOut) => true,
+        QueueError::Database(sqlx::Error::Database(database)) => {
+            database.code().and_then(|code| code.parse::<i32>().ok()).is_some_and(|code| matches!(code & 0xff, 5 | 6))
+        }
+        _ => false,
     }
 }
 
@@ -71,5 +82,29 @@ impl IntoResponse for ApiError {
             body["error"]["details"] = json!(details);
         }
         (self.status, Json(body)).into_response()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sqlx::sqlite::{SqliteConnectOptions, SqliteConnection};
+    use sqlx::{Connection, Executor};
+    use std::time::Duration;
+
+    #[tokio::test]
+    async fn a_locked_database_is_busy_not_internal() {
+        let path = std::env::temp_dir().join(format!("dim-busy-{}.db", std::process::id()));
+        let options = SqliteConnectOptions::new().filename(&path).create_if_missing(true);
+        let mut holder = SqliteConnection::connect_with(&options).await.unwrap();
+        holder.execute("BEGIN IMMEDIATE").await.unwrap();
+        let mut waiter = SqliteConnection::connect_with(&options.busy_timeout(Duration::ZERO)).await.unwrap();
+        let locked = waiter.execute("BEGIN IMMEDIATE").await.unwrap_err();
+        let response = ApiError::from(QueueError::Database(locked));
+        assert_eq!(response.status, StatusCode::SERVICE_UNAVAILABLE);
+        let other = ApiError::from(QueueError::Corrupt("bad row".into()));
+        assert_eq!(other.status, StatusCode::INTERNAL_SERVER_ERROR);
+        drop(holder);
+        let _ = std::fs::remove_file(&path);
     }
 }
