@@ -26,8 +26,11 @@ pub struct CheckedScenario {
 /// Checks a submitted scenario: its shape, its numbers, a stored material, a generated sheet
 /// (the service reads no file paths), and a bounded amount of stored output.
 pub fn check_scenario(document: &Value) -> Result<CheckedScenario, Vec<FieldError>> {
-    let scenario: Scenario =
-        serde_json::from_value(document.clone()).map_err(|e| vec![FieldError::new("", e.to_string())])?;
+    // The path names the offending field (`sheet.disk.radius`), not just "the scenario".
+    let scenario: Scenario = serde_path_to_error::deserialize(document.clone()).map_err(|error| {
+        let path = error.path().to_string();
+        vec![FieldError::new(if path == "." { String::new() } else { path }, error.inner().to_string())]
+    })?;
     let mut problems: Vec<FieldError> =
         scenario_problems(&scenario).into_iter().map(|p| FieldError::new(p.field, p.message)).collect();
     let material_id = match &scenario.material {
@@ -129,6 +132,9 @@ mod tests {
         let mut unknown = disk(3);
         unknown["colour"] = json!("red");
         assert!(check_scenario(&unknown).unwrap_err()[0].message.contains("colour"));
+        let mut wrong_type = disk(3);
+        wrong_type["sheet"]["disk"]["radius"] = json!("wide");
+        assert_eq!(check_scenario(&wrong_type).unwrap_err()[0].field, "sheet.disk.radius");
         let mut long = disk(100);
         long["solve"] = json!({"dynamic": {"time_step": 0.01, "steps": 10000}});
         assert_eq!(check_scenario(&long).unwrap_err()[0].field, "solve.dynamic.steps");
