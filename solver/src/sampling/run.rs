@@ -15,10 +15,20 @@ use serde::{Deserialize, Serialize};
 #[serde(default)]
 pub struct ProbeSettings {
     pub contact: ContactParams,
-    /// Weight w of the far targets `½w(λ − λ̂)²` (N·mm per unit² of λ or of κ·mm).
+    /// Weight w of the far stretch targets `½w(λ − λ̂)²` (N·mm).
     pub target_weight: f64,
-    /// Weight that holds a level (stiff: the level is feasible).
+    /// Weight that holds a stretch level (stiff: the level is feasible) (N·mm).
     pub hold_weight: f64,
+    /// Weight w of the far curvature targets `½w(κ − κ̂)²` (N·mm³). Stiff next to the
+    /// barrier: the target's pull, carried to the bodies by the ties, must hold contacts well
+    /// inside d̂ so a contact stop is resolved in a few Newton steps. With w = 1 the bodies sat
+    /// in the barrier's faint tail and each step was cut by the barrier's nonlinearity (400–1000
+    /// iterations a probe); scaling w and both tie stiffnesses together by 100 is the same as a
+    /// 100 times softer barrier against the same loads (limits move < 2 %), and 2–3 times fewer
+    /// iterations.
+    pub bend_target_weight: f64,
+    /// Weight that holds a curvature level (N·mm³); stiff next to `bend_target_weight`.
+    pub bend_hold_weight: f64,
     /// Far stretch targets are λ̂ = 1 ± this.
     pub stretch_reach: f64,
     /// Far curvature targets are κ̂ = ± this / (shortest lattice vector) (1/mm).
@@ -42,11 +52,13 @@ impl Default for ProbeSettings {
             contact: ContactParams::default(),
             target_weight: 1.0,
             hold_weight: 1e3,
+            bend_target_weight: 100.0,
+            bend_hold_weight: 1e5,
             stretch_reach: 0.8,
             bend_reach: 3.0,
             patch_radius_cells: 1.6,
-            tie_stiffness: 10.0,
-            stretch_tie_stiffness: 1e3,
+            tie_stiffness: 1e3,
+            stretch_tie_stiffness: 1e5,
             newton_max_iterations: 1000,
             step_tolerance: 1e-4,
         }
@@ -86,12 +98,20 @@ impl ProbeSettings {
 
     /// The far target on a principal stretch λ toward `sign`.
     pub fn far_stretch_target(&self, sign: Sign) -> Target {
-        self.far_target(sign, 1.0, self.stretch_reach)
+        self.far_target(sign, 1.0, self.stretch_reach, self.target_weight)
     }
 
-    /// The far target `center ± reach` toward `sign`, with the target weight.
-    fn far_target(&self, sign: Sign, center: f64, reach: f64) -> Target {
-        Target::Toward { value: center + sign.factor() * reach, weight: self.target_weight }
+    /// The far target `center ± reach` toward `sign`, with weight `weight`.
+    fn far_target(&self, sign: Sign, center: f64, reach: f64, weight: f64) -> Target {
+        Target::Toward { value: center + sign.factor() * reach, weight }
+    }
+
+    /// The weights `(far target, level hold)` of a space's probes.
+    fn weights(&self, space: Space) -> (f64, f64) {
+        match space {
+            Space::Stretch => (self.target_weight, self.hold_weight),
+            Space::Bend => (self.bend_target_weight, self.bend_hold_weight),
+        }
     }
 }
 
@@ -112,12 +132,15 @@ impl ProbeSettings {
     /// The targets `(principal, orthogonal, hold principal)` of a probe.
     fn targets(&self, material: &Material, probe: &Probe) -> (Target, Target, bool) {
         let (reach, center) = self.reach_and_center(material, probe.space);
+        let (weight, hold_weight) = self.weights(probe.space);
         match probe.kind {
-            ProbeKind::Uniaxial { direction } => (self.far_target(direction, center, reach), Target::Free, false),
+            ProbeKind::Uniaxial { direction } => {
+                (self.far_target(direction, center, reach, weight), Target::Free, false)
+            }
             ProbeKind::Level { level, direction, .. } => {
                 // Levels are principal strains (λ − 1) or curvatures; the dof is λ or κ.
-                let held = Target::Toward { value: level + center, weight: self.hold_weight };
-                (held, self.far_target(direction, center, reach), true)
+                let held = Target::Toward { value: level + center, weight: hold_weight };
+                (held, self.far_target(direction, center, reach, weight), true)
             }
         }
     }

@@ -2,6 +2,7 @@
 //! equilibrium (the native-scale side of the paper's Fig. 9 comparison).
 
 use super::objective::{ExtraEnergy, ScenarioObjective};
+use super::rigid_motion::{rigid_residual, rotate_steps};
 use super::tiling::all_pairs;
 use super::SolveStats;
 use crate::bodies::affine::{self, DOFS_PER_BODY};
@@ -139,35 +140,6 @@ fn carried_forces(system: &ContactSystem, loads: &PatchLoads) -> Option<Vec<f64>
     smallest.is_finite().then(|| own.iter().map(|&f| if f > 0.0 { f } else { smallest }).collect())
 }
 
-/// The rigid-body equilibrium residual of the free bodies at `q`: the largest, over bodies,
-/// of the net force `‖∂E/∂p‖` over the force the body carries `F_b` ([`carried_forces`]) and
-/// the net torque `‖τ‖` over `F_b·ℓ_b` (ℓ_b: the body's size, mm). The torque is the energy's
-/// rate under a rigid rotation of the body, `τ_k = ⟨∂E/∂A, [e_k]×A⟩` (Lan et al. 2022: the
-/// rotations of an affine body are `δA = [ω]×A`); the symmetric rest of `∂E/∂A` only strains
-/// the body against its stiff orthogonality potential and is not a rigid-body imbalance.
-pub fn rigid_residual(
-    system: &ContactSystem,
-    q: &DVector<f64>,
-    gradient: &DVector<f64>,
-    carried: &[f64],
-    free: &[bool],
-) -> f64 {
-    let mut worst = 0.0_f64;
-    for (b, body) in system.bodies.iter().enumerate().filter(|(b, _)| free[*b]) {
-        let g = gradient.as_slice();
-        let force = affine::translation(&g[DOFS_PER_BODY * b..]).norm();
-        let a = affine::linear_part(system.body_dofs(q, b));
-        let g_a = affine::linear_part(&g[DOFS_PER_BODY * b..]);
-        let torque = Vector3::from_fn(|k, _| {
-            let axis = Vector3::ith(k, 1.0);
-            g_a.dot(&(axis.cross_matrix() * a))
-        });
-        let size = body.rest_offsets.iter().map(|x| x.norm()).fold(0.0, f64::max);
-        worst = worst.max(force / carried[b]).max(torque.norm() / (carried[b] * size));
-    }
-    worst
-}
-
 /// The patch energy with the force-residual stopping rule of [`carried_forces`].
 struct PatchObjective<'a> {
     inner: ScenarioObjective<'a>,
@@ -208,92 +180,16 @@ impl Objective for PatchObjective<'_> {
     }
 }
 
-/// `trial` with each free body's step from `base` taken as a rotation: the step of the
-/// linear part `δA = A_t − A_b` splits into an infinitesimal rotation `Ω·A_b` (Ω the skew
-/// part of `δA·A_b⁻¹`) and a rest, and the rotation is applied exactly, `A = exp(Ω)·A_b +
-/// (δA − Ω·A_b)`. A straight step rotates a body by stretching it, which the orthogonality
-/// potential penalizes to fourth order in the angle (Lan et al. 2022, eq. 9); the exponential
-/// map keeps a rotating body rigid while keeping the strain the step asks for.
-fn rotate_steps(system: &ContactSystem, base: &DVector<f64>, trial: &DVector<f64>, free: &[bool]) -> DVector<f64> {
-    let mut rotated = trial.clone();
-    for b in (0..system.bodies.len()).filter(|&b| free[b]) {
-        let a_base = affine::linear_part(system.body_dofs(base, b));
-        let Some(inverse) = a_base.try_inverse() else { continue };
-        let step = affine::linear_part(system.body_dofs(trial, b)) - a_base;
-        let w = step * inverse;
-        let omega = 0.5 * (w - w.transpose());
-        let axis_angle = Vector3::new(omega[(2, 1)], omega[(0, 2)], omega[(1, 0)]);
-        let exact = nalgebra::Rotation3::new(axis_angle).into_inner() * a_base + (step - omega * a_base);
-        rotated.rows_mut(DOFS_PER_BODY * b + 3, 9).copy_from_slice(exact.as_slice());
-    }
-    rotated
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::{Matrix3, Rotation3};
+    use nalgebra::Matrix3;
     use std::sync::Arc;
 
     fn one_ring() -> ContactSystem {
         let shape = crate::geometry::torus(2.5, 0.5, crate::geometry::default_torus_segments(2.5, 0.5)).unwrap();
         let body = Body::placed(Arc::new(shape), &Vector3::new(1.0, 2.0, 3.0), &Matrix3::identity());
         patch_system(vec![body], ContactParams::default())
-    }
-
-    fn with_linear_part(system: &ContactSystem, a: &Matrix3<f64>) -> DVector<f64> {
-        let mut q = system.rest_dofs();
-        q.rows_mut(3, 9).copy_from_slice(a.as_slice());
-        q
-    }
-
-    #[test]
-    fn a_straight_rotation_step_becomes_an_exact_rotation() {
-        let system = one_ring();
-        let base_rotation = Rotation3::from_euler_angles(0.3, -0.2, 0.9).into_inner();
-        let base = with_linear_part(&system, &base_rotation);
-        let omega = Vector3::new(0.4, -0.3, 0.2);
-        // The straight step of an infinitesimal rotation: δA = [ω]×·A.
-        let trial = with_linear_part(&system, &(base_rotation + omega.cross_matrix() * base_rotation));
-        let rotated = rotate_steps(&system, &base, &trial, &[true]);
-        let expected = Rotation3::new(omega).into_inner() * base_rotation;
-        let a = affine::linear_part(system.body_dofs(&rotated, 0));
-        assert!((a - expected).norm() < 1e-12, "{a} vs {expected}");
-        assert!((a.transpose() * a - Matrix3::identity()).norm() < 1e-12);
-        assert_eq!(rotated.rows(0, 3), trial.rows(0, 3), "translations are untouched");
-    }
-
-    #[test]
-    fn a_stretch_step_and_a_clamped_body_are_left_as_they_are() {
-        let system = one_ring();
-        let base = system.rest_dofs();
-        let stretch = Matrix3::new(1.01, 0.002, 0.0, 0.002, 0.99, 0.0, 0.0, 0.0, 1.0);
-        let trial = with_linear_part(&system, &stretch);
-        assert!((rotate_steps(&system, &base, &trial, &[true]) - &trial).norm() < 1e-15);
-        let twisted = with_linear_part(&system, &(Matrix3::identity() + Vector3::z().cross_matrix() * 0.3));
-        assert_eq!(rotate_steps(&system, &base, &twisted, &[false]), twisted);
-    }
-
-    #[test]
-    fn the_residual_torque_is_the_energy_rate_under_a_rigid_rotation() {
-        // A linear energy E = c·q: its gradient is c everywhere.
-        let system = one_ring();
-        let a0 = Rotation3::from_euler_angles(-0.5, 0.1, 0.7).into_inner();
-        let q = with_linear_part(&system, &a0);
-        let c = DVector::from_fn(12, |i, _| if i < 3 { 1e-9 } else { ((i * 7) % 5) as f64 - 2.0 });
-        let energy_after_turn = |axis: Vector3<f64>, angle: f64| {
-            c.dot(&with_linear_part(&system, &(Rotation3::new(axis * angle).into_inner() * a0)))
-        };
-        let h = 1e-6;
-        let torque = Vector3::from_fn(|k, _| {
-            let axis = Vector3::ith(k, 1.0);
-            (energy_after_turn(axis, h) - energy_after_turn(axis, -h)) / (2.0 * h)
-        });
-        let size = system.bodies[0].rest_offsets.iter().map(|x| x.norm()).fold(0.0, f64::max);
-        let carried = 0.25;
-        let residual = rigid_residual(&system, &q, &c, &[carried], &[true]);
-        assert!((residual - torque.norm() / (carried * size)).abs() < 1e-6 * residual, "{residual}");
-        assert_eq!(rigid_residual(&system, &q, &c, &[carried], &[false]), 0.0, "clamped bodies do not count");
     }
 
     #[test]

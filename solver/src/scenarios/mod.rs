@@ -7,6 +7,7 @@ pub mod objective;
 pub mod paraboloid_patch;
 pub mod periodic_cell;
 pub mod point_loaded_disk;
+pub mod rigid_motion;
 pub mod tiling;
 
 pub use objective::{ScenarioObjective, Target};

@@ -19,6 +19,7 @@
 
 mod bent_surface;
 mod jet;
+mod rotating_objective;
 mod stretch_tie;
 mod surface_tie;
 
@@ -30,6 +31,7 @@ use crate::newton::{minimize, NewtonSettings};
 use crate::system::{ContactParams, ContactSystem, Copy};
 use nalgebra::{DMatrix, DVector, Vector2, Vector3};
 use std::time::Instant;
+use rotating_objective::RotatingObjective;
 use stretch_tie::{StretchAxis, StretchTie};
 use surface_tie::SurfaceTie;
 
@@ -136,18 +138,20 @@ pub fn run_bend_probe(
     let mut stages = Vec::new();
     let mut targets = vec![(kappa_dof, probe.principal), (kappa_dof + 1, probe.orthogonal)];
     if probe.hold_principal {
-        let mut objective = ScenarioObjective {
+        let inner = ScenarioObjective {
             system: &system,
             targets: vec![(kappa_dof, probe.principal)],
             extra: &ties,
             fixed: fixed.clone(),
             extra_scales: scales.clone(),
         };
+        let mut objective = RotatingObjective { inner, iterate: q.clone() };
         stages.push(minimize(&mut objective, &mut q, settings));
         fixed[kappa_dof] = true;
         targets = vec![(kappa_dof + 1, probe.orthogonal)];
     }
-    let mut objective = ScenarioObjective { system: &system, targets, extra: &ties, fixed, extra_scales: scales };
+    let inner = ScenarioObjective { system: &system, targets, extra: &ties, fixed, extra_scales: scales };
+    let mut objective = RotatingObjective { inner, iterate: q.clone() };
     stages.push(minimize(&mut objective, &mut q, settings));
     let (kappa_p, kappa_o) = (q[kappa_dof], q[kappa_dof + 1]);
     BendResult {
