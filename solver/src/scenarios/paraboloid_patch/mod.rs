@@ -18,11 +18,12 @@
 //!   strain, while bodies stay free to rotate and to rearrange locally.
 
 mod bent_surface;
+mod bend_objective;
 mod jet;
-mod rotating_objective;
 mod stretch_tie;
 mod surface_tie;
 
+use bend_objective::BendObjective;
 use super::objective::{ExtraEnergy, ScenarioObjective, Target};
 use super::tiling::{all_pairs, disk_patch_bodies};
 use super::SolveStats;
@@ -31,7 +32,6 @@ use crate::newton::{minimize, NewtonSettings};
 use crate::system::{ContactParams, ContactSystem, Copy};
 use nalgebra::{DMatrix, DVector, Vector2, Vector3};
 use std::time::Instant;
-use rotating_objective::RotatingObjective;
 use stretch_tie::{StretchAxis, StretchTie};
 use surface_tie::SurfaceTie;
 
@@ -65,6 +65,13 @@ pub struct BendResult {
     /// in-plane strain).
     pub mean_stretch: (f64, f64),
     pub bodies: usize,
+    /// Equilibrium residual of the final stage (dimensionless; see `bend_objective`): the
+    /// largest net force (torque) on a body, or net generalized force on a free curvature,
+    /// over the load the curvature target puts on it. Reported, not a stopping rule: at
+    /// contact-limited states it is typically of order 1 (torus knot θ = 0: ~2), because the
+    /// line search stops making progress there and the step rule ends the solve. NaN when
+    /// nothing pulls.
+    pub residual: f64,
     pub stats: SolveStats,
     #[serde(skip)]
     pub dofs: DVector<f64>,
@@ -112,6 +119,7 @@ pub fn run_bend_probe(
         rest: system.bodies.iter().map(|b| direction.dot(&(b.rest_center.xy() - center))).collect(),
         kappa_dof,
     };
+    let rest_offsets: Vec<f64> = system.bodies.iter().map(|b| (b.rest_center.xy() - center).norm()).collect();
     let rest_heights: Vec<f64> = system.bodies.iter().map(|b| b.rest_center.z).collect();
     let ties = PatchTies {
         surface: SurfaceTie {
@@ -145,14 +153,15 @@ pub fn run_bend_probe(
             fixed: fixed.clone(),
             extra_scales: scales.clone(),
         };
-        let mut objective = RotatingObjective { inner, iterate: q.clone() };
+        let mut objective = BendObjective::new(inner, &q, &rest_offsets);
         stages.push(minimize(&mut objective, &mut q, settings));
         fixed[kappa_dof] = true;
         targets = vec![(kappa_dof + 1, probe.orthogonal)];
     }
     let inner = ScenarioObjective { system: &system, targets, extra: &ties, fixed, extra_scales: scales };
-    let mut objective = RotatingObjective { inner, iterate: q.clone() };
+    let mut objective = BendObjective::new(inner, &q, &rest_offsets);
     stages.push(minimize(&mut objective, &mut q, settings));
+    let residual = objective.residual(&q).unwrap_or(f64::NAN);
     let (kappa_p, kappa_o) = (q[kappa_dof], q[kappa_dof + 1]);
     BendResult {
         theta: probe.theta,
@@ -161,6 +170,7 @@ pub fn run_bend_probe(
         curvature: crate::strain::curvature_tensor(probe.theta, kappa_p, kappa_o),
         mean_stretch: ties.stretch.stretches(&q),
         bodies: count,
+        residual,
         stats: SolveStats::finish(stages, &system, &q, start),
         dofs: q,
     }

@@ -1,0 +1,177 @@
+//! The bending patch's Newton objective: the scenario energy with each body's step taken as
+//! a screw motion ([`screw_steps`]), and the patch's equilibrium residual.
+//!
+//! Steps. Bending turns every off-centre body by up to κ·R (about 0.6 rad at the limits)
+//! about the centre of curvature; a straight step in the affine matrix turns it by
+//! stretching, which the quartic orthogonality potential punishes (at a full Newton step of
+//! a torus-knot patch, ~10³ times the whole energy), and moves its centre along the chord.
+//!
+//! Residual. The patch is loaded by its curvature targets: the far target (or a level's
+//! hold) pulls κ with `P = Σ w|κ − κ̂|` (N·mm²), which the ties pass to the bodies. A unit
+//! change of κ lifts a body at in-plane distance r by ½r², so the pull is carried by body
+//! forces of about `F = P / Σ_b ½r_b²` (N). The residual is the largest of each body's net
+//! force over F, its net torque over F times its size ([`rigid_residual`]), and the net
+//! generalized force on each free κ over P: 1 means an imbalance as large as the load. Near
+//! a reached target P vanishes; it is then judged against 1 % of the pull the stage started
+//! with. It is reported, not used to stop: contact-limited bending states are left by the
+//! line search with imbalances of the order of the load (see [`super::BendResult::residual`]),
+//! so as a stopping rule it would fail nearly every probe; the step rule stops them.
+
+use crate::newton::Objective;
+use crate::scenarios::objective::{ScenarioObjective, Target};
+use crate::scenarios::rigid_motion::{rigid_residual, screw_steps};
+use nalgebra::{DMatrix, DVector};
+
+/// Fraction of the starting pull below which the load scale is not taken smaller.
+const PULL_FLOOR: f64 = 1e-2;
+
+/// [`ScenarioObjective`] with screw-motion steps.
+pub(super) struct BendObjective<'a> {
+    inner: ScenarioObjective<'a>,
+    /// The iterate of the current Newton iteration (where the line search starts).
+    iterate: DVector<f64>,
+    /// `Σ_b ½r_b²` over the bodies' rest offsets from the patch centre (mm²).
+    lever: f64,
+    /// The smallest pull the residual is judged against (N·mm²).
+    pull_floor: f64,
+}
+
+impl<'a> BendObjective<'a> {
+    /// The objective starting at `start`; `rest_offsets` are the bodies' in-plane rest
+    /// distances r_b from the patch centre (mm).
+    pub fn new(inner: ScenarioObjective<'a>, start: &DVector<f64>, rest_offsets: &[f64]) -> Self {
+        let lever = rest_offsets.iter().map(|r| 0.5 * r * r).sum();
+        let pull_floor = PULL_FLOOR * pull(&inner, start);
+        Self { inner, iterate: start.clone(), lever, pull_floor }
+    }
+
+    /// The residual of the module docs at `q`, from the gradient there with fixed dofs
+    /// zeroed; `None` when nothing pulls (no load scale).
+    pub fn residual(&mut self, q: &DVector<f64>) -> Option<f64> {
+        let (_, mut gradient, _) = self.inner.energy_gradient_hessian(q);
+        for (g, fixed) in gradient.iter_mut().zip(&self.inner.fixed) {
+            if *fixed {
+                *g = 0.0;
+            }
+        }
+        self.residual_of(q, &gradient)
+    }
+
+    /// The residual at `q` for the clamp-zeroed `gradient`.
+    fn residual_of(&self, q: &DVector<f64>, gradient: &DVector<f64>) -> Option<f64> {
+        let load = pull(&self.inner, q).max(self.pull_floor);
+        if load <= 0.0 || self.lever <= 0.0 {
+            return None;
+        }
+        let system = self.inner.system;
+        let bodies = system.bodies.len();
+        let carried = vec![load / self.lever; bodies];
+        let body_residual = rigid_residual(system, q, gradient, &carried, &vec![true; bodies]);
+        let extra = system.first_extra_dof()..system.dofs();
+        let kappa_residual =
+            extra.filter(|&dof| !self.inner.fixed[dof]).map(|dof| gradient[dof].abs() / load).fold(0.0, f64::max);
+        Some(body_residual.max(kappa_residual))
+    }
+}
+
+/// `P = Σ w|q − q̂|` over the targets on free dofs (N·mm²).
+fn pull(objective: &ScenarioObjective, q: &DVector<f64>) -> f64 {
+    objective
+        .targets
+        .iter()
+        .filter(|(dof, _)| !objective.fixed[*dof])
+        .map(|(dof, target)| match *target {
+            Target::Free => 0.0,
+            Target::Toward { value, weight } => weight * (q[*dof] - value).abs(),
+        })
+        .sum()
+}
+
+impl Objective for BendObjective<'_> {
+    fn dofs(&self) -> usize {
+        self.inner.dofs()
+    }
+    fn energy(&mut self, q: &DVector<f64>) -> f64 {
+        self.inner.energy(q)
+    }
+    fn energy_gradient_hessian(&mut self, q: &DVector<f64>) -> (f64, DVector<f64>, DMatrix<f64>) {
+        self.iterate = q.clone();
+        self.inner.energy_gradient_hessian(q)
+    }
+    fn max_step(&mut self, q: &DVector<f64>, dq: &DVector<f64>) -> f64 {
+        self.inner.max_step(q, dq)
+    }
+    fn dof_scales(&self) -> DVector<f64> {
+        self.inner.dof_scales()
+    }
+    fn retract(&mut self, q: &DVector<f64>) -> Option<DVector<f64>> {
+        let free = vec![true; self.inner.system.bodies.len()];
+        Some(screw_steps(self.inner.system, &self.iterate, q, &free))
+    }
+    fn fixed(&self) -> Vec<bool> {
+        self.inner.fixed()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenarios::objective::ExtraEnergy;
+    use crate::system::{Body, ContactParams, ContactSystem, Copy};
+    use nalgebra::{Matrix3, Vector3};
+    use std::sync::Arc;
+
+    /// A constant force `f` (N) on body 0's centre: the potential `−f·p`.
+    struct Push(Vector3<f64>);
+
+    impl ExtraEnergy for Push {
+        fn extra(&self, q: &DVector<f64>, derivatives: Option<(&mut DVector<f64>, &mut DMatrix<f64>)>) -> f64 {
+            if let Some((g, _)) = derivatives {
+                g.fixed_rows_mut::<3>(0).axpy(-1.0, &self.0, 1.0);
+            }
+            -self.0.dot(&q.fixed_rows::<3>(0))
+        }
+    }
+
+    fn one_ring_with_curvatures() -> ContactSystem {
+        let shape = crate::geometry::torus(2.5, 0.5, crate::geometry::default_torus_segments(2.5, 0.5)).unwrap();
+        let body = Body::placed(Arc::new(shape), &Vector3::new(1.0, 2.0, 0.0), &Matrix3::identity());
+        ContactSystem {
+            bodies: vec![body],
+            copies: vec![Copy { body: 0, shift: Vec::new() }],
+            copy_pairs: Vec::new(),
+            extra_dofs: 2,
+            params: ContactParams::default(),
+        }
+    }
+
+    #[test]
+    fn residual_is_the_imbalance_over_the_load_the_target_puts_on_the_patch() {
+        let system = one_ring_with_curvatures();
+        let (value, weight, force) = (0.4, 50.0, Vector3::new(0.0, 3.0, 4.0));
+        let push = Push(force);
+        let objective = ScenarioObjective {
+            system: &system,
+            targets: vec![(12, Target::Toward { value, weight }), (13, Target::Free)],
+            extra: &push,
+            fixed: vec![false; 14],
+            extra_scales: vec![1.0, 1.0],
+        };
+        let start = system.rest_dofs();
+        let offset = 3.0; // the body's rest distance from the patch centre (mm)
+        let lever = 0.5 * offset * offset;
+        let mut bend = BendObjective::new(objective, &start, &[offset]);
+        let mut q = start.clone();
+        q[12] = 0.1;
+        // Pull P = w|κ − κ̂| = 15; the body carries F = P/(½r²) and is pushed by |f| = 5.
+        let load = weight * (value - 0.1);
+        let expected = (force.norm() / (load / lever)).max(1.0); // κ's own imbalance is the whole pull
+        assert!((bend.residual(&q).unwrap() - expected).abs() < 1e-12);
+        // At the target the load is the floor (1 % of the starting pull w·κ̂ = 20), and κ
+        // has no imbalance left.
+        let floor = PULL_FLOOR * weight * value;
+        q[12] = value;
+        let at_target = bend.residual(&q).unwrap();
+        assert!((at_target - force.norm() / (floor / lever)).abs() < 1e-9, "{at_target}");
+    }
+}
