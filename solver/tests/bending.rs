@@ -33,6 +33,8 @@ fn uniaxial_limit(material: &Material, direction: Sign) -> f64 {
     let far = settings.bend_reach / material.lattice[0].norm().min(material.lattice[1].norm());
     assert!(result.kappa_p.abs() < 0.99 * far, "{direction:?}: reached the far target {}", result.kappa_p);
     assert_eq!(result.kappa_p.signum(), direction.factor(), "{direction:?}: bent the wrong way");
+    // A measured equilibrium: no body or curvature is left with more than 1 % of the load.
+    assert!(result.residual < 1e-2, "{direction:?}: equilibrium residual {}", result.residual);
     // The patch follows the surface without global in-plane strain.
     let (lp, lo) = result.mean_stretch;
     assert!((lp - 1.0).abs() < 1e-3 && (lo - 1.0).abs() < 1e-3, "{direction:?}: mean stretch {lp} {lo}");
@@ -46,8 +48,8 @@ fn asymmetry(material: &Material) -> (f64, f64, f64) {
 }
 
 #[test]
-fn torus_knot_bends_equally_toward_both_sides() {
-    let (positive, negative, relative) = asymmetry(&common::example("torus-knot.json"));
+fn threefold_chainmail_bends_equally_toward_both_sides() {
+    let (positive, negative, relative) = asymmetry(&common::example("threefold-chainmail.json"));
     assert!(relative < SYMMETRY_TOLERANCE, "κ+ {positive}, κ− {negative}: {relative}");
 }
 

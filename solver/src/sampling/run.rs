@@ -24,8 +24,8 @@ pub struct ProbeSettings {
     /// inside d̂ so a contact stop is resolved in a few Newton steps. With w = 1 the bodies sat
     /// in the barrier's faint tail and each step was cut by the barrier's nonlinearity (400–1000
     /// iterations a probe); scaling w and both tie stiffnesses together by 100 is the same as a
-    /// 100 times softer barrier against the same loads (limits move < 2 %), and 2–3 times fewer
-    /// iterations.
+    /// 100 times softer barrier against the same loads (threefold chainmail θ = 0 limit 0.350
+    /// 1/mm both ways), and 2–3 times fewer iterations.
     pub bend_target_weight: f64,
     /// Weight that holds a curvature level (N·mm³); stiff next to `bend_target_weight`.
     pub bend_hold_weight: f64,

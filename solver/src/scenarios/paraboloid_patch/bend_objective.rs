@@ -13,9 +13,9 @@
 //! force over F, its net torque over F times its size ([`rigid_residual`]), and the net
 //! generalized force on each free κ over P: 1 means an imbalance as large as the load. Near
 //! a reached target P vanishes; it is then judged against 1 % of the pull the stage started
-//! with. It is reported, not used to stop: contact-limited bending states are left by the
-//! line search with imbalances of the order of the load (see [`super::BendResult::residual`]),
-//! so as a stopping rule it would fail nearly every probe; the step rule stops them.
+//! with. It is reported ([`super::BendResult::residual`]), not used to stop: uniaxial limits
+//! end at ~1e-4, but some doubly curved states end with large imbalances the step rule
+//! accepts, and making it the rule would fail them.
 
 use crate::newton::Objective;
 use crate::scenarios::objective::{ScenarioObjective, Target};

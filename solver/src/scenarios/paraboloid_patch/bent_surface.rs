@@ -42,9 +42,12 @@ pub fn surface_residual<const N: usize>(u: Jet<N>, v: Jet<N>, z: Jet<N>, kappa_p
 
 /// Arc length (mm) from the apex along the circle of curvature κ tangent to the rest
 /// plane there, of the point `(u, z)` of its plane, measured by the angle it subtends at the
-/// circle's centre `(0, 1/κ)`: `s = atan2(κu, 1 − κz)/κ` (exact for points on the circle,
-/// and `s = u` for κ = 0).
-pub fn circle_arc_length<const N: usize>(u: Jet<N>, z: Jet<N>, kappa: Jet<N>) -> Jet<N> {
+/// circle's centre `(0, 1/κ)`: `s = (atan2(κu, 1 − κz) + 2πn)/κ` (exact for points on the
+/// circle, and `s = u` for κ = 0). The turn count n puts the angle within π of `κ·reference`
+/// (`reference`: the point's rest coordinate, mm), so a patch that wraps past half a turn
+/// (rim bodies of a torus-knot patch reach ±2.7 rad at its limit) keeps a continuous arc
+/// length instead of jumping by 2π/κ where atan2 changes branch.
+pub fn circle_arc_length<const N: usize>(u: Jet<N>, z: Jet<N>, kappa: Jet<N>, reference: f64) -> Jet<N> {
     if kappa.value.abs() * (u.value.abs() + z.value.abs()) < SERIES_BELOW {
         // s = u + κuz + κ²(uz² − u³/3) + κ³(uz³ − u³z) + O(κ⁴), from atan t = t − t³/3 + …
         // with t = κu/(1 − κz).
@@ -54,7 +57,9 @@ pub fn circle_arc_length<const N: usize>(u: Jet<N>, z: Jet<N>, kappa: Jet<N>) ->
             + kappa * kappa * (uz * z - u3 * (1.0 / 3.0))
             + kappa * kappa * kappa * (uz * z * z - u3 * z);
     }
-    (kappa * u).atan2(&(-(kappa * z) + 1.0)) * kappa.recip()
+    let angle = (kappa * u).atan2(&(-(kappa * z) + 1.0));
+    let turns = ((kappa.value * reference - angle.value) / std::f64::consts::TAU).round();
+    (angle + std::f64::consts::TAU * turns) * kappa.recip()
 }
 
 #[cfg(test)]
@@ -81,7 +86,7 @@ mod tests {
                 let sphere =
                     surface_residual(constant(cu), constant(cv), constant(z), constant(kappa), constant(kappa));
                 assert!(sphere.value.abs() < 1e-12, "sphere κ {kappa} angle {angle}: {}", sphere.value);
-                let arc = circle_arc_length(constant(u), constant(z), constant(kappa));
+                let arc = circle_arc_length(constant(u), constant(z), constant(kappa), angle / kappa);
                 assert!((arc.value - angle / kappa).abs() < 1e-12, "arc κ {kappa} angle {angle}");
             }
         }
@@ -90,7 +95,7 @@ mod tests {
             surface_residual(constant(3.0), constant(2.0), constant(0.5), constant(0.0), constant(0.0)).value,
             -0.5
         );
-        assert_eq!(circle_arc_length(constant(3.0), constant(0.5), constant(0.0)).value, 3.0);
+        assert_eq!(circle_arc_length(constant(3.0), constant(0.5), constant(0.0), 3.0).value, 3.0);
     }
 
     #[test]
@@ -106,7 +111,7 @@ mod tests {
 
     /// Value and derivatives at (u, z, κ) of the arc length, for finite differences.
     fn arc(point: [f64; 3]) -> Jet<3> {
-        circle_arc_length(Jet::variable(point[0], 0), Jet::variable(point[1], 1), Jet::variable(point[2], 2))
+        circle_arc_length(Jet::variable(point[0], 0), Jet::variable(point[1], 1), Jet::variable(point[2], 2), point[0])
     }
 
     #[test]
@@ -145,5 +150,32 @@ mod tests {
         assert!((c(-0.2, 0.0) + 0.2).abs() <= ABS_SMOOTHING);
         assert!((c(0.25, 0.25) - 0.25).abs() < 1e-15);
         assert!(c(0.25, -0.25).abs() < 1e-15);
+    }
+
+    #[test]
+    fn arc_length_stays_continuous_past_half_a_turn() {
+        // Points of the circle of curvature κ at angles through ±π: the arc length is the
+        // angle over κ on both sides of the atan2 branch cut, for references on the same side.
+        let kappa = 0.4_f64;
+        for angle in [3.0, 3.1, 3.2, 3.4, -3.0, -3.2, -3.4] {
+            let (u, z) = (f64::sin(angle) / kappa, (1.0 - f64::cos(angle)) / kappa);
+            let reference = angle.signum() * 6.8; // a rim body's rest coordinate (mm)
+            let arc = circle_arc_length(constant(u), constant(z), constant(kappa), reference);
+            assert!((arc.value - angle / kappa).abs() < 1e-12, "angle {angle}: {}", arc.value);
+        }
+        // The derivative in κ carries the turn: s = (θ + 2π)/κ, ∂s/∂κ at fixed (u, z) by
+        // a central difference on the same branch.
+        let point = |k: f64| {
+            let angle: f64 = 3.4;
+            circle_arc_length(
+                Jet::<3>::variable(f64::sin(angle) / 0.4, 0),
+                Jet::variable((1.0 - f64::cos(angle)) / 0.4, 1),
+                Jet::variable(k, 2),
+                6.8,
+            )
+        };
+        let h = 1e-6;
+        let fd = (point(0.4 + h).value - point(0.4 - h).value) / (2.0 * h);
+        assert!((fd - point(0.4).gradient[2]).abs() < 1e-5 * fd.abs(), "{fd} vs {}", point(0.4).gradient[2]);
     }
 }

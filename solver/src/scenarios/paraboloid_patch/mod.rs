@@ -17,19 +17,19 @@
 //!   which contact stops the patch from following the surface without global in-plane
 //!   strain, while bodies stay free to rotate and to rearrange locally.
 
-mod bent_surface;
 mod bend_objective;
+mod bent_surface;
 mod jet;
 mod stretch_tie;
 mod surface_tie;
 
-use bend_objective::BendObjective;
 use super::objective::{ExtraEnergy, ScenarioObjective, Target};
 use super::tiling::{all_pairs, disk_patch_bodies};
 use super::SolveStats;
 use crate::material::Material;
 use crate::newton::{minimize, NewtonSettings};
 use crate::system::{ContactParams, ContactSystem, Copy};
+use bend_objective::BendObjective;
 use nalgebra::{DMatrix, DVector, Vector2, Vector3};
 use std::time::Instant;
 use stretch_tie::{StretchAxis, StretchTie};
@@ -67,10 +67,9 @@ pub struct BendResult {
     pub bodies: usize,
     /// Equilibrium residual of the final stage (dimensionless; see `bend_objective`): the
     /// largest net force (torque) on a body, or net generalized force on a free curvature,
-    /// over the load the curvature target puts on it. Reported, not a stopping rule: at
-    /// contact-limited states it is typically of order 1 (torus knot θ = 0: ~2), because the
-    /// line search stops making progress there and the step rule ends the solve. NaN when
-    /// nothing pulls.
+    /// over the load the curvature target puts on it; NaN when nothing pulls. Reported, not
+    /// the stopping rule (the step rule stops the solve): uniaxial limits reach ~1e-4, some
+    /// doubly curved (dome) states end far from equilibrium.
     pub residual: f64,
     pub stats: SolveStats,
     #[serde(skip)]

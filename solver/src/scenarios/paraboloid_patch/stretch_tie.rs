@@ -48,7 +48,7 @@ impl StretchTie {
         let index = [base, base + 1, base + 2, axis.kappa_dof];
         let local: [Jet<4>; 4] = std::array::from_fn(|i| Jet::variable(q[index[i]], i));
         let u = (local[0] + (-self.center.x)) * axis.direction.x + (local[1] + (-self.center.y)) * axis.direction.y;
-        (circle_arc_length(u, local[2] + (-self.rest_heights[body]), local[3]), index)
+        (circle_arc_length(u, local[2] + (-self.rest_heights[body]), local[3], axis.rest[body]), index)
     }
 
     /// λ along `axis` at `q` (dimensionless).
