@@ -42,6 +42,10 @@ pub struct ProbeSettings {
     /// bending (see [`crate::scenarios::paraboloid_patch`]).
     pub stretch_tie_stiffness: f64,
     pub newton_max_iterations: usize,
+    /// Newton iteration cap of each bending stage: a patch curling to a limit past half a
+    /// turn slides its interlocked elements along each other the whole way (400–1000
+    /// iterations), longer than the periodic cell ever needs.
+    pub bend_newton_max_iterations: usize,
     /// Newton stopping tolerance on the scaled step (mm).
     pub step_tolerance: f64,
 }
@@ -60,6 +64,7 @@ impl Default for ProbeSettings {
             tie_stiffness: 1e3,
             stretch_tie_stiffness: 1e5,
             newton_max_iterations: 1000,
+            bend_newton_max_iterations: 2000,
             step_tolerance: 1e-4,
         }
     }
@@ -94,6 +99,11 @@ impl ProbeSettings {
             step_tolerance: self.step_tolerance,
             ..NewtonSettings::default()
         }
+    }
+
+    /// The Newton settings of a bending probe (its own iteration cap).
+    pub fn bend_newton(&self) -> NewtonSettings {
+        NewtonSettings { max_iterations: self.bend_newton_max_iterations, ..self.newton() }
     }
 
     /// The far target on a principal stretch λ toward `sign`.
@@ -174,7 +184,8 @@ pub fn run_probe(material: &Material, probe: &Probe, settings: &ProbeSettings) -
             (r.green_strain, r.lambda_p - 1.0, r.lambda_o - 1.0, r.stats)
         }
         Space::Bend => {
-            let r = run_bend_probe(material, &settings.bend_probe(material, probe), settings.contact.clone(), &newton);
+            let bend = settings.bend_probe(material, probe);
+            let r = run_bend_probe(material, &bend, settings.contact.clone(), &settings.bend_newton());
             (r.curvature, r.kappa_p, r.kappa_o, r.stats)
         }
     };
