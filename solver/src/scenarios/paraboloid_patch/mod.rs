@@ -17,6 +17,7 @@
 //!   which contact stops the patch from following the surface without global in-plane
 //!   strain, while bodies stay free to rotate and to rearrange locally.
 
+mod bend_objective;
 mod bent_surface;
 mod jet;
 mod stretch_tie;
@@ -28,6 +29,7 @@ use super::SolveStats;
 use crate::material::Material;
 use crate::newton::{minimize, NewtonSettings};
 use crate::system::{ContactParams, ContactSystem, Copy};
+use bend_objective::BendObjective;
 use nalgebra::{DMatrix, DVector, Vector2, Vector3};
 use std::time::Instant;
 use stretch_tie::{StretchAxis, StretchTie};
@@ -63,6 +65,12 @@ pub struct BendResult {
     /// in-plane strain).
     pub mean_stretch: (f64, f64),
     pub bodies: usize,
+    /// Equilibrium residual of the final stage (dimensionless; see `bend_objective`): the
+    /// largest net force (torque) on a body, or net generalized force on a free curvature,
+    /// over the load the curvature target puts on it; NaN when nothing pulls. Reported, not
+    /// the stopping rule (the step rule stops the solve): uniaxial limits reach ~1e-4, some
+    /// doubly curved (dome) states end far from equilibrium.
+    pub residual: f64,
     pub stats: SolveStats,
     #[serde(skip)]
     pub dofs: DVector<f64>,
@@ -110,6 +118,7 @@ pub fn run_bend_probe(
         rest: system.bodies.iter().map(|b| direction.dot(&(b.rest_center.xy() - center))).collect(),
         kappa_dof,
     };
+    let rest_offsets: Vec<f64> = system.bodies.iter().map(|b| (b.rest_center.xy() - center).norm()).collect();
     let rest_heights: Vec<f64> = system.bodies.iter().map(|b| b.rest_center.z).collect();
     let ties = PatchTies {
         surface: SurfaceTie {
@@ -136,19 +145,22 @@ pub fn run_bend_probe(
     let mut stages = Vec::new();
     let mut targets = vec![(kappa_dof, probe.principal), (kappa_dof + 1, probe.orthogonal)];
     if probe.hold_principal {
-        let mut objective = ScenarioObjective {
+        let inner = ScenarioObjective {
             system: &system,
             targets: vec![(kappa_dof, probe.principal)],
             extra: &ties,
             fixed: fixed.clone(),
             extra_scales: scales.clone(),
         };
+        let mut objective = BendObjective::new(inner, &q, &rest_offsets);
         stages.push(minimize(&mut objective, &mut q, settings));
         fixed[kappa_dof] = true;
         targets = vec![(kappa_dof + 1, probe.orthogonal)];
     }
-    let mut objective = ScenarioObjective { system: &system, targets, extra: &ties, fixed, extra_scales: scales };
+    let inner = ScenarioObjective { system: &system, targets, extra: &ties, fixed, extra_scales: scales };
+    let mut objective = BendObjective::new(inner, &q, &rest_offsets);
     stages.push(minimize(&mut objective, &mut q, settings));
+    let residual = objective.residual(&q).unwrap_or(f64::NAN);
     let (kappa_p, kappa_o) = (q[kappa_dof], q[kappa_dof + 1]);
     BendResult {
         theta: probe.theta,
@@ -157,6 +169,7 @@ pub fn run_bend_probe(
         curvature: crate::strain::curvature_tensor(probe.theta, kappa_p, kappa_o),
         mean_stretch: ties.stretch.stretches(&q),
         bodies: count,
+        residual,
         stats: SolveStats::finish(stages, &system, &q, start),
         dofs: q,
     }
