@@ -11,7 +11,7 @@
 mod common;
 
 use solver::material::Material;
-use solver::sampling::{Probe, ProbeKind, ProbeSettings, Sign, Space};
+use solver::sampling::{run_probe, Probe, ProbeKind, ProbeSettings, Sign, Space};
 use solver::scenarios::paraboloid_patch::{bend_patch_system, run_bend_probe};
 
 /// Relative tolerance on |κ+| vs |κ−| (see the module comment).
@@ -45,6 +45,25 @@ fn asymmetry(material: &Material) -> (f64, f64, f64) {
     let (positive, negative) = (uniaxial_limit(material, Sign::Positive), uniaxial_limit(material, Sign::Negative));
     let (a, b) = (positive.abs(), negative.abs());
     (positive, negative, (a - b).abs() / a.max(b))
+}
+
+/// A bending probe is accepted only in equilibrium: cut off after a few Newton iterations
+/// (the patch still sliding toward its limit) it is failed with its residual named; run to
+/// the end it is accepted.
+#[test]
+fn bending_probes_out_of_equilibrium_are_failed_with_their_residual() {
+    let material = common::example("threefold-chainmail.json");
+    let probe = Probe {
+        space: Space::Bend,
+        direction_index: 0,
+        theta: 0.0,
+        kind: ProbeKind::Uniaxial { direction: Sign::Positive },
+    };
+    let cut_short = ProbeSettings { bend_newton_max_iterations: 10, ..ProbeSettings::default() };
+    let error = run_probe(&material, &probe, &cut_short).unwrap_err();
+    assert!(error.contains("out of equilibrium") && error.contains("residual"), "{error}");
+    let value = run_probe(&material, &probe, &ProbeSettings::default()).unwrap();
+    assert!(value.converged && value.principal > 0.3, "{value:?}");
 }
 
 #[test]

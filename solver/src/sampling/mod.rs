@@ -11,4 +11,4 @@ mod plan;
 mod run;
 
 pub use plan::{level_probes, uniaxial_probes, Probe, ProbeKind, Sampling, Sign, Space};
-pub use run::{run_probe, ProbeSettings, ProbeValue};
+pub use run::{check_bend_equilibrium, run_probe, ProbeSettings, ProbeValue, BEND_RESIDUAL_LIMIT};

@@ -10,6 +10,26 @@ use crate::system::ContactParams;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
+/// Largest equilibrium residual ([`crate::scenarios::paraboloid_patch::BendResult::residual`],
+/// dimensionless: net force or torque over the load the curvature target puts on the patch)
+/// of an accepted bending probe. Balanced states end at most at the Newton force tolerance
+/// (1e-2; measured 1e-4–5e-3 on threefold chainmail and torus-knot limits); the stuck dome
+/// state the step rule once accepted had 2.8e3. Ten times the tolerance rejects only states
+/// clearly out of balance, never a converged one.
+pub const BEND_RESIDUAL_LIMIT: f64 = 1e-1;
+
+/// `Err` naming the imbalance when a bending probe ended with `residual` above
+/// [`BEND_RESIDUAL_LIMIT`]; NaN (nothing pulled, no load to judge against) passes.
+pub fn check_bend_equilibrium(key: &str, residual: f64, newton_iterations: usize) -> Result<(), String> {
+    if residual > BEND_RESIDUAL_LIMIT {
+        return Err(format!(
+            "probe {key} ended out of equilibrium after {newton_iterations} Newton iterations: residual \
+             {residual:.3e} (net force over load) is above {BEND_RESIDUAL_LIMIT}"
+        ));
+    }
+    Ok(())
+}
+
 /// How probes are run.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(default)]
@@ -171,7 +191,8 @@ impl ProbeSettings {
 }
 
 /// Runs one probe from the rest state. An error says why no boundary point was found
-/// (the solve did not converge, or left bodies interpenetrating).
+/// (a bending patch ended out of equilibrium, the solve did not converge, or left bodies
+/// interpenetrating).
 pub fn run_probe(material: &Material, probe: &Probe, settings: &ProbeSettings) -> Result<ProbeValue, String> {
     let newton = settings.newton();
     let (principal_reach, _) = settings.reach_and_center(material, probe.space);
@@ -186,6 +207,7 @@ pub fn run_probe(material: &Material, probe: &Probe, settings: &ProbeSettings) -
         Space::Bend => {
             let bend = settings.bend_probe(material, probe);
             let r = run_bend_probe(material, &bend, settings.contact.clone(), &settings.bend_newton());
+            check_bend_equilibrium(&probe.key(), r.residual, r.stats.newton_iterations)?;
             (r.curvature, r.kappa_p, r.kappa_o, r.stats)
         }
     };
@@ -216,4 +238,18 @@ pub fn run_probe(material: &Material, probe: &Probe, settings: &ProbeSettings) -
         min_distance: stats.min_distance,
         seconds: stats.seconds,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bend_equilibrium_rule_rejects_only_clear_imbalances_and_names_the_residual() {
+        assert!(check_bend_equilibrium("bend/d0/uniaxial-pos", 2e-4, 359).is_ok());
+        assert!(check_bend_equilibrium("bend/d0/uniaxial-pos", BEND_RESIDUAL_LIMIT, 359).is_ok());
+        assert!(check_bend_equilibrium("bend/d0/uniaxial-pos", f64::NAN, 1).is_ok());
+        let error = check_bend_equilibrium("bend/d3/level1-pos", 2.8e3, 2000).unwrap_err();
+        assert!(error.contains("bend/d3/level1-pos") && error.contains("2.800e3"), "{error}");
+    }
 }

@@ -13,9 +13,11 @@
 //! force over F, its net torque over F times its size ([`rigid_residual`]), and the net
 //! generalized force on each free κ over P: 1 means an imbalance as large as the load. Near
 //! a reached target P vanishes; it is then judged against 1 % of the pull the stage started
-//! with. It is reported ([`super::BendResult::residual`]), not used to stop: uniaxial limits
-//! end at ~1e-4, but some doubly curved states end with large imbalances the step rule
-//! accepts, and making it the rule would fail them.
+//! with. It is the stopping rule ([`Objective::force_residual`], `residual ≤
+//! force_tolerance`): the step rule accepted stuck states (a dome ended "converged" at
+//! 2.8e3), and it never stopped torus-knot patches held at κp = 0 that had reached their
+//! limit at residual ~4e-3 but kept creeping by full Newton steps of ~1e-3 mm along a
+//! neutral rotation (energy −1e-7 per step, κo unchanged to 1e-4) for 2000 iterations.
 
 use crate::newton::Objective;
 use crate::scenarios::objective::{ScenarioObjective, Target};
@@ -25,7 +27,7 @@ use nalgebra::{DMatrix, DVector};
 /// Fraction of the starting pull below which the load scale is not taken smaller.
 const PULL_FLOOR: f64 = 1e-2;
 
-/// [`ScenarioObjective`] with screw-motion steps.
+/// [`ScenarioObjective`] with screw-motion steps and the equilibrium residual as its stopping rule.
 pub(super) struct BendObjective<'a> {
     inner: ScenarioObjective<'a>,
     /// The iterate of the current Newton iteration (where the line search starts).
@@ -110,6 +112,9 @@ impl Objective for BendObjective<'_> {
     }
     fn fixed(&self) -> Vec<bool> {
         self.inner.fixed()
+    }
+    fn force_residual(&self, q: &DVector<f64>, gradient: &DVector<f64>) -> Option<f64> {
+        self.residual_of(q, gradient)
     }
 }
 

@@ -67,9 +67,9 @@ pub struct BendResult {
     pub bodies: usize,
     /// Equilibrium residual of the final stage (dimensionless; see `bend_objective`): the
     /// largest net force (torque) on a body, or net generalized force on a free curvature,
-    /// over the load the curvature target puts on it; NaN when nothing pulls. Reported, not
-    /// the stopping rule (the step rule stops the solve): uniaxial limits reach ~1e-4, some
-    /// doubly curved (dome) states end far from equilibrium.
+    /// over the load the curvature target puts on it; NaN when nothing pulls. The solve stops
+    /// when it is at most the Newton force tolerance; a probe that ends above
+    /// [`crate::sampling::BEND_RESIDUAL_LIMIT`] is failed.
     pub residual: f64,
     pub stats: SolveStats,
     #[serde(skip)]
