@@ -121,7 +121,7 @@ async fn bad_scenarios_are_refused_and_store_nothing() {
         ("negative radius", post_json(addr, "/v1/simulations", &negative, None).await, 422, Some("sheet.disk.radius")),
         ("file paths", post_json(addr, "/v1/simulations", &files, None).await, 422, Some("material")),
         ("huge sheet", post_json(addr, "/v1/simulations", &huge, None).await, 422, Some("sheet")),
-        ("unknown field", post_json(addr, "/v1/simulations", &unknown_field, None).await, 422, Some("scenario")),
+        ("unknown field", post_json(addr, "/v1/simulations", &unknown_field, None).await, 422, Some("colour")),
         (
             "unknown material",
             post_json(addr, "/v1/simulations", &disk_scenario("0123"), None).await,
