@@ -183,14 +183,7 @@ impl Objective for PatchObjective<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::Matrix3;
-    use std::sync::Arc;
-
-    fn one_ring() -> ContactSystem {
-        let shape = crate::geometry::torus(2.5, 0.5, crate::geometry::default_torus_segments(2.5, 0.5)).unwrap();
-        let body = Body::placed(Arc::new(shape), &Vector3::new(1.0, 2.0, 3.0), &Matrix3::identity());
-        patch_system(vec![body], ContactParams::default())
-    }
+    use crate::scenarios::rigid_motion::tests::one_ring;
 
     #[test]
     fn carried_forces_are_weight_plus_load_and_absent_without_any_load() {

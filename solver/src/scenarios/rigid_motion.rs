@@ -101,14 +101,15 @@ pub fn rigid_residual(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::scenarios::finite_patch::patch_system;
     use crate::system::{Body, ContactParams};
     use nalgebra::{Matrix3, Rotation3};
     use std::sync::Arc;
 
-    fn one_ring() -> ContactSystem {
+    /// One free torus away from the origin, as a finite-patch system.
+    pub(crate) fn one_ring() -> ContactSystem {
         let shape = crate::geometry::torus(2.5, 0.5, crate::geometry::default_torus_segments(2.5, 0.5)).unwrap();
         let body = Body::placed(Arc::new(shape), &Vector3::new(1.0, 2.0, 3.0), &Matrix3::identity());
         patch_system(vec![body], ContactParams::default())
