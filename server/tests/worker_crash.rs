@@ -37,7 +37,8 @@ async fn a_killed_worker_loses_nothing() {
     let raw: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     let spec = pipeline.validate(&raw).unwrap();
     // Bending probes of the torus knot take about a second: long enough to die in one.
-    let sampling = pipeline.validate_sampling(&json!({ "directions": 3, "levels": 1, "spaces": ["bend"] })).unwrap();
+    // 0°, 45°, 90°, 135° (its 60° and 120° bending probes end out of equilibrium).
+    let sampling = pipeline.validate_sampling(&json!({ "directions": 4, "levels": 1, "spaces": ["bend"] })).unwrap();
     let id = queue.submit(&spec, &sampling, now_millis()).await.unwrap().material.id;
 
     let mut doomed = spawn_worker(&db);
@@ -78,7 +79,7 @@ async fn a_killed_worker_loses_nothing() {
         .fetch_one(queue.database().reader())
         .await
         .unwrap();
-    // 3 directions × (2 uniaxial + 1 level × 2) bending probes, each with exactly one result.
-    assert_eq!((row.get::<i64, _>("probes"), row.get::<i64, _>("missing"), results), (12, 0, 12));
+    // 4 directions × (2 uniaxial + 1 level × 2) bending probes, each with exactly one result.
+    assert_eq!((row.get::<i64, _>("probes"), row.get::<i64, _>("missing"), results), (16, 0, 16));
     assert!(row.get::<i64, _>("attempts") >= 2, "the killed worker's probes were reclaimed");
 }
