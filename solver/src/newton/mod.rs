@@ -230,11 +230,18 @@ pub fn minimize(objective: &mut dyn Objective, q: &mut DVector<f64>, settings: &
                 if damping < MIN_DAMPING {
                     damping = 0.0;
                 }
+                // Accepted, but only as a sliver of a step that damping already dominates:
+                // the solve creeps (a failing bending probe crept at steps of 1e-18 mm for
+                // ~1,500 iterations) and will not get anywhere.
+                if damping > STALL_DAMPING {
+                    termination = Termination::Stalled;
+                    break;
+                }
             }
             None => {
                 // No decrease along the direction at all: damp harder, unless damping
                 // already dominates every curvature.
-                if damping > 1e12 {
+                if damping > STALL_DAMPING {
                     termination = Termination::Stalled;
                     break;
                 }
@@ -256,6 +263,10 @@ pub fn minimize(objective: &mut dyn Objective, q: &mut DVector<f64>, settings: &
 
 /// Smallest nonzero damping (N/mm).
 const MIN_DAMPING: f64 = 1e-6;
+
+/// Damping (N/mm) beyond which every curvature is negligible beside it and the solve is
+/// declared stalled: its steps are the gradient over 1e12, no longer Newton steps.
+const STALL_DAMPING: f64 = 1e12;
 
 /// Solves `(H + μ·diag(m)) d = −g`, raising μ until the Cholesky factorization succeeds.
 /// H is PSD by construction but may be singular (free rigid motions in the slack regime).

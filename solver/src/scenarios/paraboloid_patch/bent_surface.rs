@@ -1,44 +1,62 @@
-//! The target surface of the bending test and the arc length along it, as jets of the
+//! The target surface of the bending test and the arc lengths along it, as jets of the
 //! local variables (positions in mm, curvatures in 1/mm).
 //!
 //! The paper's target is the paraboloid `z = A x² + B y²` (§3.2, eq. 4), whose curvature is
 //! `2A` only at the apex: at `2A·x = 2` it has dropped elevenfold. A patch with a rim at
-//! `κR ≳ 1` then "bends" as one sharp hinge at the apex between two flat flanks. This
-//! module closes the paraboloid into the quadric
-//! `Q = ½(κp u² + κo v² + c z²) − z = 0` (`u`, `v` along dp, do from the apex, `z` above the
-//! rest plane), which has the same curvatures (κp, κo) at the apex and is exactly the
-//! cylinder of curvature κp when κo = 0 (up to the smoothing ε below) and the sphere when
-//! κp = κo, because `c = (κp|κp| + κo|κo|)/(|κp| + |κo|)` (with |κ| smoothed to `√(κ² + ε²)`).
-//! For the sphere and cylinder `Q = −d(1 − κd/2)` with `d` the distance inside the surface
-//! (toward its centre), so a penalty on `Q²` ties a body along the surface normal only,
-//! however far the patch wraps.
+//! `κR ≳ 1` then "bends" as one sharp hinge at the apex between two flat flanks. Here the
+//! target is the torus with the same curvatures (κp, κo) at the apex: the circle of
+//! curvature κp in the (u, z) plane (`u`, `v` along dp, do from the apex, `z` above the
+//! rest plane), swept about the axis parallel to dp at height 1/κo. It is exactly the
+//! cylinder of curvature κp when κo = 0, the cylinder of curvature κo when κp = 0 and the
+//! sphere when κp = κo, its curvature along dp is κp everywhere, and it has no cap inside a
+//! uniaxially bent patch (a closed quadric with the same apex did: with κo = 0.036 its end
+//! cap stood 8.3 mm from the apex of an 11 mm patch, and the arc length of a body on it was
+//! undefined). A point's coordinates on it are its meridian height `w` (the height above the
+//! circle of curvature κo, toward that circle's centre) and the two angles it subtends at the
+//! centres of the two circles; the arc lengths are those angles over the curvatures.
 
 use super::jet::Jet;
 
-/// Smoothing ε of |κ| in the closing coefficient c (1/mm): far below any curvature limit.
-const ABS_SMOOTHING: f64 = 1e-3;
+/// The meridian height `w` (mm) of the point `(v, z)`: its distance from the circle of
+/// curvature κo tangent to the rest plane at the apex, positive toward +z at the apex.
+/// With the sweep axis at height `R = 1/κo` and `ρ` the point's distance from it,
+/// `w = R − ρ = (2z − κo(z² + v²)) / (1 + √(κo²v² + (1 − κo z)²))`, the second form finite
+/// at κo = 0 (where `w = z`) and for either sign of κo; it is singular only on the axis.
+pub fn meridian_height<const N: usize>(v: Jet<N>, z: Jet<N>, kappa_o: Jet<N>) -> Jet<N> {
+    let lever = -(kappa_o * z) + 1.0;
+    let radius = (kappa_o * kappa_o * v * v + lever * lever).sqrt();
+    (z * 2.0 - kappa_o * (z * z + v * v)) * (radius + 1.0).recip()
+}
+
+/// The torus residual `Q = ½κp(u² + w²) − w` (mm), `w` the [`meridian_height`]: zero on the
+/// target surface and, in the meridian plane, `½κp(d_c² − 1/κp²)` with `d_c` the distance
+/// from the circle's centre, so ≈ the signed distance above the surface near it.
+pub fn surface_residual<const N: usize>(u: Jet<N>, v: Jet<N>, z: Jet<N>, kappa_p: Jet<N>, kappa_o: Jet<N>) -> Jet<N> {
+    let w = meridian_height(v, z, kappa_o);
+    kappa_p * (u * u + w * w) * 0.5 - w
+}
+
+/// The arc lengths `(s_p, s_o)` (mm) of the point `(u, v, z)` along the target: `s_p` along
+/// the circle of curvature κp in its meridian plane (`u` against the [`meridian_height`]),
+/// `s_o` the sweep angle about the axis times `1/κo` (the arc along the circle of curvature κo
+/// through the apex). Both are exact on the torus: the point at angles (α, β) has
+/// `(s_p, s_o) = (α/κp, β/κo)`. `reference`: the point's rest coordinates along dp, do (mm),
+/// which pick the branch of each angle ([`circle_arc_length`]).
+pub fn surface_arc_lengths<const N: usize>(
+    u: Jet<N>,
+    v: Jet<N>,
+    z: Jet<N>,
+    kappa_p: Jet<N>,
+    kappa_o: Jet<N>,
+    reference: [f64; 2],
+) -> [Jet<N>; 2] {
+    let w = meridian_height(v, z, kappa_o);
+    [circle_arc_length(u, w, kappa_p, reference[0]), circle_arc_length(v, z, kappa_o, reference[1])]
+}
 
 /// Below this |κ|·(|u| + |z|) the arc length uses its Taylor series in κ (truncation
 /// ~(κL)⁴, against a cancellation of ~1e-16/(κL)² in the closed form's second derivatives).
 const SERIES_BELOW: f64 = 1e-4;
-
-/// `|κ|`, smoothed: `√(κ² + ε²)`.
-fn smooth_abs<const N: usize>(kappa: Jet<N>) -> Jet<N> {
-    (kappa * kappa + ABS_SMOOTHING * ABS_SMOOTHING).sqrt()
-}
-
-/// The closing coefficient `c = (κp|κp| + κo|κo|)/(|κp| + |κo|)` of the quadric (1/mm).
-pub fn closing_coefficient<const N: usize>(kappa_p: Jet<N>, kappa_o: Jet<N>) -> Jet<N> {
-    let (ap, ao) = (smooth_abs(kappa_p), smooth_abs(kappa_o));
-    (kappa_p * ap + kappa_o * ao) * (ap + ao).recip()
-}
-
-/// The quadric `Q = ½(κp u² + κo v² + c z²) − z` (mm): zero on the target surface, ≈ the
-/// signed distance above it (below for negative curvature) near it.
-pub fn surface_residual<const N: usize>(u: Jet<N>, v: Jet<N>, z: Jet<N>, kappa_p: Jet<N>, kappa_o: Jet<N>) -> Jet<N> {
-    let c = closing_coefficient(kappa_p, kappa_o);
-    (kappa_p * u * u + kappa_o * v * v + c * z * z) * 0.5 - z
-}
 
 /// Arc length (mm) from the apex along the circle of curvature κ tangent to the rest
 /// plane there, of the point `(u, z)` of its plane, measured by the angle it subtends at the
@@ -63,6 +81,30 @@ pub fn circle_arc_length<const N: usize>(u: Jet<N>, z: Jet<N>, kappa: Jet<N>, re
 }
 
 #[cfg(test)]
+/// `sin(κs)/κ` and `(1 − cos(κs))/κ`: the point at arc length s along the circle of
+/// curvature κ tangent to the axis at the origin (the line for κ = 0).
+pub(super) fn on_circle(kappa: f64, s: f64) -> (f64, f64) {
+    if kappa == 0.0 {
+        (s, 0.0)
+    } else {
+        ((kappa * s).sin() / kappa, (1.0 - (kappa * s).cos()) / kappa)
+    }
+}
+
+#[cfg(test)]
+/// The torus point at arc lengths (s_p, s_o): the generator's point at s_p (meridian
+/// height w), swept by the angle κo·s_o about the axis at height 1/κo.
+pub(super) fn torus_point(kappa_p: f64, kappa_o: f64, s_p: f64, s_o: f64) -> [f64; 3] {
+    let (u, w) = on_circle(kappa_p, s_p);
+    if kappa_o == 0.0 {
+        return [u, s_o, w];
+    }
+    let (axis, angle) = (1.0 / kappa_o, kappa_o * s_o);
+    let rho = axis - w;
+    [u, rho * angle.sin(), axis - rho * angle.cos()]
+}
+
+#[cfg(test)]
 mod tests {
     use super::*;
 
@@ -70,43 +112,112 @@ mod tests {
         Jet::constant(value)
     }
 
+    const CURVATURES: [[f64; 2]; 7] =
+        [[0.3, 0.0], [0.0, 0.3], [0.25, 0.25], [-0.2, -0.2], [0.3, -0.15], [-0.2, 0.1], [0.44, 0.036]];
+
     #[test]
-    fn cylinders_and_spheres_lie_on_the_surface() {
-        for kappa in [0.3, -0.15] {
-            for angle in [0.4, 1.5, 2.8] {
-                // A point of the circle of curvature κ through the apex, at the given angle.
-                let (u, z) = (f64::sin(angle) / kappa, (1.0 - f64::cos(angle)) / kappa);
-                let cylinder =
-                    surface_residual(constant(u), constant(7.0), constant(z), constant(kappa), constant(0.0));
-                // c differs from κ by at most ε (the smoothing of |κo| at κo = 0), so Q by ½εz².
-                let bound = 0.5 * ABS_SMOOTHING * z * z + 1e-12;
-                assert!(cylinder.value.abs() <= bound, "cylinder κ {kappa} angle {angle}: {}", cylinder.value);
-                // The same point turned about the z axis lies on the sphere of curvature κ.
-                let (cu, cv) = (u * 0.6, u * 0.8);
-                let sphere =
-                    surface_residual(constant(cu), constant(cv), constant(z), constant(kappa), constant(kappa));
-                assert!(sphere.value.abs() < 1e-12, "sphere κ {kappa} angle {angle}: {}", sphere.value);
-                let arc = circle_arc_length(constant(u), constant(z), constant(kappa), angle / kappa);
-                assert!((arc.value - angle / kappa).abs() < 1e-12, "arc κ {kappa} angle {angle}");
+    fn torus_points_lie_on_the_surface_with_their_arc_lengths() {
+        for [kp, ko] in CURVATURES {
+            // Wraps up to 2.4 rad, every point on the apex side of the sweep axis.
+            for (sp, so) in [(0.0, 0.0), (4.0, -2.0), (-5.5, 6.0), (2.0, 8.0), (-3.0, -3.0)] {
+                let [u, v, z] = torus_point(kp, ko, sp, so);
+                let (cu, cv, cz, ckp, cko) = (constant(u), constant(v), constant(z), constant(kp), constant(ko));
+                let q = surface_residual(cu, cv, cz, ckp, cko);
+                assert!(q.value.abs() < 1e-12, "κ ({kp}, {ko}) at ({sp}, {so}): Q = {}", q.value);
+                let [arc_p, arc_o] = surface_arc_lengths(cu, cv, cz, ckp, cko, [sp, so]);
+                assert!((arc_p.value - sp).abs() < 1e-12, "κ ({kp}, {ko}) s_p {sp}: {}", arc_p.value);
+                assert!((arc_o.value - so).abs() < 1e-12, "κ ({kp}, {ko}) s_o {so}: {}", arc_o.value);
             }
         }
+        // Cylinders are the circle of either curvature extruded along the other axis, and the
+        // sphere is swept about its own centre.
+        let (u, z) = on_circle(0.3, 2.0);
+        let cylinder = surface_residual(constant(u), constant(7.0), constant(z), constant(0.3), constant(0.0));
+        assert!(cylinder.value.abs() < 1e-12);
+        let (v, z) = on_circle(0.3, 2.0);
+        let cylinder = surface_residual(constant(7.0), constant(v), constant(z), constant(0.0), constant(0.3));
+        assert!(cylinder.value.abs() < 1e-12);
+        let (r, z) = on_circle(0.25, 6.0);
+        let sphere =
+            surface_residual(constant(0.6 * r), constant(0.8 * r), constant(z), constant(0.25), constant(0.25));
+        assert!(sphere.value.abs() < 1e-12, "{}", sphere.value);
         // Flat: the plane z = 0, and arc length is the coordinate.
-        assert_eq!(
-            surface_residual(constant(3.0), constant(2.0), constant(0.5), constant(0.0), constant(0.0)).value,
-            -0.5
-        );
+        let flat = surface_residual(constant(3.0), constant(2.0), constant(0.5), constant(0.0), constant(0.0));
+        assert_eq!(flat.value, -0.5);
         assert_eq!(circle_arc_length(constant(3.0), constant(0.5), constant(0.0), 3.0).value, 3.0);
+    }
+
+    #[test]
+    fn uniaxial_bending_has_no_cap_inside_the_patch() {
+        // The torus-knot state whose closed quadric capped at 8.3 mm: every point of an 11 mm
+        // patch (arc lengths to ±11 along both axes) has a continuous, exact arc length.
+        let (kp, ko) = (0.44, 0.036);
+        for sp in [-11.0, -7.0, 0.5, 7.0, 11.0] {
+            for so in [-11.0, -8.3, 0.0, 8.3, 11.0] {
+                let [u, v, z] = torus_point(kp, ko, sp, so);
+                let arcs =
+                    surface_arc_lengths(constant(u), constant(v), constant(z), constant(kp), constant(ko), [sp, so]);
+                assert!((arcs[0].value - sp).abs() < 1e-12 && (arcs[1].value - so).abs() < 1e-12, "({sp}, {so})");
+            }
+        }
     }
 
     #[test]
     fn residual_is_the_normal_distance_near_a_sphere() {
         // Q = −d(1 − κd/2) for a point at distance d inside the sphere of curvature κ
-        // (toward its centre (0, 0, 1/κ)); the sphere, where c = κ exactly, avoids the ε.
+        // (toward its centre (0, 0, 1/κ)).
         let (kappa, angle, d) = (0.2_f64, 1.1_f64, 0.01);
         let radius = 1.0 / kappa;
         let (r, z) = ((radius - d) * angle.sin(), radius - (radius - d) * angle.cos());
         let q = surface_residual(constant(0.6 * r), constant(0.8 * r), constant(z), constant(kappa), constant(kappa));
         assert!((q.value + d * (1.0 - 0.5 * kappa * d)).abs() < 1e-12, "{}", q.value);
+    }
+
+    /// Central differences of `f`'s value and gradient at `point` against its jet.
+    fn check_jet(f: impl Fn([Jet<5>; 5]) -> Jet<5>, point: [f64; 5], what: &str) {
+        let at = |p: [f64; 5]| f(std::array::from_fn(|i| Jet::variable(p[i], i)));
+        let jet = at(point);
+        let h = 1e-6;
+        for i in 0..5 {
+            let (mut plus, mut minus) = (point, point);
+            plus[i] += h;
+            minus[i] -= h;
+            let fd = (at(plus).value - at(minus).value) / (2.0 * h);
+            assert!(
+                (fd - jet.gradient[i]).abs() < 1e-6 * (1.0 + fd.abs()),
+                "{what} ∂{i} at {point:?}: {fd} vs {}",
+                jet.gradient[i]
+            );
+            let column = (at(plus).gradient - at(minus).gradient) / (2.0 * h);
+            for j in 0..5 {
+                let exact = jet.hessian[(j, i)];
+                assert!(
+                    (column[j] - exact).abs() < 1e-5 * (1.0 + exact.abs()),
+                    "{what} ∂{j}∂{i} at {point:?}: {} vs {exact}",
+                    column[j]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn surface_residual_and_arc_lengths_match_finite_differences() {
+        // Off the surface, for both signs of both curvatures and through κo = 0's neighbourhood.
+        for point in [
+            [3.0, -2.0, 0.7, 0.3, 0.1],
+            [-5.0, 4.0, 2.0, 0.25, -0.2],
+            [1.0, 6.0, -1.5, -0.3, 2e-4],
+            [4.0, 3.0, 1.0, 0.0, 0.4],
+        ] {
+            check_jet(|x| surface_residual(x[0], x[1], x[2], x[3], x[4]), point, "Q");
+            for axis in 0..2 {
+                check_jet(
+                    |x| surface_arc_lengths(x[0], x[1], x[2], x[3], x[4], [point[0], point[1]])[axis],
+                    point,
+                    "arc",
+                );
+            }
+        }
     }
 
     /// Value and derivatives at (u, z, κ) of the arc length, for finite differences.
@@ -141,15 +252,6 @@ mod tests {
                 }
             }
         }
-    }
-
-    #[test]
-    fn closing_coefficient_is_exact_for_cylinders_spheres_and_symmetric_saddles() {
-        let c = |p: f64, o: f64| closing_coefficient(constant(p), constant(o)).value;
-        assert!((c(0.3, 0.0) - 0.3).abs() <= ABS_SMOOTHING && (c(0.0, 0.3) - 0.3).abs() <= ABS_SMOOTHING);
-        assert!((c(-0.2, 0.0) + 0.2).abs() <= ABS_SMOOTHING);
-        assert!((c(0.25, 0.25) - 0.25).abs() < 1e-15);
-        assert!(c(0.25, -0.25).abs() < 1e-15);
     }
 
     #[test]

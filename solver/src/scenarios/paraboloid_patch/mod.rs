@@ -3,9 +3,9 @@
 //! A disk patch of the tiled material is drawn toward a target surface with principal
 //! curvatures (κp, κo) along `dp`, `do` at angle θ (`C' = 0`), apex at the patch centre.
 //! The curvatures are the two extra dofs. The paper's target is the paraboloid
-//! `z = A'u² + B'v²` (κ = 2A'); here it is closed into the quadric of [`bent_surface`], with
-//! the same curvatures at the apex but exactly cylindrical under uniaxial bending, so the
-//! curvature stays uniform over the patch however far it wraps (on the paraboloid it is
+//! `z = A'u² + B'v²` (κ = 2A'); here it is the torus of [`bent_surface`], with the same
+//! curvatures at the apex but exactly cylindrical under uniaxial bending, so the curvature
+//! along dp stays uniform over the patch however far it wraps (on the paraboloid it is
 //! concentrated at the apex and a large patch folds there like a hinge). Two ties make the
 //! patch follow the surface:
 //! - each body's centre is tied to the surface along its normal by a stiff quadratic
@@ -20,6 +20,7 @@
 mod bend_objective;
 mod bent_surface;
 mod jet;
+mod patch_frame;
 mod stretch_tie;
 mod surface_tie;
 
@@ -31,8 +32,9 @@ use crate::newton::{minimize, NewtonSettings};
 use crate::system::{ContactParams, ContactSystem, Copy};
 use bend_objective::BendObjective;
 use nalgebra::{DMatrix, DVector, Vector2, Vector3};
+use patch_frame::PatchFrame;
 use std::time::Instant;
-use stretch_tie::{StretchAxis, StretchTie};
+use stretch_tie::StretchTie;
 use surface_tie::SurfaceTie;
 
 /// One bending probe: targets on the principal curvatures (1/mm) at angle θ.
@@ -78,14 +80,15 @@ pub struct BendResult {
 
 /// Both ties of the patch as one scenario energy.
 struct PatchTies {
+    frame: PatchFrame,
     surface: SurfaceTie,
     stretch: StretchTie,
 }
 
 impl ExtraEnergy for PatchTies {
     fn extra(&self, q: &DVector<f64>, mut derivatives: Option<(&mut DVector<f64>, &mut DMatrix<f64>)>) -> f64 {
-        let surface = self.surface.energy(q, derivatives.as_mut().map(|(g, h)| (&mut **g, &mut **h)));
-        surface + self.stretch.energy(q, derivatives)
+        let surface = self.surface.energy(&self.frame, q, derivatives.as_mut().map(|(g, h)| (&mut **g, &mut **h)));
+        surface + self.stretch.energy(&self.frame, q, derivatives)
     }
 }
 
@@ -113,30 +116,25 @@ pub fn run_bend_probe(
     let (theta_cos, theta_sin) = (probe.theta.cos(), probe.theta.sin());
     let (dp, dor) = (Vector2::new(theta_cos, theta_sin), Vector2::new(-theta_sin, theta_cos));
     let project_hessians = system.params.project_hessians;
-    let axis = |direction: Vector2<f64>, kappa_dof| StretchAxis {
-        direction,
-        rest: system.bodies.iter().map(|b| direction.dot(&(b.rest_center.xy() - center))).collect(),
+    let rest_offsets: Vec<f64> = system.bodies.iter().map(|b| (b.rest_center.xy() - center).norm()).collect();
+    let frame = PatchFrame {
+        dp,
+        dor,
+        center,
+        rest_heights: system.bodies.iter().map(|b| b.rest_center.z).collect(),
         kappa_dof,
     };
-    let rest_offsets: Vec<f64> = system.bodies.iter().map(|b| (b.rest_center.xy() - center).norm()).collect();
-    let rest_heights: Vec<f64> = system.bodies.iter().map(|b| b.rest_center.z).collect();
+    let rest_along = |direction: Vector2<f64>| -> Vec<f64> {
+        system.bodies.iter().map(|b| direction.dot(&(b.rest_center.xy() - center))).collect()
+    };
     let ties = PatchTies {
-        surface: SurfaceTie {
-            dp,
-            dor,
-            center,
-            rest_heights: rest_heights.clone(),
-            stiffness: probe.tie_stiffness,
-            kappa_dof,
-            project_hessians,
-        },
+        surface: SurfaceTie { stiffness: probe.tie_stiffness, project_hessians },
         stretch: StretchTie {
-            axes: [axis(dp, kappa_dof), axis(dor, kappa_dof + 1)],
-            center,
-            rest_heights,
+            rest: [rest_along(dp), rest_along(dor)],
             stiffness: probe.stretch_tie_stiffness,
             project_hessians,
         },
+        frame,
     };
     // A unit change of κ moves the rim by ½R², the dof's length scale.
     let scales = vec![0.5 * probe.patch_radius * probe.patch_radius; 2];
@@ -167,7 +165,7 @@ pub fn run_bend_probe(
         kappa_p,
         kappa_o,
         curvature: crate::strain::curvature_tensor(probe.theta, kappa_p, kappa_o),
-        mean_stretch: ties.stretch.stretches(&q),
+        mean_stretch: ties.stretch.stretches(&ties.frame, &q),
         bodies: count,
         residual,
         stats: SolveStats::finish(stages, &system, &q, start),

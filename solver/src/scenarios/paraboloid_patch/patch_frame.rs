@@ -1,0 +1,54 @@
+//! The frame of a bending patch: each body centre's coordinates from the target's apex
+//! (`u`, `v` along dp, do, `z` above its rest height) and the target's two curvatures, as
+//! jets of the local variables (x, y, z, κp, κo) that both ties differentiate.
+
+use super::jet::Jet;
+use crate::bodies::affine::DOFS_PER_BODY;
+use nalgebra::{DVector, Vector2};
+
+/// Where a patch's target surface sits and which dofs carry its curvatures.
+pub(super) struct PatchFrame {
+    /// Principal direction dp (unit, in-plane).
+    pub dp: Vector2<f64>,
+    /// Orthogonal direction do (unit, in-plane).
+    pub dor: Vector2<f64>,
+    /// In-plane centre of the patch (the surface's apex), world (mm).
+    pub center: Vector2<f64>,
+    /// Rest height z̄_b of each body's centre (mm).
+    pub rest_heights: Vec<f64>,
+    /// Index of κp in the dof vector (κo follows it).
+    pub kappa_dof: usize,
+}
+
+/// One body centre in the frame of the apex, with the target's curvatures.
+pub(super) struct LocalPoint {
+    pub u: Jet<5>,
+    pub v: Jet<5>,
+    pub z: Jet<5>,
+    pub kappa_p: Jet<5>,
+    pub kappa_o: Jet<5>,
+}
+
+impl PatchFrame {
+    /// Body `body`'s centre at `q` in the frame, and the dof indices of the local variables
+    /// (its centre's x, y, z, then κp, κo).
+    pub fn local(&self, q: &DVector<f64>, body: usize) -> (LocalPoint, [usize; 5]) {
+        let base = DOFS_PER_BODY * body;
+        let index = [base, base + 1, base + 2, self.kappa_dof, self.kappa_dof + 1];
+        let local: [Jet<5>; 5] = std::array::from_fn(|i| Jet::variable(q[index[i]], i));
+        let (x, y) = (local[0] + (-self.center.x), local[1] + (-self.center.y));
+        let point = LocalPoint {
+            u: x * self.dp.x + y * self.dp.y,
+            v: x * self.dor.x + y * self.dor.y,
+            z: local[2] + (-self.rest_heights[body]),
+            kappa_p: local[3],
+            kappa_o: local[4],
+        };
+        (point, index)
+    }
+
+    /// Number of bodies.
+    pub fn bodies(&self) -> usize {
+        self.rest_heights.len()
+    }
+}
