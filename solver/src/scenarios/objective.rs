@@ -31,6 +31,10 @@ impl Target {
 pub trait ExtraEnergy {
     /// Energy, and its derivatives added into `g`/`h` when given (Hessian PSD-projected).
     fn extra(&self, q: &DVector<f64>, derivatives: Option<(&mut DVector<f64>, &mut DMatrix<f64>)>) -> f64;
+    /// Called at each Newton iterate `q` before its derivatives, so that a term measured on
+    /// one branch of a multivalued function (an angle past half a turn) follows the solve
+    /// continuously; its value at `q` must not change.
+    fn follow(&self, _q: &DVector<f64>) {}
 }
 
 /// A contact system plus targets on extra dofs plus scenario terms, as a Newton objective.
@@ -65,6 +69,7 @@ impl Objective for ScenarioObjective<'_> {
         self.total(q, None)
     }
     fn energy_gradient_hessian(&mut self, q: &DVector<f64>) -> (f64, DVector<f64>, DMatrix<f64>) {
+        self.extra.follow(q);
         let n = self.dofs();
         let mut g = DVector::zeros(n);
         let mut h = DMatrix::zeros(n, n);

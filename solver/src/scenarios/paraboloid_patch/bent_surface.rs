@@ -40,8 +40,8 @@ pub fn surface_residual<const N: usize>(u: Jet<N>, v: Jet<N>, z: Jet<N>, kappa_p
 /// the circle of curvature κp in its meridian plane (`u` against the [`meridian_height`]),
 /// `s_o` the sweep angle about the axis times `1/κo` (the arc along the circle of curvature κo
 /// through the apex). Both are exact on the torus: the point at angles (α, β) has
-/// `(s_p, s_o) = (α/κp, β/κo)`. `reference`: the point's rest coordinates along dp, do (mm),
-/// which pick the branch of each angle ([`circle_arc_length`]).
+/// `(s_p, s_o) = (α/κp, β/κo)`. `reference`: the two angles κp·s_p, κo·s_o the point had at
+/// the last iterate (rad), which pick the branch of each ([`circle_arc_length`]).
 pub fn surface_arc_lengths<const N: usize>(
     u: Jet<N>,
     v: Jet<N>,
@@ -61,10 +61,12 @@ const SERIES_BELOW: f64 = 1e-4;
 /// Arc length (mm) from the apex along the circle of curvature κ tangent to the rest
 /// plane there, of the point `(u, z)` of its plane, measured by the angle it subtends at the
 /// circle's centre `(0, 1/κ)`: `s = (atan2(κu, 1 − κz) + 2πn)/κ` (exact for points on the
-/// circle, and `s = u` for κ = 0). The turn count n puts the angle within π of `κ·reference`
-/// (`reference`: the point's rest coordinate, mm), so a patch that wraps past half a turn
-/// (rim bodies of a torus-knot patch reach ±2.7 rad at its limit) keeps a continuous arc
-/// length instead of jumping by 2π/κ where atan2 changes branch.
+/// circle, and `s = u` for κ = 0). The turn count n puts the angle `κs` within π of
+/// `reference` (rad): the angle the point had at the solve's last iterate, so a body that
+/// wraps past half a turn (torus-knot corner bodies reach ±3.7 rad) keeps a continuous arc
+/// length instead of jumping by 2π/κ where atan2 changes branch. (A fixed reference, such as
+/// the angle its rest coordinate would have, jumps where a body strays π from it: a corner
+/// body pulled to the far side of the circle stalled a solve on a +997 N·mm jump.)
 pub fn circle_arc_length<const N: usize>(u: Jet<N>, z: Jet<N>, kappa: Jet<N>, reference: f64) -> Jet<N> {
     if kappa.value.abs() * (u.value.abs() + z.value.abs()) < SERIES_BELOW {
         // s = u + κuz + κ²(uz² − u³/3) + κ³(uz³ − u³z) + O(κ⁴), from atan t = t − t³/3 + …
@@ -76,7 +78,7 @@ pub fn circle_arc_length<const N: usize>(u: Jet<N>, z: Jet<N>, kappa: Jet<N>, re
             + kappa * kappa * kappa * (uz * z * z - u3 * z);
     }
     let angle = (kappa * u).atan2(&(-(kappa * z) + 1.0));
-    let turns = ((kappa.value * reference - angle.value) / std::f64::consts::TAU).round();
+    let turns = ((reference - angle.value) / std::f64::consts::TAU).round();
     (angle + std::f64::consts::TAU * turns) * kappa.recip()
 }
 
@@ -124,7 +126,7 @@ mod tests {
                 let (cu, cv, cz, ckp, cko) = (constant(u), constant(v), constant(z), constant(kp), constant(ko));
                 let q = surface_residual(cu, cv, cz, ckp, cko);
                 assert!(q.value.abs() < 1e-12, "κ ({kp}, {ko}) at ({sp}, {so}): Q = {}", q.value);
-                let [arc_p, arc_o] = surface_arc_lengths(cu, cv, cz, ckp, cko, [sp, so]);
+                let [arc_p, arc_o] = surface_arc_lengths(cu, cv, cz, ckp, cko, [kp * sp, ko * so]);
                 assert!((arc_p.value - sp).abs() < 1e-12, "κ ({kp}, {ko}) s_p {sp}: {}", arc_p.value);
                 assert!((arc_o.value - so).abs() < 1e-12, "κ ({kp}, {ko}) s_o {so}: {}", arc_o.value);
             }
@@ -150,13 +152,20 @@ mod tests {
     #[test]
     fn uniaxial_bending_has_no_cap_inside_the_patch() {
         // The torus-knot state whose closed quadric capped at 8.3 mm: every point of an 11 mm
-        // patch (arc lengths to ±11 along both axes) has a continuous, exact arc length.
+        // patch (arc lengths to ±11 along both axes) lies on the torus and has its exact arc
+        // lengths.
         let (kp, ko) = (0.44, 0.036);
         for sp in [-11.0, -7.0, 0.5, 7.0, 11.0] {
             for so in [-11.0, -8.3, 0.0, 8.3, 11.0] {
                 let [u, v, z] = torus_point(kp, ko, sp, so);
-                let arcs =
-                    surface_arc_lengths(constant(u), constant(v), constant(z), constant(kp), constant(ko), [sp, so]);
+                let arcs = surface_arc_lengths(
+                    constant(u),
+                    constant(v),
+                    constant(z),
+                    constant(kp),
+                    constant(ko),
+                    [kp * sp, ko * so],
+                );
                 assert!((arcs[0].value - sp).abs() < 1e-12 && (arcs[1].value - so).abs() < 1e-12, "({sp}, {so})");
             }
         }
@@ -212,7 +221,10 @@ mod tests {
             check_jet(|x| surface_residual(x[0], x[1], x[2], x[3], x[4]), point, "Q");
             for axis in 0..2 {
                 check_jet(
-                    |x| surface_arc_lengths(x[0], x[1], x[2], x[3], x[4], [point[0], point[1]])[axis],
+                    |x| {
+                        surface_arc_lengths(x[0], x[1], x[2], x[3], x[4], [point[3] * point[0], point[4] * point[1]])
+                            [axis]
+                    },
                     point,
                     "arc",
                 );
@@ -222,7 +234,12 @@ mod tests {
 
     /// Value and derivatives at (u, z, κ) of the arc length, for finite differences.
     fn arc(point: [f64; 3]) -> Jet<3> {
-        circle_arc_length(Jet::variable(point[0], 0), Jet::variable(point[1], 1), Jet::variable(point[2], 2), point[0])
+        circle_arc_length(
+            Jet::variable(point[0], 0),
+            Jet::variable(point[1], 1),
+            Jet::variable(point[2], 2),
+            point[2] * point[0],
+        )
     }
 
     #[test]
@@ -261,7 +278,7 @@ mod tests {
         let kappa = 0.4_f64;
         for angle in [3.0, 3.1, 3.2, 3.4, -3.0, -3.2, -3.4] {
             let (u, z) = (f64::sin(angle) / kappa, (1.0 - f64::cos(angle)) / kappa);
-            let reference = angle.signum() * 6.8; // a rim body's rest coordinate (mm)
+            let reference = angle.signum() * 3.0; // the angle at a previous iterate (rad)
             let arc = circle_arc_length(constant(u), constant(z), constant(kappa), reference);
             assert!((arc.value - angle / kappa).abs() < 1e-12, "angle {angle}: {}", arc.value);
         }
@@ -273,11 +290,30 @@ mod tests {
                 Jet::<3>::variable(f64::sin(angle) / 0.4, 0),
                 Jet::variable((1.0 - f64::cos(angle)) / 0.4, 1),
                 Jet::variable(k, 2),
-                6.8,
+                3.0,
             )
         };
         let h = 1e-6;
         let fd = (point(0.4 + h).value - point(0.4 - h).value) / (2.0 * h);
         assert!((fd - point(0.4).gradient[2]).abs() < 1e-5 * fd.abs(), "{fd} vs {}", point(0.4).gradient[2]);
+    }
+
+    #[test]
+    fn arc_length_follows_a_point_around_more_than_a_turn() {
+        // A point walked around the circle by 0.5 rad per iterate, each arc length taken with
+        // the previous iterate's angle as reference, keeps s = angle/κ up to 7 rad; against
+        // the fixed reference 0 it would come back 2π/κ short.
+        let kappa = 0.4_f64;
+        let mut reference = 0.0;
+        for step in 1..=14 {
+            let angle = 0.5 * step as f64;
+            let (u, z) = (angle.sin() / kappa, (1.0 - angle.cos()) / kappa);
+            let arc = circle_arc_length(constant(u), constant(z), constant(kappa), reference);
+            assert!((arc.value - angle / kappa).abs() < 1e-12, "angle {angle}: {}", arc.value);
+            reference = kappa * arc.value;
+        }
+        let (u, z) = (7.0_f64.sin() / kappa, (1.0 - 7.0_f64.cos()) / kappa);
+        let fixed = circle_arc_length(constant(u), constant(z), constant(kappa), 0.0);
+        assert!((fixed.value - (7.0 - std::f64::consts::TAU) / kappa).abs() < 1e-12);
     }
 }

@@ -90,6 +90,9 @@ impl ExtraEnergy for PatchTies {
         let surface = self.surface.energy(&self.frame, q, derivatives.as_mut().map(|(g, h)| (&mut **g, &mut **h)));
         surface + self.stretch.energy(&self.frame, q, derivatives)
     }
+    fn follow(&self, q: &DVector<f64>) {
+        self.stretch.follow(&self.frame, q);
+    }
 }
 
 /// The contact system of a bending patch of `radius` (mm): every body once, every pair
@@ -129,11 +132,7 @@ pub fn run_bend_probe(
     };
     let ties = PatchTies {
         surface: SurfaceTie { stiffness: probe.tie_stiffness, project_hessians },
-        stretch: StretchTie {
-            rest: [rest_along(dp), rest_along(dor)],
-            stiffness: probe.stretch_tie_stiffness,
-            project_hessians,
-        },
+        stretch: StretchTie::new([rest_along(dp), rest_along(dor)], probe.stretch_tie_stiffness, project_hessians),
         frame,
     };
     // A unit change of κ moves the rim by ½R², the dof's length scale.

@@ -18,29 +18,53 @@ use super::jet::Jet;
 use super::patch_frame::PatchFrame;
 use crate::contact::project_to_psd;
 use nalgebra::{DMatrix, DVector, SMatrix};
+use std::cell::RefCell;
 
 /// The mean-stretch tie of a patch (both principal axes).
 pub(super) struct StretchTie {
     /// Rest coordinates ū_b, v̄_b of each body's centre along dp, do from the patch centre (mm).
-    pub rest: [Vec<f64>; 2],
+    rest: [Vec<f64>; 2],
     /// K (N·mm).
-    pub stiffness: f64,
-    pub project_hessians: bool,
+    stiffness: f64,
+    project_hessians: bool,
+    /// Each body's angles κp·s_p, κo·s_o at the solve's last iterate (rad), which pick the
+    /// branch of its arc lengths ([`super::bent_surface::circle_arc_length`]); zero at the
+    /// flat start.
+    angles: RefCell<[Vec<f64>; 2]>,
 }
 
 /// One body's arc lengths along dp, do as jets of its local variables, and their dof indices.
 type BodyArcs = ([Jet<5>; 2], [usize; 5]);
 
 impl StretchTie {
+    /// The tie of bodies with rest coordinates `rest` (mm) along dp, do, from the flat start.
+    pub fn new(rest: [Vec<f64>; 2], stiffness: f64, project_hessians: bool) -> Self {
+        let angles = RefCell::new(rest.each_ref().map(|r| vec![0.0; r.len()]));
+        Self { rest, stiffness, project_hessians, angles }
+    }
+
     /// Every body's arc lengths at `q`.
     fn arc_lengths(&self, frame: &PatchFrame, q: &DVector<f64>) -> Vec<BodyArcs> {
+        let angles = self.angles.borrow();
         (0..frame.bodies())
             .map(|body| {
                 let (p, index) = frame.local(q, body);
-                let reference = [self.rest[0][body], self.rest[1][body]];
+                let reference = [angles[0][body], angles[1][body]];
                 (surface_arc_lengths(p.u, p.v, p.z, p.kappa_p, p.kappa_o, reference), index)
             })
             .collect()
+    }
+
+    /// Takes the bodies' angles at the iterate `q` as the branch references.
+    pub fn follow(&self, frame: &PatchFrame, q: &DVector<f64>) {
+        let arcs = self.arc_lengths(frame, q);
+        let kappa = [q[frame.kappa_dof], q[frame.kappa_dof + 1]];
+        let mut angles = self.angles.borrow_mut();
+        for (body, (arc, _)) in arcs.iter().enumerate() {
+            for axis in 0..2 {
+                angles[axis][body] = kappa[axis] * arc[axis].value;
+            }
+        }
     }
 
     /// `Σ_b ū_b²` per axis (mm²).
@@ -123,7 +147,7 @@ mod tests {
         let frame =
             PatchFrame { dp, dor, center: Vector2::new(0.3, -0.2), rest_heights: REST_Z.to_vec(), kappa_dof: 36 };
         let rest = [dp, dor].map(|d| REST_XY.iter().map(|p| d.dot(&Vector2::from(*p))).collect());
-        (frame, StretchTie { rest, stiffness: 50.0, project_hessians })
+        (frame, StretchTie::new(rest, 50.0, project_hessians))
     }
 
     /// The rest placement laid on the torus of curvatures (κp, κo) at its rest arc lengths.
