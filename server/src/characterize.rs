@@ -1,6 +1,7 @@
 //! `dim characterize`: a full characterization on a local worker pool, through the same
 //! queue as the server, with an embedded SQLite file in the output folder. Interrupted
 //! and rerun with the same folder, it continues: finished probes are kept in the queue.
+//! The local pool claims only this material's jobs, whatever else `queue.db` holds.
 
 use crate::pipeline_choice::default_pipeline;
 use clap::Args;
@@ -73,7 +74,9 @@ pub fn run(args: &CharacterizeArgs) -> Result<(), String> {
             );
             submitted.material.status
         } else {
-            let pool = WorkerPool::start(queue.clone(), pipeline, PoolConfig::new(threads));
+            // Only this material's jobs: `queue.db` may hold other materials' work (another
+            // material characterized into the same folder, or a server using the file).
+            let pool = WorkerPool::start(queue.only_material(&id), pipeline, PoolConfig::new(threads));
             let state = watch(&queue, &id).await;
             pool.shutdown().await;
             state?

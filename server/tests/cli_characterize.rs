@@ -1,10 +1,11 @@
 //! `dim characterize` as a user runs it: a finished folder is reused without running a probe,
-//! and boundary files of an earlier run over other spaces do not survive a new export.
+//! boundary files of an earlier run over other spaces do not survive a new export, and other
+//! materials' jobs in the folder's `queue.db` are left alone.
 
 use sqlx::Row;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use worker::Database;
+use worker::{Database, Queue, QueueConfig};
 
 fn scratch_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("dim-cli-{name}-{}", std::process::id()));
@@ -52,5 +53,33 @@ async fn a_finished_folder_is_reused_and_stale_boundaries_are_removed() {
     assert_eq!(probe_claims(&out).await, claims, "the rerun claimed a probe");
     assert_eq!(std::fs::read(out.join("stretch.obj")).unwrap(), boundary);
     assert!(!out.join("bend.obj").exists(), "the stale bending boundary is still there");
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+#[tokio::test]
+async fn another_materials_jobs_in_the_same_queue_are_not_run() {
+    let out = scratch_dir("foreign");
+    std::fs::create_dir_all(&out).unwrap();
+    let db = Database::open(&out.join("queue.db").display().to_string()).await.unwrap();
+    let queue = Queue::new(db, QueueConfig::default());
+    let foreign = queue.submit(&serde_json::json!({ "elsewhere": true }), &serde_json::json!({}), 0).await.unwrap();
+    queue.database().close().await;
+
+    let stdout = characterize(&out);
+    assert!(stdout.contains("stretch.obj"), "{stdout}");
+    let db = Database::open(&out.join("queue.db").display().to_string()).await.unwrap();
+    let claims: Vec<i64> = sqlx::query_scalar("SELECT attempts FROM jobs WHERE material_id = $1")
+        .bind(&foreign.material.id)
+        .fetch_all(db.reader())
+        .await
+        .unwrap();
+    assert_eq!(claims, [0], "the other material's plan job was claimed");
+    let status: String = sqlx::query_scalar("SELECT status FROM materials WHERE id = $1")
+        .bind(&foreign.material.id)
+        .fetch_one(db.reader())
+        .await
+        .unwrap();
+    assert_eq!(status, "queued");
+    db.close().await;
     std::fs::remove_dir_all(&out).unwrap();
 }

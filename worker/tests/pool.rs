@@ -167,3 +167,20 @@ async fn a_restarted_pool_resumes_on_the_same_database() {
     assert_eq!(counts(&queue, &id).await.1, 20);
     pool.shutdown().await;
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_material_scoped_pool_leaves_other_materials_untouched() {
+    let db = ScratchDb::new("scoped-pool");
+    let queue = open(&db).await;
+    let pipeline = Arc::new(FakePipeline::default());
+    let other = submit(&queue, "other", 4, 2).await;
+    let mine = submit(&queue, "mine", 4, 2).await;
+    let pool = WorkerPool::start(queue.only_material(&mine), pipeline.clone(), pool_config(2, "scoped"));
+    assert_eq!(wait_until_terminal(&queue, &mine, Duration::from_secs(20)).await, MaterialState::Done);
+    // Give the idle slots time to (wrongly) pick up the other material's plan job.
+    tokio::time::sleep(Duration::from_millis(50)).await;
+    pool.shutdown().await;
+    assert_eq!(counts(&queue, &other).await, (0, 0, 0), "the other material's job was claimed");
+    assert_eq!(queue.status(&other).await.unwrap(), Some(MaterialState::Queued));
+    assert_eq!(pipeline.calls("plan0:\"other\""), 0);
+}

@@ -261,3 +261,46 @@ async fn resubmitting_a_cancelled_material_restores_the_removed_probes() {
     }
     assert_eq!(claim_kind(&queue, JobKind::Plan, 8).await.stage, 1);
 }
+
+/// Submits a one-stage material named `name` with `jobs` probes.
+async fn submit_named(queue: &Queue, name: &str, jobs: u64) -> String {
+    let pipeline = FakePipeline::default();
+    let spec = pipeline.validate(&json!({ "size": 2.0, "name": name })).unwrap();
+    let sampling = pipeline.validate_sampling(&json!({ "jobs": jobs, "stages": 1 })).unwrap();
+    queue.submit(&spec, &sampling, 0).await.unwrap().material.id
+}
+
+#[tokio::test]
+async fn a_material_scoped_queue_claims_and_reclaims_only_that_material() {
+    let db = ScratchDb::new("scoped-claim");
+    let queue = queue(&db, config()).await;
+    let other = submit_named(&queue, "other", 1).await;
+    let mine = submit_named(&queue, "mine", 1).await;
+    let scoped = queue.only_material(&mine);
+    // The other material's plan job is older, but out of scope.
+    let planner = scoped.claim("s", LEASE, 1).await.unwrap().unwrap();
+    assert_eq!(planner.material_id, mine);
+    assert!(scoped.claim("s", LEASE, 1).await.unwrap().is_none(), "claimed another material's job");
+    // Both plan jobs' leases expire, the other one's first: the scoped queue reclaims its own.
+    let foreign = queue.claim("u", LEASE, 0).await.unwrap().unwrap();
+    assert_eq!(foreign.material_id, other);
+    let reclaimed = scoped.claim("s", LEASE, 2 * LEASE).await.unwrap().unwrap();
+    assert_eq!((reclaimed.material_id.as_str(), reclaimed.attempt), (mine.as_str(), 2));
+    assert!(scoped.claim("s", LEASE, 2 * LEASE).await.unwrap().is_none(), "reclaimed another material's job");
+    assert_eq!(queue.claim("u", LEASE, 2 * LEASE).await.unwrap().unwrap().material_id, other);
+}
+
+#[tokio::test]
+async fn a_material_scoped_queue_fails_only_its_own_exhausted_leases() {
+    let db = ScratchDb::new("scoped-exhausted");
+    let queue = queue(&db, QueueConfig { max_attempts: 1, ..config() }).await;
+    let other = submit_named(&queue, "other", 1).await;
+    let mine = submit_named(&queue, "mine", 1).await;
+    queue.claim("u", LEASE, 0).await.unwrap().unwrap();
+    queue.claim("u", LEASE, 0).await.unwrap().unwrap();
+    assert_eq!(queue.only_material(&mine).fail_exhausted_leases(LEASE).await.unwrap(), 1);
+    assert_eq!(queue.status(&mine).await.unwrap(), Some(MaterialState::Failed));
+    assert_eq!(queue.status(&other).await.unwrap(), Some(MaterialState::Running));
+    assert_eq!(queue.fail_exhausted_leases(LEASE).await.unwrap(), 1);
+    assert_eq!(queue.status(&other).await.unwrap(), Some(MaterialState::Failed));
+}

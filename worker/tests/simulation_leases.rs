@@ -101,3 +101,17 @@ async fn a_material_without_a_bending_boundary_cannot_be_simulated() {
     );
     assert!(queue.claim_simulation("a", LEASE, 20).await.unwrap().is_none(), "nothing was stored");
 }
+
+#[tokio::test]
+async fn a_material_scoped_queue_claims_only_simulations_over_its_material() {
+    let db = ScratchDb::new("simulation-scope");
+    let (queue, material) = queue_with_done_material(&db).await;
+    let SimulationSubmission::Stored { status, .. } =
+        queue.submit_simulation(&json!({"s": 1}), &material, 10).await.unwrap()
+    else {
+        panic!("not stored")
+    };
+    assert!(queue.only_material("another").claim_simulation("a", LEASE, 20).await.unwrap().is_none());
+    let claimed = queue.only_material(&material).claim_simulation("a", LEASE, 20).await.unwrap().unwrap();
+    assert_eq!(claimed.id, status.id);
+}

@@ -17,36 +17,52 @@ pub(super) fn new_lease_token(owner: &str, now: i64) -> String {
     format!("{owner}/{now:x}/{claim:x}")
 }
 
-/// Reclaims the job whose lease expired first. Postgres: add `FOR UPDATE SKIP LOCKED` to the
-/// subquery so that concurrent claimers skip each other's candidate rows; the outer conditions
-/// re-check the row either way.
+/// Reclaims the job whose lease expired first, of material `$5` only when `$5` is not NULL.
+/// Postgres: add `FOR UPDATE SKIP LOCKED` to the subquery so that concurrent claimers skip
+/// each other's candidate rows; the outer conditions re-check the row either way.
 const RECLAIM_EXPIRED: &str = "UPDATE jobs SET lease_owner = $1, lease_token = $2, lease_expires_at = $3, \
      attempts = attempts + 1 \
      WHERE id = (SELECT id FROM jobs WHERE state = 'running' AND lease_expires_at <= $4 \
-                 AND attempts < max_attempts ORDER BY lease_expires_at LIMIT 1) \
+                 AND attempts < max_attempts AND ($5 IS NULL OR material_id = $5) \
+                 ORDER BY lease_expires_at LIMIT 1) \
        AND state = 'running' AND lease_expires_at <= $4 \
      RETURNING id, material_id, kind, stage, payload, attempts";
 
-/// Claims the oldest ready queued job. Postgres: `FOR UPDATE SKIP LOCKED` in the subquery.
+/// Claims the oldest ready queued job (of material `$5` only, when `$5` is not NULL).
+/// Postgres: `FOR UPDATE SKIP LOCKED` in the subquery.
 const CLAIM_QUEUED: &str = "UPDATE jobs SET state = 'running', lease_owner = $1, lease_token = $2, \
      lease_expires_at = $3, attempts = attempts + 1 \
-     WHERE id = (SELECT id FROM jobs WHERE state = 'queued' AND available_at <= $4 ORDER BY id LIMIT 1) \
+     WHERE id = (SELECT id FROM jobs WHERE state = 'queued' AND available_at <= $4 \
+                 AND ($5 IS NULL OR material_id = $5) ORDER BY id LIMIT 1) \
        AND state = 'queued' \
      RETURNING id, material_id, kind, stage, payload, attempts";
 
-/// Runs claim `statements` (each binding owner, token, expiry, now and returning the claimed
-/// row) in order inside `tx`; the first row claimed, if any.
+/// The parameters every claim statement binds: `$1` owner, `$2` lease token, `$3` lease
+/// expiry, `$4` now, `$5` the material the claim is limited to (NULL for any).
+pub(super) struct ClaimParams<'a> {
+    pub owner: &'a str,
+    pub token: &'a str,
+    pub expires_at: i64,
+    pub now: i64,
+    pub material: Option<&'a str>,
+}
+
+/// Runs claim `statements` (each binding [`ClaimParams`] and returning the claimed row) in
+/// order inside `tx`; the first row claimed, if any.
 pub(super) async fn first_claimed(
     tx: &mut Transaction<'_, Sqlite>,
     statements: [&'static str; 2],
-    owner: &str,
-    token: &str,
-    expires_at: i64,
-    now: i64,
+    params: &ClaimParams<'_>,
 ) -> Result<Option<SqliteRow>, QueueError> {
     for statement in statements {
-        let row =
-            sqlx::query(statement).bind(owner).bind(token).bind(expires_at).bind(now).fetch_optional(&mut **tx).await?;
+        let row = sqlx::query(statement)
+            .bind(params.owner)
+            .bind(params.token)
+            .bind(params.expires_at)
+            .bind(params.now)
+            .bind(params.material)
+            .fetch_optional(&mut **tx)
+            .await?;
         if row.is_some() {
             return Ok(row);
         }
@@ -72,13 +88,14 @@ fn claimed_from_row(row: &SqliteRow, lease_token: String, lease_expires_at: i64)
 impl Queue {
     /// Claims one job for `owner` (a name unique to the worker thread) with a lease of
     /// `lease_ms` milliseconds: first a job whose lease expired, else the oldest ready queued
-    /// job. One atomic `UPDATE … RETURNING` sets owner, token and expiry. `None` when there is
-    /// nothing to do.
+    /// job (of the scoped material only, see [`Queue::only_material`]). One atomic
+    /// `UPDATE … RETURNING` sets owner, token and expiry. `None` when there is nothing to do.
     pub async fn claim(&self, owner: &str, lease_ms: i64, now: i64) -> Result<Option<ClaimedJob>, QueueError> {
         let token = new_lease_token(owner, now);
         let expires_at = now.saturating_add(lease_ms);
+        let params = ClaimParams { owner, token: &token, expires_at, now, material: self.material_scope.as_deref() };
         let mut tx = self.db.writer().begin_with(BEGIN_WRITE).await?;
-        let row = first_claimed(&mut tx, [RECLAIM_EXPIRED, CLAIM_QUEUED], owner, &token, expires_at, now).await?;
+        let row = first_claimed(&mut tx, [RECLAIM_EXPIRED, CLAIM_QUEUED], &params).await?;
         let Some(row) = row else {
             tx.rollback().await?;
             return Ok(None);
@@ -131,15 +148,17 @@ impl Queue {
         }
     }
 
-    /// Fails for good every job whose lease expired after its last allowed attempt (its
-    /// workers died every time), with stage transitions as for any final failure. Returns how
-    /// many jobs it failed.
+    /// Fails for good every job (of the scoped material only, see [`Queue::only_material`])
+    /// whose lease expired after its last allowed attempt (its workers died every time), with
+    /// stage transitions as for any final failure. Returns how many jobs it failed.
     pub async fn fail_exhausted_leases(&self, now: i64) -> Result<usize, QueueError> {
         let rows = sqlx::query(
             "SELECT id, material_id, kind, stage, payload, attempts, lease_token FROM jobs \
-             WHERE state = 'running' AND lease_expires_at <= $1 AND attempts >= max_attempts",
+             WHERE state = 'running' AND lease_expires_at <= $1 AND attempts >= max_attempts \
+               AND ($2 IS NULL OR material_id = $2)",
         )
         .bind(now)
+        .bind(self.material_scope.as_deref())
         .fetch_all(self.db.writer())
         .await?;
         let mut failed = 0;

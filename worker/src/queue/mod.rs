@@ -63,12 +63,23 @@ impl QueueConfig {
 pub struct Queue {
     db: Database,
     config: QueueConfig,
+    /// When set, the only material whose work this queue claims (see [`Queue::only_material`]).
+    material_scope: Option<String>,
 }
 
 impl Queue {
-    /// A queue over `db` with retry policy `config`.
+    /// A queue over `db` with retry policy `config`, claiming every material's work.
     pub fn new(db: Database, config: QueueConfig) -> Self {
-        Self { db, config }
+        Self { db, config, material_scope: None }
+    }
+
+    /// The same queue, but whose claims take only the work of material `id`: its plan, probe
+    /// and finish jobs, simulations over it, and the failing of its jobs whose workers died.
+    /// Other materials' jobs in the same database are left as they are (not claimed, not
+    /// reclaimed, not failed). Reads, submissions and cancellations are not scoped. Used by
+    /// `dim characterize`, whose local pool must run only the material it was given.
+    pub fn only_material(&self, id: &str) -> Self {
+        Self { material_scope: Some(id.to_owned()), ..self.clone() }
     }
 
     /// The underlying database.

@@ -4,7 +4,7 @@
 //! with the same lease rules as probe jobs (current token required, expired leases reclaimed,
 //! exponential backoff, `failed` after the last attempt with the error kept).
 
-use super::leases::{first_claimed, new_lease_token};
+use super::leases::{first_claimed, new_lease_token, ClaimParams};
 use super::materials::content_id;
 use super::model::{ClaimedSimulation, MaterialState, SimulationState, SimulationStatus, SimulationSubmission};
 use super::{Queue, BEGIN_WRITE};
@@ -15,25 +15,30 @@ use serde_json::Value;
 use sqlx::sqlite::SqliteRow;
 use sqlx::Row;
 
-/// Fails the simulations whose workers died on their last attempt.
+/// Fails the simulations whose workers died on their last attempt (over material `$2` only,
+/// when `$2` is not NULL).
 const FAIL_EXHAUSTED: &str = "UPDATE simulations SET state = 'failed', updated_at = $1, lease_owner = NULL, \
      lease_token = NULL, lease_expires_at = NULL, \
      last_error = 'the worker running this simulation stopped responding (' || attempts || ' attempts)' \
-     WHERE state = 'running' AND lease_expires_at <= $1 AND attempts >= max_attempts";
+     WHERE state = 'running' AND lease_expires_at <= $1 AND attempts >= max_attempts \
+       AND ($2 IS NULL OR material_id = $2)";
 
-/// Reclaims the simulation whose lease expired first (Postgres: `FOR UPDATE SKIP LOCKED`).
+/// Reclaims the simulation whose lease expired first (over material `$5` only, when `$5` is
+/// not NULL). Postgres: `FOR UPDATE SKIP LOCKED`.
 const RECLAIM_EXPIRED: &str = "UPDATE simulations SET lease_owner = $1, lease_token = $2, lease_expires_at = $3, \
      attempts = attempts + 1, updated_at = $4 \
      WHERE id = (SELECT id FROM simulations WHERE state = 'running' AND lease_expires_at <= $4 \
-                 AND attempts < max_attempts ORDER BY lease_expires_at LIMIT 1) \
+                 AND attempts < max_attempts AND ($5 IS NULL OR material_id = $5) \
+                 ORDER BY lease_expires_at LIMIT 1) \
        AND state = 'running' AND lease_expires_at <= $4 \
      RETURNING id, material_id, scenario, attempts";
 
-/// Claims the oldest ready queued simulation (Postgres: `FOR UPDATE SKIP LOCKED`).
+/// Claims the oldest ready queued simulation (over material `$5` only, when `$5` is not
+/// NULL). Postgres: `FOR UPDATE SKIP LOCKED`.
 const CLAIM_QUEUED: &str = "UPDATE simulations SET state = 'running', lease_owner = $1, lease_token = $2, \
      lease_expires_at = $3, attempts = attempts + 1, updated_at = $4 \
      WHERE id = (SELECT id FROM simulations WHERE state = 'queued' AND available_at <= $4 \
-                 ORDER BY created_at, id LIMIT 1) \
+                 AND ($5 IS NULL OR material_id = $5) ORDER BY created_at, id LIMIT 1) \
        AND state = 'queued' \
      RETURNING id, material_id, scenario, attempts";
 
@@ -159,7 +164,8 @@ impl Queue {
 
     /// Claims one simulation for `owner` with a lease of `lease_ms`: first one whose lease
     /// expired, else the oldest ready queued one; simulations whose workers died on their
-    /// last attempt are failed on the way.
+    /// last attempt are failed on the way. A queue scoped by [`Queue::only_material`] sees only
+    /// simulations over its material.
     pub async fn claim_simulation(
         &self,
         owner: &str,
@@ -168,9 +174,11 @@ impl Queue {
     ) -> Result<Option<ClaimedSimulation>, QueueError> {
         let token = new_lease_token(owner, now);
         let expires_at = now.saturating_add(lease_ms);
+        let material = self.material_scope.as_deref();
+        let params = ClaimParams { owner, token: &token, expires_at, now, material };
         let mut tx = self.db.writer().begin_with(BEGIN_WRITE).await?;
-        sqlx::query(FAIL_EXHAUSTED).bind(now).execute(&mut *tx).await?;
-        let row = first_claimed(&mut tx, [RECLAIM_EXPIRED, CLAIM_QUEUED], owner, &token, expires_at, now).await?;
+        sqlx::query(FAIL_EXHAUSTED).bind(now).bind(material).execute(&mut *tx).await?;
+        let row = first_claimed(&mut tx, [RECLAIM_EXPIRED, CLAIM_QUEUED], &params).await?;
         tx.commit().await?;
         let Some(row) = row else { return Ok(None) };
         let scenario: String = row.try_get("scenario")?;
