@@ -124,7 +124,9 @@ paths:
       summary: A boundary mesh of the material's feasible set.
       description: |
         The format is chosen by `format`, else by the first supported type in `Accept`
-        (`model/obj`, `application/ply`, `application/json`), else JSON.
+        (`model/obj`, `application/ply`, `application/json`), else JSON. Only the spaces the
+        material's sampling covers have a boundary (see the material's `links`); asking for
+        another answers 404 `not_sampled` at once, whatever the material's status.
       operationId: getBoundary
       parameters:
         - name: format
@@ -146,7 +148,7 @@ paths:
             application/json:
               schema: { $ref: "#/components/schemas/Mesh" }
         "400": { $ref: "#/components/responses/BadParameter" }
-        "404": { $ref: "#/components/responses/NotFound" }
+        "404": { $ref: "#/components/responses/BoundaryNotFound" }
         "406": { $ref: "#/components/responses/NotAcceptable" }
         "409": { $ref: "#/components/responses/Conflict" }
   /v1/materials/{id}/limits:
@@ -297,13 +299,16 @@ components:
         failed: { type: integer, minimum: 0, description: "Probes that failed after their last retry." }
     Material:
       type: object
-      required: [id, status, stage, progress, error, probe_errors, created_at, updated_at, links]
+      required: [id, status, stage, progress, error, sampling, probe_errors, created_at, updated_at, links]
       properties:
         id: { type: string }
         status: { type: string, enum: [queued, running, done, failed, cancelled] }
         stage: { type: integer, minimum: 0 }
         progress: { $ref: "#/components/schemas/Progress" }
         error: { type: [string, "null"], description: "Why planning or finishing failed." }
+        sampling:
+          type: object
+          description: 'The canonical sampling it was submitted with (defaults filled in), e.g. `{"directions": 12, "levels": 3, "spaces": ["stretch"]}`.'
         probe_errors:
           type: array
           description: The first 20 failed probes (empty in listings).
@@ -317,10 +322,12 @@ components:
         updated_at: { type: integer, description: "Milliseconds since the Unix epoch." }
         links:
           type: object
+          description: URLs of the material's results. `stretch` and `bend` appear only for the spaces its sampling covers.
+          required: [self, limits, limits_svg]
           properties:
             self: { type: string }
-            stretch: { type: string }
-            bend: { type: string }
+            stretch: { type: string, description: "Its in-plane boundary; absent when stretch was not sampled." }
+            bend: { type: string, description: "Its bending boundary; absent when bend was not sampled." }
             limits: { type: string }
             limits_svg: { type: string }
     Scenario:
@@ -446,6 +453,9 @@ components:
       content: { application/json: { schema: { $ref: "#/components/schemas/Error" } } }
     NotFound:
       description: "`not_found`: unknown material or simulation id, file (or route)."
+      content: { application/json: { schema: { $ref: "#/components/schemas/Error" } } }
+    BoundaryNotFound:
+      description: "`not_found`: no material with this id; `not_sampled` (field `space`): the material's sampling does not cover this space, so it never has this boundary (submit it again with a sampling that does)."
       content: { application/json: { schema: { $ref: "#/components/schemas/Error" } } }
     NotAcceptable:
       description: "`not_acceptable`: Accept names no supported mesh format."

@@ -85,3 +85,35 @@ async fn cancelling_a_running_material() {
     assert_eq!(get(server.addr, &format!("{location}/limits")).await.status, 409);
     server.stop().await.unwrap();
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn only_the_sampled_spaces_boundaries_are_linked_and_served() {
+    let db = ScratchDb::new("one-space");
+    let server = serve(&db.url(), 1, Arc::new(FakePipeline::default()), None).await;
+    let addr = server.addr;
+    let submission = json!({ "spec": { "size": 1.0 }, "sampling": { "jobs": 2, "stages": 1, "spaces": ["stretch"] } });
+    let reply = post_json(addr, "/v1/materials", &submission, None).await;
+    assert_eq!(reply.status, 202, "{}", reply.text());
+    let location = reply.headers["location"].clone();
+    let links = reply.json()["links"].clone();
+    assert_eq!(links["stretch"], json!(format!("{location}/boundaries/stretch")));
+    assert!(links.get("bend").is_none(), "an unsampled space is advertised: {links}");
+    assert_eq!(links["limits"], json!(format!("{location}/limits")));
+
+    // Not sampled is said at once, before the material is done, and is not the generic 404.
+    let early = get(addr, &format!("{location}/boundaries/bend?format=obj")).await;
+    assert_eq!((early.status, early.error()), (404, ("not_sampled".into(), Some("space".into()))));
+    assert!(early.json()["error"]["message"].as_str().unwrap().contains("bend space was not sampled"));
+
+    let (_, last) = poll_until_terminal(addr, &location, Duration::from_secs(30)).await;
+    assert_eq!(last["status"], "done", "{last}");
+    assert!(last["links"].get("bend").is_none());
+    assert_eq!(last["sampling"]["spaces"], json!(["stretch"]));
+    let listed = get(addr, "/v1/materials").await.json();
+    assert!(listed["materials"][0]["links"].get("bend").is_none());
+    let stretch = get(addr, last["links"]["stretch"].as_str().unwrap()).await;
+    assert_eq!(stretch.status, 200);
+    let bend = get(addr, &format!("{location}/boundaries/bend")).await;
+    assert_eq!((bend.status, bend.error().0.as_str()), (404, "not_sampled"));
+    server.stop().await.unwrap();
+}

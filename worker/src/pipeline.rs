@@ -23,6 +23,10 @@ pub trait Pipeline: Send + Sync + 'static {
     fn run(&self, spec: &Value, job: &Value) -> Result<Value, String>;
     /// Builds the finished artifacts from all results (boundary meshes, limits, plots).
     fn finish(&self, spec: &Value, sampling: &Value, results: &[ProbeOutcome]) -> Result<Vec<Artifact>, String>;
+    /// The strain spaces (`"stretch"`, `"bend"`) whose boundary meshes (`{space}.obj|ply|json`)
+    /// a successful `finish` builds for the canonical `sampling`: the only boundaries the API
+    /// advertises and serves for such a material. `Err` for a sampling that is not canonical.
+    fn boundary_spaces(&self, sampling: &Value) -> Result<Vec<&'static str>, String>;
 }
 
 /// One problem with a submitted document: `field` is a dotted path into it (e.g.

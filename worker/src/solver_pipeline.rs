@@ -6,7 +6,7 @@ use serde_json::Value;
 use solver::characterization::characterize;
 use solver::material::{Material, MaterialSpec};
 use solver::sampling::{
-    level_probes, run_probe, uniaxial_probes, Probe, ProbeKind, ProbeSettings, ProbeValue, Sampling,
+    level_probes, run_probe, uniaxial_probes, Probe, ProbeKind, ProbeSettings, ProbeValue, Sampling, Space,
 };
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
@@ -117,5 +117,33 @@ impl Pipeline for SolverPipeline {
     fn finish(&self, _spec: &Value, sampling: &Value, results: &[ProbeOutcome]) -> Result<Vec<Artifact>, String> {
         let characterization = characterize(&sampling_of(sampling)?, &outcomes(results))?;
         Ok(characterization.files().into_iter().map(Artifact::from).collect())
+    }
+
+    /// Exactly the sampled spaces: `characterize` fails rather than leave a sampled space
+    /// without its boundary, and builds none for a space that was not sampled.
+    fn boundary_spaces(&self, sampling: &Value) -> Result<Vec<&'static str>, String> {
+        let spaces = sampling_of(sampling)?.spaces;
+        Ok(spaces
+            .iter()
+            .map(|space| match space {
+                Space::Stretch => "stretch",
+                Space::Bend => "bend",
+            })
+            .collect())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn boundary_spaces_are_the_sampled_spaces() {
+        let pipeline = SolverPipeline::new(ProbeSettings::default());
+        let spaces = |sampling: Value| pipeline.boundary_spaces(&pipeline.validate_sampling(&sampling).unwrap());
+        assert_eq!(spaces(json!({})).unwrap(), ["stretch", "bend"]);
+        assert_eq!(spaces(json!({ "spaces": ["bend"] })).unwrap(), ["bend"]);
+        assert!(pipeline.boundary_spaces(&json!({ "spaces": ["twist"] })).is_err());
     }
 }

@@ -146,6 +146,11 @@ impl Pipeline for TrivialPipeline {
         });
         Ok(artifacts)
     }
+
+    /// Both spaces, whatever the sampling (`finish` always builds both octahedra).
+    fn boundary_spaces(&self, _sampling: &Value) -> Result<Vec<&'static str>, String> {
+        Ok(vec!["stretch", "bend"])
+    }
 }
 
 #[cfg(test)]

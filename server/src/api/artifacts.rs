@@ -1,6 +1,7 @@
 //! Serving a finished material's boundary meshes and limit plots.
 
 use super::error::ApiError;
+use super::materials::sampled_spaces;
 use super::AppState;
 use axum::extract::{Path, Query, State};
 use axum::http::{header, HeaderMap, StatusCode};
@@ -78,6 +79,16 @@ pub fn choose_format(format: Option<&str>, accept: Option<&str>) -> Result<MeshF
 /// Serves artifact `name` of material `id`: 404 unknown id, 409 not done yet.
 async fn serve_artifact(state: &AppState, id: &str, name: &str) -> Result<Response, ApiError> {
     let status = state.queue.status(id).await?.ok_or_else(|| ApiError::unknown_material(id))?;
+    serve_artifact_of(state, id, status, name).await
+}
+
+/// Serves artifact `name` of material `id`, whose status is `status`: 409 unless done.
+async fn serve_artifact_of(
+    state: &AppState,
+    id: &str,
+    status: MaterialState,
+    name: &str,
+) -> Result<Response, ApiError> {
     if status != MaterialState::Done {
         return Err(ApiError::new(
             StatusCode::CONFLICT,
@@ -119,7 +130,28 @@ pub async fn boundary(
     }
     let accept = headers.get(header::ACCEPT).and_then(|v| v.to_str().ok());
     let format = choose_format(params.get("format").map(String::as_str), accept)?;
-    serve_artifact(&state, &id, &format!("{space}.{}", format.extension())).await
+    let (status, sampling) =
+        state.queue.status_and_sampling(&id).await?.ok_or_else(|| ApiError::unknown_material(&id))?;
+    let sampled = sampled_spaces(state.pipeline.as_ref(), &sampling)?;
+    if !sampled.contains(&space.as_str()) {
+        return Err(not_sampled(&id, &space, &sampled));
+    }
+    serve_artifact_of(&state, &id, status, &format!("{space}.{}", format.extension())).await
+}
+
+/// 404 `not_sampled`: material `id` will never have a `space` boundary, since its sampling
+/// covers only the `sampled` spaces.
+fn not_sampled(id: &str, space: &str, sampled: &[&str]) -> ApiError {
+    ApiError::new(
+        StatusCode::NOT_FOUND,
+        "not_sampled",
+        format!(
+            "the {space} space was not sampled for material {id} (its sampling covers only {}), so it has no \
+             {space} boundary; submit the material again with a sampling that includes {space}",
+            sampled.join(" and ")
+        ),
+    )
+    .with_field("space")
 }
 
 /// `GET /v1/materials/{id}/limits`: directional limits as JSON.

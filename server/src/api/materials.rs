@@ -12,6 +12,7 @@ use serde_json::{json, Value};
 use std::collections::HashMap;
 use worker::queue::{CancelOutcome, MaterialStatus};
 use worker::time::now_millis;
+use worker::Pipeline;
 
 /// Default and largest page of `GET /v1/materials`.
 pub const DEFAULT_LIST_LIMIT: u32 = 100;
@@ -32,18 +33,31 @@ pub fn material_url(id: &str) -> String {
     format!("/v1/materials/{id}")
 }
 
-/// A material's status with the URLs of its results.
-pub fn view(material: &MaterialStatus) -> Value {
+/// The spaces whose boundaries `pipeline` builds for a material of canonical `sampling`.
+/// A stored sampling the pipeline cannot read is the server's fault (500).
+pub fn sampled_spaces(pipeline: &dyn Pipeline, sampling: &Value) -> Result<Vec<&'static str>, ApiError> {
+    pipeline.boundary_spaces(sampling).map_err(|error| {
+        tracing::error!("stored sampling {sampling} unreadable: {error}");
+        ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", "internal error; see the server log")
+    })
+}
+
+/// A material's status with the URLs of its results: `self`, `limits`, `limits_svg`, and
+/// one link per boundary its sampling produces (`stretch`, `bend`), none for a space it
+/// was not sampled in.
+pub fn view(material: &MaterialStatus, pipeline: &dyn Pipeline) -> Result<Value, ApiError> {
     let base = material_url(&material.id);
-    let mut body = json!(material);
-    body["links"] = json!({
+    let mut links = json!({
         "self": base,
-        "stretch": format!("{base}/boundaries/stretch"),
-        "bend": format!("{base}/boundaries/bend"),
         "limits": format!("{base}/limits"),
         "limits_svg": format!("{base}/limits.svg"),
     });
-    body
+    for space in sampled_spaces(pipeline, &material.sampling)? {
+        links[space] = json!(format!("{base}/boundaries/{space}"));
+    }
+    let mut body = json!(material);
+    body["links"] = links;
+    Ok(body)
 }
 
 /// Validates spec and sampling with the pipeline (on a blocking thread: checks such as
@@ -96,7 +110,8 @@ pub async fn submit(
     let submitted = state.queue.submit(&spec, &sampling, now_millis()).await?;
     let status = if submitted.created || submitted.resumed { StatusCode::ACCEPTED } else { StatusCode::OK };
     let location = material_url(&submitted.material.id);
-    Ok((status, [(header::LOCATION, location)], Json(view(&submitted.material))).into_response())
+    let body = view(&submitted.material, state.pipeline.as_ref())?;
+    Ok((status, [(header::LOCATION, location)], Json(body)).into_response())
 }
 
 /// `GET /v1/materials?limit=N`: the newest materials first.
@@ -124,19 +139,20 @@ pub async fn list(
         })?,
     };
     let materials = state.queue.materials(limit).await?;
-    Ok(Json(json!({ "materials": materials.iter().map(view).collect::<Vec<_>>() })))
+    let views = materials.iter().map(|m| view(m, state.pipeline.as_ref())).collect::<Result<Vec<_>, _>>()?;
+    Ok(Json(json!({ "materials": views })))
 }
 
 /// `GET /v1/materials/{id}`.
 pub async fn show(State(state): State<AppState>, Path(id): Path<String>) -> Result<Json<Value>, ApiError> {
     let material = state.queue.material(&id).await?.ok_or_else(|| ApiError::unknown_material(&id))?;
-    Ok(Json(view(&material)))
+    Ok(Json(view(&material, state.pipeline.as_ref())?))
 }
 
 /// `DELETE /v1/materials/{id}`: cancels; 409 when it is done or failed already.
 pub async fn cancel(State(state): State<AppState>, Path(id): Path<String>) -> Result<Json<Value>, ApiError> {
     match state.queue.cancel(&id, now_millis()).await? {
-        CancelOutcome::Cancelled(material) => Ok(Json(view(&material))),
+        CancelOutcome::Cancelled(material) => Ok(Json(view(&material, state.pipeline.as_ref())?)),
         CancelOutcome::Finished(material) => Err(ApiError::new(
             StatusCode::CONFLICT,
             "finished",

@@ -46,6 +46,7 @@ fn material_from_row(row: &SqliteRow, progress: Progress) -> Result<MaterialStat
         stage: stage_from_db(row.try_get("stage")?)?,
         progress,
         error: row.try_get("error")?,
+        sampling: parse_json(row.try_get("sampling")?, "sampling")?,
         probe_errors: Vec::new(),
         created_at: row.try_get("created_at")?,
         updated_at: row.try_get("updated_at")?,
@@ -107,11 +108,12 @@ impl Queue {
     /// The status of material `id`, with its first failed probes; `None` if unknown.
     pub async fn material(&self, id: &str) -> Result<Option<MaterialStatus>, QueueError> {
         let reader = self.db.reader();
-        let Some(row) =
-            sqlx::query("SELECT id, status, stage, error, created_at, updated_at FROM materials WHERE id = $1")
-                .bind(id)
-                .fetch_optional(reader)
-                .await?
+        let Some(row) = sqlx::query(
+            "SELECT id, status, stage, error, sampling, created_at, updated_at FROM materials WHERE id = $1",
+        )
+        .bind(id)
+        .fetch_optional(reader)
+        .await?
         else {
             return Ok(None);
         };
@@ -152,11 +154,24 @@ impl Queue {
         status.as_deref().map(MaterialState::parse).transpose()
     }
 
+    /// The status and canonical sampling of material `id` (one indexed lookup, without the
+    /// spec); `None` if unknown.
+    pub async fn status_and_sampling(&self, id: &str) -> Result<Option<(MaterialState, Value)>, QueueError> {
+        let row = sqlx::query("SELECT status, sampling FROM materials WHERE id = $1")
+            .bind(id)
+            .fetch_optional(self.db.reader())
+            .await?;
+        row.map(|row| {
+            Ok((MaterialState::parse(row.try_get("status")?)?, parse_json(row.try_get("sampling")?, "sampling")?))
+        })
+        .transpose()
+    }
+
     /// The newest `limit` materials, newest first, without their probe errors.
     pub async fn materials(&self, limit: u32) -> Result<Vec<MaterialStatus>, QueueError> {
         let reader = self.db.reader();
         let rows = sqlx::query(
-            "SELECT id, status, stage, error, created_at, updated_at FROM materials \
+            "SELECT id, status, stage, error, sampling, created_at, updated_at FROM materials \
              ORDER BY created_at DESC, id LIMIT $1",
         )
         .bind(i64::from(limit))

@@ -111,6 +111,8 @@ pub struct MaterialStatus {
     pub progress: Progress,
     /// Why planning or finishing failed.
     pub error: Option<String>,
+    /// The canonical sampling it was submitted with (which spaces, how many directions, …).
+    pub sampling: Value,
     /// The first failed probes (at most [`PROBE_ERRORS_SHOWN`]); empty in listings.
     pub probe_errors: Vec<ProbeError>,
     pub created_at: i64,

@@ -2,6 +2,7 @@
 #![allow(dead_code)] // each test binary uses a different part of this module
 
 use serde_json::{json, Value};
+use solver::boundary::StrainSpace;
 use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -40,7 +41,8 @@ impl Drop for ScratchDb {
 }
 
 /// Spec `{"size": x, "overlap": false}` with x > 0 (`overlap: true` stands for an
-/// interpenetrating rest state). Sampling `{"stages": s, "jobs": n}`. Probe `i` of any stage
+/// interpenetrating rest state). Sampling `{"stages": s, "jobs": n, "spaces": [...]}` (spaces
+/// default to both; finish builds the boundaries of those only). Probe `i` of any stage
 /// fails when `i` is in `failing`; probes sleep `sleep`. Counts calls per (kind, stage).
 #[derive(Default)]
 pub struct FakePipeline {
@@ -86,7 +88,12 @@ impl Pipeline for FakePipeline {
         if jobs == 0 || jobs > 10_000 {
             return Err(vec![FieldError::new("jobs", "must be from 1 to 10000")]);
         }
-        Ok(json!({ "stages": stages, "jobs": jobs }))
+        let spaces = sampling.get("spaces").cloned().unwrap_or_else(|| json!(["stretch", "bend"]));
+        let known = |space: &Value| space == "stretch" || space == "bend";
+        if !spaces.as_array().is_some_and(|list| !list.is_empty() && list.iter().all(known)) {
+            return Err(vec![FieldError::new("spaces", "must list \"stretch\" and/or \"bend\"")]);
+        }
+        Ok(json!({ "stages": stages, "jobs": jobs, "spaces": spaces }))
     }
 
     fn plan(&self, spec: &Value, sampling: &Value, stage: u32, earlier: &[ProbeOutcome]) -> Result<Vec<Value>, String> {
@@ -114,7 +121,7 @@ impl Pipeline for FakePipeline {
         Ok(json!({ "square": i * i }))
     }
 
-    fn finish(&self, spec: &Value, _sampling: &Value, results: &[ProbeOutcome]) -> Result<Vec<Artifact>, String> {
+    fn finish(&self, spec: &Value, sampling: &Value, results: &[ProbeOutcome]) -> Result<Vec<Artifact>, String> {
         self.count(format!("finish:{}", spec["name"]));
         let ok = results.iter().filter(|r| r.result.is_ok()).count();
         // A tetrahedron around the origin.
@@ -124,8 +131,11 @@ impl Pipeline for FakePipeline {
             solver::Vector3::new(0.0, 0.0, 1.0),
             solver::Vector3::new(-1.0, -1.0, -1.0),
         ];
-        let mut artifacts = worker::pipeline::boundary_artifacts(solver::boundary::StrainSpace::Stretch, &corners)?;
-        artifacts.extend(worker::pipeline::boundary_artifacts(solver::boundary::StrainSpace::Bend, &corners)?);
+        let mut artifacts = Vec::new();
+        for space in self.boundary_spaces(sampling)? {
+            let space = if space == "stretch" { StrainSpace::Stretch } else { StrainSpace::Bend };
+            artifacts.extend(worker::pipeline::boundary_artifacts(space, &corners)?);
+        }
         artifacts.push(Artifact {
             name: "limits.json".into(),
             content_type: "application/json".into(),
@@ -137,5 +147,10 @@ impl Pipeline for FakePipeline {
             body: b"<svg/>".to_vec(),
         });
         Ok(artifacts)
+    }
+
+    fn boundary_spaces(&self, sampling: &Value) -> Result<Vec<&'static str>, String> {
+        let spaces = sampling["spaces"].as_array().ok_or("sampling.spaces is not canonical")?;
+        Ok(["stretch", "bend"].into_iter().filter(|name| spaces.iter().any(|s| s == name)).collect())
     }
 }
