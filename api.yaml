@@ -37,6 +37,10 @@ paths:
         `error.details`. An identical spec and sampling submitted before returns the existing
         material with 200 instead of 202; if that material had failed or was cancelled, its
         unfinished probes are queued again (finished probes are kept) and the answer is 202.
+        Validation builds the material's contact geometry and checks its rest state for
+        intersections; the server runs a bounded number at once (as many as its worker
+        threads, at least 2), and a submission that waits more than 10 s for a turn is
+        refused with 503 `busy` (retry shortly).
       operationId: submitMaterial
       security: [{ bearer: [] }, {}]
       requestBody:
@@ -64,6 +68,7 @@ paths:
         "413": { $ref: "#/components/responses/TooLarge" }
         "415": { $ref: "#/components/responses/UnsupportedMediaType" }
         "422": { $ref: "#/components/responses/Invalid" }
+        "503": { $ref: "#/components/responses/Unavailable" }
     get:
       summary: List materials, newest first.
       operationId: listMaterials
@@ -473,5 +478,5 @@ components:
       description: "`wrong_type` (JSON of the wrong shape) or `invalid_input` (the pipeline rejected the spec or sampling: negative sizes, interpenetrating rest state, …); `field` names the first problem."
       content: { application/json: { schema: { $ref: "#/components/schemas/Error" } } }
     Unavailable:
-      description: "`busy`: the database did not answer in time."
+      description: "`busy`: the database did not answer in time, or (submissions) every validation slot stayed taken past the wait; retry shortly."
       content: { application/json: { schema: { $ref: "#/components/schemas/Error" } } }

@@ -1,9 +1,11 @@
 //! `dim serve`: the HTTP API plus, unless `--workers 0`, a worker pool in the same process.
 
+use crate::api::validation_gate::{ValidationGate, DEFAULT_VALIDATION_WAIT};
 use crate::api::{router, AppState};
 use crate::pipeline_choice::default_pipeline;
 use std::net::SocketAddr;
 use std::sync::Arc;
+use std::time::Duration;
 use tokio::sync::oneshot;
 use tokio::task::JoinHandle;
 use worker::{Database, Pipeline, PoolConfig, PoolReport, Queue, QueueConfig, WorkerPool};
@@ -32,6 +34,27 @@ pub struct ServerConfig {
     pub pool: PoolConfig,
     /// Bearer token for mutating routes (`DIM_API_TOKEN`).
     pub token: Option<String>,
+    /// Submissions validated at once (each on a blocking thread).
+    pub validation_slots: usize,
+    /// How long a submission waits for a validation slot before 503 `busy`.
+    pub validation_wait: Duration,
+}
+
+impl ServerConfig {
+    /// A server on `addr` over `db_url` with a pool of `threads` (0 for none), default queue
+    /// policy, no token, and as many validation slots as pool threads (at least 2), each
+    /// waited for up to [`DEFAULT_VALIDATION_WAIT`].
+    pub fn new(addr: SocketAddr, db_url: impl Into<String>, threads: usize) -> Self {
+        Self {
+            addr,
+            db_url: db_url.into(),
+            queue: QueueConfig::default(),
+            pool: PoolConfig::new(threads),
+            token: None,
+            validation_slots: threads.max(2),
+            validation_wait: DEFAULT_VALIDATION_WAIT,
+        }
+    }
 }
 
 /// A server started by [`start`].
@@ -52,7 +75,12 @@ pub async fn start(config: ServerConfig, pipeline: Arc<dyn Pipeline>) -> Result<
         .await
         .map_err(|e| format!("cannot listen on {}: {e}", config.addr))?;
     let addr = listener.local_addr().map_err(|e| format!("cannot read the bound address: {e}"))?;
-    let state = AppState { queue: queue.clone(), pipeline: pipeline.clone(), token: config.token.clone() };
+    let state = AppState {
+        queue: queue.clone(),
+        pipeline: pipeline.clone(),
+        token: config.token.clone(),
+        validation: ValidationGate::new(config.validation_slots, config.validation_wait),
+    };
     let (stop, stopped) = oneshot::channel::<()>();
     let http = tokio::spawn(async move {
         axum::serve(listener, router(state))
@@ -89,13 +117,7 @@ pub fn run(args: ServeArgs) -> Result<(), String> {
         tracing::warn!("listening on {} without DIM_API_TOKEN: anyone who can reach it may submit", args.addr);
     }
     let threads = args.workers.unwrap_or_else(crate::runtime::cores);
-    let config = ServerConfig {
-        addr: args.addr,
-        db_url: args.db,
-        queue: QueueConfig::default(),
-        pool: PoolConfig::new(threads),
-        token,
-    };
+    let config = ServerConfig { token, ..ServerConfig::new(args.addr, args.db, threads) };
     crate::runtime::block_on(async move {
         let server = start(config, default_pipeline()).await?;
         tracing::info!("serving on http://{} with {threads} worker threads", server.addr);

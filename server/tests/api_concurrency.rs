@@ -1,15 +1,16 @@
 //! Many clients submitting and polling at once while two separate worker pools (each with its
 //! own database connections, as two processes would have) run the jobs: no request fails and
-//! no "database is locked" reaches anyone.
+//! no "database is locked" reaches anyone. Slow validations run off the async threads, a
+//! bounded number at once, and a submission that cannot get a slot in time is told 503 busy.
 
 mod support;
 
-use serde_json::json;
+use serde_json::{json, Value};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 use support::fake::{FakePipeline, ScratchDb};
-use support::{get, post_json, serve};
-use worker::{Database, PoolConfig, Queue, QueueConfig, WorkerPool};
+use support::{get, post_json, serve, test_config};
+use worker::{Artifact, Database, FieldError, Pipeline, PoolConfig, ProbeOutcome, Queue, QueueConfig, WorkerPool};
 
 const CLIENTS: usize = 24;
 const MATERIALS_PER_CLIENT: usize = 3;
@@ -75,5 +76,66 @@ async fn many_clients_and_two_worker_pools() {
     }
     // Each material: 3 plans, 10 probes, 1 finish.
     assert_eq!(completed, (CLIENTS * MATERIALS_PER_CLIENT * 14) as u64);
+    server.stop().await.unwrap();
+}
+
+/// The fake pipeline whose spec validation takes `delay` of blocking work (standing in for
+/// building contact geometry and checking the rest state for intersections).
+struct SlowValidation {
+    inner: FakePipeline,
+    delay: Duration,
+}
+
+impl Pipeline for SlowValidation {
+    fn validate(&self, spec: &Value) -> Result<Value, Vec<FieldError>> {
+        std::thread::sleep(self.delay);
+        self.inner.validate(spec)
+    }
+    fn validate_sampling(&self, sampling: &Value) -> Result<Value, Vec<FieldError>> {
+        self.inner.validate_sampling(sampling)
+    }
+    fn plan(&self, spec: &Value, sampling: &Value, stage: u32, earlier: &[ProbeOutcome]) -> Result<Vec<Value>, String> {
+        self.inner.plan(spec, sampling, stage, earlier)
+    }
+    fn run(&self, spec: &Value, job: &Value) -> Result<Value, String> {
+        self.inner.run(spec, job)
+    }
+    fn finish(&self, spec: &Value, sampling: &Value, results: &[ProbeOutcome]) -> Result<Vec<Artifact>, String> {
+        self.inner.finish(spec, sampling, results)
+    }
+    fn boundary_spaces(&self, sampling: &Value) -> Result<Vec<&'static str>, String> {
+        self.inner.boundary_spaces(sampling)
+    }
+}
+
+fn submission(name: &str) -> Value {
+    json!({ "spec": { "size": 1.0, "name": name }, "sampling": { "jobs": 1, "stages": 1 } })
+}
+
+/// One async thread: were validation run on it, nothing else could be answered meanwhile.
+#[tokio::test(flavor = "current_thread")]
+async fn slow_validations_are_bounded_and_leave_other_requests_alone() {
+    let db = ScratchDb::new("validation-gate");
+    let pipeline = Arc::new(SlowValidation { inner: FakePipeline::default(), delay: Duration::from_millis(1500) });
+    let config = support::ServerConfig {
+        validation_slots: 1,
+        validation_wait: Duration::from_millis(150),
+        ..test_config(&db.url(), 0, None)
+    };
+    let server = server::serve::start(config, pipeline).await.unwrap();
+    let addr = server.addr;
+    let first = tokio::spawn(async move { post_json(addr, "/v1/materials", &submission("first"), None).await });
+    tokio::time::sleep(Duration::from_millis(100)).await;
+
+    let asked = Instant::now();
+    assert_eq!(get(addr, "/healthz").await.status, 200);
+    assert!(asked.elapsed() < Duration::from_millis(300), "healthz waited {:?} for a validation", asked.elapsed());
+
+    // The only slot is taken for another ~1.3 s, longer than the 150 ms a submission waits.
+    let refused = post_json(addr, "/v1/materials", &submission("second"), None).await;
+    assert_eq!((refused.status, refused.error().0.as_str()), (503, "busy"), "{}", refused.text());
+    assert_eq!(first.await.unwrap().status, 202);
+    let retried = post_json(addr, "/v1/materials", &submission("second"), None).await;
+    assert_eq!(retried.status, 202, "{}", retried.text());
     server.stop().await.unwrap();
 }

@@ -60,16 +60,15 @@ pub fn view(material: &MaterialStatus, pipeline: &dyn Pipeline) -> Result<Value,
     Ok(body)
 }
 
-/// Validates spec and sampling with the pipeline (on a blocking thread: checks such as
-/// interpenetration of the rest state are real geometry work) and returns both canonical.
+/// Validates spec and sampling with the pipeline through the validation gate (a blocking
+/// thread, a bounded number at once: checks such as interpenetration of the rest state are
+/// real geometry work) and returns both canonical. 503 `busy` when the gate stays full.
 async fn validate(state: &AppState, request: SubmitRequest) -> Result<(Value, Value), ApiError> {
     let pipeline = state.pipeline.clone();
     let sampling = request.sampling.unwrap_or_else(|| json!({}));
     let spec = request.spec;
     let checked =
-        tokio::task::spawn_blocking(move || (pipeline.validate(&spec), pipeline.validate_sampling(&sampling)))
-            .await
-            .map_err(|_| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", "validation panicked"))?;
+        state.validation.run(move || (pipeline.validate(&spec), pipeline.validate_sampling(&sampling))).await?;
     match checked {
         (Ok(spec), Ok(sampling)) => Ok((spec, sampling)),
         (spec, sampling) => {

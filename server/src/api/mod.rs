@@ -9,12 +9,14 @@ pub mod json_body;
 pub mod materials;
 pub mod routes;
 pub mod simulations;
+pub mod validation_gate;
 
 use axum::extract::DefaultBodyLimit;
 use axum::http::StatusCode;
 use axum::Router;
 use error::ApiError;
 use std::sync::Arc;
+use validation_gate::ValidationGate;
 use worker::{Pipeline, Queue};
 
 /// Largest request body accepted: 8 MiB (uploaded element meshes included). Larger bodies
@@ -29,6 +31,8 @@ pub struct AppState {
     pub pipeline: Arc<dyn Pipeline>,
     /// When set, mutating routes need `Authorization: Bearer <token>`.
     pub token: Option<String>,
+    /// Bounds the submissions validated at once (CPU-heavy geometry checks).
+    pub validation: ValidationGate,
 }
 
 async fn unknown_route() -> ApiError {

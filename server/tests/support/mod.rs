@@ -6,7 +6,8 @@
 pub mod fake;
 
 use serde_json::Value;
-use server::serve::{start, RunningServer, ServerConfig};
+pub use server::serve::ServerConfig;
+use server::serve::{start, RunningServer};
 use std::collections::HashMap;
 use std::net::SocketAddr;
 use std::sync::Arc;
@@ -101,11 +102,10 @@ pub async fn post_json(addr: SocketAddr, path: &str, body: &Value, token: Option
     send(addr, "POST", path, &headers, Some(body.to_string().as_bytes())).await
 }
 
-/// Starts a server on a free loopback port with `threads` pool threads.
-pub async fn serve(db_url: &str, threads: usize, pipeline: Arc<dyn Pipeline>, token: Option<&str>) -> RunningServer {
-    let config = ServerConfig {
-        addr: "127.0.0.1:0".parse().unwrap(),
-        db_url: db_url.into(),
+/// The test servers' configuration: a free loopback port, `threads` pool threads polling
+/// every 5 ms, short retry backoff.
+pub fn test_config(db_url: &str, threads: usize, token: Option<&str>) -> ServerConfig {
+    ServerConfig {
         queue: QueueConfig { backoff_base_ms: 10, ..QueueConfig::default() },
         pool: PoolConfig {
             poll_interval: Duration::from_millis(5),
@@ -113,8 +113,13 @@ pub async fn serve(db_url: &str, threads: usize, pipeline: Arc<dyn Pipeline>, to
             ..PoolConfig::new(threads)
         },
         token: token.map(str::to_owned),
-    };
-    start(config, pipeline).await.unwrap()
+        ..ServerConfig::new("127.0.0.1:0".parse().unwrap(), db_url, threads)
+    }
+}
+
+/// Starts a server with [`test_config`].
+pub async fn serve(db_url: &str, threads: usize, pipeline: Arc<dyn Pipeline>, token: Option<&str>) -> RunningServer {
+    start(test_config(db_url, threads, token), pipeline).await.unwrap()
 }
 
 /// Vertices and triangles of an ASCII PLY file as `write_ply` produces it.
