@@ -8,8 +8,12 @@ info:
     boundary meshes and directional limits; then run macro-scale shell simulations held inside
     those boundaries.
 
-    Errors are always JSON `{"error": {"code", "message", "field"}}` with a 4xx status for
-    client mistakes. Request bodies are limited to 8 MiB (413 `body_too_large` beyond).
+    Errors are always JSON `{"error": {"code", "message", "field"}}` (the `Error` schema)
+    with a 4xx status for client mistakes, 503 `busy` when the database (or, for submissions,
+    validation) is saturated and a retry will do, and 500 `internal` for a fault of the
+    server. Each operation lists the error statuses it can answer; besides those, an unknown
+    path answers 404 `not_found` and a known path with another method 405
+    `method_not_allowed`. Request bodies are limited to 8 MiB (413 `body_too_large` beyond).
     When the server has `DIM_API_TOKEN` set, POST and DELETE need `Authorization: Bearer <token>`.
 servers:
   - url: http://127.0.0.1:8080
@@ -28,6 +32,7 @@ paths:
                 required: [status]
                 properties:
                   status: { type: string, const: ok }
+        "500": { $ref: "#/components/responses/Internal" }
         "503": { $ref: "#/components/responses/Unavailable" }
   /v1/materials:
     post:
@@ -68,6 +73,7 @@ paths:
         "413": { $ref: "#/components/responses/TooLarge" }
         "415": { $ref: "#/components/responses/UnsupportedMediaType" }
         "422": { $ref: "#/components/responses/Invalid" }
+        "500": { $ref: "#/components/responses/Internal" }
         "503": { $ref: "#/components/responses/Unavailable" }
     get:
       summary: List materials, newest first.
@@ -90,6 +96,8 @@ paths:
                     type: array
                     items: { $ref: "#/components/schemas/Material" }
         "400": { $ref: "#/components/responses/BadParameter" }
+        "500": { $ref: "#/components/responses/Internal" }
+        "503": { $ref: "#/components/responses/Unavailable" }
   /v1/materials/{id}:
     parameters:
       - $ref: "#/components/parameters/Id"
@@ -103,6 +111,8 @@ paths:
             application/json:
               schema: { $ref: "#/components/schemas/Material" }
         "404": { $ref: "#/components/responses/NotFound" }
+        "500": { $ref: "#/components/responses/Internal" }
+        "503": { $ref: "#/components/responses/Unavailable" }
     delete:
       summary: Cancel a material.
       description: Its queued jobs are removed; running ones are abandoned (their results are refused).
@@ -117,6 +127,8 @@ paths:
         "401": { $ref: "#/components/responses/Unauthorized" }
         "404": { $ref: "#/components/responses/NotFound" }
         "409": { $ref: "#/components/responses/Conflict" }
+        "500": { $ref: "#/components/responses/Internal" }
+        "503": { $ref: "#/components/responses/Unavailable" }
   /v1/materials/{id}/boundaries/{space}:
     parameters:
       - $ref: "#/components/parameters/Id"
@@ -156,6 +168,8 @@ paths:
         "404": { $ref: "#/components/responses/BoundaryNotFound" }
         "406": { $ref: "#/components/responses/NotAcceptable" }
         "409": { $ref: "#/components/responses/Conflict" }
+        "500": { $ref: "#/components/responses/Internal" }
+        "503": { $ref: "#/components/responses/Unavailable" }
   /v1/materials/{id}/limits:
     parameters:
       - $ref: "#/components/parameters/Id"
@@ -170,6 +184,8 @@ paths:
               schema: { type: object }
         "404": { $ref: "#/components/responses/NotFound" }
         "409": { $ref: "#/components/responses/Conflict" }
+        "500": { $ref: "#/components/responses/Internal" }
+        "503": { $ref: "#/components/responses/Unavailable" }
   /v1/materials/{id}/limits.svg:
     parameters:
       - $ref: "#/components/parameters/Id"
@@ -184,6 +200,8 @@ paths:
               schema: { type: string }
         "404": { $ref: "#/components/responses/NotFound" }
         "409": { $ref: "#/components/responses/Conflict" }
+        "500": { $ref: "#/components/responses/Internal" }
+        "503": { $ref: "#/components/responses/Unavailable" }
   /v1/simulations:
     post:
       summary: Run a macro-scale shell scenario over a characterized material's boundaries.
@@ -222,6 +240,8 @@ paths:
         "413": { $ref: "#/components/responses/TooLarge" }
         "415": { $ref: "#/components/responses/UnsupportedMediaType" }
         "422": { $ref: "#/components/responses/Invalid" }
+        "500": { $ref: "#/components/responses/Internal" }
+        "503": { $ref: "#/components/responses/Unavailable" }
   /v1/simulations/{id}:
     parameters:
       - $ref: "#/components/parameters/SimulationId"
@@ -235,6 +255,8 @@ paths:
             application/json:
               schema: { $ref: "#/components/schemas/Simulation" }
         "404": { $ref: "#/components/responses/NotFound" }
+        "500": { $ref: "#/components/responses/Internal" }
+        "503": { $ref: "#/components/responses/Unavailable" }
   /v1/simulations/{id}/files/{name}:
     parameters:
       - $ref: "#/components/parameters/SimulationId"
@@ -254,6 +276,8 @@ paths:
               schema: { type: string }
         "404": { $ref: "#/components/responses/NotFound" }
         "409": { $ref: "#/components/responses/Conflict" }
+        "500": { $ref: "#/components/responses/Internal" }
+        "503": { $ref: "#/components/responses/Unavailable" }
 components:
   securitySchemes:
     bearer:
@@ -448,7 +472,7 @@ components:
                   message: { type: string }
   responses:
     MalformedJson:
-      description: "`malformed_json`: the body is not JSON (syntax error, NaN, truncated)."
+      description: "`malformed_json`: the body is not JSON (syntax error, NaN, truncated); `unreadable_body`: it could not be read."
       content: { application/json: { schema: { $ref: "#/components/schemas/Error" } } }
     BadParameter:
       description: "`invalid_parameter` or `unknown_parameter`: a query or path parameter is wrong."
@@ -476,6 +500,9 @@ components:
       content: { application/json: { schema: { $ref: "#/components/schemas/Error" } } }
     Invalid:
       description: "`wrong_type` (JSON of the wrong shape) or `invalid_input` (the pipeline rejected the spec or sampling: negative sizes, interpenetrating rest state, …); `field` names the first problem."
+      content: { application/json: { schema: { $ref: "#/components/schemas/Error" } } }
+    Internal:
+      description: "`internal`: a fault of the server (its database or stored data); the message stays generic and the cause is in the server log."
       content: { application/json: { schema: { $ref: "#/components/schemas/Error" } } }
     Unavailable:
       description: "`busy`: the database did not answer in time, or (submissions) every validation slot stayed taken past the wait; retry shortly."
