@@ -8,8 +8,12 @@ info:
     boundary meshes and directional limits; then run macro-scale shell simulations held inside
     those boundaries.
 
-    Errors are always JSON `{"error": {"code", "message", "field"}}` with a 4xx status for
-    client mistakes. Request bodies are limited to 8 MiB (413 `body_too_large` beyond).
+    Errors are always JSON `{"error": {"code", "message", "field"}}` (the `Error` schema)
+    with a 4xx status for client mistakes, 503 `busy` when the database (or, for submissions,
+    validation) is saturated and a retry will do, and 500 `internal` for a fault of the
+    server. Each operation lists the error statuses it can answer; besides those, an unknown
+    path answers 404 `not_found` and a known path with another method 405
+    `method_not_allowed`. Request bodies are limited to 8 MiB (413 `body_too_large` beyond).
     When the server has `DIM_API_TOKEN` set, POST and DELETE need `Authorization: Bearer <token>`.
 servers:
   - url: http://127.0.0.1:8080
@@ -28,6 +32,7 @@ paths:
                 required: [status]
                 properties:
                   status: { type: string, const: ok }
+        "500": { $ref: "#/components/responses/Internal" }
         "503": { $ref: "#/components/responses/Unavailable" }
   /v1/materials:
     post:
@@ -37,6 +42,10 @@ paths:
         `error.details`. An identical spec and sampling submitted before returns the existing
         material with 200 instead of 202; if that material had failed or was cancelled, its
         unfinished probes are queued again (finished probes are kept) and the answer is 202.
+        Validation builds the material's contact geometry and checks its rest state for
+        intersections; the server runs a bounded number at once (as many as its worker
+        threads, at least 2), and a submission that waits more than 10 s for a turn is
+        refused with 503 `busy` (retry shortly).
       operationId: submitMaterial
       security: [{ bearer: [] }, {}]
       requestBody:
@@ -64,6 +73,8 @@ paths:
         "413": { $ref: "#/components/responses/TooLarge" }
         "415": { $ref: "#/components/responses/UnsupportedMediaType" }
         "422": { $ref: "#/components/responses/Invalid" }
+        "500": { $ref: "#/components/responses/Internal" }
+        "503": { $ref: "#/components/responses/Unavailable" }
     get:
       summary: List materials, newest first.
       operationId: listMaterials
@@ -85,6 +96,8 @@ paths:
                     type: array
                     items: { $ref: "#/components/schemas/Material" }
         "400": { $ref: "#/components/responses/BadParameter" }
+        "500": { $ref: "#/components/responses/Internal" }
+        "503": { $ref: "#/components/responses/Unavailable" }
   /v1/materials/{id}:
     parameters:
       - $ref: "#/components/parameters/Id"
@@ -98,6 +111,8 @@ paths:
             application/json:
               schema: { $ref: "#/components/schemas/Material" }
         "404": { $ref: "#/components/responses/NotFound" }
+        "500": { $ref: "#/components/responses/Internal" }
+        "503": { $ref: "#/components/responses/Unavailable" }
     delete:
       summary: Cancel a material.
       description: Its queued jobs are removed; running ones are abandoned (their results are refused).
@@ -112,6 +127,8 @@ paths:
         "401": { $ref: "#/components/responses/Unauthorized" }
         "404": { $ref: "#/components/responses/NotFound" }
         "409": { $ref: "#/components/responses/Conflict" }
+        "500": { $ref: "#/components/responses/Internal" }
+        "503": { $ref: "#/components/responses/Unavailable" }
   /v1/materials/{id}/boundaries/{space}:
     parameters:
       - $ref: "#/components/parameters/Id"
@@ -124,7 +141,9 @@ paths:
       summary: A boundary mesh of the material's feasible set.
       description: |
         The format is chosen by `format`, else by the first supported type in `Accept`
-        (`model/obj`, `application/ply`, `application/json`), else JSON.
+        (`model/obj`, `application/ply`, `application/json`), else JSON. Only the spaces the
+        material's sampling covers have a boundary (see the material's `links`); asking for
+        another answers 404 `not_sampled` at once, whatever the material's status.
       operationId: getBoundary
       parameters:
         - name: format
@@ -146,9 +165,11 @@ paths:
             application/json:
               schema: { $ref: "#/components/schemas/Mesh" }
         "400": { $ref: "#/components/responses/BadParameter" }
-        "404": { $ref: "#/components/responses/NotFound" }
+        "404": { $ref: "#/components/responses/BoundaryNotFound" }
         "406": { $ref: "#/components/responses/NotAcceptable" }
         "409": { $ref: "#/components/responses/Conflict" }
+        "500": { $ref: "#/components/responses/Internal" }
+        "503": { $ref: "#/components/responses/Unavailable" }
   /v1/materials/{id}/limits:
     parameters:
       - $ref: "#/components/parameters/Id"
@@ -163,6 +184,8 @@ paths:
               schema: { type: object }
         "404": { $ref: "#/components/responses/NotFound" }
         "409": { $ref: "#/components/responses/Conflict" }
+        "500": { $ref: "#/components/responses/Internal" }
+        "503": { $ref: "#/components/responses/Unavailable" }
   /v1/materials/{id}/limits.svg:
     parameters:
       - $ref: "#/components/parameters/Id"
@@ -177,6 +200,8 @@ paths:
               schema: { type: string }
         "404": { $ref: "#/components/responses/NotFound" }
         "409": { $ref: "#/components/responses/Conflict" }
+        "500": { $ref: "#/components/responses/Internal" }
+        "503": { $ref: "#/components/responses/Unavailable" }
   /v1/simulations:
     post:
       summary: Run a macro-scale shell scenario over a characterized material's boundaries.
@@ -215,6 +240,8 @@ paths:
         "413": { $ref: "#/components/responses/TooLarge" }
         "415": { $ref: "#/components/responses/UnsupportedMediaType" }
         "422": { $ref: "#/components/responses/Invalid" }
+        "500": { $ref: "#/components/responses/Internal" }
+        "503": { $ref: "#/components/responses/Unavailable" }
   /v1/simulations/{id}:
     parameters:
       - $ref: "#/components/parameters/SimulationId"
@@ -228,6 +255,8 @@ paths:
             application/json:
               schema: { $ref: "#/components/schemas/Simulation" }
         "404": { $ref: "#/components/responses/NotFound" }
+        "500": { $ref: "#/components/responses/Internal" }
+        "503": { $ref: "#/components/responses/Unavailable" }
   /v1/simulations/{id}/files/{name}:
     parameters:
       - $ref: "#/components/parameters/SimulationId"
@@ -247,6 +276,8 @@ paths:
               schema: { type: string }
         "404": { $ref: "#/components/responses/NotFound" }
         "409": { $ref: "#/components/responses/Conflict" }
+        "500": { $ref: "#/components/responses/Internal" }
+        "503": { $ref: "#/components/responses/Unavailable" }
 components:
   securitySchemes:
     bearer:
@@ -297,13 +328,16 @@ components:
         failed: { type: integer, minimum: 0, description: "Probes that failed after their last retry." }
     Material:
       type: object
-      required: [id, status, stage, progress, error, probe_errors, created_at, updated_at, links]
+      required: [id, status, stage, progress, error, sampling, probe_errors, created_at, updated_at, links]
       properties:
         id: { type: string }
         status: { type: string, enum: [queued, running, done, failed, cancelled] }
         stage: { type: integer, minimum: 0 }
         progress: { $ref: "#/components/schemas/Progress" }
         error: { type: [string, "null"], description: "Why planning or finishing failed." }
+        sampling:
+          type: object
+          description: 'The canonical sampling it was submitted with (defaults filled in), e.g. `{"directions": 12, "levels": 3, "spaces": ["stretch"]}`.'
         probe_errors:
           type: array
           description: The first 20 failed probes (empty in listings).
@@ -317,10 +351,12 @@ components:
         updated_at: { type: integer, description: "Milliseconds since the Unix epoch." }
         links:
           type: object
+          description: URLs of the material's results. `stretch` and `bend` appear only for the spaces its sampling covers.
+          required: [self, limits, limits_svg]
           properties:
             self: { type: string }
-            stretch: { type: string }
-            bend: { type: string }
+            stretch: { type: string, description: "Its in-plane boundary; absent when stretch was not sampled." }
+            bend: { type: string, description: "Its bending boundary; absent when bend was not sampled." }
             limits: { type: string }
             limits_svg: { type: string }
     Scenario:
@@ -436,7 +472,7 @@ components:
                   message: { type: string }
   responses:
     MalformedJson:
-      description: "`malformed_json`: the body is not JSON (syntax error, NaN, truncated)."
+      description: "`malformed_json`: the body is not JSON (syntax error, NaN, truncated); `unreadable_body`: it could not be read."
       content: { application/json: { schema: { $ref: "#/components/schemas/Error" } } }
     BadParameter:
       description: "`invalid_parameter` or `unknown_parameter`: a query or path parameter is wrong."
@@ -446,6 +482,9 @@ components:
       content: { application/json: { schema: { $ref: "#/components/schemas/Error" } } }
     NotFound:
       description: "`not_found`: unknown material or simulation id, file (or route)."
+      content: { application/json: { schema: { $ref: "#/components/schemas/Error" } } }
+    BoundaryNotFound:
+      description: "`not_found`: no material with this id; `not_sampled` (field `space`): the material's sampling does not cover this space, so it never has this boundary (submit it again with a sampling that does)."
       content: { application/json: { schema: { $ref: "#/components/schemas/Error" } } }
     NotAcceptable:
       description: "`not_acceptable`: Accept names no supported mesh format."
@@ -462,6 +501,9 @@ components:
     Invalid:
       description: "`wrong_type` (JSON of the wrong shape) or `invalid_input` (the pipeline rejected the spec or sampling: negative sizes, interpenetrating rest state, …); `field` names the first problem."
       content: { application/json: { schema: { $ref: "#/components/schemas/Error" } } }
+    Internal:
+      description: "`internal`: a fault of the server (its database or stored data); the message stays generic and the cause is in the server log."
+      content: { application/json: { schema: { $ref: "#/components/schemas/Error" } } }
     Unavailable:
-      description: "`busy`: the database did not answer in time."
+      description: "`busy`: the database did not answer in time, or (submissions) every validation slot stayed taken past the wait; retry shortly."
       content: { application/json: { schema: { $ref: "#/components/schemas/Error" } } }
