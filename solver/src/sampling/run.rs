@@ -20,11 +20,27 @@ pub const BEND_RESIDUAL_LIMIT: f64 = 1e-1;
 
 /// `Err` naming the imbalance when a bending probe ended with `residual` above
 /// [`BEND_RESIDUAL_LIMIT`]; NaN (nothing pulled, no load to judge against) passes.
-pub fn check_bend_equilibrium(key: &str, residual: f64, newton_iterations: usize) -> Result<(), String> {
+/// `axis_clearance` ([`crate::scenarios::paraboloid_patch::BendResult::axis_clearance`], mm)
+/// is named when finite: a body near the target torus's sweep axis is the usual reason (a dome
+/// tighter than the patch can follow).
+pub fn check_bend_equilibrium(
+    key: &str,
+    residual: f64,
+    newton_iterations: usize,
+    axis_clearance: f64,
+) -> Result<(), String> {
     if residual > BEND_RESIDUAL_LIMIT {
+        let axis = if axis_clearance.is_finite() {
+            format!(
+                "; the body centre closest to the target torus's sweep axis is {axis_clearance:.2} mm from it \
+                 (a dome tighter than the patch can follow wraps bodies onto the axis)"
+            )
+        } else {
+            String::new()
+        };
         return Err(format!(
             "probe {key} ended out of equilibrium after {newton_iterations} Newton iterations: residual \
-             {residual:.3e} (net force over load) is above {BEND_RESIDUAL_LIMIT}"
+             {residual:.3e} (net force over load) is above {BEND_RESIDUAL_LIMIT}{axis}"
         ));
     }
     Ok(())
@@ -207,7 +223,7 @@ pub fn run_probe(material: &Material, probe: &Probe, settings: &ProbeSettings) -
         Space::Bend => {
             let bend = settings.bend_probe(material, probe);
             let r = run_bend_probe(material, &bend, settings.contact.clone(), &settings.bend_newton());
-            check_bend_equilibrium(&probe.key(), r.residual, r.stats.newton_iterations)?;
+            check_bend_equilibrium(&probe.key(), r.residual, r.stats.newton_iterations, r.axis_clearance)?;
             (r.curvature, r.kappa_p, r.kappa_o, r.stats)
         }
     };
@@ -246,10 +262,14 @@ mod tests {
 
     #[test]
     fn bend_equilibrium_rule_rejects_only_clear_imbalances_and_names_the_residual() {
-        assert!(check_bend_equilibrium("bend/d0/uniaxial-pos", 2e-4, 359).is_ok());
-        assert!(check_bend_equilibrium("bend/d0/uniaxial-pos", BEND_RESIDUAL_LIMIT, 359).is_ok());
-        assert!(check_bend_equilibrium("bend/d0/uniaxial-pos", f64::NAN, 1).is_ok());
-        let error = check_bend_equilibrium("bend/d3/level1-pos", 2.8e3, 2000).unwrap_err();
+        let infinite = f64::INFINITY;
+        assert!(check_bend_equilibrium("bend/d0/uniaxial-pos", 2e-4, 359, 0.1).is_ok());
+        assert!(check_bend_equilibrium("bend/d0/uniaxial-pos", BEND_RESIDUAL_LIMIT, 359, infinite).is_ok());
+        assert!(check_bend_equilibrium("bend/d0/uniaxial-pos", f64::NAN, 1, infinite).is_ok());
+        let error = check_bend_equilibrium("bend/d3/level1-pos", 2.8e3, 2000, infinite).unwrap_err();
         assert!(error.contains("bend/d3/level1-pos") && error.contains("2.800e3"), "{error}");
+        assert!(!error.contains("sweep axis"), "{error}");
+        let error = check_bend_equilibrium("bend/d1/level2-pos", 8.9e3, 2238, 0.004).unwrap_err();
+        assert!(error.contains("0.00 mm") && error.contains("sweep axis"), "{error}");
     }
 }

@@ -28,6 +28,16 @@ pub fn meridian_height<const N: usize>(v: Jet<N>, z: Jet<N>, kappa_o: Jet<N>) ->
     (z * 2.0 - kappa_o * (z * z + v * v)) * (radius + 1.0).recip()
 }
 
+/// Distance (mm) of the point `(v, z)` from the torus's sweep axis (the line parallel to dp
+/// at height 1/κo; infinite for κo = 0). The torus is singular there: a patch wrapped onto it
+/// has no arc length along do.
+pub fn sweep_axis_distance(v: f64, z: f64, kappa_o: f64) -> f64 {
+    if kappa_o == 0.0 {
+        return f64::INFINITY;
+    }
+    (v * v + (1.0 / kappa_o - z).powi(2)).sqrt()
+}
+
 /// The torus residual `Q = ½κp(u² + w²) − w` (mm), `w` the [`meridian_height`]: zero on the
 /// target surface and, in the meridian plane, `½κp(d_c² − 1/κp²)` with `d_c` the distance
 /// from the circle's centre, so ≈ the signed distance above the surface near it.
@@ -147,6 +157,17 @@ mod tests {
         let flat = surface_residual(constant(3.0), constant(2.0), constant(0.5), constant(0.0), constant(0.0));
         assert_eq!(flat.value, -0.5);
         assert_eq!(circle_arc_length(constant(3.0), constant(0.5), constant(0.0), 3.0).value, 3.0);
+    }
+
+    #[test]
+    fn sweep_axis_distance_is_the_distance_from_the_line_at_height_one_over_kappa() {
+        assert!((sweep_axis_distance(3.0, 1.0, 0.2) - 5.0).abs() < 1e-12); // axis at z = 5: (3, −4)
+        assert!((sweep_axis_distance(3.0, -1.0, -0.2) - 5.0).abs() < 1e-12); // axis at z = −5: (3, 4)
+        assert_eq!(sweep_axis_distance(3.0, 1.0, 0.0), f64::INFINITY);
+        // The swept point at meridian height w lies R − w from the axis.
+        let [_, v, z] = torus_point(0.22, 0.16, 6.0, 4.0);
+        let (_, w) = on_circle(0.22, 6.0);
+        assert!((sweep_axis_distance(v, z, 0.16) - (1.0 / 0.16 - w)).abs() < 1e-12);
     }
 
     #[test]

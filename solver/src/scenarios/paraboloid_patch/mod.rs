@@ -31,6 +31,7 @@ use crate::material::Material;
 use crate::newton::{minimize, NewtonSettings};
 use crate::system::{ContactParams, ContactSystem, Copy};
 use bend_objective::BendObjective;
+use bent_surface::sweep_axis_distance;
 use nalgebra::{DMatrix, DVector, Vector2, Vector3};
 use patch_frame::PatchFrame;
 use std::time::Instant;
@@ -73,6 +74,9 @@ pub struct BendResult {
     /// when it is at most the Newton force tolerance; a probe that ends above
     /// [`crate::sampling::BEND_RESIDUAL_LIMIT`] is failed.
     pub residual: f64,
+    /// Smallest distance of a body centre from the target torus's sweep axis (mm; infinite
+    /// for κo = 0): near zero, the patch wrapped a dome tighter than it can follow.
+    pub axis_clearance: f64,
     pub stats: SolveStats,
     #[serde(skip)]
     pub dofs: DVector<f64>,
@@ -159,6 +163,12 @@ pub fn run_bend_probe(
     stages.push(minimize(&mut objective, &mut q, settings));
     let residual = objective.residual(&q).unwrap_or(f64::NAN);
     let (kappa_p, kappa_o) = (q[kappa_dof], q[kappa_dof + 1]);
+    let axis_clearance = (0..count)
+        .map(|body| {
+            let (point, _) = ties.frame.local(&q, body);
+            sweep_axis_distance(point.v.value, point.z.value, kappa_o)
+        })
+        .fold(f64::INFINITY, f64::min);
     BendResult {
         theta: probe.theta,
         kappa_p,
@@ -167,6 +177,7 @@ pub fn run_bend_probe(
         mean_stretch: ties.stretch.stretches(&ties.frame, &q),
         bodies: count,
         residual,
+        axis_clearance,
         stats: SolveStats::finish(stages, &system, &q, start),
         dofs: q,
     }
