@@ -2,11 +2,12 @@
 //! equilibrium (the native-scale side of the paper's Fig. 9 comparison).
 
 use super::objective::{ExtraEnergy, ScenarioObjective};
+use super::patch_objective::{PatchObjective, PatchRule};
 use super::rigid_motion::{rigid_residual, rotate_steps};
 use super::tiling::all_pairs;
 use super::SolveStats;
 use crate::bodies::affine::{self, DOFS_PER_BODY};
-use crate::newton::{minimize, NewtonSettings, Objective};
+use crate::newton::{minimize, NewtonSettings};
 use crate::system::{Body, ContactParams, ContactSystem, Copy};
 use nalgebra::{DMatrix, DVector, Vector3};
 use std::time::Instant;
@@ -101,25 +102,17 @@ pub fn solve_patch(
     let carried = carried_forces(&system, loads);
     let free_bodies = (0..system.bodies.len()).map(|b| !loads.clamped.contains(&b)).collect();
     let loads_potential = LoadPotential { gradient };
-    let mut objective = PatchObjective {
-        inner: ScenarioObjective {
-            system: &system,
-            targets: Vec::new(),
-            extra: &loads_potential,
-            fixed,
-            extra_scales: Vec::new(),
-        },
-        carried,
-        free_bodies,
-        iterate: DVector::zeros(n),
+    let inner = ScenarioObjective {
+        system: &system,
+        targets: Vec::new(),
+        extra: &loads_potential,
+        fixed,
+        extra_scales: Vec::new(),
     };
     let mut q = system.rest_dofs();
+    let mut objective = PatchObjective::new(inner, LoadedPatchRule { carried, free_bodies }, &q);
     let report = minimize(&mut objective, &mut q, settings);
-    let (_, mut final_gradient, _) = objective.energy_gradient_hessian(&q);
-    for (g, _) in final_gradient.iter_mut().zip(objective.fixed()).filter(|(_, fixed)| *fixed) {
-        *g = 0.0;
-    }
-    let residual = objective.force_residual(&q, &final_gradient).unwrap_or(f64::NAN);
+    let residual = objective.residual(&q).unwrap_or(f64::NAN);
     let centers = (0..system.bodies.len()).map(|b| affine::translation(system.body_dofs(&q, b))).collect();
     let stats = SolveStats::finish(vec![report], &system, &q, start);
     PatchResult { centers, dofs: q, residual, stats }
@@ -141,42 +134,23 @@ fn carried_forces(system: &ContactSystem, loads: &PatchLoads) -> Option<Vec<f64>
 }
 
 /// The patch energy with the force-residual stopping rule of [`carried_forces`].
-struct PatchObjective<'a> {
-    inner: ScenarioObjective<'a>,
+/// Rotation steps about each free body's centre, and the largest net force (torque) on a
+/// free body over the force it carries.
+struct LoadedPatchRule {
     /// Per body, the force it carries (N); `None`: nothing is loaded.
     carried: Option<Vec<f64>>,
     /// Per body, whether it is free (not clamped).
     free_bodies: Vec<bool>,
-    /// The iterate of the current Newton iteration (where the line search starts).
-    iterate: DVector<f64>,
 }
 
-impl Objective for PatchObjective<'_> {
-    fn dofs(&self) -> usize {
-        self.inner.dofs()
+impl PatchRule for LoadedPatchRule {
+    fn retract(&self, system: &ContactSystem, iterate: &DVector<f64>, q: &DVector<f64>) -> DVector<f64> {
+        rotate_steps(system, iterate, q, &self.free_bodies)
     }
-    fn energy(&mut self, q: &DVector<f64>) -> f64 {
-        self.inner.energy(q)
-    }
-    fn energy_gradient_hessian(&mut self, q: &DVector<f64>) -> (f64, DVector<f64>, DMatrix<f64>) {
-        self.iterate = q.clone();
-        self.inner.energy_gradient_hessian(q)
-    }
-    fn max_step(&mut self, q: &DVector<f64>, dq: &DVector<f64>) -> f64 {
-        self.inner.max_step(q, dq)
-    }
-    fn dof_scales(&self) -> DVector<f64> {
-        self.inner.dof_scales()
-    }
-    fn retract(&mut self, q: &DVector<f64>) -> Option<DVector<f64>> {
-        Some(rotate_steps(self.inner.system, &self.iterate, q, &self.free_bodies))
-    }
-    fn force_residual(&self, q: &DVector<f64>, gradient: &DVector<f64>) -> Option<f64> {
+
+    fn residual(&self, objective: &ScenarioObjective, q: &DVector<f64>, gradient: &DVector<f64>) -> Option<f64> {
         let carried = self.carried.as_ref()?;
-        Some(rigid_residual(self.inner.system, q, gradient, carried, &self.free_bodies))
-    }
-    fn fixed(&self) -> Vec<bool> {
-        self.inner.fixed()
+        Some(rigid_residual(objective.system, q, gradient, carried, &self.free_bodies))
     }
 }
 

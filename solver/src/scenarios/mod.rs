@@ -5,6 +5,7 @@
 pub mod finite_patch;
 pub mod objective;
 pub mod paraboloid_patch;
+pub mod patch_objective;
 pub mod periodic_cell;
 pub mod point_loaded_disk;
 pub mod rigid_motion;

@@ -1,5 +1,5 @@
-//! The bending patch's Newton objective: the scenario energy with each body's step taken as
-//! a screw motion ([`screw_steps`]), and the patch's equilibrium residual.
+//! The bending patch's [`PatchRule`]: each body's step taken as a screw motion
+//! ([`screw_steps`]), and the patch's equilibrium residual.
 //!
 //! Steps. Bending turns every off-centre body by up to κ·R (about 0.6 rad at the limits)
 //! about the centre of curvature; a straight step in the affine matrix turns it by
@@ -19,59 +19,52 @@
 //! limit at residual ~4e-3 but kept creeping by full Newton steps of ~1e-3 mm along a
 //! neutral rotation (energy −1e-7 per step, κo unchanged to 1e-4) for 2000 iterations.
 
-use crate::newton::Objective;
 use crate::scenarios::objective::{ScenarioObjective, Target};
+use crate::scenarios::patch_objective::{PatchObjective, PatchRule};
 use crate::scenarios::rigid_motion::{rigid_residual, screw_steps};
-use nalgebra::{DMatrix, DVector};
+use crate::system::ContactSystem;
+use nalgebra::DVector;
 
 /// Fraction of the starting pull below which the load scale is not taken smaller.
 const PULL_FLOOR: f64 = 1e-2;
 
-/// [`ScenarioObjective`] with screw-motion steps and the equilibrium residual as its stopping rule.
-pub(super) struct BendObjective<'a> {
-    inner: ScenarioObjective<'a>,
-    /// The iterate of the current Newton iteration (where the line search starts).
-    iterate: DVector<f64>,
+/// Screw-motion steps and the residual of the module docs.
+pub(super) struct BendRule {
     /// `Σ_b ½r_b²` over the bodies' rest offsets from the patch centre (mm²).
     lever: f64,
     /// The smallest pull the residual is judged against (N·mm²).
     pull_floor: f64,
 }
 
-impl<'a> BendObjective<'a> {
-    /// The objective starting at `start`; `rest_offsets` are the bodies' in-plane rest
-    /// distances r_b from the patch centre (mm).
-    pub fn new(inner: ScenarioObjective<'a>, start: &DVector<f64>, rest_offsets: &[f64]) -> Self {
-        let lever = rest_offsets.iter().map(|r| 0.5 * r * r).sum();
-        let pull_floor = PULL_FLOOR * pull(&inner, start);
-        Self { inner, iterate: start.clone(), lever, pull_floor }
+/// The bending objective over `inner` starting at `start`; `rest_offsets` are the bodies'
+/// in-plane rest distances r_b from the patch centre (mm).
+pub(super) fn bend_objective<'a>(
+    inner: ScenarioObjective<'a>,
+    start: &DVector<f64>,
+    rest_offsets: &[f64],
+) -> PatchObjective<'a, BendRule> {
+    let lever = rest_offsets.iter().map(|r| 0.5 * r * r).sum();
+    let pull_floor = PULL_FLOOR * pull(&inner, start);
+    PatchObjective::new(inner, BendRule { lever, pull_floor }, start)
+}
+
+impl PatchRule for BendRule {
+    fn retract(&self, system: &ContactSystem, iterate: &DVector<f64>, q: &DVector<f64>) -> DVector<f64> {
+        screw_steps(system, iterate, q, &vec![true; system.bodies.len()])
     }
 
-    /// The residual of the module docs at `q`, from the gradient there with fixed dofs
-    /// zeroed; `None` when nothing pulls (no load scale).
-    pub fn residual(&mut self, q: &DVector<f64>) -> Option<f64> {
-        let (_, mut gradient, _) = self.inner.energy_gradient_hessian(q);
-        for (g, fixed) in gradient.iter_mut().zip(&self.inner.fixed) {
-            if *fixed {
-                *g = 0.0;
-            }
-        }
-        self.residual_of(q, &gradient)
-    }
-
-    /// The residual at `q` for the clamp-zeroed `gradient`.
-    fn residual_of(&self, q: &DVector<f64>, gradient: &DVector<f64>) -> Option<f64> {
-        let load = pull(&self.inner, q).max(self.pull_floor);
+    fn residual(&self, objective: &ScenarioObjective, q: &DVector<f64>, gradient: &DVector<f64>) -> Option<f64> {
+        let load = pull(objective, q).max(self.pull_floor);
         if load <= 0.0 || self.lever <= 0.0 {
             return None;
         }
-        let system = self.inner.system;
+        let system = objective.system;
         let bodies = system.bodies.len();
         let carried = vec![load / self.lever; bodies];
         let body_residual = rigid_residual(system, q, gradient, &carried, &vec![true; bodies]);
         let extra = system.first_extra_dof()..system.dofs();
         let kappa_residual =
-            extra.filter(|&dof| !self.inner.fixed[dof]).map(|dof| gradient[dof].abs() / load).fold(0.0, f64::max);
+            extra.filter(|&dof| !objective.fixed[dof]).map(|dof| gradient[dof].abs() / load).fold(0.0, f64::max);
         Some(body_residual.max(kappa_residual))
     }
 }
@@ -89,41 +82,12 @@ fn pull(objective: &ScenarioObjective, q: &DVector<f64>) -> f64 {
         .sum()
 }
 
-impl Objective for BendObjective<'_> {
-    fn dofs(&self) -> usize {
-        self.inner.dofs()
-    }
-    fn energy(&mut self, q: &DVector<f64>) -> f64 {
-        self.inner.energy(q)
-    }
-    fn energy_gradient_hessian(&mut self, q: &DVector<f64>) -> (f64, DVector<f64>, DMatrix<f64>) {
-        self.iterate = q.clone();
-        self.inner.energy_gradient_hessian(q)
-    }
-    fn max_step(&mut self, q: &DVector<f64>, dq: &DVector<f64>) -> f64 {
-        self.inner.max_step(q, dq)
-    }
-    fn dof_scales(&self) -> DVector<f64> {
-        self.inner.dof_scales()
-    }
-    fn retract(&mut self, q: &DVector<f64>) -> Option<DVector<f64>> {
-        let free = vec![true; self.inner.system.bodies.len()];
-        Some(screw_steps(self.inner.system, &self.iterate, q, &free))
-    }
-    fn fixed(&self) -> Vec<bool> {
-        self.inner.fixed()
-    }
-    fn force_residual(&self, q: &DVector<f64>, gradient: &DVector<f64>) -> Option<f64> {
-        self.residual_of(q, gradient)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::scenarios::objective::ExtraEnergy;
-    use crate::system::{Body, ContactParams, ContactSystem, Copy};
-    use nalgebra::{Matrix3, Vector3};
+    use crate::system::{Body, ContactParams, Copy};
+    use nalgebra::{DMatrix, Matrix3, Vector3};
     use std::sync::Arc;
 
     /// A constant force `f` (N) on body 0's centre: the potential `−f·p`.
@@ -165,7 +129,7 @@ mod tests {
         let start = system.rest_dofs();
         let offset = 3.0; // the body's rest distance from the patch centre (mm)
         let lever = 0.5 * offset * offset;
-        let mut bend = BendObjective::new(objective, &start, &[offset]);
+        let mut bend = bend_objective(objective, &start, &[offset]);
         let mut q = start.clone();
         q[12] = 0.1;
         // Pull P = w|κ − κ̂| = 15; the body carries F = P/(½r²) and is pushed by |f| = 5.

@@ -30,7 +30,7 @@ use super::SolveStats;
 use crate::material::Material;
 use crate::newton::{minimize, NewtonSettings};
 use crate::system::{ContactParams, ContactSystem, Copy};
-use bend_objective::BendObjective;
+use bend_objective::bend_objective;
 use bent_surface::sweep_axis_distance;
 use nalgebra::{DMatrix, DVector, Vector2, Vector3};
 use patch_frame::PatchFrame;
@@ -153,13 +153,13 @@ pub fn run_bend_probe(
             fixed: fixed.clone(),
             extra_scales: scales.clone(),
         };
-        let mut objective = BendObjective::new(inner, &q, &rest_offsets);
+        let mut objective = bend_objective(inner, &q, &rest_offsets);
         stages.push(minimize(&mut objective, &mut q, settings));
         fixed[kappa_dof] = true;
         targets = vec![(kappa_dof + 1, probe.orthogonal)];
     }
     let inner = ScenarioObjective { system: &system, targets, extra: &ties, fixed, extra_scales: scales };
-    let mut objective = BendObjective::new(inner, &q, &rest_offsets);
+    let mut objective = bend_objective(inner, &q, &rest_offsets);
     stages.push(minimize(&mut objective, &mut q, settings));
     let residual = objective.residual(&q).unwrap_or(f64::NAN);
     let (kappa_p, kappa_o) = (q[kappa_dof], q[kappa_dof + 1]);
