@@ -1,16 +1,31 @@
-//! `dim probe`: one uniaxial in-plane probe of a material's periodic cell.
+//! `dim probe`: one uniaxial probe of a material: in-plane on its periodic cell, or bending
+//! on a finite patch.
 
 use crate::material_file::load_material;
 use clap::{Args, ValueEnum};
-use solver::sampling::{ProbeSettings, Sign};
+use solver::material::Material;
+use solver::sampling::{check_bend_equilibrium, Probe, ProbeKind, ProbeSettings, Sign, Space};
+use solver::scenarios::paraboloid_patch::{bend_patch_system, run_bend_probe};
 use solver::scenarios::periodic_cell::{cell_system, run_cell_probe, CellProbe};
 use solver::scenarios::Target;
 use std::path::PathBuf;
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum Direction {
+    /// Stretch in-plane; bend toward positive curvature (`positive` too).
+    #[value(alias = "positive")]
     Stretch,
+    /// Compress in-plane; bend toward negative curvature (`negative` too).
+    #[value(alias = "negative")]
     Compress,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, ValueEnum)]
+pub enum ProbeSpace {
+    /// In-plane strain of the periodic cell.
+    Stretch,
+    /// Curvature of a finite patch drawn onto a bent target surface.
+    Bend,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -30,12 +45,15 @@ pub struct ProbeArgs {
     pub theta: f64,
     #[arg(long, value_enum)]
     pub direction: Direction,
+    #[arg(long, value_enum, default_value_t = ProbeSpace::Stretch)]
+    pub space: ProbeSpace,
+    /// In-plane only (a bending probe's orthogonal curvature is always free).
     #[arg(long, value_enum, default_value_t = Orthogonal::Free)]
     pub orthogonal: Orthogonal,
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
-    /// Write the deformed cell (all bodies) as OBJ.
+    /// Write the deformed cell or patch (all bodies) as OBJ.
     #[arg(long)]
     pub out: Option<PathBuf>,
 }
@@ -50,6 +68,9 @@ pub fn run(args: &ProbeArgs) -> Result<(), String> {
         Direction::Stretch => Sign::Positive,
         Direction::Compress => Sign::Negative,
     };
+    if args.space == ProbeSpace::Bend {
+        return run_bend(args, &material, &settings, sign);
+    }
     let theta = args.theta.to_radians();
     let probe = CellProbe {
         theta,
@@ -107,6 +128,80 @@ pub fn run(args: &ProbeArgs) -> Result<(), String> {
     if stats.intersecting_pairs > 0 {
         return Err(format!("the final state has {} interpenetrating body pairs", stats.intersecting_pairs));
     }
+    if !stats.converged {
+        return Err("the probe did not converge; the limit above is not trustworthy".into());
+    }
+    Ok(())
+}
+
+/// One uniaxial bending probe: the curvature limit toward `sign` at θ, orthogonal curvature free.
+fn run_bend(args: &ProbeArgs, material: &Material, settings: &ProbeSettings, sign: Sign) -> Result<(), String> {
+    if matches!(args.orthogonal, Orthogonal::Fixed) {
+        return Err("--orthogonal fixed applies to in-plane probes only; a bending probe's orthogonal curvature \
+                    is free"
+            .into());
+    }
+    let theta = args.theta.to_radians();
+    let probe = Probe { space: Space::Bend, direction_index: 0, theta, kind: ProbeKind::Uniaxial { direction: sign } };
+    let bend = settings.bend_probe(material, &probe);
+    let result = run_bend_probe(material, &bend, settings.contact.clone(), &settings.bend_newton());
+    if let Some(path) = &args.out {
+        let system = bend_patch_system(material, bend.patch_radius, settings.contact.clone());
+        let patch: Vec<usize> = (0..system.bodies.len()).collect();
+        let (mesh, groups) = system.surfaces(&result.dofs, &patch);
+        std::fs::write(path, solver::mesh_io::write_obj(&mesh, &groups))
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    let stats = &result.stats;
+    let curvature = result.curvature;
+    if args.json {
+        let value = serde_json::json!({
+            "material": material.name,
+            "space": "bend",
+            "theta_deg": args.theta,
+            "direction": if sign == Sign::Positive { "positive" } else { "negative" },
+            "principal_curvature": result.kappa_p,
+            "orthogonal_curvature": result.kappa_o,
+            "curvature": [curvature.x, curvature.y, curvature.z],
+            "mean_stretch": [result.mean_stretch.0, result.mean_stretch.1],
+            "residual": result.residual,
+            "bodies": result.bodies,
+            "newton_iterations": stats.newton_iterations,
+            "converged": stats.converged,
+            "min_distance": stats.min_distance,
+            "intersecting_pairs": stats.intersecting_pairs,
+            "seconds": stats.seconds,
+        });
+        println!("{value}");
+    } else {
+        println!(
+            "{} θ = {}°, bending {}: principal curvature {:+.5} 1/mm, orthogonal {:+.5} 1/mm, \
+             curvature [{:.5}, {:.5}, {:.5}] 1/mm",
+            material.name,
+            args.theta,
+            if sign == Sign::Positive { "positive" } else { "negative" },
+            result.kappa_p,
+            result.kappa_o,
+            curvature.x,
+            curvature.y,
+            curvature.z
+        );
+        println!(
+            "{} bodies, {} Newton iterations ({}), equilibrium residual {:.2e}, min distance {:.2e} mm, \
+             {} interpenetrating pairs, {:.3} s",
+            result.bodies,
+            stats.newton_iterations,
+            if stats.converged { "converged" } else { "NOT converged" },
+            result.residual,
+            stats.min_distance,
+            stats.intersecting_pairs,
+            stats.seconds
+        );
+    }
+    if stats.intersecting_pairs > 0 {
+        return Err(format!("the final state has {} interpenetrating body pairs", stats.intersecting_pairs));
+    }
+    check_bend_equilibrium(&probe.key(), result.residual, stats.newton_iterations, result.axis_clearance)?;
     if !stats.converged {
         return Err("the probe did not converge; the limit above is not trustworthy".into());
     }
