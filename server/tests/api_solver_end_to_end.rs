@@ -19,8 +19,9 @@ async fn a_real_material_is_characterized_over_http() {
     let db = ScratchDb::new("solver-e2e");
     let server = serve(&db.url(), 2, server::pipeline_choice::default_pipeline(), None).await;
     let addr = server.addr;
-    // 0°, 45°, 90°, 135°: the torus knot's bending probes at 60° and 120° end out of equilibrium.
-    let submission = json!({ "spec": example("torus-knot.json"), "sampling": { "directions": 4, "levels": 1 } });
+    // The threefold chainmail: its bending probes (7 rings) take 1–3 s, the torus knot's 5–15 s.
+    let submission =
+        json!({ "spec": example("threefold-chainmail.json"), "sampling": { "directions": 4, "levels": 1 } });
     let reply = post_json(addr, "/v1/materials", &submission, None).await;
     assert_eq!(reply.status, 202, "{}", reply.text());
     let location = reply.headers["location"].clone();

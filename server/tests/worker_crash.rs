@@ -33,11 +33,10 @@ async fn a_killed_worker_loses_nothing() {
     let db = ScratchDb::new("crash");
     let queue = Queue::new(Database::open(&db.url()).await.unwrap(), QueueConfig::default());
     let pipeline = server::pipeline_choice::default_pipeline();
-    let path = format!("{}/../examples/torus-knot.json", env!("CARGO_MANIFEST_DIR"));
+    let path = format!("{}/../examples/threefold-chainmail.json", env!("CARGO_MANIFEST_DIR"));
     let raw: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     let spec = pipeline.validate(&raw).unwrap();
-    // Bending probes of the torus knot take about a second: long enough to die in one.
-    // 0°, 45°, 90°, 135° (its 60° and 120° bending probes end out of equilibrium).
+    // Bending probes of the threefold chainmail take 1–3 s: long enough to die in one.
     let sampling = pipeline.validate_sampling(&json!({ "directions": 4, "levels": 1, "spaces": ["bend"] })).unwrap();
     let id = queue.submit(&spec, &sampling, now_millis()).await.unwrap().material.id;
 
