@@ -3,12 +3,14 @@
 
 use crate::material_file::load_material;
 use clap::{Args, ValueEnum};
+use nalgebra::DVector;
 use solver::material::Material;
 use solver::sampling::{check_bend_equilibrium, Probe, ProbeKind, ProbeSettings, Sign, Space};
 use solver::scenarios::paraboloid_patch::{bend_patch_system, run_bend_probe};
 use solver::scenarios::periodic_cell::{cell_system, run_cell_probe, CellProbe};
-use solver::scenarios::Target;
-use std::path::PathBuf;
+use solver::scenarios::{SolveStats, Target};
+use solver::system::ContactSystem;
+use std::path::{Path, PathBuf};
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum Direction {
@@ -81,11 +83,7 @@ pub fn run(args: &ProbeArgs) -> Result<(), String> {
     };
     let result = run_cell_probe(&material, &probe, settings.contact.clone(), &settings.newton());
     if let Some(path) = &args.out {
-        let system = cell_system(&material, theta, settings.contact.clone());
-        let cell: Vec<usize> = (0..system.bodies.len()).collect();
-        let (mesh, groups) = system.surfaces(&result.dofs, &cell);
-        std::fs::write(path, solver::mesh_io::write_obj(&mesh, &groups))
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        write_bodies(path, &cell_system(&material, theta, settings.contact.clone()), &result.dofs)?;
     }
     let stats = &result.stats;
     if args.json {
@@ -97,13 +95,8 @@ pub fn run(args: &ProbeArgs) -> Result<(), String> {
             "principal_strain": result.lambda_p - 1.0,
             "orthogonal_strain": result.lambda_o - 1.0,
             "green_strain": [result.green_strain.x, result.green_strain.y, result.green_strain.z],
-            "newton_iterations": stats.newton_iterations,
-            "converged": stats.converged,
-            "min_distance": stats.min_distance,
-            "intersecting_pairs": stats.intersecting_pairs,
-            "seconds": stats.seconds,
         });
-        println!("{value}");
+        println!("{}", with_solve_fields(value, stats));
     } else {
         println!(
             "{} θ = {}°, {:?}: principal strain {:+.5}, orthogonal strain {:+.5}, Green strain [{:.5}, {:.5}, {:.5}]",
@@ -125,13 +118,7 @@ pub fn run(args: &ProbeArgs) -> Result<(), String> {
             stats.seconds
         );
     }
-    if stats.intersecting_pairs > 0 {
-        return Err(format!("the final state has {} interpenetrating body pairs", stats.intersecting_pairs));
-    }
-    if !stats.converged {
-        return Err("the probe did not converge; the limit above is not trustworthy".into());
-    }
-    Ok(())
+    check_solve(stats)
 }
 
 /// One uniaxial bending probe: the curvature limit toward `sign` at θ, orthogonal curvature free.
@@ -146,11 +133,7 @@ fn run_bend(args: &ProbeArgs, material: &Material, settings: &ProbeSettings, sig
     let bend = settings.bend_probe(material, &probe);
     let result = run_bend_probe(material, &bend, settings.contact.clone(), &settings.bend_newton());
     if let Some(path) = &args.out {
-        let system = bend_patch_system(material, bend.patch_radius, settings.contact.clone());
-        let patch: Vec<usize> = (0..system.bodies.len()).collect();
-        let (mesh, groups) = system.surfaces(&result.dofs, &patch);
-        std::fs::write(path, solver::mesh_io::write_obj(&mesh, &groups))
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        write_bodies(path, &bend_patch_system(material, bend.patch_radius, settings.contact.clone()), &result.dofs)?;
     }
     let stats = &result.stats;
     let curvature = result.curvature;
@@ -166,13 +149,8 @@ fn run_bend(args: &ProbeArgs, material: &Material, settings: &ProbeSettings, sig
             "mean_stretch": [result.mean_stretch.0, result.mean_stretch.1],
             "residual": result.residual,
             "bodies": result.bodies,
-            "newton_iterations": stats.newton_iterations,
-            "converged": stats.converged,
-            "min_distance": stats.min_distance,
-            "intersecting_pairs": stats.intersecting_pairs,
-            "seconds": stats.seconds,
         });
-        println!("{value}");
+        println!("{}", with_solve_fields(value, stats));
     } else {
         println!(
             "{} θ = {}°, bending {}: principal curvature {:+.5} 1/mm, orthogonal {:+.5} 1/mm, \
@@ -198,10 +176,37 @@ fn run_bend(args: &ProbeArgs, material: &Material, settings: &ProbeSettings, sig
             stats.seconds
         );
     }
+    check_bend_equilibrium(&probe.key(), result.residual, stats.newton_iterations, result.axis_clearance)?;
+    check_solve(stats)
+}
+
+/// Writes every body of `system` at `dofs` to `path` as OBJ.
+fn write_bodies(path: &Path, system: &ContactSystem, dofs: &DVector<f64>) -> Result<(), String> {
+    let all: Vec<usize> = (0..system.bodies.len()).collect();
+    let (mesh, groups) = system.surfaces(dofs, &all);
+    std::fs::write(path, solver::mesh_io::write_obj(&mesh, &groups)).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// `report` (a JSON object) with the solve's figures added.
+fn with_solve_fields(mut report: serde_json::Value, stats: &SolveStats) -> serde_json::Value {
+    let fields = serde_json::json!({
+        "newton_iterations": stats.newton_iterations,
+        "converged": stats.converged,
+        "min_distance": stats.min_distance,
+        "intersecting_pairs": stats.intersecting_pairs,
+        "seconds": stats.seconds,
+    });
+    if let (Some(report), serde_json::Value::Object(fields)) = (report.as_object_mut(), fields) {
+        report.extend(fields);
+    }
+    report
+}
+
+/// `Err` when the final state interpenetrates or the solve did not converge.
+fn check_solve(stats: &SolveStats) -> Result<(), String> {
     if stats.intersecting_pairs > 0 {
         return Err(format!("the final state has {} interpenetrating body pairs", stats.intersecting_pairs));
     }
-    check_bend_equilibrium(&probe.key(), result.residual, stats.newton_iterations, result.axis_clearance)?;
     if !stats.converged {
         return Err("the probe did not converge; the limit above is not trustworthy".into());
     }
