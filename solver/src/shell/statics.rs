@@ -4,11 +4,14 @@
 //! d = 0, so Newton from a state far inside the limits overshoots badly when k
 //! is large; from the previous stage's equilibrium every active strain point
 //! sits just outside its boundary, where Newton on `k d³` converges fast.
+//! The first stage starts from the pre-sag of `x` ([`super::pre_sag`]): a flat
+//! sheet has no out-of-plane membrane stiffness to carry a transverse load.
 
 use super::loads::Loads;
 use super::model::ShellModel;
 use super::newton::{minimize, NewtonReport, NewtonSettings};
 use super::objective::Objective;
+use super::pre_sag::pre_sag;
 use super::sparse_system::SparseSystem;
 use super::ShellError;
 use nalgebra::Vector3;
@@ -16,7 +19,9 @@ use nalgebra::Vector3;
 /// Decades of penalty continuation before the final stage.
 pub const CONTINUATION_DECADES: i32 = 6;
 
-/// Solves for static equilibrium from `x`; the reported iterations sum all stages.
+/// Solves for static equilibrium from `x` (pre-sagged under the first stage's
+/// penalty before Newton starts); the reported iterations sum all stages'
+/// factorizations, the pre-sag's included.
 /// Leaves `model` at its full penalty stiffness.
 pub fn solve_static(
     model: &mut ShellModel,
@@ -33,6 +38,9 @@ pub fn solve_static(
         } else {
             NewtonSettings { force_tolerance: settings.force_tolerance * 100.0, ..*settings }
         };
+        if decade == CONTINUATION_DECADES {
+            total.iterations += pre_sag(&Objective::new(model, loads, None), x, &mut system)?.factorizations;
+        }
         let report = minimize(&Objective::new(model, loads, None), x, &mut system, &stage)?;
         total.iterations += report.iterations;
         total.converged = report.converged;
