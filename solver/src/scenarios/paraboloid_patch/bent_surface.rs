@@ -204,11 +204,11 @@ mod tests {
     }
 
     /// Central differences of `f`'s value and gradient at `point` against its jet.
-    fn check_jet(f: impl Fn([Jet<5>; 5]) -> Jet<5>, point: [f64; 5], what: &str) {
-        let at = |p: [f64; 5]| f(std::array::from_fn(|i| Jet::variable(p[i], i)));
+    fn check_jet<const N: usize>(f: impl Fn([Jet<N>; N]) -> Jet<N>, point: [f64; N], what: &str) {
+        let at = |p: [f64; N]| f(std::array::from_fn(|i| Jet::variable(p[i], i)));
         let jet = at(point);
         let h = 1e-6;
-        for i in 0..5 {
+        for i in 0..N {
             let (mut plus, mut minus) = (point, point);
             plus[i] += h;
             minus[i] -= h;
@@ -219,7 +219,7 @@ mod tests {
                 jet.gradient[i]
             );
             let column = (at(plus).gradient - at(minus).gradient) / (2.0 * h);
-            for j in 0..5 {
+            for j in 0..N {
                 let exact = jet.hessian[(j, i)];
                 assert!(
                     (column[j] - exact).abs() < 1e-5 * (1.0 + exact.abs()),
@@ -253,42 +253,11 @@ mod tests {
         }
     }
 
-    /// Value and derivatives at (u, z, κ) of the arc length, for finite differences.
-    fn arc(point: [f64; 3]) -> Jet<3> {
-        circle_arc_length(
-            Jet::variable(point[0], 0),
-            Jet::variable(point[1], 1),
-            Jet::variable(point[2], 2),
-            point[2] * point[0],
-        )
-    }
-
     #[test]
     fn arc_length_derivatives_match_finite_differences_on_both_branches() {
-        // κL from 2e-5 (series) through the switch to 4.
+        // κL from 2e-5 (series) through the switch to 4; (u, z, κ), the branch of the rest angle.
         for point in [[3.0, 0.4, 5e-6], [3.0, 0.4, 3.1e-5], [3.0, 0.4, 2.9e-5], [5.0, 2.0, 0.4], [-4.0, 6.0, 0.3]] {
-            let jet = arc(point);
-            let h = 1e-6;
-            for i in 0..3 {
-                let (mut plus, mut minus) = (point, point);
-                plus[i] += h;
-                minus[i] -= h;
-                let fd = (arc(plus).value - arc(minus).value) / (2.0 * h);
-                assert!(
-                    (fd - jet.gradient[i]).abs() < 1e-6 * (1.0 + fd.abs()),
-                    "∂{i} at {point:?}: {fd} vs {}",
-                    jet.gradient[i]
-                );
-                let column = (arc(plus).gradient - arc(minus).gradient) / (2.0 * h);
-                for j in 0..3 {
-                    assert!(
-                        (column[j] - jet.hessian[(j, i)]).abs() < 1e-5 * (1.0 + column[j].abs()),
-                        "∂{j}∂{i} at {point:?}: {} vs {}",
-                        column[j],
-                        jet.hessian[(j, i)]
-                    );
-                }
-            }
+            check_jet(|x| circle_arc_length(x[0], x[1], x[2], point[2] * point[0]), point, "arc");
         }
     }
 
