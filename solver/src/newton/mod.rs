@@ -44,6 +44,11 @@ pub trait Objective {
     fn force_residual(&self, _q: &DVector<f64>, _gradient: &DVector<f64>) -> Option<f64> {
         None
     }
+    /// Whether the state `q` (an iterate) is beyond repair, so the solve should stop
+    /// ([`Termination::Abandoned`]) instead of running out its iterations.
+    fn abandoned(&self, _q: &DVector<f64>) -> bool {
+        false
+    }
     /// Dofs held fixed (clamps).
     fn fixed(&self) -> Vec<bool> {
         vec![false; self.dofs()]
@@ -89,6 +94,8 @@ pub enum Termination {
     MaxIterations,
     /// The line search found no decrease along the Newton direction.
     Stalled,
+    /// The objective judged an iterate beyond repair ([`Objective::abandoned`]).
+    Abandoned,
 }
 
 /// What a minimization did.
@@ -173,6 +180,10 @@ pub fn minimize(objective: &mut dyn Objective, q: &mut DVector<f64>, settings: &
         };
         if converged {
             termination = Termination::Converged;
+            break;
+        }
+        if objective.abandoned(q) {
+            termination = Termination::Abandoned;
             break;
         }
         iterations += 1;

@@ -15,6 +15,10 @@ pub trait PatchRule {
     /// The equilibrium residual at `q` (dimensionless, 1 = an imbalance as large as the load)
     /// for the clamp-zeroed `gradient` of `objective`; `None` when nothing loads the patch.
     fn residual(&self, objective: &ScenarioObjective, q: &DVector<f64>, gradient: &DVector<f64>) -> Option<f64>;
+    /// Whether the iterate `q` is beyond repair ([`crate::newton::Objective::abandoned`]).
+    fn abandoned(&self, _q: &DVector<f64>) -> bool {
+        false
+    }
 }
 
 /// [`ScenarioObjective`] with the steps and stopping rule of `R`.
@@ -67,5 +71,8 @@ impl<R: PatchRule> Objective for PatchObjective<'_, R> {
     }
     fn force_residual(&self, q: &DVector<f64>, gradient: &DVector<f64>) -> Option<f64> {
         self.rule.residual(&self.inner, q, gradient)
+    }
+    fn abandoned(&self, q: &DVector<f64>) -> bool {
+        self.rule.abandoned(q)
     }
 }

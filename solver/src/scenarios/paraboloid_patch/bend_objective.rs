@@ -19,6 +19,7 @@
 //! limit at residual ~4e-3 but kept creeping by full Newton steps of ~1e-3 mm along a
 //! neutral rotation (energy −1e-7 per step, κo unchanged to 1e-4) for 2000 iterations.
 
+use super::patch_frame::PatchFrame;
 use crate::scenarios::objective::{ScenarioObjective, Target};
 use crate::scenarios::patch_objective::{PatchObjective, PatchRule};
 use crate::scenarios::rigid_motion::{rigid_residual, screw_steps};
@@ -28,27 +29,38 @@ use nalgebra::DVector;
 /// Fraction of the starting pull below which the load scale is not taken smaller.
 const PULL_FLOOR: f64 = 1e-2;
 
-/// Screw-motion steps and the residual of the module docs.
-pub(super) struct BendRule {
+/// Screw-motion steps, the residual of the module docs, and abandoning a patch wrapped onto
+/// its target's sweep axis.
+pub(super) struct BendRule<'a> {
     /// `Σ_b ½r_b²` over the bodies' rest offsets from the patch centre (mm²).
     lever: f64,
     /// The smallest pull the residual is judged against (N·mm²).
     pull_floor: f64,
+    frame: &'a PatchFrame,
+    /// Axis clearance (mm) below which the solve is abandoned.
+    abandon_below: f64,
 }
 
 /// The bending objective over `inner` starting at `start`; `rest_offsets` are the bodies'
-/// in-plane rest distances r_b from the patch centre (mm).
+/// in-plane rest distances r_b from the patch centre (mm); a state with a body centre closer
+/// than `abandon_below` (mm) to the sweep axis of `frame`'s target is abandoned.
 pub(super) fn bend_objective<'a>(
     inner: ScenarioObjective<'a>,
     start: &DVector<f64>,
     rest_offsets: &[f64],
-) -> PatchObjective<'a, BendRule> {
+    frame: &'a PatchFrame,
+    abandon_below: f64,
+) -> PatchObjective<'a, BendRule<'a>> {
     let lever = rest_offsets.iter().map(|r| 0.5 * r * r).sum();
     let pull_floor = PULL_FLOOR * pull(&inner, start);
-    PatchObjective::new(inner, BendRule { lever, pull_floor }, start)
+    PatchObjective::new(inner, BendRule { lever, pull_floor, frame, abandon_below }, start)
 }
 
-impl PatchRule for BendRule {
+impl PatchRule for BendRule<'_> {
+    fn abandoned(&self, q: &DVector<f64>) -> bool {
+        self.frame.axis_clearance(q) < self.abandon_below
+    }
+
     fn retract(&self, system: &ContactSystem, iterate: &DVector<f64>, q: &DVector<f64>) -> DVector<f64> {
         screw_steps(system, iterate, q, &vec![true; system.bodies.len()])
     }
@@ -85,9 +97,10 @@ fn pull(objective: &ScenarioObjective, q: &DVector<f64>) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::newton::Objective;
     use crate::scenarios::objective::ExtraEnergy;
     use crate::system::{Body, ContactParams, Copy};
-    use nalgebra::{DMatrix, Matrix3, Vector3};
+    use nalgebra::{DMatrix, Matrix3, Vector2, Vector3};
     use std::sync::Arc;
 
     /// A constant force `f` (N) on body 0's centre: the potential `−f·p`.
@@ -114,6 +127,39 @@ mod tests {
         }
     }
 
+    /// The patch frame of the single ring: apex at its rest centre, dp along x.
+    fn frame_of(system: &ContactSystem) -> PatchFrame {
+        let center = system.bodies[0].rest_center;
+        PatchFrame {
+            dp: Vector2::new(1.0, 0.0),
+            dor: Vector2::new(0.0, 1.0),
+            center: center.xy(),
+            rest_heights: vec![center.z],
+            kappa_dof: 12,
+        }
+    }
+
+    #[test]
+    fn a_patch_wrapped_onto_the_sweep_axis_is_abandoned() {
+        let system = one_ring_with_curvatures();
+        let objective = ScenarioObjective {
+            system: &system,
+            targets: vec![(13, Target::Toward { value: 0.4, weight: 1.0 })],
+            extra: &Push(Vector3::zeros()),
+            fixed: vec![false; 14],
+            extra_scales: vec![1.0, 1.0],
+        };
+        let frame = frame_of(&system);
+        let mut q = system.rest_dofs();
+        let bend = bend_objective(objective, &q, &[3.0], &frame, 0.1);
+        q[13] = 0.2; // κo: the sweep axis runs 5 mm above the apex
+        assert!(!bend.abandoned(&q), "a body at the apex is 5 mm from the axis");
+        q[2] += 4.95;
+        assert!(bend.abandoned(&q), "0.05 mm from the axis");
+        q[2] -= 0.2;
+        assert!(!bend.abandoned(&q), "0.25 mm from the axis");
+    }
+
     #[test]
     fn residual_is_the_imbalance_over_the_load_the_target_puts_on_the_patch() {
         let system = one_ring_with_curvatures();
@@ -129,7 +175,8 @@ mod tests {
         let start = system.rest_dofs();
         let offset = 3.0; // the body's rest distance from the patch centre (mm)
         let lever = 0.5 * offset * offset;
-        let mut bend = bend_objective(objective, &start, &[offset]);
+        let frame = frame_of(&system);
+        let mut bend = bend_objective(objective, &start, &[offset], &frame, 0.0);
         let mut q = start.clone();
         q[12] = 0.1;
         // Pull P = w|κ − κ̂| = 15; the body carries F = P/(½r²) and is pushed by |f| = 5.

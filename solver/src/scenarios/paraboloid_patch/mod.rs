@@ -31,12 +31,15 @@ use crate::material::Material;
 use crate::newton::{minimize, NewtonSettings};
 use crate::system::{ContactParams, ContactSystem, Copy};
 use bend_objective::bend_objective;
-use bent_surface::sweep_axis_distance;
 use nalgebra::{DMatrix, DVector, Vector2, Vector3};
 use patch_frame::PatchFrame;
 use std::time::Instant;
 use stretch_tie::StretchTie;
 use surface_tie::SurfaceTie;
+
+/// A bending solve is abandoned once a body centre is within this fraction of the patch radius
+/// of the target torus's sweep axis.
+const ABANDON_AXIS_FRACTION: f64 = 0.01;
 
 /// One bending probe: targets on the principal curvatures (1/mm) at angle θ.
 #[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
@@ -139,6 +142,11 @@ pub fn run_bend_probe(
         stretch: StretchTie::new([rest_along(dp), rest_along(dor)], probe.stretch_tie_stiffness, project_hessians),
         frame,
     };
+    // A body this close to the target's sweep axis has no arc length along do, and no probe
+    // has come back from there: failing torus-knot domes got within 0.01 mm in their second
+    // stage's first 300 iterations, then ran 1,700 more at residuals of 1e3-1e4, while accepted
+    // domes stayed 2.4-2.6 mm away.
+    let abandon_below = ABANDON_AXIS_FRACTION * probe.patch_radius;
     // A unit change of κ moves the rim by ½R², the dof's length scale.
     let scales = vec![0.5 * probe.patch_radius * probe.patch_radius; 2];
     let mut q = system.rest_dofs();
@@ -153,22 +161,17 @@ pub fn run_bend_probe(
             fixed: fixed.clone(),
             extra_scales: scales.clone(),
         };
-        let mut objective = bend_objective(inner, &q, &rest_offsets);
+        let mut objective = bend_objective(inner, &q, &rest_offsets, &ties.frame, abandon_below);
         stages.push(minimize(&mut objective, &mut q, settings));
         fixed[kappa_dof] = true;
         targets = vec![(kappa_dof + 1, probe.orthogonal)];
     }
     let inner = ScenarioObjective { system: &system, targets, extra: &ties, fixed, extra_scales: scales };
-    let mut objective = bend_objective(inner, &q, &rest_offsets);
+    let mut objective = bend_objective(inner, &q, &rest_offsets, &ties.frame, abandon_below);
     stages.push(minimize(&mut objective, &mut q, settings));
     let residual = objective.residual(&q).unwrap_or(f64::NAN);
     let (kappa_p, kappa_o) = (q[kappa_dof], q[kappa_dof + 1]);
-    let axis_clearance = (0..count)
-        .map(|body| {
-            let (point, _) = ties.frame.local(&q, body);
-            sweep_axis_distance(point.v.value, point.z.value, kappa_o)
-        })
-        .fold(f64::INFINITY, f64::min);
+    let axis_clearance = ties.frame.axis_clearance(&q);
     BendResult {
         theta: probe.theta,
         kappa_p,

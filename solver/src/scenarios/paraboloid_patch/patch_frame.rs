@@ -2,6 +2,7 @@
 //! (`u`, `v` along dp, do, `z` above its rest height) and the target's two curvatures, as
 //! jets of the local variables (x, y, z, κp, κo) that both ties differentiate.
 
+use super::bent_surface::sweep_axis_distance;
 use super::jet::Jet;
 use crate::bodies::affine::DOFS_PER_BODY;
 use nalgebra::{DVector, Vector2};
@@ -45,6 +46,17 @@ impl PatchFrame {
             kappa_o: local[4],
         };
         (point, index)
+    }
+
+    /// Smallest distance of a body centre at `q` from the target torus's sweep axis (mm;
+    /// infinite for κo = 0).
+    pub fn axis_clearance(&self, q: &DVector<f64>) -> f64 {
+        (0..self.bodies())
+            .map(|body| {
+                let (point, _) = self.local(q, body);
+                sweep_axis_distance(point.v.value, point.z.value, point.kappa_o.value)
+            })
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// Number of bodies.
