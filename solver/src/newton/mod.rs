@@ -351,4 +351,40 @@ mod tests {
         assert!(x < 1.0 && (q[1] + 1.0).abs() < 1e-2);
         assert!(report.energy_history.windows(2).all(|w| w[1] <= w[0]));
     }
+
+    /// The bowl, judged beyond repair once x₀ passes ½ (on the way to its minimum near 1).
+    struct GivesUpPastHalf;
+
+    impl Objective for GivesUpPastHalf {
+        fn dofs(&self) -> usize {
+            Bowl.dofs()
+        }
+        fn energy(&mut self, q: &DVector<f64>) -> f64 {
+            Bowl.energy(q)
+        }
+        fn energy_gradient_hessian(&mut self, q: &DVector<f64>) -> (f64, DVector<f64>, DMatrix<f64>) {
+            Bowl.energy_gradient_hessian(q)
+        }
+        fn max_step(&mut self, q: &DVector<f64>, dq: &DVector<f64>) -> f64 {
+            Bowl.max_step(q, dq)
+        }
+        fn dof_scales(&self) -> DVector<f64> {
+            Bowl.dof_scales()
+        }
+        fn abandoned(&self, q: &DVector<f64>) -> bool {
+            q[0] > 0.5
+        }
+    }
+
+    #[test]
+    fn an_iterate_judged_beyond_repair_ends_the_solve_there() {
+        let mut q = DVector::from_vec(vec![0.0, 0.0]);
+        let report = minimize(&mut GivesUpPastHalf, &mut q, &NewtonSettings::default());
+        assert_eq!(report.termination, Termination::Abandoned);
+        // Stopped at the first iterate past ½, far from the minimum at 1 − 2.5e-4.
+        assert!(q[0] > 0.5 && q[0] < 0.99, "x = {}", q[0]);
+        let mut full = DVector::from_vec(vec![0.0, 0.0]);
+        let converged = minimize(&mut Bowl, &mut full, &NewtonSettings::default());
+        assert!(report.iterations < converged.iterations, "{} vs {}", report.iterations, converged.iterations);
+    }
 }
