@@ -142,10 +142,11 @@ pub fn run_bend_probe(
         stretch: StretchTie::new([rest_along(dp), rest_along(dor)], probe.stretch_tie_stiffness, project_hessians),
         frame,
     };
-    // A body this close to the target's sweep axis has no arc length along do, and no probe
-    // has come back from there: failing torus-knot domes got within 0.01 mm in their second
-    // stage's first 300 iterations, then ran 1,700 more at residuals of 1e3-1e4, while accepted
-    // domes stayed 2.4-2.6 mm away.
+    // A body this close to the target's sweep axis has no well-defined arc length along do:
+    // failing torus-knot domes got within 0.01 mm in their second stage's first 300 iterations,
+    // then ran 1,700 more at residuals of 1e3-1e4; accepted torus-knot domes stayed 2.4-2.6 mm
+    // away. Four square 4-in-1 domes (45°, 135°) that used to end balanced pass this close and
+    // are rejected too: a boundary point measured on the target's singular axis is not trusted.
     let abandon_below = ABANDON_AXIS_FRACTION * probe.patch_radius;
     // A unit change of κ moves the rim by ½R², the dof's length scale.
     let scales = vec![0.5 * probe.patch_radius * probe.patch_radius; 2];
