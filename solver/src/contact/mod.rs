@@ -27,7 +27,7 @@ pub mod mollifier;
 pub mod pair_potential;
 pub mod psd;
 #[cfg(test)]
-mod test_support;
+pub(crate) mod test_support;
 mod vertex_jacobian;
 
 pub use psd::project_to_psd;

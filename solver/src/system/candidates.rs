@@ -1,9 +1,10 @@
 //! Broad phase: the primitive pairs of two copies that may be within the barrier's
 //! reach (or, for CCD, may meet along a step).
 
-use super::ContactSystem;
-use crate::contact::broad_phase::{Aabb, Bvh};
-use nalgebra::Vector3;
+use super::{AffineMap, ContactSystem};
+use crate::contact::broad_phase::{for_each_overlapping_pair, Aabb, Bvh, PlacedBvh};
+use crate::geometry::ElementShape;
+use nalgebra::{DVector, Vector3};
 
 /// A primitive pair: point–triangle (the point from `copies.0`) or edge–edge.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -40,34 +41,117 @@ impl Candidate {
     }
 }
 
-/// Per-copy primitive boxes and trees, built once per evaluation.
-struct CopyBoxes {
-    whole: Aabb,
-    vertices: Vec<Aabb>,
-    edges: Vec<Aabb>,
-    edge_tree: Bvh,
-    face_tree: Option<Bvh>,
+/// Hierarchies over a body's vertices, edges and faces, built once over its rest
+/// offsets x̄ (unthickened) and traversed through the copy's current affine map.
+#[derive(Clone, Debug)]
+pub struct PrimitiveTrees {
+    vertices: Bvh,
+    edges: Bvh,
+    faces: Bvh,
+    /// Largest thickness radius of any primitive (mm): internal boxes grow by it.
+    max_radius: f64,
 }
 
-fn copy_boxes(system: &ContactSystem, c: usize, start: &[Vector3<f64>], end: Option<&[Vector3<f64>]>) -> CopyBoxes {
-    let shape = &system.bodies[system.copies[c].body].shape;
-    let swept = |indices: &[usize], radius: f64| {
-        let mut points: Vec<Vector3<f64>> = indices.iter().map(|&i| start[i]).collect();
-        if let Some(end) = end {
-            points.extend(indices.iter().map(|&i| end[i]));
+impl PrimitiveTrees {
+    /// Trees over the primitives of `shape` with vertices at the rest offsets `rest`.
+    pub fn at_rest(shape: &ElementShape, rest: &[Vector3<f64>]) -> Self {
+        let boxes = |primitives: &mut dyn Iterator<Item = &[usize]>| -> Vec<Aabb> {
+            primitives.map(|vertices| Aabb::from_points(vertices.iter().map(|&v| &rest[v]))).collect()
+        };
+        let vertex_indices: Vec<[usize; 1]> = (0..rest.len()).map(|v| [v]).collect();
+        let max_radius = shape.vertex_radius.iter().chain(&shape.edge_radius).fold(0.0, |m: f64, &r| m.max(r));
+        Self {
+            vertices: Bvh::build(&boxes(&mut vertex_indices.iter().map(|v| &v[..]))),
+            edges: Bvh::build(&boxes(&mut shape.edges.iter().map(|e| &e[..]))),
+            faces: Bvh::build(&boxes(&mut shape.faces.iter().map(|f| &f[..]))),
+            max_radius,
         }
-        Aabb::from_points(&points).inflated(radius)
-    };
-    let vertices: Vec<Aabb> = (0..start.len()).map(|v| swept(&[v], shape.vertex_radius[v])).collect();
-    let edges: Vec<Aabb> = shape.edges.iter().zip(&shape.edge_radius).map(|(e, r)| swept(e, *r)).collect();
-    let faces: Vec<Aabb> = shape.faces.iter().map(|f| swept(f, 0.0)).collect();
-    let whole = vertices.iter().fold(vertices[0], |acc, b| acc.merged(b));
-    CopyBoxes {
-        whole,
-        edge_tree: Bvh::build(&edges),
-        face_tree: (!faces.is_empty()).then(|| Bvh::build(&faces)),
-        vertices,
-        edges,
+    }
+}
+
+/// The system at one configuration: its dofs and every copy's vertex positions
+/// (as [`ContactSystem::all_copy_vertices`] gives them).
+#[derive(Clone, Copy)]
+pub struct Configuration<'a> {
+    pub q: &'a DVector<f64>,
+    pub positions: &'a [Vec<Vector3<f64>>],
+}
+
+/// Slack (mm) on mapped internal boxes for the rounding of `A·x̄ + t` against
+/// the positions the leaves are computed from.
+const ROUNDING_SLACK: f64 = 1e-9;
+
+/// One copy seen at the start of a step and, for a swept query, at its end.
+struct CopyView<'a> {
+    trees: &'a PrimitiveTrees,
+    shape: &'a ElementShape,
+    /// `(A, t)` at the start and, for a step, at its end.
+    maps: (AffineMap, Option<AffineMap>),
+    start: &'a [Vector3<f64>],
+    end: Option<&'a [Vector3<f64>]>,
+}
+
+impl<'a> CopyView<'a> {
+    fn new(system: &'a ContactSystem, c: usize, start: Configuration<'a>, end: Option<Configuration<'a>>) -> Self {
+        let body = &system.bodies[system.copies[c].body];
+        let map = |configuration: Configuration| system.copy_affine_map(configuration.q, c);
+        Self {
+            trees: &body.primitive_trees,
+            shape: &body.shape,
+            maps: (map(start), end.map(map)),
+            start: &start.positions[c],
+            end: end.map(|e| e.positions[c].as_slice()),
+        }
+    }
+
+    /// A box containing every primitive under an internal node with rest box `rest`,
+    /// wherever along the step: the rest box's image `A·c̄ + t ± |A|·h̄` at both ends.
+    fn node_box(&self, rest: &Aabb) -> Aabb {
+        let (center, half) = (rest.center(), (rest.max - rest.min) / 2.0);
+        let image = |(a, t): &AffineMap| {
+            let (mapped, reach) = (a * center + t, a.abs() * half);
+            Aabb { min: mapped - reach, max: mapped + reach }
+        };
+        let at_start = image(&self.maps.0);
+        let swept = match &self.maps.1 {
+            Some(end) => at_start.merged(&image(end)),
+            None => at_start,
+        };
+        swept.inflated(self.trees.max_radius + ROUNDING_SLACK)
+    }
+
+    /// The exact box of a primitive with `vertices` over the step, grown by `radius`.
+    fn leaf_box(&self, vertices: &[usize], radius: f64) -> Aabb {
+        let at_start = Aabb::from_points(vertices.iter().map(|&v| &self.start[v]));
+        let swept = match self.end {
+            Some(end) => at_start.merged(&Aabb::from_points(vertices.iter().map(|&v| &end[v]))),
+            None => at_start,
+        };
+        swept.inflated(radius)
+    }
+
+    fn vertices(&self) -> PlacedBvh<'_, impl Fn(&Aabb) -> Aabb + '_, impl Fn(usize) -> Aabb + '_> {
+        PlacedBvh {
+            tree: &self.trees.vertices,
+            node_box: |rest: &Aabb| self.node_box(rest),
+            leaf_box: |v: usize| self.leaf_box(&[v], self.shape.vertex_radius[v]),
+        }
+    }
+
+    fn edges(&self) -> PlacedBvh<'_, impl Fn(&Aabb) -> Aabb + '_, impl Fn(usize) -> Aabb + '_> {
+        PlacedBvh {
+            tree: &self.trees.edges,
+            node_box: |rest: &Aabb| self.node_box(rest),
+            leaf_box: |e: usize| self.leaf_box(&self.shape.edges[e][..], self.shape.edge_radius[e]),
+        }
+    }
+
+    fn faces(&self) -> PlacedBvh<'_, impl Fn(&Aabb) -> Aabb + '_, impl Fn(usize) -> Aabb + '_> {
+        PlacedBvh {
+            tree: &self.trees.faces,
+            node_box: |rest: &Aabb| self.node_box(rest),
+            leaf_box: |f: usize| self.leaf_box(&self.shape.faces[f][..], 0.0),
+        }
     }
 }
 
@@ -75,43 +159,136 @@ fn copy_boxes(system: &ContactSystem, c: usize, start: &[Vector3<f64>], end: Opt
 /// primitive boxes come within `margin` of each other.
 pub fn gather_candidates(
     system: &ContactSystem,
-    start: &[Vec<Vector3<f64>>],
-    end: Option<&[Vec<Vector3<f64>>]>,
+    start: Configuration<'_>,
+    end: Option<Configuration<'_>>,
     margin: f64,
 ) -> Vec<Candidate> {
-    let mut boxes: Vec<Option<CopyBoxes>> = (0..system.copies.len()).map(|_| None).collect();
+    let views: Vec<CopyView> = (0..system.copies.len()).map(|c| CopyView::new(system, c, start, end)).collect();
     let mut candidates = Vec::new();
     for &(a, b) in &system.copy_pairs {
-        for c in [a, b] {
-            if boxes[c].is_none() {
-                boxes[c] = Some(copy_boxes(system, c, &start[c], end.map(|e| e[c].as_slice())));
-            }
-        }
-        let (boxes_a, boxes_b) = (boxes[a].as_ref().unwrap(), boxes[b].as_ref().unwrap());
-        if !boxes_a.whole.inflated(margin).overlaps(&boxes_b.whole) {
-            continue;
-        }
-        for (edge_a, box_a) in boxes_a.edges.iter().enumerate() {
-            let query = box_a.inflated(margin);
-            if !query.overlaps(&boxes_b.whole) {
-                continue;
-            }
-            boxes_b.edge_tree.for_each_overlap(&query, |edge_b| {
-                candidates.push(Candidate::EdgeEdge { copy_a: a, edge_a, copy_b: b, edge_b });
+        let (view_a, view_b) = (&views[a], &views[b]);
+        for_each_overlapping_pair(&view_a.edges(), &view_b.edges(), margin, |edge_a, edge_b| {
+            candidates.push(Candidate::EdgeEdge { copy_a: a, edge_a, copy_b: b, edge_b });
+        });
+        for (point_copy, triangle_copy) in [(a, b), (b, a)] {
+            let (points, triangles) = (&views[point_copy], &views[triangle_copy]);
+            for_each_overlapping_pair(&points.vertices(), &triangles.faces(), margin, |vertex, face| {
+                candidates.push(Candidate::PointTriangle { point_copy, vertex, triangle_copy, face });
             });
-        }
-        for (point_copy, triangle_copy, points, triangles) in [(a, b, boxes_a, boxes_b), (b, a, boxes_b, boxes_a)] {
-            let Some(face_tree) = &triangles.face_tree else { continue };
-            for (vertex, box_v) in points.vertices.iter().enumerate() {
-                let query = box_v.inflated(margin);
-                if !query.overlaps(&triangles.whole) {
-                    continue;
-                }
-                face_tree.for_each_overlap(&query, |face| {
-                    candidates.push(Candidate::PointTriangle { point_copy, vertex, triangle_copy, face });
-                });
-            }
         }
     }
     candidates
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bodies::affine::DOFS_PER_BODY;
+    use crate::contact::test_support::Rng;
+    use crate::material::MaterialSpec;
+    use crate::scenarios::periodic_cell::cell_system;
+    use nalgebra::Matrix3;
+    use std::collections::BTreeSet;
+
+    /// A periodic cell of the threefold chainmail (copies shifted by the cell's stretch
+    /// dofs) with coarse tubes: elliptical mesh tubes (vertices, edges and faces) or
+    /// circular thick polylines (edges and vertices with a thickness radius).
+    fn coarse_cell(file: &str) -> ContactSystem {
+        let path = format!("{}/../examples/{file}", env!("CARGO_MANIFEST_DIR"));
+        let mut spec: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        spec["elements"]["ring"]["segments"] = 24.into();
+        if spec["elements"]["ring"]["segments_around"].is_number() {
+            spec["elements"]["ring"]["segments_around"] = 6.into();
+        }
+        let material = MaterialSpec::from_json(&spec.to_string()).unwrap().validate().unwrap();
+        cell_system(&material, 0.3, Default::default())
+    }
+
+    /// Rest dofs with every body turned, stretched a little and moved, and the cell strained.
+    fn moved(system: &ContactSystem, rng: &mut Rng, size: f64) -> DVector<f64> {
+        let mut q = system.rest_dofs();
+        for b in 0..system.bodies.len() {
+            let turn = rng.vector(-size, size);
+            let linear = nalgebra::Rotation3::new(turn).into_inner()
+                * (Matrix3::identity() + Matrix3::from_fn(|_, _| 0.05 * size * rng.uniform(-1.0, 1.0)));
+            let center = system.bodies[b].rest_center + rng.vector(-size, size);
+            q.rows_mut(DOFS_PER_BODY * b, DOFS_PER_BODY)
+                .copy_from_slice(&crate::bodies::affine::dofs_from(&center, &linear));
+        }
+        for t in system.first_extra_dof()..system.dofs() {
+            q[t] = rng.uniform(-0.1, 0.1) * size;
+        }
+        q
+    }
+
+    /// Every primitive pair of every copy pair whose exact boxes overlap, by brute force.
+    fn brute_force(
+        system: &ContactSystem,
+        start: Configuration,
+        end: Option<Configuration>,
+        margin: f64,
+    ) -> BTreeSet<String> {
+        let views: Vec<CopyView> = (0..system.copies.len()).map(|c| CopyView::new(system, c, start, end)).collect();
+        let mut pairs = BTreeSet::new();
+        for &(a, b) in &system.copy_pairs {
+            let (shape_a, shape_b) = (views[a].shape, views[b].shape);
+            for (ea, edge_a) in shape_a.edges.iter().enumerate() {
+                let box_a = views[a].leaf_box(edge_a, shape_a.edge_radius[ea]).inflated(margin);
+                for (eb, edge_b) in shape_b.edges.iter().enumerate() {
+                    if box_a.overlaps(&views[b].leaf_box(edge_b, shape_b.edge_radius[eb])) {
+                        pairs.insert(format!(
+                            "{:?}",
+                            Candidate::EdgeEdge { copy_a: a, edge_a: ea, copy_b: b, edge_b: eb }
+                        ));
+                    }
+                }
+            }
+            for (point_copy, triangle_copy) in [(a, b), (b, a)] {
+                let (points, triangles) = (&views[point_copy], &views[triangle_copy]);
+                for vertex in 0..points.start.len() {
+                    let box_v = points.leaf_box(&[vertex], points.shape.vertex_radius[vertex]).inflated(margin);
+                    for (face, f) in triangles.shape.faces.iter().enumerate() {
+                        if box_v.overlaps(&triangles.leaf_box(f, 0.0)) {
+                            pairs.insert(format!(
+                                "{:?}",
+                                Candidate::PointTriangle { point_copy, vertex, triangle_copy, face }
+                            ));
+                        }
+                    }
+                }
+            }
+        }
+        pairs
+    }
+
+    #[test]
+    fn candidates_are_exactly_the_overlapping_primitive_pairs_of_moved_bodies() {
+        let mesh = coarse_cell("threefold-chainmail-elliptical.json");
+        assert!(!mesh.bodies[0].shape.faces.is_empty(), "mesh bodies");
+        let tube = coarse_cell("threefold-chainmail.json");
+        assert!(tube.bodies[0].shape.edge_radius[0] > 0.0, "thick bodies");
+        for system in [mesh, tube] {
+            check_against_brute_force(&system);
+        }
+    }
+
+    fn check_against_brute_force(system: &ContactSystem) {
+        let mut rng = Rng::new(5);
+        let mut found_any = [false; 2];
+        for size in [0.0, 0.1, 0.4] {
+            let (q, q_end) = (moved(system, &mut rng, size), moved(system, &mut rng, size));
+            let (positions, positions_end) = (system.all_copy_vertices(&q), system.all_copy_vertices(&q_end));
+            let start = Configuration { q: &q, positions: &positions };
+            let end = Configuration { q: &q_end, positions: &positions_end };
+            for (step, margin) in [(None, 0.3), (Some(end), 0.0), (Some(end), 0.05)] {
+                let expected = brute_force(system, start, step, margin);
+                let candidates = gather_candidates(system, start, step, margin);
+                let found: BTreeSet<String> = candidates.iter().map(|c| format!("{c:?}")).collect();
+                assert_eq!(found.len(), candidates.len(), "each pair once");
+                assert_eq!(found, expected, "size {size}, swept {}, margin {margin}", step.is_some());
+                found_any[usize::from(step.is_some())] |= !expected.is_empty();
+            }
+        }
+        assert_eq!(found_any, [true, true], "the configurations must bring primitives close");
+    }
 }

@@ -12,7 +12,7 @@ mod candidates;
 mod contact_energy;
 
 pub use assembly::{add_block_hessian, VertexJacobian};
-pub use candidates::Candidate;
+pub use candidates::{Candidate, Configuration, PrimitiveTrees};
 
 use crate::bodies::affine::{self, DOFS_PER_BODY};
 use crate::geometry::ElementShape;
@@ -63,14 +63,18 @@ pub struct Body {
     pub rest_center: Vector3<f64>,
     /// Rotation of the element frame at rest (world from element).
     pub rest_rotation: Matrix3<f64>,
+    /// Hierarchies over the shape's edges and faces, built at rest and refitted at
+    /// every evaluation: a quasi-rigid body keeps its primitives' neighbourhoods.
+    pub primitive_trees: Arc<PrimitiveTrees>,
 }
 
 impl Body {
     /// A body whose element frame sits at `position` with `rotation`.
     pub fn placed(shape: Arc<ElementShape>, position: &Vector3<f64>, rotation: &Matrix3<f64>) -> Self {
-        let rest_offsets = shape.vertices.iter().map(|v| rotation * (v - shape.center_of_mass)).collect();
+        let rest_offsets: Vec<_> = shape.vertices.iter().map(|v| rotation * (v - shape.center_of_mass)).collect();
         let rest_center = position + rotation * shape.center_of_mass;
-        Self { shape, rest_offsets, rest_center, rest_rotation: *rotation }
+        let primitive_trees = Arc::new(PrimitiveTrees::at_rest(&shape, &rest_offsets));
+        Self { shape, rest_offsets, rest_center, rest_rotation: *rotation, primitive_trees }
     }
 
     /// World position of an element-frame point `v` when the body has dofs `q`.
@@ -78,6 +82,9 @@ impl Body {
         affine::point_position(q, &(self.rest_rotation * (v - self.shape.center_of_mass)))
     }
 }
+
+/// `(A, t)`: the map `x = A·x̄ + t` of rest offsets to world points (mm).
+pub type AffineMap = (Matrix3<f64>, Vector3<f64>);
 
 /// A placement of a body whose points move with extra scalar dofs.
 #[derive(Clone, Debug)]
@@ -130,6 +137,14 @@ impl ContactSystem {
         let dofs = self.body_dofs(q, copy.body);
         let shift: Vector3<f64> = copy.shift.iter().map(|(t, coefficient)| q[*t] * coefficient).sum();
         self.bodies[copy.body].rest_offsets.iter().map(|x| affine::point_position(dofs, x) + shift).collect()
+    }
+
+    /// The affine map `x = A·x̄ + t` of copy `c`'s rest offsets at `q`.
+    pub fn copy_affine_map(&self, q: &DVector<f64>, c: usize) -> AffineMap {
+        let copy = &self.copies[c];
+        let dofs = self.body_dofs(q, copy.body);
+        let shift: Vector3<f64> = copy.shift.iter().map(|(t, coefficient)| q[*t] * coefficient).sum();
+        (affine::linear_part(dofs), affine::translation(dofs) + shift)
     }
 
     /// World positions of every copy's vertices.

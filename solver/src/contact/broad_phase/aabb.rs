@@ -39,6 +39,11 @@ impl Aabb {
         (0..3).all(|axis| self.min[axis] <= other.max[axis] && other.min[axis] <= self.max[axis])
     }
 
+    /// Sum of the side lengths (mm), a size for choosing which box to split.
+    pub fn extent_sum(&self) -> f64 {
+        (self.max - self.min).sum()
+    }
+
     /// The centre (mm); meaningless for the empty box.
     pub fn center(&self) -> Vector3<f64> {
         (self.min + self.max) / 2.0

@@ -1,16 +1,11 @@
-//! A bounding volume hierarchy over primitive boxes: built once (median split on
-//! the longest axis of the box centres), refitted bottom-up as primitives move
-//! while keeping its topology (the faer lesson: symbolic work once, numeric work
-//! per iteration).
+//! A bounding volume hierarchy over primitive boxes, built once at rest (median
+//! split on the longest axis of the box centres) and traversed in the current
+//! placement: internal boxes are the rest boxes mapped through the body's affine
+//! motion (conservative, no per-evaluation rebuild or refit), leaves the exact
+//! boxes of the primitives where they are now (the faer lesson: symbolic work
+//! once, numeric work per iteration, and only where it is needed).
 
 use super::aabb::Aabb;
-
-/// Why a refit was refused.
-#[derive(Debug, thiserror::Error, PartialEq)]
-pub enum BvhError {
-    #[error("refit got {given} boxes but the hierarchy was built over {expected}")]
-    BoxCount { expected: usize, given: usize },
-}
 
 #[derive(Clone, Copy, Debug)]
 enum Children {
@@ -24,16 +19,12 @@ struct Node {
     children: Children,
 }
 
-/// A binary BVH with one primitive per leaf. Nodes are stored parent before
-/// children, so a reverse sweep refits every node after its children.
+/// A binary BVH with one primitive per leaf, root first.
 #[derive(Clone, Debug)]
 pub struct Bvh {
     nodes: Vec<Node>,
     primitive_count: usize,
 }
-
-/// Traversal stack depth: median splits give depth ≤ ⌈log₂ n⌉ + 1 ≤ 65.
-const STACK_DEPTH: usize = 128;
 
 impl Bvh {
     /// Builds the hierarchy over `boxes` (primitive `i` has box `boxes[i]`).
@@ -54,45 +45,6 @@ impl Bvh {
     /// Whether the hierarchy holds no primitive.
     pub fn is_empty(&self) -> bool {
         self.primitive_count == 0
-    }
-
-    /// Replaces the primitive boxes and recomputes every internal box, keeping
-    /// the tree's topology.
-    pub fn refit(&mut self, boxes: &[Aabb]) -> Result<(), BvhError> {
-        if boxes.len() != self.primitive_count {
-            return Err(BvhError::BoxCount { expected: self.primitive_count, given: boxes.len() });
-        }
-        for index in (0..self.nodes.len()).rev() {
-            self.nodes[index].aabb = match self.nodes[index].children {
-                Children::Leaf { primitive } => boxes[primitive],
-                Children::Internal { left, right } => self.nodes[left].aabb.merged(&self.nodes[right].aabb),
-            };
-        }
-        Ok(())
-    }
-
-    /// Calls `visit(i)` for every primitive `i` whose box overlaps `query`.
-    pub fn for_each_overlap(&self, query: &Aabb, mut visit: impl FnMut(usize)) {
-        if self.nodes.is_empty() {
-            return;
-        }
-        let mut stack = [0usize; STACK_DEPTH];
-        let mut size = 1;
-        while size > 0 {
-            size -= 1;
-            let node = &self.nodes[stack[size]];
-            if !node.aabb.overlaps(query) {
-                continue;
-            }
-            match node.children {
-                Children::Leaf { primitive } => visit(primitive),
-                Children::Internal { left, right } => {
-                    stack[size] = left;
-                    stack[size + 1] = right;
-                    size += 2;
-                }
-            }
-        }
     }
 }
 
@@ -119,50 +71,95 @@ fn build_node(nodes: &mut Vec<Node>, boxes: &[Aabb], primitives: &mut [usize]) -
     index
 }
 
-/// All pairs `(i, j)` with box `i` of `a` overlapping box `j` of `b`, by a
-/// simultaneous descent of both trees (each pair once, in no particular order).
-pub fn overlapping_pairs(a: &Bvh, b: &Bvh) -> Vec<(usize, usize)> {
-    let mut pairs = Vec::new();
-    if a.nodes.is_empty() || b.nodes.is_empty() {
-        return pairs;
+/// A hierarchy seen in a placement: `node_box` maps an internal node's build-time
+/// box to a box containing every leaf box below it, `leaf_box(i)` is primitive
+/// `i`'s box now.
+pub struct PlacedBvh<'a, N, L> {
+    pub tree: &'a Bvh,
+    pub node_box: N,
+    pub leaf_box: L,
+}
+
+impl<N: Fn(&Aabb) -> Aabb, L: Fn(usize) -> Aabb> PlacedBvh<'_, N, L> {
+    /// The current box of node `index`.
+    fn node_box(&self, index: usize) -> Aabb {
+        let node = &self.tree.nodes[index];
+        match node.children {
+            Children::Leaf { primitive } => (self.leaf_box)(primitive),
+            Children::Internal { .. } => (self.node_box)(&node.aabb),
+        }
     }
-    let mut stack = vec![(0usize, 0usize)];
-    while let Some((i, j)) = stack.pop() {
-        let (node_a, node_b) = (&a.nodes[i], &b.nodes[j]);
-        if !node_a.aabb.overlaps(&node_b.aabb) {
+}
+
+/// Calls `visit(i, j)` once for every primitive `i` of `a` and `j` of `b` whose
+/// boxes, `a`'s grown by `margin`, overlap: a simultaneous descent that splits
+/// the larger of two overlapping internal boxes. Each stacked pair carries both
+/// boxes, so a visit maps one new box, not two.
+pub fn for_each_overlapping_pair<NA, LA, NB, LB>(
+    a: &PlacedBvh<'_, NA, LA>,
+    b: &PlacedBvh<'_, NB, LB>,
+    margin: f64,
+    mut visit: impl FnMut(usize, usize),
+) where
+    NA: Fn(&Aabb) -> Aabb,
+    LA: Fn(usize) -> Aabb,
+    NB: Fn(&Aabb) -> Aabb,
+    LB: Fn(usize) -> Aabb,
+{
+    if a.tree.nodes.is_empty() || b.tree.nodes.is_empty() {
+        return;
+    }
+    let grown = |index: usize| a.node_box(index).inflated(margin);
+    let mut stack = Vec::with_capacity(64);
+    stack.push((0usize, grown(0), 0usize, b.node_box(0)));
+    while let Some((i, box_a, j, box_b)) = stack.pop() {
+        if !box_a.overlaps(&box_b) {
             continue;
         }
-        match (node_a.children, node_b.children) {
-            (Children::Leaf { primitive: pa }, Children::Leaf { primitive: pb }) => pairs.push((pa, pb)),
-            (Children::Internal { left, right }, Children::Leaf { .. }) => stack.extend([(left, j), (right, j)]),
-            (Children::Leaf { .. }, Children::Internal { left, right }) => stack.extend([(i, left), (i, right)]),
+        match (a.tree.nodes[i].children, b.tree.nodes[j].children) {
+            (Children::Leaf { primitive: pa }, Children::Leaf { primitive: pb }) => visit(pa, pb),
+            (Children::Internal { left, right }, Children::Leaf { .. }) => {
+                stack.extend([(left, grown(left), j, box_b), (right, grown(right), j, box_b)]);
+            }
+            (Children::Leaf { .. }, Children::Internal { left, right }) => {
+                stack.extend([(i, box_a, left, b.node_box(left)), (i, box_a, right, b.node_box(right))]);
+            }
             (Children::Internal { left: la, right: ra }, Children::Internal { left: lb, right: rb }) => {
-                stack.extend([(la, lb), (la, rb), (ra, lb), (ra, rb)]);
+                if box_a.extent_sum() >= box_b.extent_sum() {
+                    stack.extend([(la, grown(la), j, box_b), (ra, grown(ra), j, box_b)]);
+                } else {
+                    stack.extend([(i, box_a, lb, b.node_box(lb)), (i, box_a, rb, b.node_box(rb))]);
+                }
             }
         }
     }
-    pairs
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::contact::test_support::Rng;
+    use nalgebra::{Matrix3, Vector3};
 
-    fn random_boxes(rng: &mut Rng, count: usize) -> Vec<Aabb> {
+    /// Random primitives: each a few random points (its "vertices").
+    fn random_primitives(rng: &mut Rng, count: usize) -> Vec<Vec<Vector3<f64>>> {
         (0..count)
             .map(|_| {
                 let corner = rng.vector(-5.0, 5.0);
-                Aabb::from_points(&[corner, corner + rng.vector(0.0, 1.0)])
+                (0..3).map(|_| corner + rng.vector(0.0, 1.0)).collect()
             })
             .collect()
     }
 
-    fn brute_force_pairs(a: &[Aabb], b: &[Aabb]) -> Vec<(usize, usize)> {
+    fn boxes_of(primitives: &[Vec<Vector3<f64>>], map: &dyn Fn(&Vector3<f64>) -> Vector3<f64>) -> Vec<Aabb> {
+        primitives.iter().map(|points| Aabb::from_points(&points.iter().map(map).collect::<Vec<_>>())).collect()
+    }
+
+    fn brute_force_pairs(a: &[Aabb], b: &[Aabb], margin: f64) -> Vec<(usize, usize)> {
         let mut pairs = Vec::new();
         for (i, box_a) in a.iter().enumerate() {
             for (j, box_b) in b.iter().enumerate() {
-                if box_a.overlaps(box_b) {
+                if box_a.inflated(margin).overlaps(box_b) {
                     pairs.push((i, j));
                 }
             }
@@ -170,56 +167,76 @@ mod tests {
         pairs
     }
 
-    fn sorted(mut pairs: Vec<(usize, usize)>) -> Vec<(usize, usize)> {
+    /// Mapped pairs of a tree built over `a` at rest, with internal boxes mapped as
+    /// the contact system maps them (`A·c + t ± |A|·h`) and exact leaf boxes.
+    fn placed_pairs(
+        tree_a: &Bvh,
+        leaves_a: &[Aabb],
+        (linear, translation): (Matrix3<f64>, Vector3<f64>),
+        tree_b: &Bvh,
+        leaves_b: &[Aabb],
+        margin: f64,
+    ) -> Vec<(usize, usize)> {
+        let image = |rest: &Aabb| {
+            let (center, reach) = (linear * rest.center() + translation, linear.abs() * ((rest.max - rest.min) / 2.0));
+            Aabb { min: center - reach, max: center + reach }.inflated(1e-9)
+        };
+        let a = PlacedBvh { tree: tree_a, node_box: image, leaf_box: |i: usize| leaves_a[i] };
+        let b = PlacedBvh { tree: tree_b, node_box: |rest: &Aabb| *rest, leaf_box: |j: usize| leaves_b[j] };
+        let mut pairs = Vec::new();
+        for_each_overlapping_pair(&a, &b, margin, |i, j| pairs.push((i, j)));
         pairs.sort_unstable();
         pairs
     }
 
     #[test]
-    fn overlaps_equal_brute_force_before_and_after_refit() {
+    fn placed_descent_finds_exactly_the_overlapping_pairs() {
         let mut rng = Rng::new(71);
         for (count_a, count_b) in [(1, 1), (2, 7), (60, 45), (300, 200)] {
-            let (boxes_a, boxes_b) = (random_boxes(&mut rng, count_a), random_boxes(&mut rng, count_b));
-            let (mut bvh_a, bvh_b) = (Bvh::build(&boxes_a), Bvh::build(&boxes_b));
-            let expected = brute_force_pairs(&boxes_a, &boxes_b);
-            assert!(count_a < 60 || !expected.is_empty(), "test must have overlaps");
-            assert_eq!(sorted(overlapping_pairs(&bvh_a, &bvh_b)), expected);
-            // Query by single box.
-            for (j, query) in boxes_b.iter().enumerate().take(20) {
-                let mut found = Vec::new();
-                bvh_a.for_each_overlap(query, |i| found.push((i, j)));
-                let brute: Vec<_> = expected.iter().copied().filter(|&(_, jj)| jj == j).collect();
-                assert_eq!(sorted(found), brute);
+            let (primitives_a, primitives_b) =
+                (random_primitives(&mut rng, count_a), random_primitives(&mut rng, count_b));
+            let rest_a = boxes_of(&primitives_a, &|x| *x);
+            let boxes_b = boxes_of(&primitives_b, &|x| *x);
+            let (tree_a, tree_b) = (Bvh::build(&rest_a), Bvh::build(&boxes_b));
+            // At rest and moved by a rotation with a stretch (the boxes of the moved
+            // primitives are not the moved boxes: the tree must still find them all).
+            let rotation = nalgebra::Rotation3::from_euler_angles(0.7, -0.4, 1.9).into_inner();
+            let stretch = Matrix3::new(1.05, 0.02, 0.0, 0.0, 0.97, -0.03, 0.01, 0.0, 1.02);
+            for (linear, translation) in
+                [(Matrix3::identity(), Vector3::zeros()), (rotation * stretch, Vector3::new(0.3, -0.2, 0.5))]
+            {
+                let moved_a = boxes_of(&primitives_a, &|x| linear * x + translation);
+                for margin in [0.0, 0.3] {
+                    let expected = brute_force_pairs(&moved_a, &boxes_b, margin);
+                    assert!(count_a < 60 || !expected.is_empty(), "test must have overlaps");
+                    let found = placed_pairs(&tree_a, &moved_a, (linear, translation), &tree_b, &boxes_b, margin);
+                    assert_eq!(found, expected, "{count_a}×{count_b}, margin {margin}");
+                }
             }
-            // Move every box: the refitted tree (old topology) must still be exact.
-            let moved: Vec<Aabb> =
-                boxes_a.iter().map(|b| Aabb { min: b.min * 0.5, max: b.max * 0.5 + rng.vector(0.0, 1.0) }).collect();
-            bvh_a.refit(&moved).unwrap();
-            assert_eq!(sorted(overlapping_pairs(&bvh_a, &bvh_b)), brute_force_pairs(&moved, &boxes_b));
         }
     }
 
     #[test]
-    fn empty_hierarchies_and_bad_refits() {
+    fn empty_hierarchies_have_no_pairs() {
         let empty = Bvh::build(&[]);
         assert!(empty.is_empty());
-        let one = Bvh::build(&[Aabb::from_points(&[nalgebra::Vector3::zeros()])]);
-        assert!(overlapping_pairs(&empty, &one).is_empty());
-        let mut called = false;
-        empty.for_each_overlap(&Aabb::empty().inflated(1e9), |_| called = true);
-        assert!(!called);
-        let mut one = one;
-        assert_eq!(one.refit(&[]), Err(BvhError::BoxCount { expected: 1, given: 0 }));
+        let boxes = [Aabb::from_points(&[Vector3::zeros()])];
+        let one = Bvh::build(&boxes);
         assert_eq!(one.len(), 1);
+        let identity = (Matrix3::identity(), Vector3::zeros());
+        assert!(placed_pairs(&empty, &[], identity, &one, &boxes, 1e9).is_empty());
+        assert!(placed_pairs(&one, &boxes, identity, &empty, &[], 1e9).is_empty());
+        assert_eq!(placed_pairs(&one, &boxes, identity, &one, &boxes, 0.0), vec![(0, 0)]);
     }
 
     #[test]
     fn identical_boxes_build_a_balanced_tree() {
         // Median splits keep the depth logarithmic even for coincident centres.
-        let boxes = vec![Aabb::from_points(&[nalgebra::Vector3::zeros()]); 10_000];
+        let boxes = vec![Aabb::from_points(&[Vector3::zeros()]); 10_000];
         let bvh = Bvh::build(&boxes);
-        let mut count = 0;
-        bvh.for_each_overlap(&boxes[0], |_| count += 1);
-        assert_eq!(count, 10_000);
+        let single = [boxes[0]];
+        let found =
+            placed_pairs(&bvh, &boxes, (Matrix3::identity(), Vector3::zeros()), &Bvh::build(&single), &single, 0.0);
+        assert_eq!(found.len(), 10_000);
     }
 }
