@@ -71,7 +71,8 @@ impl ExtraEnergy for LoadPotential {
 /// The contact system of a finite patch: every body once, every pair may touch.
 pub fn patch_system(bodies: Vec<Body>, params: ContactParams) -> ContactSystem {
     let copies = (0..bodies.len()).map(|body| Copy { body, shift: Vec::new() }).collect();
-    ContactSystem { copy_pairs: all_pairs(bodies.len()), bodies, copies, extra_dofs: 0, params }
+    let pairs = all_pairs(bodies.len());
+    ContactSystem::new(bodies, copies, pairs, 0, params)
 }
 
 /// Solves for the static equilibrium of `bodies` under `loads`, starting at rest.

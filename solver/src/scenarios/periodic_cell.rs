@@ -66,7 +66,7 @@ pub fn cell_system(material: &Material, theta: f64, params: ContactParams) -> Co
             }
         }
     }
-    ContactSystem { bodies, copies, copy_pairs, extra_dofs: 2, params }
+    ContactSystem::new(bodies, copies, copy_pairs, 2, params)
 }
 
 /// Runs one in-plane probe from the rest state.

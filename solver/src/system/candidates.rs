@@ -29,6 +29,24 @@ impl Candidate {
         }
     }
 
+    /// The pair's copies: the point's and the triangle's, or edge a's and edge b's.
+    pub fn copies(&self) -> (usize, usize) {
+        match *self {
+            Candidate::PointTriangle { point_copy, triangle_copy, .. } => (point_copy, triangle_copy),
+            Candidate::EdgeEdge { copy_a, copy_b, .. } => (copy_a, copy_b),
+        }
+    }
+
+    /// The broad phase's test: whether the first primitive's box grown by `margin`
+    /// overlaps the second's, with the copies seen through `first` and `second`.
+    pub(super) fn boxes_overlap(&self, first: &CopyView, second: &CopyView, margin: f64) -> bool {
+        let (box_a, box_b) = match *self {
+            Candidate::PointTriangle { vertex, face, .. } => (first.vertex_box(vertex), second.face_box(face)),
+            Candidate::EdgeEdge { edge_a, edge_b, .. } => (first.edge_box(edge_a), second.edge_box(edge_b)),
+        };
+        box_a.inflated(margin).overlaps(&box_b)
+    }
+
     /// Minimum distance of the pair: the sum of the primitives' thickness radii.
     pub fn min_distance(&self, system: &ContactSystem) -> f64 {
         let shape = |c: usize| &system.bodies[system.copies[c].body].shape;
@@ -50,6 +68,8 @@ pub struct PrimitiveTrees {
     faces: Bvh,
     /// Largest thickness radius of any primitive (mm): internal boxes grow by it.
     max_radius: f64,
+    /// Largest distance of a vertex from the centre of mass at rest, max |x̄| (mm).
+    largest_offset: f64,
 }
 
 impl PrimitiveTrees {
@@ -65,7 +85,14 @@ impl PrimitiveTrees {
             edges: Bvh::build(&boxes(&mut shape.edges.iter().map(|e| &e[..]))),
             faces: Bvh::build(&boxes(&mut shape.faces.iter().map(|f| &f[..]))),
             max_radius,
+            largest_offset: rest.iter().map(|x| x.norm()).fold(0.0, f64::max),
         }
+    }
+
+    /// Largest distance of a vertex from the centre of mass at rest, max |x̄| (mm):
+    /// a change `ΔA` of the linear part moves no vertex further than `‖ΔA‖·max|x̄|`.
+    pub fn largest_offset(&self) -> f64 {
+        self.largest_offset
     }
 }
 
@@ -82,7 +109,7 @@ pub struct Configuration<'a> {
 const ROUNDING_SLACK: f64 = 1e-9;
 
 /// One copy seen at the start of a step and, for a swept query, at its end.
-struct CopyView<'a> {
+pub(super) struct CopyView<'a> {
     trees: &'a PrimitiveTrees,
     shape: &'a ElementShape,
     /// `(A, t)` at the start and, for a step, at its end.
@@ -92,7 +119,12 @@ struct CopyView<'a> {
 }
 
 impl<'a> CopyView<'a> {
-    fn new(system: &'a ContactSystem, c: usize, start: Configuration<'a>, end: Option<Configuration<'a>>) -> Self {
+    pub(super) fn new(
+        system: &'a ContactSystem,
+        c: usize,
+        start: Configuration<'a>,
+        end: Option<Configuration<'a>>,
+    ) -> Self {
         let body = &system.bodies[system.copies[c].body];
         let map = |configuration: Configuration| system.copy_affine_map(configuration.q, c);
         Self {
@@ -130,28 +162,24 @@ impl<'a> CopyView<'a> {
         swept.inflated(radius)
     }
 
-    fn vertices(&self) -> PlacedBvh<'_, impl Fn(&Aabb) -> Aabb + '_, impl Fn(usize) -> Aabb + '_> {
-        PlacedBvh {
-            tree: &self.trees.vertices,
-            node_box: |rest: &Aabb| self.node_box(rest),
-            leaf_box: |v: usize| self.leaf_box(&[v], self.shape.vertex_radius[v]),
-        }
+    fn vertex_box(&self, v: usize) -> Aabb {
+        self.leaf_box(&[v], self.shape.vertex_radius[v])
     }
 
-    fn edges(&self) -> PlacedBvh<'_, impl Fn(&Aabb) -> Aabb + '_, impl Fn(usize) -> Aabb + '_> {
-        PlacedBvh {
-            tree: &self.trees.edges,
-            node_box: |rest: &Aabb| self.node_box(rest),
-            leaf_box: |e: usize| self.leaf_box(&self.shape.edges[e][..], self.shape.edge_radius[e]),
-        }
+    fn edge_box(&self, e: usize) -> Aabb {
+        self.leaf_box(&self.shape.edges[e], self.shape.edge_radius[e])
     }
 
-    fn faces(&self) -> PlacedBvh<'_, impl Fn(&Aabb) -> Aabb + '_, impl Fn(usize) -> Aabb + '_> {
-        PlacedBvh {
-            tree: &self.trees.faces,
-            node_box: |rest: &Aabb| self.node_box(rest),
-            leaf_box: |f: usize| self.leaf_box(&self.shape.faces[f][..], 0.0),
-        }
+    fn face_box(&self, f: usize) -> Aabb {
+        self.leaf_box(&self.shape.faces[f], 0.0)
+    }
+
+    fn placed<'s>(
+        &'s self,
+        tree: &'s Bvh,
+        leaf_box: fn(&CopyView<'_>, usize) -> Aabb,
+    ) -> PlacedBvh<'s, impl Fn(&Aabb) -> Aabb + 's, impl Fn(usize) -> Aabb + 's> {
+        PlacedBvh { tree, node_box: |rest: &Aabb| self.node_box(rest), leaf_box: move |i: usize| leaf_box(self, i) }
     }
 }
 
@@ -167,14 +195,24 @@ pub fn gather_candidates(
     let mut candidates = Vec::new();
     for &(a, b) in &system.copy_pairs {
         let (view_a, view_b) = (&views[a], &views[b]);
-        for_each_overlapping_pair(&view_a.edges(), &view_b.edges(), margin, |edge_a, edge_b| {
-            candidates.push(Candidate::EdgeEdge { copy_a: a, edge_a, copy_b: b, edge_b });
-        });
+        for_each_overlapping_pair(
+            &view_a.placed(&view_a.trees.edges, |view, e| view.edge_box(e)),
+            &view_b.placed(&view_b.trees.edges, |view, e| view.edge_box(e)),
+            margin,
+            |edge_a, edge_b| {
+                candidates.push(Candidate::EdgeEdge { copy_a: a, edge_a, copy_b: b, edge_b });
+            },
+        );
         for (point_copy, triangle_copy) in [(a, b), (b, a)] {
             let (points, triangles) = (&views[point_copy], &views[triangle_copy]);
-            for_each_overlapping_pair(&points.vertices(), &triangles.faces(), margin, |vertex, face| {
-                candidates.push(Candidate::PointTriangle { point_copy, vertex, triangle_copy, face });
-            });
+            for_each_overlapping_pair(
+                &points.placed(&points.trees.vertices, |view, v| view.vertex_box(v)),
+                &triangles.placed(&triangles.trees.faces, |view, f| view.face_box(f)),
+                margin,
+                |vertex, face| {
+                    candidates.push(Candidate::PointTriangle { point_copy, vertex, triangle_copy, face });
+                },
+            );
         }
     }
     candidates
@@ -290,5 +328,40 @@ mod tests {
             }
         }
         assert_eq!(found_any, [true, true], "the configurations must bring primitives close");
+    }
+
+    #[test]
+    fn cached_candidates_equal_a_fresh_gather_along_a_walk() {
+        let system = coarse_cell("threefold-chainmail-elliptical.json");
+        let mut rng = Rng::new(9);
+        let mut q = moved(&system, &mut rng, 0.4);
+        let d_hat = system.params.d_hat;
+        let (mut served, mut gathered, mut pairs) = (0, 0, 0);
+        // Micrometre moves (served from the list), then a jump of 0.1 mm (a new list).
+        for step in 0..40 {
+            let size = if step % 10 == 9 { 0.1 } else { 1e-3 * d_hat };
+            let move_by = DVector::from_fn(q.len(), |_, _| rng.uniform(-size, size));
+            let before = system.cached_list_placements();
+            let next = &q + &move_by;
+            let (positions, positions_next) = (system.all_copy_vertices(&q), system.all_copy_vertices(&next));
+            let now = Configuration { q: &q, positions: &positions };
+            let then = Configuration { q: &next, positions: &positions_next };
+            for (end, margin) in [(None, d_hat), (Some(then), 0.0)] {
+                let as_set = |candidates: Vec<Candidate>| -> BTreeSet<String> {
+                    candidates.iter().map(|c| format!("{c:?}")).collect()
+                };
+                let cached = as_set(system.candidates(now, end, margin));
+                pairs += cached.len();
+                assert_eq!(cached, as_set(gather_candidates(&system, now, end, margin)), "step {step}");
+            }
+            if before.is_some() && before == system.cached_list_placements() {
+                served += 1;
+            } else {
+                gathered += 1;
+            }
+            q = next;
+        }
+        assert!(served >= 30 && gathered >= 4, "served {served}, gathered {gathered}");
+        assert!(pairs > 0, "the walk must bring primitives within reach");
     }
 }

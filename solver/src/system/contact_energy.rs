@@ -1,7 +1,7 @@
 //! The IPC barrier energy of a contact system, its CCD step bound and its gaps.
 
 use super::assembly::add_pair_derivatives;
-use super::candidates::{gather_candidates, Candidate};
+use super::candidates::Candidate;
 use super::{Configuration, ContactSystem, VertexJacobian};
 use crate::contact::ccd::{edge_edge_ccd, point_triangle_ccd};
 use crate::contact::pair_potential::{pair_distance_squared, pair_potential, PairKind};
@@ -43,7 +43,7 @@ impl ContactSystem {
         let positions = self.all_copy_vertices(q);
         let p = &self.params;
         let mut energy = 0.0;
-        for candidate in gather_candidates(self, Configuration { q, positions: &positions }, None, p.d_hat) {
+        for candidate in self.candidates(Configuration { q, positions: &positions }, None, p.d_hat) {
             let x = Self::pair_positions(&candidate, self, &positions);
             let kind = self.pair_kind(&candidate);
             let d_min = candidate.min_distance(self);
@@ -72,7 +72,7 @@ impl ContactSystem {
         let end = self.all_copy_vertices(&q_end);
         let mut t = 1.0_f64;
         let (from, to) = (Configuration { q, positions: &start }, Configuration { q: &q_end, positions: &end });
-        for candidate in gather_candidates(self, from, Some(to), 0.0) {
+        for candidate in self.candidates(from, Some(to), 0.0) {
             let x0 = Self::pair_positions(&candidate, self, &start);
             let x1 = Self::pair_positions(&candidate, self, &end);
             let d_min = candidate.min_distance(self);
@@ -93,7 +93,7 @@ impl ContactSystem {
     /// or `reach` if no pair is that close.
     pub fn min_gap(&self, q: &DVector<f64>, reach: f64) -> f64 {
         let positions = self.all_copy_vertices(q);
-        gather_candidates(self, Configuration { q, positions: &positions }, None, reach)
+        self.candidates(Configuration { q, positions: &positions }, None, reach)
             .iter()
             .map(|c| {
                 let x = Self::pair_positions(c, self, &positions);
@@ -112,7 +112,7 @@ impl ContactSystem {
             let x = Self::pair_positions(c, self, &positions);
             pair_distance_squared(&self.pair_kind(c), &x) < (d_min + self.params.d_hat).powi(2)
         };
-        gather_candidates(self, Configuration { q, positions: &positions }, None, self.params.d_hat)
+        self.candidates(Configuration { q, positions: &positions }, None, self.params.d_hat)
             .iter()
             .filter(|c| reach(c))
             .count()

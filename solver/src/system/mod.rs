@@ -8,6 +8,7 @@
 //! pairs a scenario lists.
 
 mod assembly;
+mod candidate_cache;
 mod candidates;
 mod contact_energy;
 
@@ -103,9 +104,22 @@ pub struct ContactSystem {
     pub copy_pairs: Vec<(usize, usize)>,
     pub extra_dofs: usize,
     pub params: ContactParams,
+    candidate_cache: candidate_cache::CandidateCache,
 }
 
 impl ContactSystem {
+    /// A system of `bodies` placed as `copies`, with contact between the `copy_pairs`
+    /// and `extra_dofs` scalar dofs after the bodies'.
+    pub fn new(
+        bodies: Vec<Body>,
+        copies: Vec<Copy>,
+        copy_pairs: Vec<(usize, usize)>,
+        extra_dofs: usize,
+        params: ContactParams,
+    ) -> Self {
+        Self { bodies, copies, copy_pairs, extra_dofs, params, candidate_cache: Default::default() }
+    }
+
     /// Total number of dofs.
     pub fn dofs(&self) -> usize {
         DOFS_PER_BODY * self.bodies.len() + self.extra_dofs

@@ -118,13 +118,13 @@ mod tests {
     fn one_ring_with_curvatures() -> ContactSystem {
         let shape = crate::geometry::torus(2.5, 0.5, crate::geometry::default_torus_segments(2.5, 0.5)).unwrap();
         let body = Body::placed(Arc::new(shape), &Vector3::new(1.0, 2.0, 0.0), &Matrix3::identity());
-        ContactSystem {
-            bodies: vec![body],
-            copies: vec![Copy { body: 0, shift: Vec::new() }],
-            copy_pairs: Vec::new(),
-            extra_dofs: 2,
-            params: ContactParams::default(),
-        }
+        ContactSystem::new(
+            vec![body],
+            vec![Copy { body: 0, shift: Vec::new() }],
+            Vec::new(),
+            2,
+            ContactParams::default(),
+        )
     }
 
     /// The patch frame of the single ring: apex at its rest centre, dp along x.

@@ -108,7 +108,7 @@ pub fn bend_patch_system(material: &Material, radius: f64, params: ContactParams
     let bodies = disk_patch_bodies(material, radius);
     let count = bodies.len();
     let copies = (0..count).map(|body| Copy { body, shift: Vec::new() }).collect();
-    ContactSystem { bodies, copies, copy_pairs: all_pairs(count), extra_dofs: 2, params }
+    ContactSystem::new(bodies, copies, all_pairs(count), 2, params)
 }
 
 /// Runs one bending probe from the flat rest state.
