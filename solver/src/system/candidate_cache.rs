@@ -65,6 +65,12 @@ impl ContactSystem {
         filtered
     }
 
+    /// The largest distance (mm) any vertex of any copy travels along the step `dq` from `q`.
+    pub(super) fn largest_step_travel(&self, q: &nalgebra::DVector<f64>, dq: &nalgebra::DVector<f64>) -> f64 {
+        let maps: Vec<AffineMap> = (0..self.copies.len()).map(|c| self.copy_affine_map(q, c)).collect();
+        self.largest_travel(&maps, &(q + dq))
+    }
+
     /// The largest distance (mm) any vertex of any copy is from where it was under `maps`:
     /// `|ΔA·x̄ + Δt| ≤ ‖ΔA‖_F·max|x̄| + |Δt|`.
     fn largest_travel(&self, maps: &[AffineMap], q: &nalgebra::DVector<f64>) -> f64 {

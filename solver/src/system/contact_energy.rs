@@ -7,6 +7,13 @@ use crate::contact::ccd::{edge_edge_ccd, point_triangle_ccd};
 use crate::contact::pair_potential::{pair_distance_squared, pair_potential, PairKind};
 use nalgebra::{DMatrix, DVector, Vector3};
 
+/// Longest vertex travel a CCD sweep covers, as a fraction of the smallest body's size
+/// (its largest vertex distance from its centre of mass). A longer step is certified only
+/// up to that travel: the swept boxes of a step that moves mesh tubes by millimetres
+/// overlap nearly everything (44 million candidate pairs in one sweep of an elliptical
+/// threefold dome probe; 0.14 million with the travel held to 1 mm, a quarter of its ring).
+pub const SWEEP_PER_BODY_SIZE: f64 = 0.25;
+
 impl ContactSystem {
     fn pair_kind(&self, candidate: &Candidate) -> PairKind {
         match *candidate {
@@ -65,10 +72,16 @@ impl ContactSystem {
     }
 
     /// Largest step fraction `α ≤ 1` along `dq` that CCD certifies keeps every pair above its
-    /// minimum distance, times the safety fraction.
+    /// minimum distance, times the safety fraction. Only the part of the step along which no
+    /// vertex travels more than [`SWEEP_PER_BODY_SIZE`] of the smallest body's size is swept.
     pub fn max_step(&self, q: &DVector<f64>, dq: &DVector<f64>) -> f64 {
+        let smallest_body =
+            self.bodies.iter().map(|b| b.primitive_trees.largest_offset()).fold(f64::INFINITY, f64::min);
+        let sweep = SWEEP_PER_BODY_SIZE * smallest_body;
+        let travel = self.largest_step_travel(q, dq);
+        let horizon = if travel > sweep { sweep / travel } else { 1.0 };
         let start = self.all_copy_vertices(q);
-        let q_end = q + dq;
+        let q_end = q + horizon * dq;
         let end = self.all_copy_vertices(&q_end);
         let mut t = 1.0_f64;
         let (from, to) = (Configuration { q, positions: &start }, Configuration { q: &q_end, positions: &end });
@@ -83,9 +96,9 @@ impl ContactSystem {
             t = t.min(toi);
         }
         if t >= 1.0 {
-            1.0
+            horizon
         } else {
-            self.params.ccd_fraction * t
+            self.params.ccd_fraction * t * horizon
         }
     }
 
@@ -116,5 +129,60 @@ impl ContactSystem {
             .iter()
             .filter(|c| reach(c))
             .count()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenarios::finite_patch::patch_system;
+    use crate::system::{Body, ContactParams};
+    use nalgebra::Matrix3;
+    use std::sync::Arc;
+
+    /// Two tori (R = 2.5, r = 0.5 mm) side by side, centres 10 mm apart along x.
+    fn two_rings() -> ContactSystem {
+        let shape = Arc::new(crate::geometry::torus(2.5, 0.5, 48).unwrap());
+        let body = |x: f64| Body::placed(shape.clone(), &Vector3::new(x, 0.0, 0.0), &Matrix3::identity());
+        patch_system(vec![body(0.0), body(10.0)], ContactParams::default())
+    }
+
+    /// A step that moves the second ring by `shift`.
+    fn moving_second(system: &ContactSystem, shift: Vector3<f64>) -> DVector<f64> {
+        let mut dq = DVector::zeros(system.dofs());
+        dq.rows_mut(12, 3).copy_from_slice(shift.as_slice());
+        dq
+    }
+
+    #[test]
+    fn a_long_step_is_certified_up_to_the_sweep_and_never_through_the_other_ring() {
+        let system = two_rings();
+        let sweep = SWEEP_PER_BODY_SIZE * system.bodies[0].primitive_trees.largest_offset();
+        assert!((sweep - 0.25 * 2.5).abs() < 1e-9, "a thick polyline's vertices lie on its centre circle, R = 2.5");
+        let mut q = system.rest_dofs();
+        // Short and free: the whole step. Long and free (away): only the swept part.
+        assert_eq!(system.max_step(&q, &moving_second(&system, Vector3::new(0.5 * sweep, 0.0, 0.0))), 1.0);
+        let away = system.max_step(&q, &moving_second(&system, Vector3::new(40.0, 0.0, 0.0)));
+        assert!((away - sweep / 40.0).abs() < 1e-12, "{away}");
+        // Towards and through the first ring (30 mm): advance by certified steps, each
+        // one free of intersections by the exact test, until contact stops the ring
+        // (CCD keeps a tenth of the gap, so the steps then shrink geometrically).
+        let through = Vector3::new(-30.0, 0.0, 0.0);
+        let mut travelled = 0.0;
+        for _ in 0..200 {
+            let dq = moving_second(&system, through * (1.0 - travelled / 30.0));
+            let alpha = system.max_step(&q, &dq);
+            assert!(alpha > 0.0 && alpha * dq.norm() <= sweep + 1e-9, "step {alpha} beyond the sweep");
+            if alpha * dq.norm() < 1e-6 {
+                break;
+            }
+            q += alpha * &dq;
+            travelled = 10.0 - q[12];
+            assert!(system.intersecting_pairs(&q).is_empty(), "rings intersect after travelling {travelled} mm");
+            let gap = system.min_gap(&q, 1.0);
+            assert!(gap > 0.0, "gap {gap} after {travelled} mm, alpha {alpha}");
+        }
+        // The rings are 2(R + r) = 6 mm wide along x: the second stops short of 4 mm travel.
+        assert!(travelled > 3.9 && travelled < 4.0, "travelled {travelled} mm");
     }
 }
