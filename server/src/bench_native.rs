@@ -1,12 +1,14 @@
 //! `dim bench native`: timings of the native-scale solver.
 //!
-//! Figures: contact energy + gradient + Hessian per active pair, one uniaxial stretch probe of
-//! the square 4-in-1 (median of repeats), and a finite patch of about 61 elements under a
-//! 0.5 N point load to equilibrium.
+//! Figures: contact energy + gradient + Hessian per active pair, one uniaxial stretch probe and
+//! one uniaxial bending probe of the material (square 4-in-1 by default; medians of repeats), the
+//! contact evaluation of the bent patch with the candidate list reused and gathered afresh, and a
+//! finite patch of about 61 elements under a 0.5 N point load to equilibrium.
 
 use crate::material_file::load_material;
 use nalgebra::{DMatrix, DVector, Vector3};
-use solver::sampling::{ProbeSettings, Sign};
+use solver::sampling::{Probe, ProbeKind, ProbeSettings, Sign, Space};
+use solver::scenarios::paraboloid_patch::{bend_patch_system, run_bend_probe};
 use solver::scenarios::periodic_cell::{cell_system, run_cell_probe, CellProbe};
 use solver::scenarios::point_loaded_disk::PointLoadedDisk;
 use solver::scenarios::Target;
@@ -76,7 +78,67 @@ pub fn run(material_path: &Path, repeats: usize) -> Result<(), String> {
         strain
     );
 
-    // 3. A disk patch of about 61 elements, rim clamped, 0.5 N at the centre element.
+    // 3. One uniaxial bending probe, and the contact evaluation of its end state.
+    let probe = Probe {
+        space: Space::Bend,
+        direction_index: 0,
+        theta: 0.0,
+        kind: ProbeKind::Uniaxial { direction: Sign::Positive },
+    };
+    let bend = settings.bend_probe(&material, &probe);
+    let mut seconds = Vec::new();
+    let mut per_iteration = Vec::new();
+    let mut last = None;
+    for _ in 0..repeats {
+        let r = run_bend_probe(&material, &bend, settings.contact.clone(), &settings.bend_newton());
+        seconds.push(r.stats.seconds);
+        per_iteration.push(r.stats.seconds / r.stats.newton_iterations.max(1) as f64);
+        last = Some(r);
+    }
+    let bent = last.ok_or("bench native needs at least one repeat")?;
+    println!(
+        "uniaxial bending probe θ = 0 of {}: median {:.2} s over {} runs (min {:.2}, max {:.2}), {} Newton iterations (last run), median {:.1} ms per iteration, limit κp {:.4}/mm",
+        material.name,
+        median(seconds.clone()),
+        repeats,
+        seconds.iter().cloned().fold(f64::INFINITY, f64::min),
+        seconds.iter().cloned().fold(0.0, f64::max),
+        bent.stats.newton_iterations,
+        median(per_iteration) * 1e3,
+        bent.kappa_p
+    );
+    let system = bend_patch_system(&material, bend.patch_radius, settings.contact.clone());
+    let evaluate = |system: &solver::system::ContactSystem| {
+        let n = system.dofs();
+        let (mut g, mut h) = (DVector::zeros(n), DMatrix::zeros(n, n));
+        std::hint::black_box(system.contact(&bent.dofs, Some((&mut g, &mut h))));
+    };
+    let time_per_evaluation = |fresh: bool| {
+        let samples = (0..repeats.max(3)).map(|_| {
+            let start = Instant::now();
+            for _ in 0..20 {
+                // A clone starts with no candidate list, so it gathers one from the trees.
+                if fresh {
+                    evaluate(&system.clone())
+                } else {
+                    evaluate(&system)
+                }
+            }
+            start.elapsed().as_secs_f64() / 20.0
+        });
+        median(samples.collect())
+    };
+    let (fresh, reused) = (time_per_evaluation(true), time_per_evaluation(false));
+    println!(
+        "bent patch contact E+∇E+∇²E ({} bodies, {} active pairs): {:.2} ms gathering candidates afresh, {:.2} ms reusing the list ({:.1}×)",
+        system.bodies.len(),
+        system.active_pairs(&bent.dofs),
+        fresh * 1e3,
+        reused * 1e3,
+        fresh / reused
+    );
+
+    // 4. A disk patch of about 61 elements, rim clamped, 0.5 N at the centre element.
     let disk = PointLoadedDisk::new(&material, 61, Vector3::new(0.0, 0.0, -0.5));
     let (count, clamped, loaded) = (disk.bodies.len(), disk.loads.clamped.clone(), disk.loaded);
     let rest = disk.bodies[loaded].rest_center;
