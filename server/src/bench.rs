@@ -13,7 +13,7 @@ use worker::{Database, Pipeline, Queue, QueueConfig, QueueError};
 pub enum BenchCommand {
     /// Jobs per second through claim + heartbeat + store on a fresh SQLite file.
     Queue(QueueBenchArgs),
-    /// Native-scale solver: contact evaluation, one probe, a 61-element patch.
+    /// Native-scale solver: contact evaluation, a stretch and a bending probe, a 61-element patch.
     Native(NativeBenchArgs),
     /// Macro-scale shell: the 217-node disk and a large sheet to static equilibrium.
     Shell(ShellBenchArgs),
