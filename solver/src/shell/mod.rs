@@ -13,12 +13,13 @@
 //!
 //! Reading order: [`sheet`] and [`topology`] (the mesh), [`rest_state`],
 //! [`membrane`], [`dihedral`], [`shape_operator`] (kinematics), [`regularizer`],
-//! [`strain_boundary`] (with [`distance_grid`]), [`penalty`] (energies), [`model`] (their sum),
+//! [`strain_boundary`] (with [`distance_grid`] and [`candidate_grid`]), [`penalty`] (energies), [`model`] (their sum),
 //! [`loads`], [`objective`], [`sparse_system`], [`newton`], [`pre_sag`], [`dynamics`]
 //! (solvers), [`metrics`], [`scenario`] (a run described as data), [`scenario_input`] (its checks), [`bench`].
 
 pub mod bench;
 pub mod boundary_shapes;
+pub mod candidate_grid;
 pub mod dihedral;
 pub mod distance_grid;
 pub mod dynamics;

@@ -1,18 +1,21 @@
 //! A strain-space boundary: a closed, outward-oriented triangle mesh around the
 //! rest state (the origin), queried for the signed distance of a strain point.
 //!
-//! Signed distance through parry's BVH with pseudo-normals (`TriMeshFlags::ORIENTED`):
-//! the closest point on the surface is found by a BVH descent and the sign from
-//! the angle-weighted pseudo-normal of the closest feature (Bærentzen & Aanæs
-//! 2005), which is robust for points far outside and deep inside.
+//! Signed distance with parry's pseudo-normals (`TriMeshFlags::ORIENTED`): the
+//! closest point on the surface is found among the few triangles a
+//! [`CandidateGrid`] cell lists (a BVH descent outside the grid's box) and the
+//! sign from the angle-weighted pseudo-normal of the closest feature (Bærentzen
+//! & Aanæs 2005), which is robust for points far outside and deep inside. Both
+//! paths give parry's own `TriMesh` answer.
 
+use super::candidate_grid::{CandidateGrid, Cell};
 use super::distance_grid::DistanceGrid;
 use super::units::PER_METRE_PER_PER_MM;
 use super::ShellError;
 use crate::mesh_io::TriangleMesh;
 use nalgebra::{Matrix3, Vector3};
 use parry3d_f64::math::Vector as ParryVector;
-use parry3d_f64::query::PointQueryWithLocation;
+use parry3d_f64::query::{PointProjection, PointQueryWithLocation};
 use parry3d_f64::shape::{TriMesh, TriMeshFlags, TrianglePointLocation};
 use std::collections::HashMap;
 
@@ -25,7 +28,15 @@ pub struct StrainBoundary {
     inner_radius: f64,
     /// Certifies points inside without a search (built after the mesh checks).
     grid: Option<DistanceGrid>,
+    /// Closest-triangle candidates per cell over the bounding box grown by
+    /// [`CANDIDATE_MARGIN`] of its size on every side.
+    candidates: CandidateGrid,
 }
+
+/// How far the candidate grid reaches beyond the mesh's bounding box, as a
+/// fraction of the box's size per side: strain points of the early
+/// (soft-penalty) continuation stages lie up to about this far out.
+pub const CANDIDATE_MARGIN: f64 = 0.25;
 
 /// Signed distance of a strain point to a boundary.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -97,17 +108,22 @@ impl StrainBoundary {
             lo = lo.inf(p);
             hi = hi.sup(p);
         }
-        let vertices = points.iter().map(|p| ParryVector::new(p.x, p.y, p.z)).collect();
+        let vertices = points.iter().map(|&p| to_parry(p)).collect();
         let indices = mesh.triangles.iter().map(|t| t.map(|i| i as u32)).collect();
         let trimesh = TriMesh::with_flags(vertices, indices, TriMeshFlags::ORIENTED)
             .map_err(|e| invalid(format!("cannot build the distance structure: {e:?}")))?;
-        let mut boundary = Self { mesh: trimesh, diagonal: (hi - lo).norm(), inner_radius: 0.0, grid: None };
-        let rest = boundary.signed_distance(&Vector3::zeros()).distance;
+        let margin = (hi - lo) * CANDIDATE_MARGIN;
+        let candidates = CandidateGrid::new(to_parry(lo - margin), to_parry(hi + margin));
+        let mut boundary =
+            Self { mesh: trimesh, diagonal: (hi - lo).norm(), inner_radius: 0.0, grid: None, candidates };
+        let rest = boundary.signed_distance_in(&Vector3::zeros(), ParryVector::ZERO, None).distance;
         if rest >= 0.0 {
             return Err(invalid("the rest state (origin) is not inside the boundary".into()));
         }
         boundary.inner_radius = -rest;
-        boundary.grid = Some(DistanceGrid::new(lo, hi, |p| boundary.signed_distance(p).distance));
+        // Through the BVH: cells for the coarse grid's nodes would never be used.
+        boundary.grid =
+            Some(DistanceGrid::new(lo, hi, |p| boundary.signed_distance_in(p, to_parry(*p), None).distance));
         Ok(boundary)
     }
 
@@ -124,8 +140,9 @@ impl StrainBoundary {
     /// [`Self::signed_distance`] where it is positive; for points inside the
     /// inner ball it returns the upper bound `|p| − r_in` (< 0, zero gradient)
     /// without a search, and likewise for points certified inside by the
-    /// distance grid ([`DistanceGrid::inside_bound`]). Enough for the penalty,
-    /// which only needs `max(d, 0)`.
+    /// distance grid ([`DistanceGrid::inside_bound`]) or by the signed distance
+    /// at the centre of their candidate cell (`d(c) + |p − c| < 0`). Enough for
+    /// the penalty, which only needs `max(d, 0)`.
     pub fn signed_distance_bound(&self, point: &Vector3<f64>) -> SignedDistance {
         let radius = point.norm();
         if radius < self.inner_radius {
@@ -137,14 +154,78 @@ impl StrainBoundary {
         } else if let Some(bound) = self.grid.as_ref().and_then(|g| g.inside_bound(point)) {
             SignedDistance { distance: bound, gradient: Vector3::zeros(), hessian: Matrix3::zeros() }
         } else {
-            self.signed_distance(point)
+            let query = to_parry(*point);
+            let cell = self.candidates.cell(&self.mesh, query);
+            // 1-Lipschitz again: d(p) ≤ d(c) + |p − c| for the cell's centre c.
+            match cell.map(|c| c.centre_signed_distance + (query - c.centre).length()) {
+                Some(bound) if bound < 0.0 => {
+                    SignedDistance { distance: bound, gradient: Vector3::zeros(), hessian: Matrix3::zeros() }
+                }
+                _ => self.signed_distance_in(point, query, cell),
+            }
         }
+    }
+
+    /// The closest surface point of `query`, whether `query` is inside, and the
+    /// closest triangle and its feature: parry's `TriMesh` answer, from the
+    /// candidates of `cell` (the grid cell holding `query`) if given, else by a
+    /// BVH descent.
+    fn project(&self, query: ParryVector, cell: Option<&Cell>) -> (PointProjection, u32, TrianglePointLocation) {
+        let Some(cell) = cell else {
+            let (projection, (triangle, location)) = self.mesh.project_local_point_and_get_location(query, false);
+            return (projection, triangle, location);
+        };
+        // The scan of parry's `find_best` over the cell's list, skipping
+        // triangles whose lower bound exceeds the best distance so far.
+        let from_centre = (query - cell.centre).length();
+        let slack = self.candidates.slack();
+        let mut best: Option<(f64, PointProjection, u32, TrianglePointLocation)> = None;
+        for candidate in &cell.candidates {
+            if let Some((distance, ..)) = best {
+                if candidate.centre_distance - from_centre - slack > distance {
+                    break;
+                }
+                if candidate.plane_distance(query) - slack > distance {
+                    continue;
+                }
+            }
+            let (projection, location) =
+                self.mesh.triangle(candidate.triangle).project_local_point_and_get_location(query, false);
+            let cost = (projection.point - query).length();
+            if best.as_ref().is_none_or(|b| cost < b.0) {
+                best = Some((cost, projection, candidate.triangle, location));
+            }
+        }
+        let Some((_, mut projection, triangle, location)) = best else {
+            unreachable!("every cell lists the triangle closest to its centre")
+        };
+        // The sign as parry's oriented `TriMesh` sets it: behind the closest
+        // feature's pseudo-normal is inside.
+        if let Some(normals) = self.mesh.pseudo_normals_if_oriented() {
+            let pseudo_normal = match location {
+                TrianglePointLocation::OnFace(..) | TrianglePointLocation::OnSolid => {
+                    self.mesh.triangle(triangle).scaled_normal()
+                }
+                TrianglePointLocation::OnEdge(i, _) => normals.edges_pseudo_normal[triangle as usize][i as usize],
+                TrianglePointLocation::OnVertex(i) => {
+                    normals.vertices_pseudo_normal[self.mesh.indices()[triangle as usize][i as usize] as usize]
+                }
+            };
+            projection.is_inside = (query - projection.point).dot(pseudo_normal) <= 0.0;
+        }
+        (projection, triangle, location)
     }
 
     /// Signed distance of `point` to the boundary surface.
     pub fn signed_distance(&self, point: &Vector3<f64>) -> SignedDistance {
-        let query = ParryVector::new(point.x, point.y, point.z);
-        let (projection, (triangle, location)) = self.mesh.project_local_point_and_get_location(query, false);
+        let query = to_parry(*point);
+        self.signed_distance_in(point, query, self.candidates.cell(&self.mesh, query))
+    }
+
+    /// Signed distance of `point` (`query` in parry's type), searched in `cell`
+    /// if given (the candidate grid's cell holding it), else through the BVH.
+    fn signed_distance_in(&self, point: &Vector3<f64>, query: ParryVector, cell: Option<&Cell>) -> SignedDistance {
+        let (projection, triangle, location) = self.project(query, cell);
         let offset = point - to_nalgebra(projection.point);
         let length = offset.norm();
         if length == 0.0 {
@@ -178,9 +259,13 @@ fn to_nalgebra(v: ParryVector) -> Vector3<f64> {
     Vector3::new(v.x, v.y, v.z)
 }
 
+fn to_parry(v: Vector3<f64>) -> ParryVector {
+    ParryVector::new(v.x, v.y, v.z)
+}
+
 #[cfg(test)]
 mod tests {
-    use super::super::boundary_shapes::box_mesh;
+    use super::super::boundary_shapes::{box_mesh, ellipsoid_mesh};
     use super::*;
 
     fn unit_box() -> StrainBoundary {
@@ -242,6 +327,82 @@ mod tests {
                     assert!((column[r] - d.hessian[(r, k)]).abs() < 1e-6, "at {p:?}: ({r},{k})");
                 }
             }
+        }
+    }
+
+    /// parry's own signed distance through the BVH of the whole mesh.
+    fn bvh_signed_distance(b: &StrainBoundary, p: &Vector3<f64>) -> f64 {
+        let (projection, _) = b.mesh.project_local_point_and_get_location(to_parry(*p), false);
+        let length = (p - to_nalgebra(projection.point)).norm();
+        if projection.is_inside {
+            -length
+        } else {
+            length
+        }
+    }
+
+    /// A star-shaped, non-convex boundary: an ellipsoid with radial bumps.
+    fn bumpy() -> StrainBoundary {
+        let mut mesh = ellipsoid_mesh(Vector3::zeros(), Vector3::new(0.2, 0.15, 0.1), 3);
+        for v in &mut mesh.vertices {
+            let (theta, phi) = (v.y.atan2(v.x), (v.z / v.norm()).acos());
+            *v *= 1.0 + 0.3 * (3.0 * theta).sin() * (2.0 * phi).cos();
+        }
+        StrainBoundary::stretch_from_mesh(&mesh).unwrap()
+    }
+
+    #[test]
+    fn candidate_grid_gives_the_bvh_signed_distance() {
+        let ellipsoid = StrainBoundary::stretch_from_mesh(&ellipsoid_mesh(
+            Vector3::new(-0.07, -0.07, 0.0),
+            Vector3::new(0.18, 0.18, 0.1),
+            4,
+        ))
+        .unwrap();
+        for b in [unit_box(), ellipsoid, bumpy()] {
+            let (lo, hi) = b
+                .mesh
+                .vertices()
+                .iter()
+                .fold((Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY)), |(lo, hi), v| {
+                    (lo.inf(&to_nalgebra(*v)), hi.sup(&to_nalgebra(*v)))
+                });
+            let size = hi - lo;
+            // A deterministic scatter: [0, 1)³ from three irrational strides.
+            let unit = |n: usize| {
+                let s = n as f64;
+                Vector3::new((s * 0.618_034).fract(), (s * 0.414_214).fract(), (s * 0.732_051).fract())
+            };
+            let mut points = Vec::new();
+            // Over the box grown by 60 % per side: inside, outside, and beyond the grid.
+            points.extend((0..4000).map(|n| lo - size * 0.6 + unit(n).component_mul(&(size * 2.2))));
+            // Near every vertex and edge midpoint, at 10⁻⁷–10⁻² of the box on either side.
+            for (n, t) in b.mesh.indices().iter().enumerate() {
+                let corners = t.map(|i| to_nalgebra(b.mesh.vertices()[i as usize]));
+                for (k, near) in [corners[0], (corners[0] + corners[1]) / 2.0, (corners[1] + corners[2]) / 2.0]
+                    .into_iter()
+                    .enumerate()
+                {
+                    let scale = 10f64.powi(-2 - ((n + k) % 6) as i32) * size.norm();
+                    points.push(near + (unit(3 * n + k) - Vector3::repeat(0.5)) * scale);
+                }
+            }
+            let mut outside = 0;
+            for p in &points {
+                let fast = b.signed_distance(p);
+                let exact = bvh_signed_distance(&b, p);
+                assert!((fast.distance - exact).abs() <= 1e-12 * size.norm(), "at {p:?}: {} vs {exact}", fast.distance);
+                // The penalty's query: exact outside, a negative upper bound inside.
+                let bound = b.signed_distance_bound(p);
+                if fast.distance > 0.0 {
+                    assert_eq!(bound, fast);
+                } else {
+                    assert!(bound.distance <= 0.0 && bound.distance >= fast.distance, "at {p:?}: {bound:?}");
+                }
+                outside += usize::from(exact > 0.0);
+            }
+            // Both signs are exercised (the grown box is ≈ 9 % mesh box by volume).
+            assert!(outside > points.len() / 2 && outside < points.len() * 19 / 20, "{outside} of {}", points.len());
         }
     }
 
