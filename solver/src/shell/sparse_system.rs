@@ -9,6 +9,10 @@
 //! of higher index, so a 3×3 block lands at offsets found by one binary search
 //! over the node's neighbours. The factorization runs sequentially: the
 //! systems are small enough that thread hand-offs cost more than they gain.
+//! It is always supernodal: faer's automatic choice picks the scalar
+//! simplicial kernel for small systems (the 120 free nodes of the Fig. 9
+//! comparison disk), where the supernodal one (dense 3×3-node blocks) measured
+//! 1.6× faster per iteration.
 
 use super::hessian_sink::HessianSink;
 use super::ordering::nested_dissection;
@@ -19,6 +23,7 @@ use faer::perm::PermRef;
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, CholeskySymbolicParams, SymbolicCholesky, SymmetricOrdering,
 };
+use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 use nalgebra::{Matrix3, Vector3};
@@ -134,7 +139,10 @@ impl SparseSystem {
             structure,
             Side::Lower,
             SymmetricOrdering::Custom(PermRef::new_checked(&forward, &inverse, size)),
-            CholeskySymbolicParams::default(),
+            CholeskySymbolicParams {
+                supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
+                ..Default::default()
+            },
         )
         .map_err(|e| ShellError::Numerical(format!("symbolic Cholesky failed: {e:?}")))?;
         let scratch = symbolic
