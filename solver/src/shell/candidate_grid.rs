@@ -13,13 +13,15 @@
 //!
 //! Lists are built the first time a cell is queried (one BVH query and one BVH
 //! range search), so only the cells the strain points visit cost anything.
+//! Clones of a grid share its cells (they are a cache of a pure function of
+//! the mesh), so cloning a boundary into a model copies a pointer.
 
 use parry3d_f64::math::Vector as ParryVector;
 use parry3d_f64::query::{PointQuery, PointQueryWithLocation};
 use parry3d_f64::shape::TriMesh;
-use std::sync::OnceLock;
+use std::sync::{Arc, OnceLock};
 
-/// Cells per axis (48³ ≈ 110 k cells, built lazily).
+/// Cells per axis (48³ ≈ 110 k cells, 16 bytes each until built).
 pub const CELLS_PER_AXIS: usize = 48;
 
 /// Relative slack of the reach and of the lower bounds, far above round-off of
@@ -65,7 +67,7 @@ pub struct CandidateGrid {
     cell: ParryVector,
     half_diagonal: f64,
     slack: f64,
-    cells: Vec<OnceLock<Cell>>,
+    cells: Arc<[OnceLock<Box<Cell>>]>,
 }
 
 impl CandidateGrid {
@@ -101,7 +103,7 @@ impl CandidateGrid {
         let [i, j, k] = index;
         Some(self.cells[(i * CELLS_PER_AXIS + j) * CELLS_PER_AXIS + k].get_or_init(|| {
             let centre = self.lo + self.cell * ParryVector::new(i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5);
-            self.build(mesh, centre)
+            Box::new(self.build(mesh, centre))
         }))
     }
 
@@ -188,6 +190,17 @@ mod tests {
             }
             assert!((best - exact_distance).abs() < 1e-14, "at {p:?}: {best} vs {exact_distance}");
         }
+    }
+
+    #[test]
+    fn clones_share_built_cells() {
+        let mesh = cube();
+        let grid = CandidateGrid::new(ParryVector::splat(-0.5), ParryVector::splat(1.5));
+        let copy = grid.clone();
+        let p = ParryVector::new(1.01, 0.3, 0.7);
+        let built = grid.cell(&mesh, p).unwrap();
+        assert!(std::ptr::eq(built, copy.cell(&mesh, p).unwrap()));
+        assert!(!std::ptr::eq(built, copy.cell(&mesh, ParryVector::new(0.2, 0.3, 0.7)).unwrap()));
     }
 
     #[test]

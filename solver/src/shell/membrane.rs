@@ -45,6 +45,23 @@ pub fn membrane_strain(x: &[Vector3<f64>; 3], rest: &TriangleRest) -> MembraneSt
     MembraneStrain { strain, jacobian }
 }
 
+/// The projection of a symmetric 2×2 matrix onto the PSD cone, `Σ max(λ, 0) v vᵀ`,
+/// in closed form: with eigenvalues `λ± = (a + c)/2 ± √(((a − c)/2)² + b²)`,
+/// it is S itself when `λ− ≥ 0`, zero when `λ+ ≤ 0`, and otherwise
+/// `λ+ v₊v₊ᵀ = λ+ (S − λ− I)/(λ+ − λ−)` (the spectral projector of a 2×2 matrix).
+pub fn psd_part(s: &Matrix2<f64>) -> Matrix2<f64> {
+    let (mean, half_gap) = (0.5 * (s[(0, 0)] + s[(1, 1)]), 0.5 * (s[(0, 0)] - s[(1, 1)]));
+    let radius = half_gap.hypot(s[(0, 1)]);
+    let (upper, lower) = (mean + radius, mean - radius);
+    if lower >= 0.0 {
+        *s
+    } else if upper <= 0.0 {
+        Matrix2::zeros()
+    } else {
+        (s - Matrix2::identity() * lower) * (upper / (upper - lower))
+    }
+}
+
 /// Nodal gradient and PSD Hessian of `Ā·ψ(E(x))` given `∇ψ` and a PSD `∇²ψ` at
 /// the triangle's strain point.
 ///
@@ -63,13 +80,7 @@ pub fn membrane_gradient_hessian(
     let mut hessian = j.transpose() * density_hessian * j * rest.area;
     let stress =
         Matrix2::new(density_gradient.x, 0.5 * density_gradient.z, 0.5 * density_gradient.z, density_gradient.y);
-    let eigen = stress.symmetric_eigen();
-    let mut clamped = Matrix2::zeros();
-    for (value, vector) in eigen.eigenvalues.iter().zip(eigen.eigenvectors.column_iter()) {
-        if *value > 0.0 {
-            clamped += vector * vector.transpose() * *value;
-        }
-    }
+    let clamped = psd_part(&stress);
     for u in 0..3 {
         for v in 0..3 {
             let coupling = rest.area * rest.shape_gradients[u].dot(&(clamped * rest.shape_gradients[v]));
@@ -119,6 +130,37 @@ mod tests {
         });
         let e = membrane_strain(&stretched, &rest).strain;
         assert!((e - Vector3::new(0.5 * (2.25 - 1.0), 0.0, 0.0)).norm() < 1e-14);
+    }
+
+    #[test]
+    fn psd_part_matches_the_eigen_decomposition() {
+        let reference = |m: &Matrix2<f64>| {
+            let eigen = m.symmetric_eigen();
+            let mut clamped = Matrix2::zeros();
+            for (value, vector) in eigen.eigenvalues.iter().zip(eigen.eigenvectors.column_iter()) {
+                clamped += vector * vector.transpose() * value.max(0.0);
+            }
+            clamped
+        };
+        let mut signs = [0; 3];
+        for n in 0..2000 {
+            let s = n as f64;
+            let m = Matrix2::new(
+                (s * 0.618_034).fract() * 2.0 - 1.0,
+                (s * 0.414_214).fract() - 0.5,
+                (s * 0.414_214).fract() - 0.5,
+                (s * 0.732_051).fract() * 2.0 - 1.0,
+            ) * 10f64.powi((n % 7) as i32 - 3);
+            let eigenvalues = m.symmetric_eigenvalues();
+            signs[usize::from(eigenvalues.min() > 0.0) + usize::from(eigenvalues.max() > 0.0)] += 1;
+            let got = psd_part(&m);
+            assert!((got - reference(&m)).norm() <= 1e-14 * m.norm(), "{m}: {got} vs {}", reference(&m));
+            assert_eq!(got, got.transpose());
+        }
+        // Definite, indefinite and negative matrices all occur.
+        assert!(signs.iter().all(|&count| count > 200), "{signs:?}");
+        assert_eq!(psd_part(&Matrix2::zeros()), Matrix2::zeros());
+        assert_eq!(psd_part(&Matrix2::identity()), Matrix2::identity());
     }
 
     #[test]
