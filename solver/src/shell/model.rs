@@ -276,10 +276,19 @@ impl ShellModel {
                 gradient[node] += g_local.fixed_rows::<3>(3 * s);
             }
             if let Some(sink) = hessian.as_deref_mut() {
-                let local = jacobian.transpose() * h_theta * jacobian;
-                for (a, &na) in stencil.nodes[..stencil.len].iter().enumerate() {
-                    for (b, &nb) in stencil.nodes[..stencil.len].iter().enumerate() {
-                        sink.add_block(na, nb, &local.fixed_view::<3, 3>(3 * a, 3 * b).into_owned());
+                // Block (a, b) of Jθᵀ H Jθ is J_aᵀ (H J_b) with J_a the 3×3 columns
+                // of node a; each pair a > b is computed once and delivered with
+                // its transpose.
+                let nodes = &stencil.nodes[..stencil.len];
+                let column = |a: usize| jacobian.fixed_view::<3, 3>(0, 3 * a).into_owned();
+                for (b, &nb) in nodes.iter().enumerate() {
+                    let weighted = h_theta * column(b);
+                    for (a, &na) in nodes.iter().enumerate().skip(b) {
+                        let block = column(a).transpose() * weighted;
+                        sink.add_block(na, nb, &block);
+                        if a != b {
+                            sink.add_block(nb, na, &block.transpose());
+                        }
                     }
                 }
             }
