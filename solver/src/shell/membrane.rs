@@ -51,7 +51,8 @@ pub fn membrane_strain(x: &[Vector3<f64>; 3], rest: &TriangleRest) -> MembraneSt
 /// `λ+ v₊v₊ᵀ = λ+ (S − λ− I)/(λ+ − λ−)` (the spectral projector of a 2×2 matrix).
 pub fn psd_part(s: &Matrix2<f64>) -> Matrix2<f64> {
     let (mean, half_gap) = (0.5 * (s[(0, 0)] + s[(1, 1)]), 0.5 * (s[(0, 0)] - s[(1, 1)]));
-    let radius = half_gap.hypot(s[(0, 1)]);
+    // √ of the sum of squares (libm's overflow-safe `hypot` is 3× slower; stresses are far from overflow).
+    let radius = (half_gap * half_gap + s[(0, 1)] * s[(0, 1)]).sqrt();
     let (upper, lower) = (mean + radius, mean - radius);
     if lower >= 0.0 {
         *s

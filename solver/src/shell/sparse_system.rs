@@ -273,6 +273,7 @@ mod tests {
     use super::super::model::{ShellMaterial, ShellModel};
     use super::super::sheet::SheetMesh;
     use super::*;
+    use faer::sparse::linalg::cholesky::SymbolicCholeskyRaw;
     use nalgebra::{DMatrix, DVector};
 
     #[test]
@@ -355,6 +356,19 @@ mod tests {
         )
         .unwrap();
         assert!(system.factor_nonzeros() < amd.len_val(), "{} vs {}", system.factor_nonzeros(), amd.len_val());
+    }
+
+    #[test]
+    fn small_systems_get_the_supernodal_factorization_too() {
+        // faer's automatic threshold would pick the simplicial kernel here.
+        let (rest, clamped, sets) = sheet_pattern(6);
+        let system = SparseSystem::new(&rest, &clamped, &sets).unwrap();
+        let structure =
+            SymbolicSparseColMatRef::new_checked(system.size, system.size, &system.col_ptr, None, &system.row_idx);
+        let automatic =
+            factorize_symbolic_cholesky(structure, Side::Lower, SymmetricOrdering::Amd, Default::default()).unwrap();
+        assert!(matches!(automatic.raw(), SymbolicCholeskyRaw::Simplicial(_)));
+        assert!(matches!(system.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_)));
     }
 
     #[test]
