@@ -151,7 +151,7 @@ mod tests {
                 (s * 0.414_214).fract() - 0.5,
                 (s * 0.414_214).fract() - 0.5,
                 (s * 0.732_051).fract() * 2.0 - 1.0,
-            ) * 10f64.powi((n % 7) as i32 - 3);
+            ) * 10f64.powi(n % 7 - 3);
             let eigenvalues = m.symmetric_eigenvalues();
             signs[usize::from(eigenvalues.min() > 0.0) + usize::from(eigenvalues.max() > 0.0)] += 1;
             let got = psd_part(&m);
