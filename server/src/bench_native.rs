@@ -20,6 +20,16 @@ fn median(mut values: Vec<f64>) -> f64 {
     values[values.len() / 2]
 }
 
+/// "median … s over N runs (min …, max …)" with `digits` decimals.
+fn spread(seconds: &[f64], digits: usize) -> String {
+    let (min, max) = seconds.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), &s| (lo.min(s), hi.max(s)));
+    format!(
+        "median {:.digits$} s over {} runs (min {min:.digits$}, max {max:.digits$})",
+        median(seconds.to_vec()),
+        seconds.len()
+    )
+}
+
 /// Runs the native benchmarks on `material_path` (the square 4-in-1 by default).
 pub fn run(material_path: &Path, repeats: usize) -> Result<(), String> {
     let material = load_material(material_path)?;
@@ -68,12 +78,9 @@ pub fn run(material_path: &Path, repeats: usize) -> Result<(), String> {
         strain = r.lambda_p - 1.0;
     }
     println!(
-        "uniaxial stretch probe θ = 0 of {}: median {:.3} s over {} runs (min {:.3}, max {:.3}), {} Newton iterations, limit strain {:+.5}",
+        "uniaxial stretch probe θ = 0 of {}: {}, {} Newton iterations, limit strain {:+.5}",
         material.name,
-        median(seconds.clone()),
-        repeats,
-        seconds.iter().cloned().fold(f64::INFINITY, f64::min),
-        seconds.iter().cloned().fold(0.0, f64::max),
+        spread(&seconds, 3),
         iterations,
         strain
     );
@@ -97,12 +104,9 @@ pub fn run(material_path: &Path, repeats: usize) -> Result<(), String> {
     }
     let bent = last.ok_or("bench native needs at least one repeat")?;
     println!(
-        "uniaxial bending probe θ = 0 of {}: median {:.2} s over {} runs (min {:.2}, max {:.2}), {} Newton iterations (last run), median {:.1} ms per iteration, limit κp {:.4}/mm",
+        "uniaxial bending probe θ = 0 of {}: {}, {} Newton iterations (last run), median {:.1} ms per iteration, limit κp {:.4}/mm",
         material.name,
-        median(seconds.clone()),
-        repeats,
-        seconds.iter().cloned().fold(f64::INFINITY, f64::min),
-        seconds.iter().cloned().fold(0.0, f64::max),
+        spread(&seconds, 2),
         bent.stats.newton_iterations,
         median(per_iteration) * 1e3,
         bent.kappa_p

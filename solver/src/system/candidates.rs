@@ -174,12 +174,25 @@ impl<'a> CopyView<'a> {
         self.leaf_box(&self.shape.faces[f], 0.0)
     }
 
+    /// A tree of this copy with its internal boxes mapped and its leaves' exact boxes.
     fn placed<'s>(
         &'s self,
         tree: &'s Bvh,
         leaf_box: fn(&CopyView<'_>, usize) -> Aabb,
     ) -> PlacedBvh<'s, impl Fn(&Aabb) -> Aabb + 's, impl Fn(usize) -> Aabb + 's> {
         PlacedBvh { tree, node_box: |rest: &Aabb| self.node_box(rest), leaf_box: move |i: usize| leaf_box(self, i) }
+    }
+
+    fn vertices(&self) -> PlacedBvh<'_, impl Fn(&Aabb) -> Aabb + '_, impl Fn(usize) -> Aabb + '_> {
+        self.placed(&self.trees.vertices, |view, v| view.vertex_box(v))
+    }
+
+    fn edges(&self) -> PlacedBvh<'_, impl Fn(&Aabb) -> Aabb + '_, impl Fn(usize) -> Aabb + '_> {
+        self.placed(&self.trees.edges, |view, e| view.edge_box(e))
+    }
+
+    fn faces(&self) -> PlacedBvh<'_, impl Fn(&Aabb) -> Aabb + '_, impl Fn(usize) -> Aabb + '_> {
+        self.placed(&self.trees.faces, |view, f| view.face_box(f))
     }
 }
 
@@ -194,25 +207,14 @@ pub fn gather_candidates(
     let views: Vec<CopyView> = (0..system.copies.len()).map(|c| CopyView::new(system, c, start, end)).collect();
     let mut candidates = Vec::new();
     for &(a, b) in &system.copy_pairs {
-        let (view_a, view_b) = (&views[a], &views[b]);
-        for_each_overlapping_pair(
-            &view_a.placed(&view_a.trees.edges, |view, e| view.edge_box(e)),
-            &view_b.placed(&view_b.trees.edges, |view, e| view.edge_box(e)),
-            margin,
-            |edge_a, edge_b| {
-                candidates.push(Candidate::EdgeEdge { copy_a: a, edge_a, copy_b: b, edge_b });
-            },
-        );
+        for_each_overlapping_pair(&views[a].edges(), &views[b].edges(), margin, |edge_a, edge_b| {
+            candidates.push(Candidate::EdgeEdge { copy_a: a, edge_a, copy_b: b, edge_b });
+        });
         for (point_copy, triangle_copy) in [(a, b), (b, a)] {
             let (points, triangles) = (&views[point_copy], &views[triangle_copy]);
-            for_each_overlapping_pair(
-                &points.placed(&points.trees.vertices, |view, v| view.vertex_box(v)),
-                &triangles.placed(&triangles.trees.faces, |view, f| view.face_box(f)),
-                margin,
-                |vertex, face| {
-                    candidates.push(Candidate::PointTriangle { point_copy, vertex, triangle_copy, face });
-                },
-            );
+            for_each_overlapping_pair(&points.vertices(), &triangles.faces(), margin, |vertex, face| {
+                candidates.push(Candidate::PointTriangle { point_copy, vertex, triangle_copy, face });
+            });
         }
     }
     candidates
