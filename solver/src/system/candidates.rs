@@ -7,7 +7,7 @@ use crate::geometry::ElementShape;
 use nalgebra::{DVector, Vector3};
 
 /// A primitive pair: point–triangle (the point from `copies.0`) or edge–edge.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Candidate {
     PointTriangle { point_copy: usize, vertex: usize, triangle_copy: usize, face: usize },
     EdgeEdge { copy_a: usize, edge_a: usize, copy_b: usize, edge_b: usize },

@@ -7,12 +7,20 @@ use crate::contact::ccd::{edge_edge_ccd, point_triangle_ccd};
 use crate::contact::pair_potential::{pair_distance_squared, pair_potential, PairKind};
 use nalgebra::{DMatrix, DVector, Vector3};
 
-/// Longest vertex travel a CCD sweep covers, as a fraction of the smallest body's size
-/// (its largest vertex distance from its centre of mass). A longer step is certified only
-/// up to that travel: the swept boxes of a step that moves mesh tubes by millimetres
-/// overlap nearly everything (44 million candidate pairs in one sweep of an elliptical
-/// threefold dome probe; 0.14 million with the travel held to 1 mm, a quarter of its ring).
+/// Longest vertex travel one broad-phase sweep covers, as a fraction of the smallest body's
+/// size (its largest vertex distance from its centre of mass); a longer step is swept piece
+/// by piece. The swept boxes of a step that moves mesh tubes by millimetres overlap nearly
+/// everything: 44 million candidate pairs in one sweep of an elliptical threefold dome
+/// probe, 0.14 million with the travel held to 1 mm, a quarter of its ring. The CCD itself
+/// still runs over the whole step: certifying only the first piece made steps short, and
+/// CCD per piece (which keeps a tenth of the gap at the piece's start, not the step's) let
+/// bodies closer; either way the square 4-in-1's compression probe at 45° then stopped in
+/// a jam at −0.39 instead of −0.68.
 pub const SWEEP_PER_BODY_SIZE: f64 = 0.25;
+
+/// Most pieces a step is swept in (a step longer than this many sweeps is swept in
+/// longer pieces).
+const MAX_SWEEP_PIECES: f64 = 64.0;
 
 impl ContactSystem {
     fn pair_kind(&self, candidate: &Candidate) -> PairKind {
@@ -72,33 +80,46 @@ impl ContactSystem {
     }
 
     /// Largest step fraction `α ≤ 1` along `dq` that CCD certifies keeps every pair above its
-    /// minimum distance, times the safety fraction. Only the part of the step along which no
-    /// vertex travels more than [`SWEEP_PER_BODY_SIZE`] of the smallest body's size is swept.
+    /// minimum distance, times the safety fraction. Candidates are gathered piece by piece
+    /// along the step (no vertex travels more than [`SWEEP_PER_BODY_SIZE`] of the smallest
+    /// body's size within a piece), each pair's CCD runs over the whole step, and pieces
+    /// after the earliest impact found are not gathered: their pairs cannot meet before it.
     pub fn max_step(&self, q: &DVector<f64>, dq: &DVector<f64>) -> f64 {
         let smallest_body =
             self.bodies.iter().map(|b| b.primitive_trees.largest_offset()).fold(f64::INFINITY, f64::min);
-        let sweep = SWEEP_PER_BODY_SIZE * smallest_body;
         let travel = self.largest_step_travel(q, dq);
-        let horizon = if travel > sweep { sweep / travel } else { 1.0 };
-        let start = self.all_copy_vertices(q);
-        let q_end = q + horizon * dq;
-        let end = self.all_copy_vertices(&q_end);
+        let pieces = (travel / (SWEEP_PER_BODY_SIZE * smallest_body)).ceil().clamp(1.0, MAX_SWEEP_PIECES) as usize;
+        let (start, end) = (self.all_copy_vertices(q), self.all_copy_vertices(&(q + dq)));
+        let mut seen = std::collections::HashSet::new();
         let mut t = 1.0_f64;
-        let (from, to) = (Configuration { q, positions: &start }, Configuration { q: &q_end, positions: &end });
-        for candidate in self.candidates(from, Some(to), 0.0) {
-            let x0 = Self::pair_positions(&candidate, self, &start);
-            let x1 = Self::pair_positions(&candidate, self, &end);
-            let d_min = candidate.min_distance(self);
-            let toi = match candidate {
-                Candidate::PointTriangle { .. } => point_triangle_ccd(&x0, &x1, d_min, t),
-                Candidate::EdgeEdge { .. } => edge_edge_ccd(&x0, &x1, d_min, t),
-            };
-            t = t.min(toi);
+        let mut piece_start = (q.clone(), start.clone());
+        for piece in 1..=pieces {
+            let reach = piece as f64 / pieces as f64;
+            let q_end = q + reach * dq;
+            let piece_end = if piece == pieces { end.clone() } else { self.all_copy_vertices(&q_end) };
+            let from = Configuration { q: &piece_start.0, positions: &piece_start.1 };
+            for candidate in self.candidates(from, Some(Configuration { q: &q_end, positions: &piece_end }), 0.0) {
+                if !seen.insert(candidate) {
+                    continue;
+                }
+                let x0 = Self::pair_positions(&candidate, self, &start);
+                let x1 = Self::pair_positions(&candidate, self, &end);
+                let d_min = candidate.min_distance(self);
+                let toi = match candidate {
+                    Candidate::PointTriangle { .. } => point_triangle_ccd(&x0, &x1, d_min, t),
+                    Candidate::EdgeEdge { .. } => edge_edge_ccd(&x0, &x1, d_min, t),
+                };
+                t = t.min(toi);
+            }
+            if t <= reach {
+                break;
+            }
+            piece_start = (q_end, piece_end);
         }
         if t >= 1.0 {
-            horizon
+            1.0
         } else {
-            self.params.ccd_fraction * t * horizon
+            self.params.ccd_fraction * t
         }
     }
 
@@ -154,25 +175,50 @@ mod tests {
         dq
     }
 
+    /// The step bound of one sweep over the whole step: every pair whose swept boxes meet.
+    fn one_sweep_max_step(system: &ContactSystem, q: &DVector<f64>, dq: &DVector<f64>) -> f64 {
+        let q_end = q + dq;
+        let (start, end) = (system.all_copy_vertices(q), system.all_copy_vertices(&q_end));
+        let (from, to) = (Configuration { q, positions: &start }, Configuration { q: &q_end, positions: &end });
+        let mut t = 1.0_f64;
+        for candidate in crate::system::candidates::gather_candidates(system, from, Some(to), 0.0) {
+            let (x0, x1) = (
+                ContactSystem::pair_positions(&candidate, system, &start),
+                ContactSystem::pair_positions(&candidate, system, &end),
+            );
+            let d_min = candidate.min_distance(system);
+            t = t.min(match candidate {
+                Candidate::PointTriangle { .. } => point_triangle_ccd(&x0, &x1, d_min, t),
+                Candidate::EdgeEdge { .. } => edge_edge_ccd(&x0, &x1, d_min, t),
+            });
+        }
+        if t >= 1.0 {
+            1.0
+        } else {
+            system.params.ccd_fraction * t
+        }
+    }
+
     #[test]
-    fn a_long_step_is_certified_up_to_the_sweep_and_never_through_the_other_ring() {
+    fn long_steps_swept_in_pieces_are_bounded_as_by_one_sweep_and_never_pass_through() {
         let system = two_rings();
         let sweep = SWEEP_PER_BODY_SIZE * system.bodies[0].primitive_trees.largest_offset();
         assert!((sweep - 0.25 * 2.5).abs() < 1e-9, "a thick polyline's vertices lie on its centre circle, R = 2.5");
         let mut q = system.rest_dofs();
-        // Short and free: the whole step. Long and free (away): only the swept part.
-        assert_eq!(system.max_step(&q, &moving_second(&system, Vector3::new(0.5 * sweep, 0.0, 0.0))), 1.0);
-        let away = system.max_step(&q, &moving_second(&system, Vector3::new(40.0, 0.0, 0.0)));
-        assert!((away - sweep / 40.0).abs() < 1e-12, "{away}");
-        // Towards and through the first ring (30 mm): advance by certified steps, each
-        // one free of intersections by the exact test, until contact stops the ring
-        // (CCD keeps a tenth of the gap, so the steps then shrink geometrically).
+        // Free steps, short and long (64 sweeps of 0.625 mm cover 40 mm): the whole step.
+        for length in [0.5 * sweep, 40.0] {
+            assert_eq!(system.max_step(&q, &moving_second(&system, Vector3::new(length, 0.0, 0.0))), 1.0);
+        }
+        // Towards and through the first ring (30 mm): the same bound as one sweep over the
+        // whole step; advancing by it never intersects (exact test) and stops at contact (CCD
+        // keeps a tenth of the gap, so the steps then shrink geometrically).
         let through = Vector3::new(-30.0, 0.0, 0.0);
         let mut travelled = 0.0;
         for _ in 0..200 {
             let dq = moving_second(&system, through * (1.0 - travelled / 30.0));
             let alpha = system.max_step(&q, &dq);
-            assert!(alpha > 0.0 && alpha * dq.norm() <= sweep + 1e-9, "step {alpha} beyond the sweep");
+            assert_eq!(alpha, one_sweep_max_step(&system, &q, &dq), "after {travelled} mm");
+            assert!(alpha > 0.0 && alpha < 1.0);
             if alpha * dq.norm() < 1e-6 {
                 break;
             }
