@@ -14,7 +14,7 @@
 //! Reading order: [`sheet`] and [`topology`] (the mesh), [`rest_state`],
 //! [`membrane`], [`dihedral`], [`shape_operator`] (kinematics), [`regularizer`],
 //! [`strain_boundary`] (with [`distance_grid`] and [`candidate_grid`]), [`penalty`] (energies), [`model`] (their sum),
-//! [`loads`], [`objective`], [`sparse_system`], [`newton`], [`pre_sag`], [`penalty_predictor`], [`statics`], [`dynamics`]
+//! [`loads`], [`objective`], [`sparse_system`], [`newton`], [`pre_sag`], [`dynamics`]
 //! (solvers), [`metrics`], [`scenario`] (a run described as data), [`scenario_input`] (its checks), [`bench`].
 
 pub mod bench;
@@ -32,7 +32,6 @@ pub mod newton;
 pub mod objective;
 pub mod ordering;
 pub mod penalty;
-pub mod penalty_predictor;
 pub mod pre_sag;
 pub mod regularizer;
 pub mod rest_state;

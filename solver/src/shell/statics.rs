@@ -6,15 +6,11 @@
 //! sits just outside its boundary, where Newton on `k d³` converges fast.
 //! The first stage starts from the pre-sag of `x` ([`super::pre_sag`]): a flat
 //! sheet has no out-of-plane membrane stiffness to carry a transverse load.
-//! Every later stage starts from the previous equilibrium moved along the
-//! path's tangent in k ([`super::penalty_predictor`]) when that lowers its
-//! objective.
 
 use super::loads::Loads;
 use super::model::ShellModel;
 use super::newton::{minimize, NewtonReport, NewtonSettings};
 use super::objective::Objective;
-use super::penalty_predictor::predict_stage_start;
 use super::pre_sag::pre_sag;
 use super::sparse_system::SparseSystem;
 use super::ShellError;
@@ -25,7 +21,7 @@ pub const CONTINUATION_DECADES: i32 = 6;
 
 /// Solves for static equilibrium from `x` (pre-sagged under the first stage's
 /// penalty before Newton starts); the reported iterations sum all stages'
-/// factorizations, the pre-sag's and the predictors' included.
+/// factorizations, the pre-sag's included.
 /// Leaves `model` at its full penalty stiffness.
 pub fn solve_static(
     model: &mut ShellModel,
@@ -36,12 +32,7 @@ pub fn solve_static(
     let mut system = SparseSystem::new(&model.sheet.nodes, &loads.clamped, &model.coupled_node_sets())?;
     let mut total = NewtonReport { iterations: 0, converged: false, energy: 0.0 };
     for decade in (0..=CONTINUATION_DECADES).rev() {
-        let scale = 10f64.powi(-decade);
-        if decade < CONTINUATION_DECADES {
-            let previous = 10f64.powi(-decade - 1);
-            total.iterations += predict_stage_start(model, loads, x, &mut system, previous, scale)?.factorizations;
-        }
-        model.set_penalty_scale(scale);
+        model.set_penalty_scale(10f64.powi(-decade));
         let stage = if decade == 0 {
             *settings
         } else {
