@@ -88,7 +88,8 @@ impl ContactSystem {
         let smallest_body =
             self.bodies.iter().map(|b| b.primitive_trees.largest_offset()).fold(f64::INFINITY, f64::min);
         let travel = self.largest_step_travel(q, dq);
-        let pieces = (travel / (SWEEP_PER_BODY_SIZE * smallest_body)).ceil().clamp(1.0, MAX_SWEEP_PIECES) as usize;
+        // At least one piece, also when the ratio is not a number (a still step, a pointlike body).
+        let pieces = ((travel / (SWEEP_PER_BODY_SIZE * smallest_body)).ceil().min(MAX_SWEEP_PIECES) as usize).max(1);
         let (start, end) = (self.all_copy_vertices(q), self.all_copy_vertices(&(q + dq)));
         let mut seen = std::collections::HashSet::new();
         let mut t = 1.0_f64;
