@@ -7,9 +7,9 @@ use crate::contact::ccd::{edge_edge_ccd, point_triangle_ccd};
 use crate::contact::pair_potential::{pair_distance_squared, pair_potential, PairKind};
 use nalgebra::{DMatrix, DVector, Vector3};
 
-/// Longest vertex travel one broad-phase sweep covers, as a fraction of the smallest body's
-/// size (its largest vertex distance from its centre of mass); a longer step is swept piece
-/// by piece. The swept boxes of a step that moves mesh tubes by millimetres overlap nearly
+/// Vertex travel the first broad-phase sweep of a step covers, as a fraction of the smallest
+/// body's size (its largest vertex distance from its centre of mass); a longer step is swept
+/// in pieces of doubling length. The swept boxes of a step that moves mesh tubes by millimetres overlap nearly
 /// everything: 44 million candidate pairs in one sweep of an elliptical threefold dome
 /// probe, 0.14 million with the travel held to 1 mm, a quarter of its ring. The CCD itself
 /// still runs over the whole step: certifying only the first piece made steps short, and
@@ -17,10 +17,6 @@ use nalgebra::{DMatrix, DVector, Vector3};
 /// bodies closer; either way the square 4-in-1's compression probe at 45° then stopped in
 /// a jam at −0.39 instead of −0.68.
 pub const SWEEP_PER_BODY_SIZE: f64 = 0.25;
-
-/// Most pieces a step is swept in (a step longer than this many sweeps is swept in
-/// longer pieces).
-const MAX_SWEEP_PIECES: f64 = 64.0;
 
 impl ContactSystem {
     fn pair_kind(&self, candidate: &Candidate) -> PairKind {
@@ -81,23 +77,26 @@ impl ContactSystem {
 
     /// Largest step fraction `α ≤ 1` along `dq` that CCD certifies keeps every pair above its
     /// minimum distance, times the safety fraction. Candidates are gathered piece by piece
-    /// along the step (no vertex travels more than [`SWEEP_PER_BODY_SIZE`] of the smallest
-    /// body's size within a piece), each pair's CCD runs over the whole step, and pieces
-    /// after the earliest impact found are not gathered: their pairs cannot meet before it.
+    /// along the step (the first piece as long as [`SWEEP_PER_BODY_SIZE`] of the smallest
+    /// body's size allows, each next one twice as long), each pair's CCD runs over the whole
+    /// step, and pieces after the earliest impact found are not gathered: their pairs cannot
+    /// meet before it.
     pub fn max_step(&self, q: &DVector<f64>, dq: &DVector<f64>) -> f64 {
         let smallest_body =
             self.bodies.iter().map(|b| b.primitive_trees.largest_offset()).fold(f64::INFINITY, f64::min);
-        let travel = self.largest_step_travel(q, dq);
-        // At least one piece, also when the ratio is not a number (a still step, a pointlike body).
-        let pieces = ((travel / (SWEEP_PER_BODY_SIZE * smallest_body)).ceil().min(MAX_SWEEP_PIECES) as usize).max(1);
+        // The first piece's share of the step; each later piece is twice as long as the one
+        // before (impacts come early in most steps, and a free step then takes few sweeps).
+        let first_piece = (SWEEP_PER_BODY_SIZE * smallest_body / self.largest_step_travel(q, dq)).min(1.0);
+        let first_piece = if first_piece > 0.0 { first_piece } else { 1.0 };
         let (start, end) = (self.all_copy_vertices(q), self.all_copy_vertices(&(q + dq)));
         let mut seen = std::collections::HashSet::new();
         let mut t = 1.0_f64;
+        let (mut reached, mut length) = (0.0, first_piece);
         let mut piece_start = (q.clone(), start.clone());
-        for piece in 1..=pieces {
-            let reach = piece as f64 / pieces as f64;
+        while reached < 1.0 {
+            let reach = if reached + length >= 1.0 - 1e-12 { 1.0 } else { reached + length };
             let q_end = q + reach * dq;
-            let piece_end = if piece == pieces { end.clone() } else { self.all_copy_vertices(&q_end) };
+            let piece_end = if reach == 1.0 { end.clone() } else { self.all_copy_vertices(&q_end) };
             let from = Configuration { q: &piece_start.0, positions: &piece_start.1 };
             for candidate in self.candidates(from, Some(Configuration { q: &q_end, positions: &piece_end }), 0.0) {
                 if !seen.insert(candidate) {
@@ -115,6 +114,7 @@ impl ContactSystem {
             if t <= reach {
                 break;
             }
+            (reached, length) = (reach, 2.0 * length);
             piece_start = (q_end, piece_end);
         }
         if t >= 1.0 {
@@ -206,7 +206,7 @@ mod tests {
         let sweep = SWEEP_PER_BODY_SIZE * system.bodies[0].primitive_trees.largest_offset();
         assert!((sweep - 0.25 * 2.5).abs() < 1e-9, "a thick polyline's vertices lie on its centre circle, R = 2.5");
         let mut q = system.rest_dofs();
-        // Free steps, short and long (64 sweeps of 0.625 mm cover 40 mm): the whole step.
+        // Free steps, short and long (sweeps of 0.625, 1.25, 2.5, … mm cover 40 mm): the whole step.
         for length in [0.5 * sweep, 40.0] {
             assert_eq!(system.max_step(&q, &moving_second(&system, Vector3::new(length, 0.0, 0.0))), 1.0);
         }
