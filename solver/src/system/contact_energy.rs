@@ -6,6 +6,7 @@ use super::{Configuration, ContactSystem, VertexJacobian};
 use crate::contact::ccd::{edge_edge_ccd, point_triangle_ccd};
 use crate::contact::pair_potential::{pair_distance_squared, pair_potential, PairKind};
 use nalgebra::{DMatrix, DVector, Vector3};
+use std::borrow::Cow;
 
 /// Vertex travel the first broad-phase sweep of a step covers, as a fraction of the smallest
 /// body's size (its largest vertex distance from its centre of mass); a longer step is swept
@@ -92,12 +93,15 @@ impl ContactSystem {
         let mut seen = std::collections::HashSet::new();
         let mut t = 1.0_f64;
         let (mut reached, mut length) = (0.0, first_piece);
-        let mut piece_start = (q.clone(), start.clone());
+        // The pieces' ends: borrowed at the step's two ends, computed in between.
+        let (mut from_q, mut from_positions): (Cow<DVector<f64>>, Cow<[_]>) =
+            (Cow::Borrowed(q), Cow::Borrowed(&start[..]));
         while reached < 1.0 {
             let reach = if reached + length >= 1.0 - 1e-12 { 1.0 } else { reached + length };
             let q_end = q + reach * dq;
-            let piece_end = if reach == 1.0 { end.clone() } else { self.all_copy_vertices(&q_end) };
-            let from = Configuration { q: &piece_start.0, positions: &piece_start.1 };
+            let piece_end =
+                if reach == 1.0 { Cow::Borrowed(&end[..]) } else { Cow::Owned(self.all_copy_vertices(&q_end)) };
+            let from = Configuration { q: &from_q, positions: &from_positions };
             for candidate in self.candidates(from, Some(Configuration { q: &q_end, positions: &piece_end }), 0.0) {
                 if !seen.insert(candidate) {
                     continue;
@@ -115,7 +119,7 @@ impl ContactSystem {
                 break;
             }
             (reached, length) = (reach, 2.0 * length);
-            piece_start = (q_end, piece_end);
+            (from_q, from_positions) = (Cow::Owned(q_end), piece_end);
         }
         if t >= 1.0 {
             1.0
