@@ -12,7 +12,7 @@ use super::distance::{
     point_triangle_distance, point_triangle_distance_gradient, point_triangle_distance_hessian,
     point_triangle_distance_type, EdgeEdgeDistanceType, PointTriangleDistanceType,
 };
-use super::mollifier::edge_edge_mollifier_derivatives;
+use super::mollifier::{edge_edge_mollifier, edge_edge_mollifier_derivatives};
 use super::psd::project_pair_hessian_to_psd;
 use nalgebra::{SMatrix, SVector, Vector3};
 
@@ -108,6 +108,38 @@ pub fn pair_distance_squared(kind: &PairKind, x: &[Vector3<f64>; 4]) -> f64 {
     PairDistanceType::of(kind, x).distance(x)
 }
 
+/// The pair's closest-feature type and its offset squared distance s = d² − d_min²
+/// against ŝ = (d_min + d̂)² − d_min², or `None` when the pair is inactive (s ≥ ŝ).
+fn barrier_argument(
+    kind: &PairKind,
+    x: &[Vector3<f64>; 4],
+    d_min: f64,
+    d_hat: f64,
+) -> Option<(PairDistanceType, f64, f64)> {
+    let d_min_squared = d_min * d_min;
+    let s_hat = (d_min + d_hat) * (d_min + d_hat) - d_min_squared;
+    let ty = PairDistanceType::of(kind, x);
+    let s = ty.distance(x) - d_min_squared;
+    (s < s_hat).then_some((ty, s, s_hat))
+}
+
+/// The energy of [`pair_potential`] alone, for line searches: `None` when the pair is
+/// inactive, +∞ at or inside its minimum distance. Equal to `pair_potential`'s energy bit
+/// for bit, without the distance derivatives and the Hessian's projection.
+pub fn pair_energy(kind: &PairKind, x: &[Vector3<f64>; 4], d_min: f64, d_hat: f64, kappa: f64) -> Option<f64> {
+    let (_, s, s_hat) = barrier_argument(kind, x, d_min, d_hat)?;
+    if s <= 0.0 {
+        return Some(f64::INFINITY);
+    }
+    let mut energy = barrier(s, s_hat);
+    if let PairKind::EdgeEdge { mollifier_eps } = *kind {
+        // m = 1 outside the mollifier's reach, where multiplying changes nothing.
+        let [a0, a1, b0, b1] = x;
+        energy *= edge_edge_mollifier(a0, a1, b0, b1, mollifier_eps);
+    }
+    Some(energy * kappa)
+}
+
 /// The barrier potential E = κ · m(x) · b(d² − d_min², (d_min + d̂)² − d_min²) of
 /// one pair, `x = [p, t0, t1, t2]` or `[ea0, ea1, eb0, eb1]` in world space (mm).
 ///
@@ -126,13 +158,7 @@ pub fn pair_potential(
     kappa: f64,
     project_hessian_to_psd: bool,
 ) -> Option<PairEvaluation> {
-    let d_min_squared = d_min * d_min;
-    let s_hat = (d_min + d_hat) * (d_min + d_hat) - d_min_squared;
-    let ty = PairDistanceType::of(kind, x);
-    let s = ty.distance(x) - d_min_squared;
-    if s >= s_hat {
-        return None;
-    }
+    let (ty, s, s_hat) = barrier_argument(kind, x, d_min, d_hat)?;
     if s <= 0.0 {
         return Some(PairEvaluation { energy: f64::INFINITY, gradient: SVector::zeros(), hessian: SMatrix::zeros() });
     }
@@ -253,6 +279,32 @@ mod tests {
         assert!(inside.gradient[2] < 0.0, "the barrier pushes the point up");
         let touching = pair_potential(&kind, &at(d_min), d_min, D_HAT, KAPPA, false).unwrap();
         assert_eq!(touching.energy, f64::INFINITY);
+    }
+
+    #[test]
+    fn energy_alone_equals_the_full_evaluation_bit_for_bit() {
+        let mut rng = Rng::new(55);
+        for d_min in [0.0, 0.3] {
+            let mut pairs = vec![];
+            for _ in 0..20 {
+                pairs.push((PairKind::PointTriangle, active_point_triangle(&mut rng, d_min)));
+                pairs.push(active_edge_edge(&mut rng, d_min, false));
+                pairs.push(active_edge_edge(&mut rng, d_min, true));
+            }
+            for (kind, x) in pairs {
+                let full = pair_potential(&kind, &x, d_min, D_HAT, KAPPA, true).unwrap().energy;
+                assert_eq!(pair_energy(&kind, &x, d_min, D_HAT, KAPPA), Some(full), "{kind:?}");
+                // The point (or edge a) moved beyond reach: inactive for both.
+                let first = if kind == PairKind::PointTriangle { 1 } else { 2 };
+                let apart: [Vector3<f64>; 4] =
+                    std::array::from_fn(|i| if i < first { x[i] + Vector3::new(0.0, 0.0, 10.0) } else { x[i] });
+                assert_eq!(pair_energy(&kind, &apart, d_min, D_HAT, KAPPA), None);
+                assert!(pair_potential(&kind, &apart, d_min, D_HAT, KAPPA, true).is_none());
+            }
+        }
+        let triangle = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(1.0, 0.0, 0.0), Vector3::new(0.0, 1.0, 0.0)];
+        let touching = [Vector3::new(0.2, 0.2, 0.3), triangle[0], triangle[1], triangle[2]];
+        assert_eq!(pair_energy(&PairKind::PointTriangle, &touching, 0.3, D_HAT, KAPPA), Some(f64::INFINITY));
     }
 
     #[test]

@@ -4,7 +4,7 @@ use super::assembly::add_pair_derivatives;
 use super::candidates::Candidate;
 use super::{Configuration, ContactSystem, VertexJacobian};
 use crate::contact::ccd::{edge_edge_ccd, point_triangle_ccd};
-use crate::contact::pair_potential::{pair_distance_squared, pair_potential, PairKind};
+use crate::contact::pair_potential::{pair_distance_squared, pair_energy, pair_potential, PairKind};
 use nalgebra::{DMatrix, DVector, Vector3};
 use std::borrow::Cow;
 
@@ -60,17 +60,23 @@ impl ContactSystem {
             let kind = self.pair_kind(&candidate);
             let d_min = candidate.min_distance(self);
             let kappa = self.pair_stiffness(d_min);
-            let Some(eval) = pair_potential(&kind, &x, d_min, p.d_hat, kappa, p.project_hessians) else {
-                continue;
+            let evaluated = match derivatives.as_mut() {
+                None => pair_energy(&kind, &x, d_min, p.d_hat, kappa),
+                Some((gradient, hessian)) => {
+                    pair_potential(&kind, &x, d_min, p.d_hat, kappa, p.project_hessians).map(|eval| {
+                        if eval.energy.is_finite() {
+                            let jacobians: [VertexJacobian; 4] =
+                                candidate.vertices(self).map(|(c, v)| self.vertex_jacobian(c, v));
+                            add_pair_derivatives(&jacobians, &eval.gradient, &eval.hessian, gradient, hessian);
+                        }
+                        eval.energy
+                    })
+                }
             };
-            // pair_potential reports a pair at or inside its minimum distance as +∞.
-            if !eval.energy.is_finite() {
-                return f64::INFINITY;
-            }
-            energy += eval.energy;
-            if let Some((gradient, hessian)) = derivatives.as_mut() {
-                let jacobians: [VertexJacobian; 4] = candidate.vertices(self).map(|(c, v)| self.vertex_jacobian(c, v));
-                add_pair_derivatives(&jacobians, &eval.gradient, &eval.hessian, gradient, hessian);
+            match evaluated {
+                None => continue,
+                Some(e) if !e.is_finite() => return f64::INFINITY,
+                Some(e) => energy += e,
             }
         }
         energy
@@ -103,7 +109,7 @@ impl ContactSystem {
                 if reach == 1.0 { Cow::Borrowed(&end[..]) } else { Cow::Owned(self.all_copy_vertices(&q_end)) };
             let from = Configuration { q: &from_q, positions: &from_positions };
             for candidate in self.candidates(from, Some(Configuration { q: &q_end, positions: &piece_end }), 0.0) {
-                if !seen.insert(candidate) {
+                if first_piece < 1.0 && !seen.insert(candidate) {
                     continue;
                 }
                 let x0 = Self::pair_positions(&candidate, self, &start);

@@ -19,9 +19,16 @@ impl Aabb {
     /// The smallest box containing the points, e.g. a primitive's vertices at the
     /// start and end of a step (`Aabb::from_points(start.iter().chain(&end))`).
     pub fn from_points<'a>(points: impl IntoIterator<Item = &'a Vector3<f64>>) -> Self {
-        points
-            .into_iter()
-            .fold(Self::empty(), |aabb, point| Self { min: aabb.min.inf(point), max: aabb.max.sup(point) })
+        let mut aabb = Self::empty();
+        for point in points {
+            // Per coordinate rather than `Vector3::inf`/`sup`, which the broad phase's
+            // leaf boxes spent a fifth of a bending probe in.
+            for axis in 0..3 {
+                aabb.min[axis] = aabb.min[axis].min(point[axis]);
+                aabb.max[axis] = aabb.max[axis].max(point[axis]);
+            }
+        }
+        aabb
     }
 
     /// The box grown by `margin` (mm) on every side, e.g. by d_min + d̂.
