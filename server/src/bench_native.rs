@@ -2,8 +2,9 @@
 //!
 //! Figures: contact energy + gradient + Hessian per active pair, one uniaxial stretch probe and
 //! one uniaxial bending probe of the material (square 4-in-1 by default; medians of repeats), the
-//! contact evaluation of the bent patch with the candidate list reused and gathered afresh, and a
-//! finite patch of about 61 elements under a 0.5 N point load to equilibrium.
+//! contact evaluation of the bent patch with the candidate list reused and gathered afresh and of
+//! its energy alone (as line searches evaluate it), and a finite patch of about 61 elements under
+//! a 0.5 N point load to equilibrium.
 
 use crate::material_file::load_material;
 use nalgebra::{DMatrix, DVector, Vector3};
@@ -112,34 +113,36 @@ pub fn run(material_path: &Path, repeats: usize) -> Result<(), String> {
         bent.kappa_p
     );
     let system = bend_patch_system(&material, bend.patch_radius, settings.contact.clone());
-    let evaluate = |system: &solver::system::ContactSystem| {
+    let with_derivatives = |system: &solver::system::ContactSystem| {
         let n = system.dofs();
         let (mut g, mut h) = (DVector::zeros(n), DMatrix::zeros(n, n));
         std::hint::black_box(system.contact(&bent.dofs, Some((&mut g, &mut h))));
     };
-    let time_per_evaluation = |fresh: bool| {
+    let time_per_evaluation = |evaluate: &dyn Fn()| {
         let samples = (0..repeats.max(3)).map(|_| {
             let start = Instant::now();
             for _ in 0..20 {
-                // A clone starts with no candidate list, so it gathers one from the trees.
-                if fresh {
-                    evaluate(&system.clone())
-                } else {
-                    evaluate(&system)
-                }
+                evaluate();
             }
             start.elapsed().as_secs_f64() / 20.0
         });
         median(samples.collect())
     };
-    let (fresh, reused) = (time_per_evaluation(true), time_per_evaluation(false));
+    // A clone starts with no candidate list, so it gathers one from the trees.
+    let fresh = time_per_evaluation(&|| with_derivatives(&system.clone()));
+    let reused = time_per_evaluation(&|| with_derivatives(&system));
+    let energy_alone = time_per_evaluation(&|| {
+        std::hint::black_box(system.contact(&bent.dofs, None));
+    });
     println!(
-        "bent patch contact E+∇E+∇²E ({} bodies, {} active pairs): {:.2} ms gathering candidates afresh, {:.2} ms reusing the list ({:.1}×)",
+        "bent patch contact E+∇E+∇²E ({} bodies, {} active pairs): {:.2} ms gathering candidates afresh, {:.2} ms reusing the list ({:.1}×); E alone (line search) {:.2} ms ({:.1}× less than with derivatives)",
         system.bodies.len(),
         system.active_pairs(&bent.dofs),
         fresh * 1e3,
         reused * 1e3,
-        fresh / reused
+        fresh / reused,
+        energy_alone * 1e3,
+        reused / energy_alone
     );
 
     // 4. A disk patch of about 61 elements, rim clamped, 0.5 N at the centre element.
