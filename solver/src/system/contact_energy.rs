@@ -60,24 +60,23 @@ impl ContactSystem {
             let kind = self.pair_kind(&candidate);
             let d_min = candidate.min_distance(self);
             let kappa = self.pair_stiffness(d_min);
-            let evaluated = match derivatives.as_mut() {
+            let pair = match derivatives.as_mut() {
                 None => pair_energy(&kind, &x, d_min, p.d_hat, kappa),
                 Some((gradient, hessian)) => {
                     pair_potential(&kind, &x, d_min, p.d_hat, kappa, p.project_hessians).map(|eval| {
-                        if eval.energy.is_finite() {
-                            let jacobians: [VertexJacobian; 4] =
-                                candidate.vertices(self).map(|(c, v)| self.vertex_jacobian(c, v));
-                            add_pair_derivatives(&jacobians, &eval.gradient, &eval.hessian, gradient, hessian);
-                        }
+                        let jacobians: [VertexJacobian; 4] =
+                            candidate.vertices(self).map(|(c, v)| self.vertex_jacobian(c, v));
+                        add_pair_derivatives(&jacobians, &eval.gradient, &eval.hessian, gradient, hessian);
                         eval.energy
                     })
                 }
             };
-            match evaluated {
-                None => continue,
-                Some(e) if !e.is_finite() => return f64::INFINITY,
-                Some(e) => energy += e,
+            let Some(pair) = pair else { continue };
+            // Both report a pair at or inside its minimum distance as +∞ (with zero derivatives).
+            if !pair.is_finite() {
+                return f64::INFINITY;
             }
+            energy += pair;
         }
         energy
     }
@@ -109,6 +108,7 @@ impl ContactSystem {
                 if reach == 1.0 { Cow::Borrowed(&end[..]) } else { Cow::Owned(self.all_copy_vertices(&q_end)) };
             let from = Configuration { q: &from_q, positions: &from_positions };
             for candidate in self.candidates(from, Some(Configuration { q: &q_end, positions: &piece_end }), 0.0) {
+                // A pair an earlier piece met has had its CCD; a step of one piece has no earlier piece.
                 if first_piece < 1.0 && !seen.insert(candidate) {
                     continue;
                 }
