@@ -13,7 +13,8 @@
 //!
 //! Reading order: [`sheet`] and [`topology`] (the mesh), [`rest_state`],
 //! [`membrane`], [`dihedral`], [`shape_operator`] (kinematics), [`regularizer`],
-//! [`strain_boundary`] (with [`distance_grid`] and [`candidate_grid`]), [`penalty`] (energies), [`model`] (their sum),
+//! [`strain_boundary`] (with [`distance_grid`] and [`candidate_grid`]), [`penalty`] (energies), [`model`] (their sum,
+//! with [`limit_queries`] reused between a line search and the next gradient),
 //! [`loads`], [`objective`], [`sparse_system`], [`newton`], [`pre_sag`], [`dynamics`]
 //! (solvers), [`metrics`], [`scenario`] (a run described as data), [`scenario_input`] (its checks), [`bench`].
 
@@ -24,6 +25,7 @@ pub mod dihedral;
 pub mod distance_grid;
 pub mod dynamics;
 pub mod hessian_sink;
+pub mod limit_queries;
 pub mod loads;
 pub mod membrane;
 pub mod metrics;

@@ -4,9 +4,10 @@
 
 use super::dihedral::{dihedral_angle, dihedral_angle_gradient, HingeAngle};
 use super::hessian_sink::HessianSink;
+use super::limit_queries::LimitQueries;
 use super::membrane::membrane_gradient_hessian;
 use super::membrane::membrane_strain;
-use super::penalty::limit_penalty;
+use super::penalty::penalty_from_distance;
 use super::regularizer::{QuadraticDensity, Regularizer};
 use super::rest_state::{triangle_rest_states, TriangleRest};
 use super::shape_operator::curvature_point;
@@ -81,14 +82,43 @@ pub struct ShellModel {
     bending: QuadraticDensity,
     /// Penalty stiffness in use (J/m²): the material's, times the continuation scale.
     penalty: f64,
+    /// Each triangle's bending stencil (fixed by the topology).
+    stencils: Vec<Stencil>,
 }
 
 /// Nodes of a triangle's bending stencil (its corners, then the opposite corners
 /// of its hinges) and, per edge, where the hinge's four nodes sit in it.
+#[derive(Clone, Copy, Debug)]
 struct Stencil {
     nodes: [usize; 6],
     len: usize,
     slots: [Option<(usize, [usize; 4])>; 3],
+}
+
+/// The bending stencil of triangle `t`.
+fn stencil(sheet: &SheetMesh, topology: &SheetTopology, t: usize) -> Stencil {
+    let tri = sheet.triangles[t];
+    let mut nodes = [tri[0], tri[1], tri[2], 0, 0, 0];
+    let mut len = 3;
+    let mut slots = [None; 3];
+    for (i, slot) in slots.iter_mut().enumerate() {
+        if let Some(h) = topology.triangle_hinges[t][i] {
+            let hinge = topology.hinges[h].nodes;
+            let mut map = [0; 4];
+            for (k, node) in hinge.iter().enumerate() {
+                map[k] = match nodes[..len].iter().position(|n| n == node) {
+                    Some(p) => p,
+                    None => {
+                        nodes[len] = *node;
+                        len += 1;
+                        len - 1
+                    }
+                };
+            }
+            *slot = Some((h, map));
+        }
+    }
+    Stencil { nodes, len, slots }
 }
 
 impl ShellModel {
@@ -121,6 +151,7 @@ impl ShellModel {
         }
         let regularizer =
             Regularizer { young: material.young, poisson: material.poisson, thickness: material.thickness };
+        let stencils = (0..sheet.triangles.len()).map(|t| stencil(&sheet, &topology, t)).collect();
         Ok(Self {
             membrane: regularizer.membrane(),
             bending: regularizer.bending(),
@@ -131,6 +162,7 @@ impl ShellModel {
             material,
             limits,
             masses,
+            stencils,
         })
     }
 
@@ -144,37 +176,12 @@ impl ShellModel {
         self.sheet.nodes.len()
     }
 
-    fn stencil(&self, t: usize) -> Stencil {
-        let tri = self.sheet.triangles[t];
-        let mut nodes = [tri[0], tri[1], tri[2], 0, 0, 0];
-        let mut len = 3;
-        let mut slots = [None; 3];
-        for (i, slot) in slots.iter_mut().enumerate() {
-            if let Some(h) = self.topology.triangle_hinges[t][i] {
-                let hinge = self.topology.hinges[h].nodes;
-                let mut map = [0; 4];
-                for (k, node) in hinge.iter().enumerate() {
-                    map[k] = match nodes[..len].iter().position(|n| n == node) {
-                        Some(p) => p,
-                        None => {
-                            nodes[len] = *node;
-                            len += 1;
-                            len - 1
-                        }
-                    };
-                }
-                *slot = Some((h, map));
-            }
-        }
-        Stencil { nodes, len, slots }
-    }
-
     /// Node sets whose coordinates the Hessian couples (one per triangle: its
     /// bending stencil, which contains its membrane and hinge couplings).
     pub fn coupled_node_sets(&self) -> Vec<Vec<usize>> {
         (0..self.sheet.triangles.len())
             .map(|t| {
-                let s = self.stencil(t);
+                let s = &self.stencils[t];
                 s.nodes[..s.len].to_vec()
             })
             .collect()
@@ -182,17 +189,37 @@ impl ShellModel {
 
     /// Internal energy (J) at world positions `x` (m); `+∞` if a hinge degenerates.
     pub fn energy(&self, x: &[Vector3<f64>]) -> f64 {
+        self.energy_impl(x, None)
+    }
+
+    /// [`Self::energy`], recording every triangle's limit queries in `record`
+    /// for a later [`Self::energy_gradient_reusing`] at the same `x`.
+    pub fn energy_recording(&self, x: &[Vector3<f64>], record: &mut LimitQueries) -> f64 {
+        self.energy_impl(x, Some(record))
+    }
+
+    fn energy_impl(&self, x: &[Vector3<f64>], mut record: Option<&mut LimitQueries>) -> f64 {
         let angles: Vec<f64> = self.topology.hinges.iter().map(|h| dihedral_angle(&h.nodes.map(|i| x[i]))).collect();
+        if let Some(record) = record.as_deref_mut() {
+            record.start(x);
+        }
+        let (stretch, bend) = (&self.limits.stretch, &self.limits.bend);
         let mut energy = 0.0;
         for (t, tri) in self.sheet.triangles.iter().enumerate() {
             let rest = &self.rest[t];
             let strain = membrane_strain(&tri.map(|i| x[i]), rest).strain;
-            let pen = limit_penalty(&self.limits.stretch, self.penalty, &strain);
+            let signed = stretch.signed_distance_bound(&strain);
+            let pen = penalty_from_distance(&signed, stretch.diagonal(), self.penalty);
             energy += rest.area * (self.membrane.evaluate(&strain).0 + pen.value);
             let theta = Vector3::from_fn(|i, _| self.topology.triangle_hinges[t][i].map_or(0.0, |h| angles[h]));
             let kappa = curvature_point(rest, &theta);
-            let pen = limit_penalty(&self.limits.bend, self.penalty, &kappa);
+            let signed_bend = bend.signed_distance_bound(&kappa);
+            let pen = penalty_from_distance(&signed_bend, bend.diagonal(), self.penalty);
             energy += rest.area * (self.bending.evaluate(&kappa).0 + pen.value);
+            if let Some(record) = record.as_deref_mut() {
+                record.stretch.push(signed);
+                record.bend.push(signed_bend);
+            }
         }
         if energy.is_finite() {
             energy
@@ -213,8 +240,23 @@ impl ShellModel {
     pub fn energy_gradient<'s>(
         &self,
         x: &[Vector3<f64>],
+        hessian: Option<&mut (dyn HessianSink + 's)>,
+    ) -> Result<(f64, Vec<Vector3<f64>>), ShellError> {
+        self.energy_gradient_reusing(x, None, hessian)
+    }
+
+    /// [`Self::energy_gradient`], taking the triangles' limit queries from
+    /// `known` when it holds those of exactly `x` (recorded by
+    /// [`Self::energy_recording`]) instead of querying the boundaries: same
+    /// result, bit for bit.
+    pub fn energy_gradient_reusing<'s>(
+        &self,
+        x: &[Vector3<f64>],
+        known: Option<&LimitQueries>,
         mut hessian: Option<&mut (dyn HessianSink + 's)>,
     ) -> Result<(f64, Vec<Vector3<f64>>), ShellError> {
+        let known = known.filter(|k| k.holds(x, self.sheet.triangles.len()));
+        let (stretch, bend) = (&self.limits.stretch, &self.limits.bend);
         let hinges: Vec<HingeAngle> = self
             .topology
             .hinges
@@ -231,7 +273,8 @@ impl ShellModel {
             let rest = &self.rest[t];
             // Membrane: Ā(ψ_m + k d̂³) on the Green strain.
             let strain = membrane_strain(&tri.map(|i| x[i]), rest);
-            let pen = limit_penalty(&self.limits.stretch, self.penalty, &strain.strain);
+            let signed = known.map_or_else(|| stretch.signed_distance_bound(&strain.strain), |k| k.stretch[t]);
+            let pen = penalty_from_distance(&signed, stretch.diagonal(), self.penalty);
             let (psi, dpsi) = self.membrane.evaluate(&strain.strain);
             energy += rest.area * (psi + pen.value);
             let (g, h) = membrane_gradient_hessian(
@@ -244,17 +287,19 @@ impl ShellModel {
                 gradient[na] += g.fixed_rows::<3>(3 * a);
             }
             if let Some(sink) = hessian.as_deref_mut() {
+                // The lower block triangle by node index ([`HessianSink`]).
                 for (a, &na) in tri.iter().enumerate() {
-                    for (b, &nb) in tri.iter().enumerate() {
+                    for (b, &nb) in tri.iter().enumerate().filter(|&(_, &nb)| nb <= na) {
                         sink.add_block(na, nb, &h.fixed_view::<3, 3>(3 * a, 3 * b).into_owned());
                     }
                 }
             }
             // Bending: Ā(ψ_b + k d̂³) on the curvature point κ = W θ.
-            let stencil = self.stencil(t);
+            let stencil = &self.stencils[t];
             let theta = Vector3::from_fn(|i, _| stencil.slots[i].map_or(0.0, |(hinge, _)| hinges[hinge].theta));
             let kappa = curvature_point(rest, &theta);
-            let pen = limit_penalty(&self.limits.bend, self.penalty, &kappa);
+            let signed = known.map_or_else(|| bend.signed_distance_bound(&kappa), |k| k.bend[t]);
+            let pen = penalty_from_distance(&signed, bend.diagonal(), self.penalty);
             let (psi, dpsi) = self.bending.evaluate(&kappa);
             energy += rest.area * (psi + pen.value);
             let w = &rest.curvature_weights;
@@ -277,16 +322,17 @@ impl ShellModel {
             }
             if let Some(sink) = hessian.as_deref_mut() {
                 // Block (a, b) of Jθᵀ H Jθ is J_aᵀ (H J_b) with J_a the 3×3 columns
-                // of node a; each pair a > b is computed once and delivered with
-                // its transpose.
+                // of node a; each pair a ≥ b of stencil slots is computed once and
+                // delivered as the lower block by node index ([`HessianSink`]).
                 let nodes = &stencil.nodes[..stencil.len];
                 let column = |a: usize| jacobian.fixed_view::<3, 3>(0, 3 * a).into_owned();
                 for (b, &nb) in nodes.iter().enumerate() {
                     let weighted = h_theta * column(b);
                     for (a, &na) in nodes.iter().enumerate().skip(b) {
                         let block = column(a).transpose() * weighted;
-                        sink.add_block(na, nb, &block);
-                        if a != b {
+                        if na >= nb {
+                            sink.add_block(na, nb, &block);
+                        } else {
                             sink.add_block(nb, na, &block.transpose());
                         }
                     }

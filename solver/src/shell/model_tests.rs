@@ -158,3 +158,25 @@ fn disk_with_ellipsoid_limits_matches_finite_differences() {
     assert!(states.bend_distance.iter().filter(|d| **d > 0.0).count() > 10);
     check(&m, &x);
 }
+
+#[test]
+fn recorded_limit_queries_give_the_fresh_evaluation_bit_for_bit() {
+    // Both penalties active in places, so the reused queries carry gradients
+    // and Hessians, not only inside bounds.
+    let m = model(Vector3::new(0.02, 1.0, 1.0), Vector3::new(0.005, 1.0, 1.0));
+    let x = deformed(&m, 1.1, 30.0);
+    let n = x.len();
+    let mut record = super::limit_queries::LimitQueries::default();
+    assert_eq!(m.energy_recording(&x, &mut record), m.energy(&x));
+    assert!(record.holds(&x, m.sheet.triangles.len()));
+    let (mut fresh, mut reused) = (DMatrix::zeros(3 * n, 3 * n), DMatrix::zeros(3 * n, 3 * n));
+    let plain = m.energy_gradient(&x, Some(&mut fresh)).unwrap();
+    let again = m.energy_gradient_reusing(&x, Some(&record), Some(&mut reused)).unwrap();
+    assert_eq!(plain, again);
+    assert_eq!(fresh, reused);
+    // A record of other positions is not used: the result is the fresh one at the new point.
+    let y = deformed(&m, 1.12, 25.0);
+    assert!(!record.holds(&y, m.sheet.triangles.len()));
+    assert_eq!(m.energy_gradient_reusing(&y, Some(&record), None).unwrap(), m.energy_gradient(&y, None).unwrap());
+    assert_ne!(m.energy_gradient(&y, None).unwrap(), plain);
+}

@@ -14,6 +14,7 @@
 //! factorization costs energy evaluations only, where raising μ and
 //! refactoring costs a factorization per try.
 
+use super::limit_queries::LimitQueries;
 use super::objective::Objective;
 use super::sparse_system::SparseSystem;
 use super::ShellError;
@@ -83,10 +84,13 @@ pub fn minimize(
     let mut reference = external;
     let mut trial = x.to_vec();
     let mut rhs = vec![0.0; system.size()];
+    // The limit queries of the last accepted trial (the current x) and of the
+    // trial being tested: the accepted one's spare the next gradient its queries.
+    let (mut accepted, mut tested) = (LimitQueries::default(), LimitQueries::default());
     let mut iterations = 0;
     loop {
         system.clear();
-        let (energy, gradient) = objective.value_gradient(x, Some(&mut *system))?;
+        let (energy, gradient) = objective.value_gradient_reusing(x, Some(&accepted), Some(&mut *system))?;
         let residual = largest_free(&gradient, system);
         if reference <= 0.0 {
             reference = residual;
@@ -133,11 +137,12 @@ pub fn minimize(
                     None => x[node],
                 };
             }
-            let trial_energy = objective.value(&trial);
+            let trial_energy = objective.value_recording(&trial, &mut tested);
             // Below round-off of the energy the decrease is noise: trust the model.
             let negligible = alpha * descent <= 1e-11 * energy.abs().max(f64::MIN_POSITIVE) && trial_energy.is_finite();
             if negligible || energy - trial_energy >= ARMIJO * alpha * descent {
                 x.copy_from_slice(&trial);
+                std::mem::swap(&mut accepted, &mut tested);
                 break;
             }
             backtracks += 1;

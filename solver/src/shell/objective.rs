@@ -4,6 +4,7 @@
 //! `x̂ = x_n + h v_n`. Without inertia its minimizers are static equilibria.
 
 use super::hessian_sink::HessianSink;
+use super::limit_queries::LimitQueries;
 use super::loads::Loads;
 use super::model::ShellModel;
 use super::ShellError;
@@ -53,13 +54,29 @@ impl<'a> Objective<'a> {
         self.model.energy(x) + self.outer_value(x)
     }
 
+    /// [`Self::value`], recording the model's limit queries at `x` in `record`.
+    pub fn value_recording(&self, x: &[Vector3<f64>], record: &mut LimitQueries) -> f64 {
+        self.model.energy_recording(x, record) + self.outer_value(x)
+    }
+
     /// Value (J), gradient (N) and optionally the PSD Hessian into `hessian`.
     pub fn value_gradient<'s>(
         &self,
         x: &[Vector3<f64>],
+        hessian: Option<&mut (dyn HessianSink + 's)>,
+    ) -> Result<(f64, Vec<Vector3<f64>>), ShellError> {
+        self.value_gradient_reusing(x, None, hessian)
+    }
+
+    /// [`Self::value_gradient`] reusing the limit queries in `known` if they
+    /// are those of `x` ([`ShellModel::energy_gradient_reusing`]).
+    pub fn value_gradient_reusing<'s>(
+        &self,
+        x: &[Vector3<f64>],
+        known: Option<&LimitQueries>,
         mut hessian: Option<&mut (dyn HessianSink + 's)>,
     ) -> Result<(f64, Vec<Vector3<f64>>), ShellError> {
-        let (energy, mut gradient) = self.model.energy_gradient(x, hessian.as_deref_mut())?;
+        let (energy, mut gradient) = self.model.energy_gradient_reusing(x, known, hessian.as_deref_mut())?;
         for (g, f) in gradient.iter_mut().zip(&self.forces) {
             *g -= f;
         }

@@ -4,7 +4,7 @@
 //! diagonal D. C² at d̂ = 0; the Hessian in strain space is exact.
 //! `k` here is in SI (J/m²); see [`super::units`].
 
-use super::strain_boundary::StrainBoundary;
+use super::strain_boundary::{SignedDistance, StrainBoundary};
 use nalgebra::{Matrix3, Vector3};
 
 /// Penalty density at a strain point: value, gradient and Hessian.
@@ -26,8 +26,13 @@ pub struct PenaltyDensity {
 
 /// The penalty density of the strain point `p` against `boundary` with stiffness `k` (J/m²).
 pub fn limit_penalty(boundary: &StrainBoundary, k: f64, p: &Vector3<f64>) -> PenaltyDensity {
-    let signed = boundary.signed_distance_bound(p);
-    let diagonal = boundary.diagonal();
+    penalty_from_distance(&boundary.signed_distance_bound(p), boundary.diagonal(), k)
+}
+
+/// The penalty density from a strain point's signed distance `signed` (as
+/// [`StrainBoundary::signed_distance_bound`] gives it) to a boundary whose
+/// bounding-box diagonal is `diagonal` (strain-space units), with stiffness `k` (J/m²).
+pub fn penalty_from_distance(signed: &SignedDistance, diagonal: f64, k: f64) -> PenaltyDensity {
     let d = signed.distance / diagonal;
     if d <= 0.0 {
         return PenaltyDensity {

@@ -24,7 +24,7 @@ use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, CholeskySymbolicParams, SymbolicCholesky, SymmetricOrdering,
 };
 use faer::sparse::linalg::SupernodalThreshold;
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::{Conj, MatMut, Par, Side};
 use nalgebra::{Matrix3, Vector3};
 
@@ -36,8 +36,10 @@ pub struct SparseSystem {
     /// increasing coordinate order (empty for clamped nodes).
     lower_neighbours: Vec<Vec<usize>>,
     size: usize,
+    /// Start of each column's entries in `values` (as in `structure`).
     col_ptr: Vec<usize>,
-    row_idx: Vec<usize>,
+    /// The lower-triangular CSC pattern, checked once.
+    structure: SymbolicSparseColMat<usize>,
     values: Vec<f64>,
     diagonal: Vec<usize>,
     symbolic: SymbolicCholesky<usize>,
@@ -134,9 +136,9 @@ impl SparseSystem {
             }
         }
         let (forward, inverse) = dof_order(&dof_of_node, rest, &lower_neighbours);
-        let structure = SymbolicSparseColMatRef::new_checked(size, size, &col_ptr, None, &row_idx);
+        let structure = SymbolicSparseColMat::new_checked(size, size, col_ptr.clone(), None, row_idx);
         let symbolic = factorize_symbolic_cholesky(
-            structure,
+            structure.as_ref(),
             Side::Lower,
             SymmetricOrdering::Custom(PermRef::new_checked(&forward, &inverse, size)),
             CholeskySymbolicParams {
@@ -150,13 +152,13 @@ impl SparseSystem {
             .or(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
         let workspace = MemBuffer::try_new(scratch)
             .map_err(|_| ShellError::Numerical("out of memory for the Cholesky workspace".into()))?;
-        let values = vec![0.0; row_idx.len()];
+        let values = vec![0.0; structure.compute_nnz()];
         Ok(Self {
             dof_of_node,
             lower_neighbours,
             size,
             col_ptr,
-            row_idx,
+            structure,
             shifted: values.clone(),
             values,
             diagonal,
@@ -210,8 +212,7 @@ impl SparseSystem {
         for &i in &self.diagonal {
             self.shifted[i] += shift;
         }
-        let structure = SymbolicSparseColMatRef::new_checked(self.size, self.size, &self.col_ptr, None, &self.row_idx);
-        let matrix = SparseColMatRef::new(structure, &self.shifted);
+        let matrix = SparseColMatRef::new(self.structure.as_ref(), &self.shifted);
         let stack = MemStack::new(&mut self.workspace);
         let factor = match self.symbolic.factorize_numeric_llt(
             &mut self.factor,
@@ -242,7 +243,8 @@ impl HessianSink for SparseSystem {
             return;
         };
         if ra < cb {
-            // Upper triangle: its transpose (b, a) is delivered too.
+            // Upper triangle: stored as its transpose (b, a), which the
+            // sink's contract delivers instead.
             return;
         }
         if ra == cb {
@@ -322,7 +324,8 @@ mod tests {
         let mut dense = DMatrix::zeros(3 * rest.len(), 3 * rest.len());
         for set in &sets {
             for &a in set {
-                for &b in set {
+                // The lower blocks by node index, as a sink receives them.
+                for &b in set.iter().filter(|&&b| b <= a) {
                     let block = if a == b {
                         Matrix3::from_diagonal(&Vector3::new(10.0, 11.0, 12.0))
                     } else {
@@ -346,8 +349,7 @@ mod tests {
         // AMD's 9.03 M, and a 12 % faster factorization.
         let (rest, clamped, sets) = sheet_pattern(100);
         let system = SparseSystem::new(&rest, &clamped, &sets).unwrap();
-        let structure =
-            SymbolicSparseColMatRef::new_checked(system.size, system.size, &system.col_ptr, None, &system.row_idx);
+        let structure = system.structure.as_ref();
         let amd = factorize_symbolic_cholesky(
             structure,
             Side::Lower,
@@ -363,8 +365,7 @@ mod tests {
         // faer's automatic threshold would pick the simplicial kernel here.
         let (rest, clamped, sets) = sheet_pattern(6);
         let system = SparseSystem::new(&rest, &clamped, &sets).unwrap();
-        let structure =
-            SymbolicSparseColMatRef::new_checked(system.size, system.size, &system.col_ptr, None, &system.row_idx);
+        let structure = system.structure.as_ref();
         let automatic =
             factorize_symbolic_cholesky(structure, Side::Lower, SymmetricOrdering::Amd, Default::default()).unwrap();
         assert!(matches!(automatic.raw(), SymbolicCholeskyRaw::Simplicial(_)));
