@@ -404,6 +404,9 @@ components:
           type: array
           items: { description: '`"boundary"`, `{"nodes": {"indices"}}` or `{"half_plane": {"normal", "offset"}}`.' }
         upside_down: { type: boolean, default: false }
+        limit_distance:
+          description: '`"mesh"` (signed distance to the boundary meshes, the default) or `{"spline": {"cells"}}` (a C² spline of it, 8–96 cells; see `examples/scenarios/README.md`).'
+          default: mesh
         solve:
           description: '`{"static": {"max_iterations"}}` or `{"dynamic": {"time_step", "steps", "max_iterations"}}`.'
           type: object
@@ -429,6 +432,12 @@ components:
             energy: { type: number, description: "Final objective (J)." }
             nodes: { type: integer }
             triangles: { type: integer }
+            spline_departure:
+              type: [object, "null"]
+              description: With the spline limit distance, its largest departure from each boundary mesh's distance over that boundary's diagonal.
+              properties:
+                stretch: { type: number }
+                bend: { type: number }
             frames: { type: integer }
         files: { type: array, items: { type: string } }
         created_at: { type: integer, description: "Milliseconds since the Unix epoch." }

@@ -28,6 +28,11 @@ pub struct ShellBenchArgs {
     /// Nodes along each side of the square sheet (100: 10,000 nodes).
     #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(2..=500))]
     pub side: u64,
+    /// How the sheet's strain points are measured against the limits: `spline`
+    /// (the C² spline of the mesh distance) or `mesh` (the paper's mesh
+    /// distance, minutes at 10,000 nodes). The disk runs with both.
+    #[arg(long, default_value = "spline", value_parser = ["spline", "mesh"])]
+    pub sheet_limits: String,
 }
 
 /// Arguments of `dim bench native`.
@@ -126,7 +131,9 @@ pub fn run(command: BenchCommand) -> Result<(), String> {
     let args = match command {
         BenchCommand::Queue(args) => args,
         BenchCommand::Native(args) => return crate::bench_native::run(&args.material, args.repeats as usize),
-        BenchCommand::Shell(args) => return crate::bench_shell::run(args.repeats as usize, args.side as usize),
+        BenchCommand::Shell(args) => {
+            return crate::bench_shell::run(args.repeats as usize, args.side as usize, args.sheet_limits == "mesh")
+        }
     };
     let scratch = std::env::temp_dir().join(format!("dim-bench-{}-{:x}.db", std::process::id(), now_millis()));
     let path = args.db.clone().unwrap_or_else(|| scratch.display().to_string());

@@ -1,12 +1,15 @@
 //! `dim bench shell`: timings of the macro-scale shell solver on one thread of work (the
 //! factorization is single-threaded): the paper's 217-node disk under a 0.5 N point load
-//! (median of repeats) and a large square sheet, both to static equilibrium with synthetic
-//! chainmail-like limits.
+//! (median of repeats, with the mesh and the spline limit distance) and a large square
+//! sheet, both to static equilibrium with synthetic chainmail-like limits.
 
-use solver::shell::bench::{bench_large_sheet, bench_point_load_disk};
-use solver::shell::scenario::RunReport;
+use solver::shell::bench::{bench_large_sheet, bench_point_load_disk, BENCH_SPLINE};
+use solver::shell::scenario::{LimitDistance, RunReport};
 
 fn describe(report: &RunReport) -> String {
+    let departure = report.spline_departure.map_or(String::new(), |d| {
+        format!(", spline departure from the meshes stretch {:.1e} bend {:.1e}", d.stretch, d.bend)
+    });
     format!(
         "{} nodes: {:.3} s, {} Newton iterations, {}, violations stretch {:.1e} bend {:.1e}",
         report.nodes,
@@ -14,26 +17,39 @@ fn describe(report: &RunReport) -> String {
         report.iterations,
         if report.converged { "converged" } else { "NOT converged" },
         report.max_stretch_violation,
-        report.max_bend_violation
-    )
+        report.max_bend_violation,
+    ) + &departure
 }
 
-/// Runs the shell benchmarks: the disk `repeats` times, then one `side × side`-node sheet.
-pub fn run(repeats: usize, side: usize) -> Result<(), String> {
+/// The median of `repeats` runs of the bench disk with `distance`, and the sorted times.
+fn disk_median(repeats: usize, distance: LimitDistance) -> Result<(RunReport, Vec<f64>), String> {
     let mut disks = Vec::new();
     for _ in 0..repeats.max(1) {
-        disks.push(bench_point_load_disk(0.014).map_err(|e| e.to_string())?);
+        disks.push(bench_point_load_disk(0.014, distance).map_err(|e| e.to_string())?);
     }
     disks.sort_by(|a, b| a.seconds.total_cmp(&b.seconds));
-    let median = &disks[disks.len() / 2];
-    println!(
-        "disk (r = 14 mm), 0.5 N point load: median of {} runs {} (min {:.3} s, max {:.3} s)",
-        disks.len(),
-        describe(median),
-        disks[0].seconds,
-        disks[disks.len() - 1].seconds
-    );
-    let sheet = bench_large_sheet(0.1, side).map_err(|e| e.to_string())?;
-    println!("square sheet (0.1 m), 0.5 N point load: {}", describe(&sheet));
+    Ok((disks[disks.len() / 2], disks.iter().map(|d| d.seconds).collect()))
+}
+
+/// Runs the shell benchmarks: the disk `repeats` times with each limit distance
+/// (runs interleaved by distance, medians and their ratio), then one `side ×
+/// side`-node sheet with the spline distance, or the mesh distance if `sheet_mesh`.
+pub fn run(repeats: usize, side: usize, sheet_mesh: bool) -> Result<(), String> {
+    let mut medians = Vec::new();
+    for (name, distance) in [("mesh distance", LimitDistance::Mesh), ("spline distance", BENCH_SPLINE)] {
+        let (median, times) = disk_median(repeats, distance)?;
+        println!(
+            "disk (r = 14 mm), 0.5 N point load, {name}: median of {} runs {} (min {:.3} s, max {:.3} s)",
+            times.len(),
+            describe(&median),
+            times[0],
+            times[times.len() - 1]
+        );
+        medians.push(median.seconds);
+    }
+    println!("disk: mesh / spline distance median time ratio {:.2}", medians[0] / medians[1]);
+    let (name, distance) = if sheet_mesh { ("mesh", LimitDistance::Mesh) } else { ("spline", BENCH_SPLINE) };
+    let sheet = bench_large_sheet(0.1, side, distance).map_err(|e| e.to_string())?;
+    println!("square sheet (0.1 m), 0.5 N point load, {name} distance: {}", describe(&sheet));
     Ok(())
 }

@@ -109,7 +109,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), String> {
         println!("{text}");
     } else {
         println!(
-            "{} nodes, {} triangles, {} {}: {} iterations in {:.3} s{}; max violation stretch {:.2e}, bend {:.2e}; energy {:.6e} J; meshes in {}",
+            "{} nodes, {} triangles, {} {}: {} iterations in {:.3} s{}; max violation stretch {:.2e}, bend {:.2e}{}; energy {:.6e} J; meshes in {}",
             report.nodes,
             report.triangles,
             if dynamic { "dynamic" } else { "static" },
@@ -119,6 +119,10 @@ pub fn run(args: &SimulateArgs) -> Result<(), String> {
             if dynamic { format!(", {} frames", outcome.frames.len()) } else { String::new() },
             report.max_stretch_violation,
             report.max_bend_violation,
+            report.spline_departure.map_or(String::new(), |d| format!(
+                " (spline limits, departure from the meshes stretch {:.1e}, bend {:.1e})",
+                d.stretch, d.bend
+            )),
             report.energy,
             out.display()
         );

@@ -12,8 +12,8 @@ use crate::newton::NewtonSettings;
 use crate::scenarios::point_loaded_disk::{PointLoadedDisk, CLAMPED_BEYOND};
 use crate::shell::model::MaterialLimits;
 use crate::shell::scenario::{
-    run_scenario, ClampSpec, MaterialSource, PointLoadSpec, PreparedScenario, RegularizerSpec, Scenario, SheetSpec,
-    SolveSpec,
+    run_scenario, ClampSpec, LimitDistance, MaterialSource, PointLoadSpec, PreparedScenario, RegularizerSpec, Scenario,
+    SheetSpec, SolveSpec,
 };
 use crate::shell::sheet::SheetMesh;
 use crate::shell::ShellError;
@@ -158,6 +158,7 @@ pub fn compare(
         point_loads: vec![PointLoadSpec { position: [0.0, 0.0], force: [0.0, 0.0, -settings.load] }],
         clamps: vec![ClampSpec::Nodes { indices: clamped }],
         upside_down: false,
+        limit_distance: LimitDistance::Mesh,
         solve: SolveSpec::Static { max_iterations: 1000 },
     };
     let prepared = PreparedScenario { scenario: scenario.clone(), sheet: sheet.clone(), limits: limits.clone() };

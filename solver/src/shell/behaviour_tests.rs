@@ -6,8 +6,8 @@ use super::bench::synthetic_limits;
 use super::boundary_shapes::{box_mesh, ellipsoid_mesh};
 use super::model::MaterialLimits;
 use super::scenario::{
-    run_scenario, ClampSpec, MaterialSource, PointLoadSpec, PreparedScenario, RegularizerSpec, RunOutcome, Scenario,
-    SheetSpec, SolveSpec,
+    run_scenario, ClampSpec, LimitDistance, MaterialSource, PointLoadSpec, PreparedScenario, RegularizerSpec,
+    RunOutcome, Scenario, SheetSpec, SolveSpec,
 };
 use super::sheet::SheetMesh;
 use super::strain_boundary::StrainBoundary;
@@ -23,6 +23,7 @@ fn scenario(sheet: SheetSpec) -> Scenario {
         point_loads: vec![],
         clamps: vec![],
         upside_down: false,
+        limit_distance: LimitDistance::Mesh,
         solve: SolveSpec::Static { max_iterations: 400 },
     }
 }
@@ -66,13 +67,42 @@ fn sheet_pulled_far_beyond_a_box_boundary_stops_at_the_box() {
         .unwrap(),
         bend: StrainBoundary::bending_from_mesh_per_mm(&box_mesh(Vector3::repeat(-0.1), Vector3::repeat(0.1))).unwrap(),
     };
-    let outcome = run(s, sheet.clone(), limits);
-    assert!(outcome.report.max_stretch_violation < 1e-4, "{:?}", outcome.report);
-    // It did go to the limit: the free end moved by about the length allowed by
-    // Exx = 0.1 (stretch √1.2 − 1 ≈ 9.5 %) over the 4 cm free span.
-    let tip = outcome.frames[0][right[0]].x - sheet.nodes[right[0]].x;
-    let allowed = 0.04 * ((1.0_f64 + 2.0 * 0.1).sqrt() - 1.0);
-    assert!((tip - allowed).abs() < 0.15 * allowed, "tip moved {tip}, box allows {allowed}");
+    // With either limit distance: the spline's is shifted inside the mesh.
+    for distance in [LimitDistance::Mesh, LimitDistance::Spline { cells: 32 }] {
+        s.limit_distance = distance;
+        let outcome = run(s.clone(), sheet.clone(), limits.clone());
+        assert!(outcome.report.max_stretch_violation < 1e-4, "{distance:?}: {:?}", outcome.report);
+        // It did go to the limit: the free end moved by about the length allowed by
+        // Exx = 0.1 (stretch √1.2 − 1 ≈ 9.5 %) over the 4 cm free span.
+        let tip = outcome.frames[0][right[0]].x - sheet.nodes[right[0]].x;
+        let allowed = 0.04 * ((1.0_f64 + 2.0 * 0.1).sqrt() - 1.0);
+        assert!((tip - allowed).abs() < 0.15 * allowed, "{distance:?}: tip moved {tip}, box allows {allowed}");
+    }
+}
+
+#[test]
+fn spline_limit_distance_gives_the_mesh_distance_deflection() {
+    // The bench disk (217 nodes, 0.5 N) with synthetic ellipsoid limits.
+    let radius = 0.014;
+    let mut s = scenario(SheetSpec::Disk { radius, rings: 8 });
+    s.point_loads = vec![PointLoadSpec { position: [0.0, 0.0], force: [0.0, 0.0, -0.5] }];
+    s.clamps = vec![ClampSpec::Boundary];
+    let mut deflections = Vec::new();
+    for distance in [LimitDistance::Mesh, LimitDistance::Spline { cells: 32 }] {
+        s.limit_distance = distance;
+        let outcome = run(s.clone(), SheetMesh::disk(radius, 8).unwrap(), synthetic_limits().unwrap());
+        assert!(outcome.report.max_stretch_violation < 1e-4 && outcome.report.max_bend_violation < 1e-4);
+        deflections.push((-outcome.frames[0][0].z, outcome.report));
+    }
+    let ((mesh, mesh_run), (spline, spline_run)) = (deflections[0], deflections[1]);
+    eprintln!("mesh {mesh} {mesh_run:?}\nspline {spline} {spline_run:?}");
+    // The spline's limits lie up to 2δ inside the mesh's (δ ≈ 10⁻³ of the
+    // diagonal): the sheet deflects a little less, by well under 1 %.
+    let departure = spline_run.spline_departure.unwrap();
+    assert!(departure.stretch < 2e-3 && departure.bend < 2e-3, "{departure:?}");
+    assert!(spline < mesh && spline > 0.99 * mesh, "mesh {mesh}, spline {spline}");
+    // And Newton sees the boundaries' curvature: far fewer iterations.
+    assert!(2 * spline_run.iterations < mesh_run.iterations, "{mesh_run:?} {spline_run:?}");
 }
 
 #[test]

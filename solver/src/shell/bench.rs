@@ -5,8 +5,8 @@
 use super::boundary_shapes::ellipsoid_mesh;
 use super::model::MaterialLimits;
 use super::scenario::{
-    run_scenario, ClampSpec, MaterialSource, PointLoadSpec, PreparedScenario, RegularizerSpec, RunReport, Scenario,
-    SheetSpec, SolveSpec,
+    run_scenario, ClampSpec, LimitDistance, MaterialSource, PointLoadSpec, PreparedScenario, RegularizerSpec,
+    RunReport, Scenario, SheetSpec, SolveSpec,
 };
 use super::sheet::SheetMesh;
 use super::strain_boundary::StrainBoundary;
@@ -31,7 +31,13 @@ pub fn synthetic_limits() -> Result<MaterialLimits, ShellError> {
     })
 }
 
-fn point_load_scenario(sheet: SheetSpec) -> Scenario {
+/// The spline limit distance the benchmarks compare with the mesh distance:
+/// 32 cells along a boundary's longest side (both synthetic boundaries are
+/// built in about 0.15 s and depart from their meshes by about 10⁻³ of their
+/// diagonals).
+pub const BENCH_SPLINE: LimitDistance = LimitDistance::Spline { cells: 32 };
+
+fn point_load_scenario(sheet: SheetSpec, limit_distance: LimitDistance) -> Scenario {
     Scenario {
         sheet,
         material: MaterialSource::Files { stretch: "synthetic".into(), bend: "synthetic".into() },
@@ -41,14 +47,16 @@ fn point_load_scenario(sheet: SheetSpec) -> Scenario {
         point_loads: vec![PointLoadSpec { position: [0.0, 0.0], force: [0.0, 0.0, -0.5] }],
         clamps: vec![ClampSpec::Boundary],
         upside_down: false,
+        limit_distance,
         solve: SolveSpec::Static { max_iterations: 500 },
     }
 }
 
 /// The 217-node, 384-face disk of `radius` (m), rim clamped, 0.5 N downward at
-/// its centre plus gravity, solved to static equilibrium with synthetic limits.
-pub fn bench_point_load_disk(radius: f64) -> Result<RunReport, ShellError> {
-    let scenario = point_load_scenario(SheetSpec::Disk { radius, rings: 8 });
+/// its centre plus gravity, solved to static equilibrium with synthetic limits
+/// measured by `limit_distance`.
+pub fn bench_point_load_disk(radius: f64, limit_distance: LimitDistance) -> Result<RunReport, ShellError> {
+    let scenario = point_load_scenario(SheetSpec::Disk { radius, rings: 8 }, limit_distance);
     let sheet = SheetMesh::disk(radius, 8)?;
     let prepared = PreparedScenario { scenario, sheet, limits: synthetic_limits()? };
     Ok(run_scenario(&prepared, |_, _| {})?.report)
@@ -56,9 +64,10 @@ pub fn bench_point_load_disk(radius: f64) -> Result<RunReport, ShellError> {
 
 /// A `side × side` (m) square sheet of `n × n` nodes (n = 100: 10,000 nodes),
 /// rim clamped, 0.5 N at its centre plus gravity, solved to static equilibrium.
-pub fn bench_large_sheet(side: f64, n: usize) -> Result<RunReport, ShellError> {
+pub fn bench_large_sheet(side: f64, n: usize, limit_distance: LimitDistance) -> Result<RunReport, ShellError> {
     let cells = n.saturating_sub(1).max(1);
-    let scenario = point_load_scenario(SheetSpec::Rectangle { width: side, height: side, nx: cells, ny: cells });
+    let scenario =
+        point_load_scenario(SheetSpec::Rectangle { width: side, height: side, nx: cells, ny: cells }, limit_distance);
     let sheet = SheetMesh::rectangle(side, side, cells, cells)?;
     let prepared = PreparedScenario { scenario, sheet, limits: synthetic_limits()? };
     Ok(run_scenario(&prepared, |_, _| {})?.report)
@@ -73,25 +82,30 @@ mod tests {
     fn benchmark_point_load_disk() {
         // The paper's three threefold-chainmail patch sizes (Fig. 9), radii in m.
         for radius in [0.014, 0.024, 0.029] {
-            let report = bench_point_load_disk(radius).unwrap();
-            println!("disk r = {radius} m: {report:?}");
-            assert!(report.max_stretch_violation < 1e-4 && report.max_bend_violation < 1e-4);
+            for distance in [LimitDistance::Mesh, BENCH_SPLINE] {
+                let report = bench_point_load_disk(radius, distance).unwrap();
+                println!("disk r = {radius} m, {distance:?}: {report:?}");
+                assert!(report.max_stretch_violation < 1e-4 && report.max_bend_violation < 1e-4);
+            }
         }
     }
 
     #[test]
     #[ignore = "benchmark: run with --ignored --nocapture"]
     fn benchmark_medium_sheet() {
-        let report = bench_large_sheet(0.1, 50).unwrap();
-        println!("2,500-node sheet: {report:?}");
-        assert!(report.max_stretch_violation < 1e-4 && report.max_bend_violation < 1e-4);
+        for distance in [LimitDistance::Mesh, BENCH_SPLINE] {
+            let report = bench_large_sheet(0.1, 50, distance).unwrap();
+            println!("2,500-node sheet, {distance:?}: {report:?}");
+            assert!(report.max_stretch_violation < 1e-4 && report.max_bend_violation < 1e-4);
+        }
     }
 
     #[test]
     #[ignore = "benchmark: run with --ignored --nocapture"]
     fn benchmark_large_sheet() {
-        let report = bench_large_sheet(0.1, 100).unwrap();
-        println!("10,000-node sheet: {report:?}");
+        // With the mesh distance this sheet takes minutes (docs/shell-convergence.md).
+        let report = bench_large_sheet(0.1, 100, BENCH_SPLINE).unwrap();
+        println!("10,000-node sheet, {BENCH_SPLINE:?}: {report:?}");
         assert!(report.max_stretch_violation < 1e-4 && report.max_bend_violation < 1e-4);
     }
 }

@@ -41,6 +41,7 @@ pub mod scenario;
 pub mod scenario_input;
 pub mod shape_operator;
 pub mod sheet;
+pub mod smooth_distance;
 pub mod sparse_system;
 pub mod statics;
 pub mod strain_boundary;

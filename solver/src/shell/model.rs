@@ -57,9 +57,10 @@ pub struct TriangleStates {
     pub strain: Vec<Vector3<f64>>,
     /// Curvature `(κxx, κyy, κxy)` per triangle (1/m, material frame).
     pub curvature: Vec<Vector3<f64>>,
-    /// Normalized signed distance d̂ of each strain point to the stretch boundary.
+    /// Normalized signed distance d̂ of each strain point to the stretch boundary's
+    /// mesh (the paper's metric, also when the penalty measures a spline of it).
     pub stretch_distance: Vec<f64>,
-    /// Normalized signed distance d̂ of each curvature point to the bending boundary.
+    /// Normalized signed distance d̂ of each curvature point to the bending boundary's mesh.
     pub bend_distance: Vec<f64>,
 }
 
@@ -361,8 +362,10 @@ impl ShellModel {
             let kappa = curvature_point(&self.rest[t], &theta);
             states
                 .stretch_distance
-                .push(self.limits.stretch.signed_distance(&strain).distance / self.limits.stretch.diagonal());
-            states.bend_distance.push(self.limits.bend.signed_distance(&kappa).distance / self.limits.bend.diagonal());
+                .push(self.limits.stretch.mesh_signed_distance(&strain).distance / self.limits.stretch.diagonal());
+            states
+                .bend_distance
+                .push(self.limits.bend.mesh_signed_distance(&kappa).distance / self.limits.bend.diagonal());
             states.strain.push(strain);
             states.curvature.push(kappa);
         }

@@ -138,11 +138,31 @@ fn penalty_gradient_and_hessian_match_finite_differences() {
     check(&m, &x);
 }
 
+/// The bench limits, or their splines (32 cells) if `spline`.
+fn ellipsoid_limits(spline: bool) -> MaterialLimits {
+    let limits = super::bench::synthetic_limits().unwrap();
+    if !spline {
+        return limits;
+    }
+    MaterialLimits { stretch: limits.stretch.smoothed(32).0, bend: limits.bend.smoothed(32).0 }
+}
+
 #[test]
 fn disk_with_ellipsoid_limits_matches_finite_differences() {
+    disk_with_ellipsoid_limits(false);
+}
+
+#[test]
+fn disk_with_spline_limits_matches_finite_differences() {
+    disk_with_ellipsoid_limits(true);
+}
+
+/// A disk domed and stretched far outside both boundaries in places (edges and
+/// vertices of their meshes; beyond the splines' boxes and within them).
+fn disk_with_ellipsoid_limits(spline: bool) {
     let sheet = SheetMesh::disk(0.014, 3).unwrap();
     let material = ShellMaterial { penalty_stiffness: 1e-2, ..ShellMaterial::default() };
-    let m = ShellModel::new(sheet, material, super::bench::synthetic_limits().unwrap()).unwrap();
+    let m = ShellModel::new(sheet, material, ellipsoid_limits(spline)).unwrap();
     let x: Vec<_> = m
         .sheet
         .nodes
@@ -152,10 +172,9 @@ fn disk_with_ellipsoid_limits_matches_finite_differences() {
             Vector3::new(p.x * 1.02, p.y * 0.99, -0.006 * (1.0 - r2).powi(2))
         })
         .collect();
-    // Far outside both ellipsoids in places (edges and vertices of their meshes).
     let states = m.triangle_states(&x);
-    assert!(states.stretch_distance.iter().filter(|d| **d > 0.0).count() > 10);
-    assert!(states.bend_distance.iter().filter(|d| **d > 0.0).count() > 10);
+    let outside = |d: &[f64]| d.iter().filter(|d| **d > 0.0).count();
+    assert!(outside(&states.stretch_distance) > 10 && outside(&states.bend_distance) > 10);
     check(&m, &x);
 }
 

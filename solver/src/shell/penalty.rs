@@ -16,7 +16,9 @@ pub struct PenaltyDensity {
     pub gradient: Vector3<f64>,
     /// The exact Hessian `6k d̂ ∇d∇dᵀ / D² + 3k d̂² ∇²d / D` (d̂ > 0; zero
     /// inside): the Gauss–Newton term of DESIGN §5 plus the distance field's
-    /// own curvature (zero near a face, PSD near an edge or vertex), so PSD.
+    /// own curvature (for a mesh zero near a face, PSD near an edge or vertex,
+    /// so PSD; a spline's may have a negative eigenvalue, see
+    /// [`StrainBoundary::smoothed`]).
     /// It vanishes continuously at d̂ = 0 (the penalty is C²); Newton's line
     /// search, not a stiffness floor, stops steps that cross a limit too far.
     pub hessian: Matrix3<f64>,

@@ -43,6 +43,9 @@ pub struct Scenario {
     /// its material +normal then points to world −z (paper Fig. 12).
     #[serde(default)]
     pub upside_down: bool,
+    /// How strain points are measured against the boundaries.
+    #[serde(default)]
+    pub limit_distance: LimitDistance,
     /// Static equilibrium or implicit Euler dynamics.
     pub solve: SolveSpec,
 }
@@ -77,6 +80,20 @@ pub enum MaterialSource {
     Files { stretch: String, bend: String },
     /// A material characterized by the service, by its id (`POST /v1/simulations`).
     Stored { id: String },
+}
+
+/// How a triangle's strain point is measured against a boundary.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum LimitDistance {
+    /// The signed distance to the boundary mesh (paper §4).
+    #[default]
+    Mesh,
+    /// A C² tricubic spline of the mesh distance on `cells` cells along the
+    /// boundary's longest side, shifted to lie inside the mesh
+    /// ([`super::strain_boundary::StrainBoundary::smoothed`]): Newton then
+    /// sees the boundary's curvature instead of flat facets.
+    Spline { cells: usize },
 }
 
 /// Regularizer and penalty parameters.
@@ -163,6 +180,16 @@ pub struct PreparedScenario {
     pub limits: MaterialLimits,
 }
 
+/// How far the splines of [`LimitDistance::Spline`] depart from the boundary
+/// meshes' distances, as fractions of the boundaries' diagonals.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SplineDeparture {
+    /// Stretch boundary.
+    pub stretch: f64,
+    /// Bending boundary.
+    pub bend: f64,
+}
+
 /// Figures of a finished run (the `--json` report).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct RunReport {
@@ -182,6 +209,10 @@ pub struct RunReport {
     pub nodes: usize,
     /// Triangle count.
     pub triangles: usize,
+    /// With [`LimitDistance::Spline`]: the spline's largest departure from each
+    /// boundary mesh's distance, over its diagonal (the limits are tightened by
+    /// up to twice this).
+    pub spline_departure: Option<SplineDeparture>,
 }
 
 /// Node positions over a run, in the world frame (m).
@@ -259,7 +290,19 @@ pub fn run_scenario(
         penalty_stiffness: r.penalty_stiffness,
         frame_angle: scenario.frame_angle_deg.to_radians(),
     };
-    let mut model = ShellModel::new(prepared.sheet.clone(), material, prepared.limits.clone())?;
+    let (limits, spline_departure) = match scenario.limit_distance {
+        LimitDistance::Mesh => (prepared.limits.clone(), None),
+        LimitDistance::Spline { cells } => {
+            let (stretch, stretch_departure) = prepared.limits.stretch.clone().smoothed(cells);
+            let (bend, bend_departure) = prepared.limits.bend.clone().smoothed(cells);
+            let departure = SplineDeparture {
+                stretch: stretch_departure / stretch.diagonal(),
+                bend: bend_departure / bend.diagonal(),
+            };
+            (MaterialLimits { stretch, bend }, Some(departure))
+        }
+    };
+    let mut model = ShellModel::new(prepared.sheet.clone(), material, limits)?;
     let loads = scenario_loads(scenario, &model.sheet, &model.topology.is_boundary_node)?;
     let to_world = |x: &[Vector3<f64>]| -> Vec<Vector3<f64>> {
         x.iter().map(|p| if scenario.upside_down { flip(*p) } else { *p }).collect()
@@ -295,6 +338,7 @@ pub fn run_scenario(
             energy,
             nodes: model.node_count(),
             triangles: model.sheet.triangles.len(),
+            spline_departure,
         },
     })
 }

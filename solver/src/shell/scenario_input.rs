@@ -5,7 +5,7 @@
 //! `solve.dynamic.time_step`, …) so that a user can find what to fix.
 
 use super::model::MaterialLimits;
-use super::scenario::{ClampSpec, PreparedScenario, Scenario, SheetSpec, SolveSpec};
+use super::scenario::{ClampSpec, LimitDistance, PreparedScenario, Scenario, SheetSpec, SolveSpec};
 use super::sheet::SheetMesh;
 use super::strain_boundary::StrainBoundary;
 use super::ShellError;
@@ -17,6 +17,12 @@ pub const MAX_SHEET_NODES: usize = 250_000;
 pub const MAX_TIME_STEPS: usize = 10_000;
 /// Largest Newton iteration cap of one solve.
 pub const MAX_NEWTON_ITERATIONS: usize = 100_000;
+/// Fewest spline cells along a boundary's longest side (coarser splines depart
+/// from the mesh by more than a few per cent of its diagonal).
+pub const MIN_SPLINE_CELLS: usize = 8;
+/// Most spline cells along a boundary's longest side (about 10⁶ mesh distance
+/// samples per boundary, a few seconds to build).
+pub const MAX_SPLINE_CELLS: usize = 96;
 
 /// One problem with a scenario: the field's JSON path and what is wrong with it.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -125,6 +131,14 @@ pub fn scenario_problems(scenario: &Scenario) -> Vec<ScenarioProblem> {
             }
         }
     }
+    if let LimitDistance::Spline { cells } = scenario.limit_distance {
+        if !(MIN_SPLINE_CELLS..=MAX_SPLINE_CELLS).contains(&cells) {
+            problems.push(
+                "limit_distance.spline.cells",
+                format!("must lie in {MIN_SPLINE_CELLS}..={MAX_SPLINE_CELLS}, got {cells}"),
+            );
+        }
+    }
     match scenario.solve {
         SolveSpec::Static { max_iterations } => {
             problems.count("solve.static.max_iterations", max_iterations, MAX_NEWTON_ITERATIONS)
@@ -199,7 +213,8 @@ mod tests {
         let s = scenario(
             r#"{"sheet": {"disk": {"radius": 0.014, "rings": 8}}, "material": {"stored": {"id": "abc"}},
                 "gravity": [0, 0, -9.81], "point_loads": [{"position": [0, 0], "force": [0, 0, -0.5]}],
-                "clamps": ["boundary"], "solve": {"static": {"max_iterations": 400}}}"#,
+                "clamps": ["boundary"], "limit_distance": {"spline": {"cells": 32}},
+                "solve": {"static": {"max_iterations": 400}}}"#,
         );
         assert!(scenario_problems(&s).is_empty(), "{:?}", scenario_problems(&s));
     }
@@ -211,6 +226,7 @@ mod tests {
                 "material": {"stored": {"id": "abc"}},
                 "regularizer": {"poisson": 0.7, "thickness": 0},
                 "clamps": [{"half_plane": {"normal": [0, 0], "offset": 0}}],
+                "limit_distance": {"spline": {"cells": 500}},
                 "solve": {"dynamic": {"time_step": -0.01, "steps": 0}}}"#,
         );
         assert_eq!(
@@ -221,6 +237,7 @@ mod tests {
                 "regularizer.poisson",
                 "regularizer.thickness",
                 "clamps[0].half_plane.normal",
+                "limit_distance.spline.cells",
                 "solve.dynamic.time_step",
                 "solve.dynamic.steps",
             ]

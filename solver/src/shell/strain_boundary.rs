@@ -10,6 +10,7 @@
 
 use super::candidate_grid::{CandidateGrid, Cell};
 use super::distance_grid::DistanceGrid;
+use super::smooth_distance::SmoothDistance;
 use super::units::PER_METRE_PER_PER_MM;
 use super::ShellError;
 use crate::mesh_io::TriangleMesh;
@@ -18,6 +19,7 @@ use parry3d_f64::math::Vector as ParryVector;
 use parry3d_f64::query::{PointProjection, PointQueryWithLocation};
 use parry3d_f64::shape::{TriMesh, TriMeshFlags, TrianglePointLocation};
 use std::collections::HashMap;
+use std::sync::Arc;
 
 /// A strain-space boundary ready for distance queries, in the shell's units
 /// (Green strain for stretching, 1/m for bending).
@@ -31,6 +33,9 @@ pub struct StrainBoundary {
     /// Closest-triangle candidates per cell over the bounding box grown by
     /// [`CANDIDATE_MARGIN`] of its size on every side.
     candidates: CandidateGrid,
+    /// The C² spline that stands in for the mesh distance over the candidate
+    /// grid's box, and the amount it is shifted by (see [`StrainBoundary::smoothed`]).
+    smooth: Option<(Arc<SmoothDistance>, f64)>,
 }
 
 /// How far the candidate grid reaches beyond the mesh's bounding box, as a
@@ -115,7 +120,7 @@ impl StrainBoundary {
         let margin = (hi - lo) * CANDIDATE_MARGIN;
         let candidates = CandidateGrid::new(to_parry(lo - margin), to_parry(hi + margin));
         let mut boundary =
-            Self { mesh: trimesh, diagonal: (hi - lo).norm(), inner_radius: 0.0, grid: None, candidates };
+            Self { mesh: trimesh, diagonal: (hi - lo).norm(), inner_radius: 0.0, grid: None, candidates, smooth: None };
         let rest = boundary.signed_distance_in(&Vector3::zeros(), ParryVector::ZERO, None).distance;
         if rest >= 0.0 {
             return Err(invalid("the rest state (origin) is not inside the boundary".into()));
@@ -125,6 +130,30 @@ impl StrainBoundary {
         boundary.grid =
             Some(DistanceGrid::new(lo, hi, |p| boundary.signed_distance_in(p, to_parry(*p), None).distance));
         Ok(boundary)
+    }
+
+    /// This boundary with its signed distance, over the candidate grid's box,
+    /// replaced by the C² tricubic spline interpolating the mesh distance on a
+    /// grid of `cells` cubic cells along the box's longest side
+    /// ([`SmoothDistance`]), plus the largest departure δ of the spline from
+    /// the mesh distance found near the surface (within 5 % of the diagonal).
+    /// The shift makes the smooth boundary lie inside the mesh wherever the
+    /// departure was measured, so a strain point held by it is held inside the
+    /// characterized boundary; the limits are tightened by at most 2δ. The mesh
+    /// distance still answers beyond the box. Returns δ (strain-space units).
+    pub fn smoothed(mut self, cells: usize) -> (Self, f64) {
+        let (mut lo, mut hi) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
+        for v in self.mesh.vertices() {
+            lo = lo.inf(&to_nalgebra(*v));
+            hi = hi.sup(&to_nalgebra(*v));
+        }
+        let margin = (hi - lo) * CANDIDATE_MARGIN;
+        // Through the BVH: most samples lie in cells no query will ever visit.
+        let exact = |p: &Vector3<f64>| self.signed_distance_in(p, to_parry(*p), None).distance;
+        let spline = SmoothDistance::new(lo - margin, hi + margin, cells, exact);
+        let departure = spline.departure(0.05 * self.diagonal, exact);
+        self.smooth = Some((Arc::new(spline), departure));
+        (self, departure)
     }
 
     /// The length of the boundary's bounding-box diagonal (strain-space units).
@@ -144,6 +173,9 @@ impl StrainBoundary {
     /// at the centre of their candidate cell (`d(c) + |p − c| < 0`). Enough for
     /// the penalty, which only needs `max(d, 0)`.
     pub fn signed_distance_bound(&self, point: &Vector3<f64>) -> SignedDistance {
+        if let Some(smooth) = self.smooth_signed_distance(point) {
+            return smooth;
+        }
         let radius = point.norm();
         if radius < self.inner_radius {
             SignedDistance {
@@ -216,8 +248,26 @@ impl StrainBoundary {
         (projection, triangle, location)
     }
 
-    /// Signed distance of `point` to the boundary surface.
+    /// Signed distance of `point` to the boundary surface (the spline's value
+    /// where the boundary is [`Self::smoothed`]).
     pub fn signed_distance(&self, point: &Vector3<f64>) -> SignedDistance {
+        self.smooth_signed_distance(point).unwrap_or_else(|| self.mesh_signed_distance(point))
+    }
+
+    /// The shifted spline's value, gradient and, outside, Hessian (exact; unlike
+    /// the mesh distance's it can have a negative eigenvalue where the boundary
+    /// is concave or the spline rings near a sharp edge, which Newton's shift
+    /// absorbs); `None` if the boundary is not smoothed or `point` is beyond the spline.
+    fn smooth_signed_distance(&self, point: &Vector3<f64>) -> Option<SignedDistance> {
+        let (spline, shift) = self.smooth.as_ref()?;
+        let s = spline.evaluate(point)?;
+        let distance = s.value + shift;
+        let hessian = if distance > 0.0 { s.hessian } else { Matrix3::zeros() };
+        Some(SignedDistance { distance, gradient: s.gradient, hessian })
+    }
+
+    /// Signed distance of `point` to the boundary mesh.
+    pub fn mesh_signed_distance(&self, point: &Vector3<f64>) -> SignedDistance {
         let query = to_parry(*point);
         self.signed_distance_in(point, query, self.candidates.cell(&self.mesh, query))
     }
@@ -271,6 +321,65 @@ mod tests {
     fn unit_box() -> StrainBoundary {
         StrainBoundary::stretch_from_mesh(&box_mesh(Vector3::new(-1.0, -2.0, -0.5), Vector3::new(1.0, 2.0, 0.5)))
             .unwrap()
+    }
+
+    /// Points of the box `centre ± half` from a fixed linear congruential sequence.
+    fn scattered(centre: Vector3<f64>, half: Vector3<f64>, count: usize) -> Vec<Vector3<f64>> {
+        let mut seed = 12345u64;
+        let mut unit = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            2.0 * ((seed >> 11) as f64 / (1u64 << 53) as f64) - 1.0
+        };
+        (0..count).map(|_| centre + Vector3::new(unit(), unit(), unit()).component_mul(&half)).collect()
+    }
+
+    #[test]
+    fn smoothed_boundary_lies_inside_its_mesh_within_twice_its_departure() {
+        let (centre, axes) = (Vector3::new(-0.07, -0.07, 0.0), Vector3::new(0.18, 0.18, 0.1));
+        let mesh = StrainBoundary::stretch_from_mesh(&ellipsoid_mesh(centre, axes, 4)).unwrap();
+        let (smooth, departure) = mesh.clone().smoothed(32);
+        assert!(departure > 0.0 && departure < 2e-3 * mesh.diagonal(), "departure {departure}");
+        let mut near = 0;
+        for p in scattered(centre, axes * 1.2, 20_000) {
+            let exact = mesh.mesh_signed_distance(&p).distance;
+            if exact.abs() > 0.05 * mesh.diagonal() {
+                continue;
+            }
+            near += 1;
+            let shifted = smooth.signed_distance(&p).distance;
+            // Inside the smooth boundary is inside the mesh (the shift covers the
+            // departure found on the lattice), and the limits move in by at most 2δ.
+            assert!(shifted >= exact - 1e-2 * departure, "at {p:?}: {shifted} vs mesh {exact}");
+            assert!(shifted <= exact + 2.0 * departure, "at {p:?}: {shifted} vs mesh {exact}");
+            assert_eq!(smooth.signed_distance_bound(&p), smooth.signed_distance(&p));
+        }
+        assert!(near > 2_000, "{near} points near the surface");
+        // Beyond the spline's box the mesh answers.
+        let far = Vector3::new(2.0, 0.0, 0.0);
+        assert_eq!(smooth.signed_distance(&far), mesh.mesh_signed_distance(&far));
+    }
+
+    #[test]
+    fn smoothed_distance_derivatives_match_finite_differences_outside() {
+        let smooth = bumpy().smoothed(32).0;
+        let mut checked = 0;
+        for p in scattered(Vector3::zeros(), Vector3::new(0.3, 0.25, 0.15), 400) {
+            let d = smooth.signed_distance(&p);
+            if d.distance <= 0.0 || d.distance > 0.05 {
+                continue;
+            }
+            checked += 1;
+            let h = 1e-6;
+            let mut numeric = Matrix3::zeros();
+            for k in 0..3 {
+                let e = Vector3::ith(k, h);
+                let (plus, minus) = (smooth.signed_distance(&(p + e)), smooth.signed_distance(&(p - e)));
+                assert!(((plus.distance - minus.distance) / (2.0 * h) - d.gradient[k]).abs() < 1e-6, "{p:?}");
+                numeric.set_column(k, &((plus.gradient - minus.gradient) / (2.0 * h)));
+            }
+            assert!((d.hessian - numeric).norm() < 1e-5 * numeric.norm().max(1.0), "{p:?}: {} vs {numeric}", d.hessian);
+        }
+        assert!(checked > 20, "{checked} points checked");
     }
 
     #[test]
