@@ -425,6 +425,7 @@ components:
           description: Once done.
           properties:
             iterations: { type: integer }
+            coarse_iterations: { type: integer, description: "Factorizations on coarser generated sheets that started the first continuation stage (static solves of 1,000 nodes or more)." }
             converged: { type: boolean }
             seconds: { type: number }
             max_stretch_violation: { type: number, description: "Largest per-triangle distance outside the stretch boundary over its bounding-box diagonal." }

@@ -11,10 +11,11 @@ fn describe(report: &RunReport) -> String {
         format!(", spline departure from the meshes stretch {:.1e} bend {:.1e}", d.stretch, d.bend)
     });
     format!(
-        "{} nodes: {:.3} s, {} Newton iterations, {}, violations stretch {:.1e} bend {:.1e}",
+        "{} nodes: {:.3} s, {} Newton iterations (+{} on coarser sheets), {}, violations stretch {:.1e} bend {:.1e}",
         report.nodes,
         report.seconds,
         report.iterations,
+        report.coarse_iterations,
         if report.converged { "converged" } else { "NOT converged" },
         report.max_stretch_violation,
         report.max_bend_violation,

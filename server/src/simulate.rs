@@ -109,12 +109,13 @@ pub fn run(args: &SimulateArgs) -> Result<(), String> {
         println!("{text}");
     } else {
         println!(
-            "{} nodes, {} triangles, {} {}: {} iterations in {:.3} s{}; max violation stretch {:.2e}, bend {:.2e}{}; energy {:.6e} J; meshes in {}",
+            "{} nodes, {} triangles, {} {}: {} iterations (+{} on coarser sheets) in {:.3} s{}; max violation stretch {:.2e}, bend {:.2e}{}; energy {:.6e} J; meshes in {}",
             report.nodes,
             report.triangles,
             if dynamic { "dynamic" } else { "static" },
             if report.converged { "converged" } else { "NOT converged" },
             report.iterations,
+            report.coarse_iterations,
             report.seconds,
             if dynamic { format!(", {} frames", outcome.frames.len()) } else { String::new() },
             report.max_stretch_violation,

@@ -4,12 +4,14 @@
 
 use super::bench::synthetic_limits;
 use super::boundary_shapes::{box_mesh, ellipsoid_mesh};
-use super::model::MaterialLimits;
+use super::model::{MaterialLimits, ShellMaterial, ShellModel};
+use super::newton::NewtonSettings;
 use super::scenario::{
-    run_scenario, ClampSpec, LimitDistance, MaterialSource, PointLoadSpec, PreparedScenario, RegularizerSpec,
-    RunOutcome, Scenario, SheetSpec, SolveSpec,
+    run_scenario, scenario_loads, ClampSpec, LimitDistance, MaterialSource, PointLoadSpec, PreparedScenario,
+    RegularizerSpec, RunOutcome, Scenario, SheetSpec, SolveSpec,
 };
 use super::sheet::SheetMesh;
+use super::statics::{solve_static, FirstStageStart};
 use super::strain_boundary::StrainBoundary;
 use nalgebra::Vector3;
 
@@ -103,6 +105,37 @@ fn spline_limit_distance_gives_the_mesh_distance_deflection() {
     assert!(spline < mesh && spline > 0.99 * mesh, "mesh {mesh}, spline {spline}");
     // And Newton sees the boundaries' curvature: far fewer iterations.
     assert!(2 * spline_run.iterations < mesh_run.iterations, "{mesh_run:?} {spline_run:?}");
+}
+
+#[test]
+fn a_coarse_first_stage_start_reaches_the_pre_sag_equilibrium() {
+    // 33 × 33 nodes (1,089): large enough to start from 17 × 17.
+    let (side, cells) = (0.05, 32);
+    let mut s = scenario(SheetSpec::Rectangle { width: side, height: side, nx: cells, ny: cells });
+    s.gravity = Some([0.0, 0.0, -9.81]);
+    s.point_loads = vec![PointLoadSpec { position: [0.0, 0.0], force: [0.0, 0.0, -0.2] }];
+    s.clamps = vec![ClampSpec::Boundary];
+    s.limit_distance = LimitDistance::Spline { cells: 32 };
+    let sheet = SheetMesh::rectangle(side, side, cells, cells).unwrap();
+    let nested = run(s.clone(), sheet.clone(), synthetic_limits().unwrap());
+    assert!(nested.report.coarse_iterations > 0, "{:?}", nested.report);
+    // The same sheet from the pre-sag, through the static solver itself.
+    let limits = synthetic_limits().unwrap();
+    let limits = MaterialLimits { stretch: limits.stretch.smoothed(32).0, bend: limits.bend.smoothed(32).0 };
+    let mut model = ShellModel::new(sheet.clone(), ShellMaterial::default(), limits).unwrap();
+    let loads = scenario_loads(&s, &model.sheet, &model.topology.is_boundary_node).unwrap();
+    let mut x = model.sheet.nodes.clone();
+    let settings = NewtonSettings { max_iterations: 400, ..NewtonSettings::default() };
+    let plain = solve_static(&mut model, &loads, &mut x, &settings, FirstStageStart::PreSag).unwrap();
+    assert!(plain.converged);
+    let centre = sheet.nearest_node(0.0, 0.0);
+    let deflection = -x[centre].z;
+    let apart = x.iter().zip(&nested.frames[0]).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max);
+    eprintln!("pre-sag {plain:?}, centre {deflection}; nested {:?}; largest difference {apart} m", nested.report);
+    assert!(deflection > 0.005, "centre deflection {deflection} m");
+    assert!(apart < 1e-6 * deflection, "largest difference {apart} m");
+    // The fine sheet's own iterations are fewer.
+    assert!(nested.report.iterations < plain.iterations, "{:?} vs {plain:?}", nested.report);
 }
 
 #[test]

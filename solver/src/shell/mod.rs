@@ -21,6 +21,7 @@
 pub mod bench;
 pub mod boundary_shapes;
 pub mod candidate_grid;
+pub mod coarse_start;
 pub mod dihedral;
 pub mod distance_grid;
 pub mod dynamics;
@@ -35,6 +36,7 @@ pub mod objective;
 pub mod ordering;
 pub mod penalty;
 pub mod pre_sag;
+pub mod prolongation;
 pub mod regularizer;
 pub mod rest_state;
 pub mod scenario;

@@ -5,13 +5,14 @@
 //! Units: lengths in metres, forces in newtons, accelerations in m/s², angles in
 //! degrees, times in seconds; the penalty stiffness in N/mm ([`super::units`]).
 
+use super::coarse_start::coarse_first_stage;
 use super::dynamics::simulate_dynamics;
 use super::loads::{Loads, PointForce};
 use super::metrics::{violations, Violations};
 use super::model::{MaterialLimits, ShellMaterial, ShellModel};
 use super::newton::NewtonSettings;
 use super::sheet::SheetMesh;
-use super::statics::solve_static;
+use super::statics::{solve_static, FirstStageStart};
 use super::ShellError;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -195,6 +196,9 @@ pub struct SplineDeparture {
 pub struct RunReport {
     /// Newton iterations (summed over steps for dynamics).
     pub iterations: usize,
+    /// Factorizations on coarser sheets for the first stage's start
+    /// ([`super::coarse_start`]), not counted in `iterations`.
+    pub coarse_iterations: usize,
     /// Whether every Newton solve met its tolerance.
     pub converged: bool,
     /// Wall-clock seconds of the solve (setup included).
@@ -309,10 +313,21 @@ pub fn run_scenario(
     };
     let mut x = model.sheet.nodes.clone();
     let mut frames = Vec::new();
+    let mut coarse_iterations = 0;
     let (iterations, converged, energy) = match scenario.solve {
         SolveSpec::Static { max_iterations } => {
             let settings = NewtonSettings { max_iterations, ..NewtonSettings::default() };
-            let report = solve_static(&mut model, &loads, &mut x, &settings)?;
+            let coarse =
+                coarse_first_stage(scenario, &material, &model.limits, &model.sheet, &loads.clamped, &settings)?;
+            let start = match coarse {
+                Some(coarse) => {
+                    x = coarse.positions;
+                    coarse_iterations = coarse.factorizations;
+                    FirstStageStart::Given
+                }
+                None => FirstStageStart::PreSag,
+            };
+            let report = solve_static(&mut model, &loads, &mut x, &settings, start)?;
             frames.push(to_world(&x));
             (report.iterations, report.converged, report.energy)
         }
@@ -331,6 +346,7 @@ pub fn run_scenario(
         frames,
         report: RunReport {
             iterations,
+            coarse_iterations,
             converged,
             seconds: start.elapsed().as_secs_f64(),
             max_stretch_violation: max_stretch,

@@ -91,24 +91,50 @@ impl SmoothDistance {
         }
     }
 
-    /// The spline at `p`, or `None` where its support leaves the grid.
-    pub fn evaluate(&self, p: &Vector3<f64>) -> Option<SplineValue> {
-        let mut base = [0usize; 3];
+    /// The first coefficient of the 4³ around `p` and, per axis, the four
+    /// nodes' weights with their first and second derivatives; `None` where the
+    /// spline's support at `p` leaves the grid.
+    fn stencil(&self, p: &Vector3<f64>) -> Option<(usize, [[[f64; 3]; 4]; 3])> {
+        let mut first = 0;
         let mut weights = [[[0.0; 3]; 4]; 3];
+        let strides = [1, self.nodes[0], self.nodes[0] * self.nodes[1]];
         for a in 0..3 {
             let u = (p[a] - self.origin[a]) / self.spacing;
             if !(u >= 1.0 && u <= (self.nodes[a] - 2) as f64) {
                 return None;
             }
             let cell = (u.floor() as usize).min(self.nodes[a] - 3);
-            base[a] = cell - 1;
+            first += (cell - 1) * strides[a];
             weights[a] = basis(u - cell as f64, self.spacing);
         }
+        Some((first, weights))
+    }
+
+    /// The spline's value at `p` alone (a fraction of [`Self::evaluate`]'s
+    /// work), summed in the same order, so equal to its value bit for bit.
+    pub fn value(&self, p: &Vector3<f64>) -> Option<f64> {
+        let (first, weights) = self.stencil(p)?;
+        let (nx, nxy) = (self.nodes[0], self.nodes[0] * self.nodes[1]);
+        let mut value = 0.0;
+        for (k, &[wz, ..]) in weights[2].iter().enumerate() {
+            for (j, &[wy, ..]) in weights[1].iter().enumerate() {
+                let row = first + k * nxy + j * nx;
+                for (&c, &[wx, ..]) in self.coefficients[row..row + 4].iter().zip(&weights[0]) {
+                    value += c * wx * wy * wz;
+                }
+            }
+        }
+        Some(value)
+    }
+
+    /// The spline at `p`, or `None` where its support leaves the grid.
+    pub fn evaluate(&self, p: &Vector3<f64>) -> Option<SplineValue> {
+        let (first, weights) = self.stencil(p)?;
         let (nx, nxy) = (self.nodes[0], self.nodes[0] * self.nodes[1]);
         let (mut value, mut gradient, mut hessian) = (0.0, Vector3::zeros(), Matrix3::zeros());
         for (k, &[wz, dz, hz]) in weights[2].iter().enumerate() {
             for (j, &[wy, dy, hy]) in weights[1].iter().enumerate() {
-                let row = (base[2] + k) * nxy + (base[1] + j) * nx + base[0];
+                let row = first + k * nxy + j * nx;
                 for (&c, &[wx, dx, hx]) in self.coefficients[row..row + 4].iter().zip(&weights[0]) {
                     value += c * wx * wy * wz;
                     gradient += Vector3::new(dx * wy * wz, wx * dy * wz, wx * wy * dz) * c;
@@ -182,6 +208,7 @@ mod tests {
         for p in [Vector3::new(0.13, -0.21, 0.33), Vector3::new(-0.99, 0.49, 0.01), Vector3::new(0.5, 0.0, 0.2)] {
             let s = spline.evaluate(&p).unwrap();
             assert!((s.value - linear(&p)).abs() < 1e-12, "{p:?}");
+            assert_eq!(spline.value(&p).unwrap(), s.value);
             assert!((s.gradient - Vector3::new(1.0, -2.0, 0.5)).norm() < 1e-11);
             assert!(s.hessian.norm() < 1e-9);
         }

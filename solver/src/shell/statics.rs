@@ -5,7 +5,9 @@
 //! is large; from the previous stage's equilibrium every active strain point
 //! sits just outside its boundary, where Newton on `k d³` converges fast.
 //! The first stage starts from the pre-sag of `x` ([`super::pre_sag`]): a flat
-//! sheet has no out-of-plane membrane stiffness to carry a transverse load.
+//! sheet has no out-of-plane membrane stiffness to carry a transverse load; or
+//! from a given start, such as a coarser sheet's first-stage equilibrium
+//! carried over ([`super::prolongation`]; nested iteration).
 
 use super::loads::Loads;
 use super::model::ShellModel;
@@ -19,26 +21,60 @@ use nalgebra::Vector3;
 /// Decades of penalty continuation before the final stage.
 pub const CONTINUATION_DECADES: i32 = 6;
 
+/// Where the first continuation stage starts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FirstStageStart {
+    /// From the pre-sag of the given positions.
+    PreSag,
+    /// From the given positions themselves.
+    Given,
+}
+
 /// Solves for static equilibrium from `x` (pre-sagged under the first stage's
-/// penalty before Newton starts); the reported iterations sum all stages'
-/// factorizations, the pre-sag's included.
+/// penalty before Newton starts, if `start` says so); the reported iterations
+/// sum all stages' factorizations, the pre-sag's included.
 /// Leaves `model` at its full penalty stiffness.
 pub fn solve_static(
     model: &mut ShellModel,
     loads: &Loads,
     x: &mut [Vector3<f64>],
     settings: &NewtonSettings,
+    start: FirstStageStart,
+) -> Result<NewtonReport, ShellError> {
+    continuation(model, loads, x, settings, start, 0)
+}
+
+/// The first continuation stage alone, from the pre-sag of `x`: the start a
+/// coarse sheet hands a finer one. Leaves `model` at that stage's penalty.
+pub fn solve_first_stage(
+    model: &mut ShellModel,
+    loads: &Loads,
+    x: &mut [Vector3<f64>],
+    settings: &NewtonSettings,
+    start: FirstStageStart,
+) -> Result<NewtonReport, ShellError> {
+    continuation(model, loads, x, settings, start, CONTINUATION_DECADES)
+}
+
+/// The stages from k·10⁻⁶ down to k·10^−`last_decade`.
+fn continuation(
+    model: &mut ShellModel,
+    loads: &Loads,
+    x: &mut [Vector3<f64>],
+    settings: &NewtonSettings,
+    start: FirstStageStart,
+    last_decade: i32,
 ) -> Result<NewtonReport, ShellError> {
     let mut system = SparseSystem::new(&model.sheet.nodes, &loads.clamped, &model.coupled_node_sets())?;
     let mut total = NewtonReport { iterations: 0, converged: false, energy: 0.0 };
-    for decade in (0..=CONTINUATION_DECADES).rev() {
+    for decade in (last_decade..=CONTINUATION_DECADES).rev() {
         model.set_penalty_scale(10f64.powi(-decade));
         let stage = if decade == 0 {
             *settings
         } else {
             NewtonSettings { force_tolerance: settings.force_tolerance * 100.0, ..*settings }
         };
-        if decade == CONTINUATION_DECADES {
+        if decade == CONTINUATION_DECADES && start == FirstStageStart::PreSag {
             total.iterations += pre_sag(&Objective::new(model, loads, None), x, &mut system)?.factorizations;
         }
         let report = minimize(&Objective::new(model, loads, None), x, &mut system, &stage)?;

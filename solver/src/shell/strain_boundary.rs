@@ -173,8 +173,15 @@ impl StrainBoundary {
     /// at the centre of their candidate cell (`d(c) + |p − c| < 0`). Enough for
     /// the penalty, which only needs `max(d, 0)`.
     pub fn signed_distance_bound(&self, point: &Vector3<f64>) -> SignedDistance {
-        if let Some(smooth) = self.smooth_signed_distance(point) {
-            return smooth;
+        if let Some((spline, shift)) = &self.smooth {
+            // Inside, the value alone: the penalty needs no derivatives there.
+            match spline.value(point).map(|v| v + shift) {
+                Some(inside) if inside <= 0.0 => {
+                    return SignedDistance { distance: inside, gradient: Vector3::zeros(), hessian: Matrix3::zeros() }
+                }
+                Some(_) => return self.smooth_signed_distance(point).expect("the spline covers the point"),
+                None => {}
+            }
         }
         let radius = point.norm();
         if radius < self.inner_radius {
@@ -351,7 +358,12 @@ mod tests {
             // departure found on the lattice), and the limits move in by at most 2δ.
             assert!(shifted >= exact - 1e-2 * departure, "at {p:?}: {shifted} vs mesh {exact}");
             assert!(shifted <= exact + 2.0 * departure, "at {p:?}: {shifted} vs mesh {exact}");
-            assert_eq!(smooth.signed_distance_bound(&p), smooth.signed_distance(&p));
+            // The bound is the distance itself (inside without derivatives).
+            let bound = smooth.signed_distance_bound(&p);
+            assert_eq!(bound.distance, shifted);
+            if shifted > 0.0 {
+                assert_eq!(bound, smooth.signed_distance(&p));
+            }
         }
         assert!(near > 2_000, "{near} points near the surface");
         // Beyond the spline's box the mesh answers.
