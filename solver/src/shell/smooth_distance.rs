@@ -119,31 +119,43 @@ impl SmoothDistance {
         for (k, &[wz, ..]) in weights[2].iter().enumerate() {
             for (j, &[wy, ..]) in weights[1].iter().enumerate() {
                 let row = first + k * nxy + j * nx;
-                for (&c, &[wx, ..]) in self.coefficients[row..row + 4].iter().zip(&weights[0]) {
-                    value += c * wx * wy * wz;
-                }
+                let line = self.coefficients[row..row + 4].iter().zip(&weights[0]).fold(0.0, |s, (c, w)| s + c * w[0]);
+                value += line * wy * wz;
             }
         }
         Some(value)
     }
 
-    /// The spline at `p`, or `None` where its support leaves the grid.
+    /// The spline at `p`, or `None` where its support leaves the grid. Each
+    /// grid line along x is summed once per derivative order, then weighted
+    /// along y and z.
     pub fn evaluate(&self, p: &Vector3<f64>) -> Option<SplineValue> {
         let (first, weights) = self.stencil(p)?;
         let (nx, nxy) = (self.nodes[0], self.nodes[0] * self.nodes[1]);
-        let (mut value, mut gradient, mut hessian) = (0.0, Vector3::zeros(), Matrix3::zeros());
+        let mut value = 0.0;
+        let (mut gx, mut gy, mut gz) = (0.0, 0.0, 0.0);
+        let (mut hxx, mut hxy, mut hxz, mut hyy, mut hyz, mut hzz) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
         for (k, &[wz, dz, hz]) in weights[2].iter().enumerate() {
             for (j, &[wy, dy, hy]) in weights[1].iter().enumerate() {
                 let row = first + k * nxy + j * nx;
-                for (&c, &[wx, dx, hx]) in self.coefficients[row..row + 4].iter().zip(&weights[0]) {
-                    value += c * wx * wy * wz;
-                    gradient += Vector3::new(dx * wy * wz, wx * dy * wz, wx * wy * dz) * c;
-                    let (xy, xz, yz) = (dx * dy * wz, dx * wy * dz, wx * dy * dz);
-                    hessian += Matrix3::new(hx * wy * wz, xy, xz, xy, wx * hy * wz, yz, xz, yz, wx * wy * hz) * c;
-                }
+                let line = |order: usize| {
+                    self.coefficients[row..row + 4].iter().zip(&weights[0]).fold(0.0, |s, (c, w)| s + c * w[order])
+                };
+                let (s0, s1, s2) = (line(0), line(1), line(2));
+                value += s0 * wy * wz;
+                gx += s1 * wy * wz;
+                gy += s0 * dy * wz;
+                gz += s0 * wy * dz;
+                hxx += s2 * wy * wz;
+                hxy += s1 * dy * wz;
+                hxz += s1 * wy * dz;
+                hyy += s0 * hy * wz;
+                hyz += s0 * dy * dz;
+                hzz += s0 * wy * hz;
             }
         }
-        Some(SplineValue { value, gradient, hessian })
+        let hessian = Matrix3::new(hxx, hxy, hxz, hxy, hyy, hyz, hxz, hyz, hzz);
+        Some(SplineValue { value, gradient: Vector3::new(gx, gy, gz), hessian })
     }
 
     /// The largest `|spline − distance|` over the half-integer lattice points
