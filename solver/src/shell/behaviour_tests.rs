@@ -11,7 +11,7 @@ use super::scenario::{
     RegularizerSpec, RunOutcome, Scenario, SheetSpec, SolveSpec,
 };
 use super::sheet::SheetMesh;
-use super::statics::{solve_static, FirstStageStart};
+use super::statics::{solve_static, FirstStageStart, Stages};
 use super::strain_boundary::StrainBoundary;
 use nalgebra::Vector3;
 
@@ -126,7 +126,7 @@ fn a_coarse_first_stage_start_reaches_the_pre_sag_equilibrium() {
     let loads = scenario_loads(&s, &model.sheet, &model.topology.is_boundary_node).unwrap();
     let mut x = model.sheet.nodes.clone();
     let settings = NewtonSettings { max_iterations: 400, ..NewtonSettings::default() };
-    let plain = solve_static(&mut model, &loads, &mut x, &settings, FirstStageStart::PreSag).unwrap();
+    let plain = solve_static(&mut model, &loads, &mut x, &settings, FirstStageStart::PreSag, Stages::All).unwrap();
     assert!(plain.converged);
     let centre = sheet.nearest_node(0.0, 0.0);
     let deflection = -x[centre].z;

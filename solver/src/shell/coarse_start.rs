@@ -17,7 +17,7 @@ use super::newton::NewtonSettings;
 use super::prolongation::prolongate;
 use super::scenario::{scenario_loads, ClampSpec, Scenario, SheetSpec};
 use super::sheet::SheetMesh;
-use super::statics::{solve_first_stage, FirstStageStart};
+use super::statics::{solve_static, FirstStageStart, Stages};
 use super::ShellError;
 use nalgebra::Vector3;
 
@@ -62,7 +62,7 @@ pub fn coarse_first_stage(
         Some(coarser) => (coarser.positions, FirstStageStart::Given, coarser.factorizations),
         None => (model.sheet.nodes.clone(), FirstStageStart::PreSag, 0),
     };
-    factorizations += solve_first_stage(&mut model, &loads, &mut x, settings, start)?.iterations;
+    factorizations += solve_static(&mut model, &loads, &mut x, settings, start, Stages::First)?.iterations;
     let mut moved = prolongate(&model.sheet, &x, &fine.nodes);
     for ((p, rest), _) in moved.iter_mut().zip(&fine.nodes).zip(clamped).filter(|(_, &c)| c) {
         *p = *rest;

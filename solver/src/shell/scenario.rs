@@ -12,7 +12,7 @@ use super::metrics::{violations, Violations};
 use super::model::{MaterialLimits, ShellMaterial, ShellModel};
 use super::newton::NewtonSettings;
 use super::sheet::SheetMesh;
-use super::statics::{solve_static, FirstStageStart};
+use super::statics::{solve_static, FirstStageStart, Stages};
 use super::ShellError;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -327,7 +327,7 @@ pub fn run_scenario(
                 }
                 None => FirstStageStart::PreSag,
             };
-            let report = solve_static(&mut model, &loads, &mut x, &settings, start)?;
+            let report = solve_static(&mut model, &loads, &mut x, &settings, start, Stages::All)?;
             frames.push(to_world(&x));
             (report.iterations, report.converged, report.energy)
         }

@@ -30,43 +30,34 @@ pub enum FirstStageStart {
     Given,
 }
 
+/// How far the continuation goes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stages {
+    /// Every stage up to the material's k: static equilibrium.
+    All,
+    /// The first (softest) stage alone: the start a coarse sheet hands a finer one.
+    First,
+}
+
 /// Solves for static equilibrium from `x` (pre-sagged under the first stage's
-/// penalty before Newton starts, if `start` says so); the reported iterations
-/// sum all stages' factorizations, the pre-sag's included.
-/// Leaves `model` at its full penalty stiffness.
+/// penalty before Newton starts, if `start` says so), or through the first
+/// stage alone; the reported iterations sum the stages' factorizations, the
+/// pre-sag's included. Leaves `model` at the last stage's penalty stiffness.
 pub fn solve_static(
     model: &mut ShellModel,
     loads: &Loads,
     x: &mut [Vector3<f64>],
     settings: &NewtonSettings,
     start: FirstStageStart,
+    stages: Stages,
 ) -> Result<NewtonReport, ShellError> {
-    continuation(model, loads, x, settings, start, 0)
-}
-
-/// The first continuation stage alone, from the pre-sag of `x`: the start a
-/// coarse sheet hands a finer one. Leaves `model` at that stage's penalty.
-pub fn solve_first_stage(
-    model: &mut ShellModel,
-    loads: &Loads,
-    x: &mut [Vector3<f64>],
-    settings: &NewtonSettings,
-    start: FirstStageStart,
-) -> Result<NewtonReport, ShellError> {
-    continuation(model, loads, x, settings, start, CONTINUATION_DECADES)
-}
-
-/// The stages from k·10⁻⁶ down to k·10^−`last_decade`.
-fn continuation(
-    model: &mut ShellModel,
-    loads: &Loads,
-    x: &mut [Vector3<f64>],
-    settings: &NewtonSettings,
-    start: FirstStageStart,
-    last_decade: i32,
-) -> Result<NewtonReport, ShellError> {
+    let last_decade = match stages {
+        Stages::All => 0,
+        Stages::First => CONTINUATION_DECADES,
+    };
     let mut system = SparseSystem::new(&model.sheet.nodes, &loads.clamped, &model.coupled_node_sets())?;
     let mut total = NewtonReport { iterations: 0, converged: false, energy: 0.0 };
+    // Stages k·10⁻⁶ … k·10^−last_decade.
     for decade in (last_decade..=CONTINUATION_DECADES).rev() {
         model.set_penalty_scale(10f64.powi(-decade));
         let stage = if decade == 0 {
