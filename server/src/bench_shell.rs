@@ -32,8 +32,8 @@ fn disk_median(repeats: usize, distance: LimitDistance) -> Result<(RunReport, Ve
     Ok((disks[disks.len() / 2], disks.iter().map(|d| d.seconds).collect()))
 }
 
-/// Runs the shell benchmarks: the disk `repeats` times with each limit distance
-/// (runs interleaved by distance, medians and their ratio), then one `side ×
+/// Runs the shell benchmarks: the disk `repeats` times with the mesh limit
+/// distance, then with the spline (medians and their ratio), then one `side ×
 /// side`-node sheet with the spline distance, or the mesh distance if `sheet_mesh`.
 pub fn run(repeats: usize, side: usize, sheet_mesh: bool) -> Result<(), String> {
     let mut medians = Vec::new();

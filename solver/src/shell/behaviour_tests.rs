@@ -120,8 +120,7 @@ fn a_coarse_first_stage_start_reaches_the_pre_sag_equilibrium() {
     let nested = run(s.clone(), sheet.clone(), synthetic_limits().unwrap());
     assert!(nested.report.coarse_iterations > 0, "{:?}", nested.report);
     // The same sheet from the pre-sag, through the static solver itself.
-    let limits = synthetic_limits().unwrap();
-    let limits = MaterialLimits { stretch: limits.stretch.smoothed(32).0, bend: limits.bend.smoothed(32).0 };
+    let limits = synthetic_limits().unwrap().smoothed(32).0;
     let mut model = ShellModel::new(sheet.clone(), ShellMaterial::default(), limits).unwrap();
     let loads = scenario_loads(&s, &model.sheet, &model.topology.is_boundary_node).unwrap();
     let mut x = model.sheet.nodes.clone();

@@ -83,6 +83,11 @@ impl CandidateGrid {
         }
     }
 
+    /// The box `[lo, hi]` the grid spans.
+    pub fn bounds(&self) -> (ParryVector, ParryVector) {
+        (self.lo, self.lo + self.cell * CELLS_PER_AXIS as f64)
+    }
+
     /// The slack (strain-space units) to subtract from a lower bound before
     /// comparing it with a distance.
     pub fn slack(&self) -> f64 {

@@ -17,6 +17,7 @@ use super::topology::SheetTopology;
 use super::units::penalty_stiffness_si;
 use super::ShellError;
 use nalgebra::{SMatrix, Vector3};
+use serde::Serialize;
 
 /// Material parameters of the macro-scale model. Defaults are the paper's (§3.4, §4.3).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -48,6 +49,28 @@ pub struct MaterialLimits {
     pub stretch: StrainBoundary,
     /// Bending limit on `(κxx, κyy, κxy)` in 1/m.
     pub bend: StrainBoundary,
+}
+
+impl MaterialLimits {
+    /// Both boundaries with their splines ([`StrainBoundary::smoothed`], `cells`
+    /// cells), and how far each departs from its mesh's distance.
+    pub fn smoothed(&self, cells: usize) -> (Self, SplineDeparture) {
+        let (stretch, stretch_departure) = self.stretch.clone().smoothed(cells);
+        let (bend, bend_departure) = self.bend.clone().smoothed(cells);
+        let departure =
+            SplineDeparture { stretch: stretch_departure / stretch.diagonal(), bend: bend_departure / bend.diagonal() };
+        (Self { stretch, bend }, departure)
+    }
+}
+
+/// How far the splines of [`MaterialLimits::smoothed`] depart from the boundary
+/// meshes' distances, as fractions of the boundaries' diagonals.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SplineDeparture {
+    /// Stretch boundary.
+    pub stretch: f64,
+    /// Bending boundary.
+    pub bend: f64,
 }
 
 /// Strain and curvature points of every triangle with their limit distances.

@@ -144,7 +144,7 @@ fn ellipsoid_limits(spline: bool) -> MaterialLimits {
     if !spline {
         return limits;
     }
-    MaterialLimits { stretch: limits.stretch.smoothed(32).0, bend: limits.bend.smoothed(32).0 }
+    limits.smoothed(32).0
 }
 
 #[test]

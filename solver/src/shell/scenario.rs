@@ -9,7 +9,7 @@ use super::coarse_start::coarse_first_stage;
 use super::dynamics::simulate_dynamics;
 use super::loads::{Loads, PointForce};
 use super::metrics::{violations, Violations};
-use super::model::{MaterialLimits, ShellMaterial, ShellModel};
+use super::model::{MaterialLimits, ShellMaterial, ShellModel, SplineDeparture};
 use super::newton::NewtonSettings;
 use super::sheet::SheetMesh;
 use super::statics::{solve_static, FirstStageStart, Stages};
@@ -181,16 +181,6 @@ pub struct PreparedScenario {
     pub limits: MaterialLimits,
 }
 
-/// How far the splines of [`LimitDistance::Spline`] depart from the boundary
-/// meshes' distances, as fractions of the boundaries' diagonals.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct SplineDeparture {
-    /// Stretch boundary.
-    pub stretch: f64,
-    /// Bending boundary.
-    pub bend: f64,
-}
-
 /// Figures of a finished run (the `--json` report).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct RunReport {
@@ -297,13 +287,8 @@ pub fn run_scenario(
     let (limits, spline_departure) = match scenario.limit_distance {
         LimitDistance::Mesh => (prepared.limits.clone(), None),
         LimitDistance::Spline { cells } => {
-            let (stretch, stretch_departure) = prepared.limits.stretch.clone().smoothed(cells);
-            let (bend, bend_departure) = prepared.limits.bend.clone().smoothed(cells);
-            let departure = SplineDeparture {
-                stretch: stretch_departure / stretch.diagonal(),
-                bend: bend_departure / bend.diagonal(),
-            };
-            (MaterialLimits { stretch, bend }, Some(departure))
+            let (limits, departure) = prepared.limits.smoothed(cells);
+            (limits, Some(departure))
         }
     };
     let mut model = ShellModel::new(prepared.sheet.clone(), material, limits)?;

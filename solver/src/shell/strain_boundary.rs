@@ -142,15 +142,10 @@ impl StrainBoundary {
     /// characterized boundary; the limits are tightened by at most 2δ. The mesh
     /// distance still answers beyond the box. Returns δ (strain-space units).
     pub fn smoothed(mut self, cells: usize) -> (Self, f64) {
-        let (mut lo, mut hi) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
-        for v in self.mesh.vertices() {
-            lo = lo.inf(&to_nalgebra(*v));
-            hi = hi.sup(&to_nalgebra(*v));
-        }
-        let margin = (hi - lo) * CANDIDATE_MARGIN;
+        let (lo, hi) = self.candidates.bounds();
         // Through the BVH: most samples lie in cells no query will ever visit.
         let exact = |p: &Vector3<f64>| self.signed_distance_in(p, to_parry(*p), None).distance;
-        let spline = SmoothDistance::new(lo - margin, hi + margin, cells, exact);
+        let spline = SmoothDistance::new(to_nalgebra(lo), to_nalgebra(hi), cells, exact);
         let departure = spline.departure(0.05 * self.diagonal, exact);
         self.smooth = Some((Arc::new(spline), departure));
         (self, departure)
