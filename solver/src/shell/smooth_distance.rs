@@ -169,15 +169,15 @@ impl SmoothDistance {
                 for i in 1..self.nodes[0] - 2 {
                     let node = Vector3::new(i as f64, j as f64, k as f64);
                     // At a node the spline is its sample: compare it with the band.
-                    let at_node = self.evaluate(&(self.origin + node * self.spacing));
-                    if at_node.is_none_or(|s| s.value.abs() > band) {
+                    let at_node = self.value(&(self.origin + node * self.spacing));
+                    if at_node.is_none_or(|v| v.abs() > band) {
                         continue;
                     }
                     for offset in 1..8 {
                         let half = Vector3::new((offset & 1) as f64, ((offset >> 1) & 1) as f64, (offset >> 2) as f64);
                         let p = self.origin + (node + half * 0.5) * self.spacing;
-                        if let Some(s) = self.evaluate(&p) {
-                            worst = worst.max((s.value - distance(&p)).abs());
+                        if let Some(v) = self.value(&p) {
+                            worst = worst.max((v - distance(&p)).abs());
                         }
                     }
                 }
