@@ -4,11 +4,15 @@
 //! and numeric factorizations into buffers that are
 //! allocated once and reused for every iteration (and every continuation stage).
 //!
-//! Assembly is block-wise: the lower part of column `3b + k` holds, after the
-//! diagonal block's `3 − k` rows, three consecutive rows for each coupled node
-//! of higher index, so a 3×3 block lands at offsets found by one binary search
-//! over the node's neighbours. The factorization runs sequentially: the
-//! systems are small enough that thread hand-offs cost more than they gain.
+//! The free nodes are numbered in elimination order, so faer factors the
+//! pattern as it is stored (a custom ordering would have it permute the matrix
+//! at every factorization, 3 % of a 10,000-node solve). Assembly is
+//! block-wise: the lower part of column `3c + k` (the c-th eliminated node)
+//! holds, after the diagonal block's `3 − k` rows, three consecutive rows for
+//! each coupled node eliminated later, so a 3×3 block lands at offsets found
+//! by one binary search over the node's neighbours. The factorization runs
+//! sequentially: the systems are small enough that thread hand-offs cost more
+//! than they gain.
 //! It is always supernodal: faer's automatic choice picks the scalar
 //! simplicial kernel for small systems (the 120 free nodes of the Fig. 9
 //! comparison disk), where the supernodal one (dense 3×3-node blocks) measured
@@ -19,7 +23,6 @@ use super::ordering::nested_dissection;
 use super::ShellError;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::solvers::LltError;
-use faer::perm::PermRef;
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, CholeskySymbolicParams, SymbolicCholesky, SymmetricOrdering,
 };
@@ -32,9 +35,9 @@ use nalgebra::{Matrix3, Vector3};
 pub struct SparseSystem {
     /// First free coordinate of each node (`None` for clamped nodes).
     dof_of_node: Vec<Option<usize>>,
-    /// Free nodes coupled to each free node with a higher first coordinate, in
-    /// increasing coordinate order (empty for clamped nodes).
-    lower_neighbours: Vec<Vec<usize>>,
+    /// First coordinates of the free nodes coupled to each free node and
+    /// eliminated after it, ascending (empty for clamped nodes).
+    later_neighbours: Vec<Vec<usize>>,
     size: usize,
     /// Start of each column's entries in `values` (as in `structure`).
     col_ptr: Vec<usize>,
@@ -51,33 +54,40 @@ pub struct SparseSystem {
     workspace: MemBuffer,
 }
 
-/// The elimination order of the free coordinates (`forward[k]` is the k-th
-/// eliminated, `inverse` its inverse): the nodes in nested-dissection order,
-/// each node's three coordinates together.
-fn dof_order(
-    dof_of_node: &[Option<usize>],
-    rest: &[Vector3<f64>],
-    lower_neighbours: &[Vec<usize>],
-) -> (Vec<usize>, Vec<usize>) {
-    let mut neighbours = lower_neighbours.to_vec();
-    for (b, list) in lower_neighbours.iter().enumerate() {
-        for &a in list {
-            neighbours[a].push(b);
+/// Every node's neighbours in `node_sets` (symmetric, without itself), sorted.
+fn node_neighbours(node_count: usize, node_sets: &[Vec<usize>]) -> Vec<Vec<usize>> {
+    let mut neighbours = vec![Vec::new(); node_count];
+    for set in node_sets {
+        for &a in set {
+            neighbours[a].extend(set.iter().copied().filter(|&b| b != a));
         }
     }
-    let free: Vec<usize> = (0..rest.len()).filter(|&v| dof_of_node[v].is_some()).collect();
-    let forward: Vec<usize> = nested_dissection(&free, rest, &neighbours)
-        .into_iter()
-        .flat_map(|v| {
-            let first = dof_of_node[v].unwrap_or_else(|| unreachable!("only free nodes are ordered"));
-            first..first + 3
-        })
-        .collect();
-    let mut inverse = vec![0; forward.len()];
-    for (k, &dof) in forward.iter().enumerate() {
-        inverse[dof] = k;
+    for list in &mut neighbours {
+        list.sort_unstable();
+        list.dedup();
     }
-    (forward, inverse)
+    neighbours
+}
+
+/// The transpose of a square pattern (the upper triangle of a lower one), rows ascending.
+fn transposed(pattern: &SymbolicSparseColMat<usize>) -> SymbolicSparseColMat<usize> {
+    let n = pattern.ncols();
+    let mut col_ptr = vec![0; n + 1];
+    for &row in pattern.row_idx() {
+        col_ptr[row + 1] += 1;
+    }
+    for j in 0..n {
+        col_ptr[j + 1] += col_ptr[j];
+    }
+    let mut next = col_ptr.clone();
+    let mut row_idx = vec![0; pattern.row_idx().len()];
+    for column in 0..n {
+        for row in pattern.row_idx_of_col(column) {
+            row_idx[next[row]] = column;
+            next[row] += 1;
+        }
+    }
+    SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx)
 }
 
 impl SparseSystem {
@@ -92,55 +102,55 @@ impl SparseSystem {
         if let Some(bad) = node_sets.iter().flatten().find(|&&n| n >= node_count) {
             return Err(ShellError::Input(format!("a coupled node set names node {bad} of {node_count}")));
         }
-        let mut dof_of_node = vec![None; node_count];
-        let mut size = 0;
-        for (node, dof) in dof_of_node.iter_mut().enumerate() {
-            if !clamped[node] {
-                *dof = Some(size);
-                size += 3;
-            }
-        }
-        if size == 0 {
+        // Free nodes are numbered in their elimination order, so the
+        // factorization takes the pattern as it is (no permutation per
+        // factorization) and lower by coordinate means eliminated later.
+        let neighbours = node_neighbours(node_count, node_sets);
+        let free: Vec<usize> = (0..node_count).filter(|&v| !clamped[v]).collect();
+        if free.is_empty() {
             return Err(ShellError::Input("every node is clamped: nothing to solve".into()));
         }
-        let mut lower_neighbours: Vec<Vec<usize>> = vec![Vec::new(); node_count];
-        for set in node_sets {
-            for &a in set {
-                for &b in set {
-                    if let (Some(ra), Some(cb)) = (dof_of_node[a], dof_of_node[b]) {
-                        if ra > cb {
-                            lower_neighbours[b].push(a);
-                        }
-                    }
-                }
-            }
+        let mut dof_of_node = vec![None; node_count];
+        for (k, v) in nested_dissection(&free, rest, &neighbours).into_iter().enumerate() {
+            dof_of_node[v] = Some(3 * k);
         }
-        // Free nodes are numbered in node order, so sorting by node sorts by coordinate.
-        for list in &mut lower_neighbours {
-            list.sort_unstable();
-            list.dedup();
+        let size = 3 * free.len();
+        let later_neighbours: Vec<Vec<usize>> = (0..node_count)
+            .map(|b| {
+                let Some(cb) = dof_of_node[b] else { return Vec::new() };
+                let mut dofs: Vec<usize> =
+                    neighbours[b].iter().filter_map(|&a| dof_of_node[a]).filter(|&ra| ra > cb).collect();
+                dofs.sort_unstable();
+                dofs
+            })
+            .collect();
+        let mut node_of_column = vec![0; free.len()];
+        for (b, dof) in dof_of_node.iter().enumerate() {
+            if let Some(cb) = dof {
+                node_of_column[cb / 3] = b;
+            }
         }
         let mut col_ptr = vec![0];
         let mut row_idx = Vec::new();
         let mut diagonal = Vec::with_capacity(size);
-        for (b, list) in lower_neighbours.iter().enumerate() {
-            let Some(cb) = dof_of_node[b] else { continue };
+        for (column, &b) in node_of_column.iter().enumerate() {
+            let cb = 3 * column;
             for kb in 0..3 {
                 diagonal.push(row_idx.len());
                 row_idx.extend(cb + kb..cb + 3);
-                for &a in list {
-                    let ra = dof_of_node[a].unwrap_or_else(|| unreachable!("only free nodes are neighbours"));
+                for &ra in &later_neighbours[b] {
                     row_idx.extend(ra..ra + 3);
                 }
                 col_ptr.push(row_idx.len());
             }
         }
-        let (forward, inverse) = dof_order(&dof_of_node, rest, &lower_neighbours);
         let structure = SymbolicSparseColMat::new_checked(size, size, col_ptr.clone(), None, row_idx);
+        // Without a permutation faer analyses the upper triangle as given.
+        let upper = transposed(&structure);
         let symbolic = factorize_symbolic_cholesky(
-            structure.as_ref(),
+            upper.as_ref(),
             Side::Lower,
-            SymmetricOrdering::Custom(PermRef::new_checked(&forward, &inverse, size)),
+            SymmetricOrdering::Identity,
             CholeskySymbolicParams {
                 supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
                 ..Default::default()
@@ -155,7 +165,7 @@ impl SparseSystem {
         let values = vec![0.0; structure.compute_nnz()];
         Ok(Self {
             dof_of_node,
-            lower_neighbours,
+            later_neighbours,
             size,
             col_ptr,
             structure,
@@ -242,9 +252,8 @@ impl HessianSink for SparseSystem {
         let (Some(ra), Some(cb)) = (self.dof_of_node[a], self.dof_of_node[b]) else {
             return;
         };
-        if ra < cb {
-            // Upper triangle: stored as its transpose (b, a), which the
-            // sink's contract delivers instead.
+        if a < b {
+            // An upper block: the contract delivers its transpose (b, a) instead.
             return;
         }
         if ra == cb {
@@ -256,12 +265,15 @@ impl HessianSink for SparseSystem {
             }
             return;
         }
+        // The pair is stored in the column of the node eliminated first.
+        let (row, column, block) = if ra > cb { (ra, cb, *block) } else { (cb, ra, block.transpose()) };
+        let column_node = if ra > cb { b } else { a };
         // Every coupled pair was put in the pattern by `new`.
-        let slot = self.lower_neighbours[b]
-            .binary_search(&a)
+        let slot = self.later_neighbours[column_node]
+            .binary_search(&row)
             .unwrap_or_else(|_| unreachable!("block ({a}, {b}) outside the pattern"));
         for kb in 0..3 {
-            let start = self.col_ptr[cb + kb] + (3 - kb) + 3 * slot;
+            let start = self.col_ptr[column + kb] + (3 - kb) + 3 * slot;
             for ka in 0..3 {
                 self.values[start + ka] += block[(ka, kb)];
             }
@@ -337,10 +349,18 @@ mod tests {
                 }
             }
         }
-        let rhs: Vec<f64> = (0..system.size()).map(|i| ((i * 37) % 11) as f64 - 5.0).collect();
-        let y = system.solve(&rhs, 0.0).unwrap().unwrap();
-        let residual = &dense * DVector::from_column_slice(&y) - DVector::from_column_slice(&rhs);
-        assert!(residual.norm() < 1e-11 * DVector::from_column_slice(&rhs).norm(), "{}", residual.norm());
+        // The system numbers coordinates in elimination order, the dense matrix by node.
+        let rhs = DVector::from_fn(3 * rest.len(), |i, _| ((i * 37) % 11) as f64 - 5.0);
+        let mut ordered_rhs = vec![0.0; system.size()];
+        for v in 0..rest.len() {
+            let dof = system.dof(v).unwrap();
+            ordered_rhs[dof..dof + 3].copy_from_slice(&rhs.as_slice()[3 * v..3 * v + 3]);
+        }
+        let ordered = system.solve(&ordered_rhs, 0.0).unwrap().unwrap();
+        let y = DVector::from_fn(3 * rest.len(), |i, _| ordered[system.dof(i / 3).unwrap() + i % 3]);
+        assert!((0..rest.len()).any(|v| system.dof(v) != Some(3 * v)), "the elimination order is the node order");
+        let residual = &dense * y - &rhs;
+        assert!(residual.norm() < 1e-11 * rhs.norm(), "{}", residual.norm());
     }
 
     #[test]
