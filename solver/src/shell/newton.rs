@@ -4,8 +4,11 @@
 //! the Armijo condition holds (Nocedal & Wright 2006, "Numerical
 //! Optimization", Alg. 3.1 with the safeguarded quadratic interpolation of
 //! §3.5). A full step is tried first, so near the solution the iteration is
-//! plain Newton. The small shift μ keeps the system positive definite along
-//! the nearly free directions of a slack sheet; it shrinks after full steps
+//! plain Newton; a cut step is refined by geometric bisection between the
+//! accepted and the last rejected length (two more energies; 7–25 % fewer
+//! factorizations on the benchmark sheets, `docs/shell-convergence.md`). The
+//! small shift μ keeps the system positive definite along the nearly free
+//! directions of a slack sheet; it shrinks after full steps
 //! and grows after cut ones (a Levenberg–Marquardt-style damping, Nielsen
 //! 1999), and steps are capped at a fraction of the sheet's size.
 //!
@@ -59,6 +62,19 @@ const SHIFT_FLOOR: f64 = 1e-13;
 /// Backtracking steps before the line search gives up (α then ≈ 10⁻¹⁸ or less).
 const MAX_BACKTRACKS: usize = 60;
 
+/// Geometric bisections of a cut step's bracket (a line-search energy each).
+const CUT_STEP_REFINEMENTS: usize = 2;
+
+/// `target = x + alpha·step` on the free nodes, `x` on the clamped ones.
+fn place(target: &mut [Vector3<f64>], x: &[Vector3<f64>], step: &[f64], alpha: f64, system: &SparseSystem) {
+    for (node, t) in target.iter_mut().enumerate() {
+        *t = match system.dof(node) {
+            Some(dof) => x[node] + Vector3::new(step[dof], step[dof + 1], step[dof + 2]) * alpha,
+            None => x[node],
+        };
+    }
+}
+
 fn largest_free(gradient: &[Vector3<f64>], system: &SparseSystem) -> f64 {
     gradient
         .iter()
@@ -82,11 +98,12 @@ pub fn minimize(
     let external = objective.forces.iter().fold(0.0_f64, |m, f| m.max(f.abs().max()));
     let mut mu: f64 = 0.0;
     let mut reference = external;
-    let mut trial = x.to_vec();
+    let (mut trial, mut candidate) = (x.to_vec(), x.to_vec());
     let mut rhs = vec![0.0; system.size()];
     // The limit queries of the last accepted trial (the current x) and of the
     // trial being tested: the accepted one's spare the next gradient its queries.
-    let (mut accepted, mut tested) = (LimitQueries::default(), LimitQueries::default());
+    let (mut accepted, mut tested, mut spare) =
+        (LimitQueries::default(), LimitQueries::default(), LimitQueries::default());
     let mut iterations = 0;
     loop {
         system.clear();
@@ -130,21 +147,38 @@ pub fn minimize(
         }
         let mut alpha = (settings.max_step * diagonal / largest).min(1.0);
         let mut backtracks = 0;
+        // The last step length rejected (the bracket's upper end once one is cut).
+        let mut rejected = alpha;
         loop {
-            for (node, t) in trial.iter_mut().enumerate() {
-                *t = match system.dof(node) {
-                    Some(dof) => x[node] + Vector3::new(step[dof], step[dof + 1], step[dof + 2]) * alpha,
-                    None => x[node],
-                };
-            }
+            place(&mut trial, x, &step, alpha, system);
             let trial_energy = objective.value_recording(&trial, &mut tested);
             // Below round-off of the energy the decrease is noise: trust the model.
             let negligible = alpha * descent <= 1e-11 * energy.abs().max(f64::MIN_POSITIVE) && trial_energy.is_finite();
             if negligible || energy - trial_energy >= ARMIJO * alpha * descent {
+                if backtracks > 0 {
+                    // A cut step: its interpolated length is often far below the
+                    // energy's minimizer along the step (the clamp at a tenth,
+                    // where a penalty rises steeply past a limit). Geometric
+                    // bisection of [accepted, rejected] keeps lower energies.
+                    let mut best = trial_energy;
+                    for _ in 0..CUT_STEP_REFINEMENTS {
+                        let middle = (alpha * rejected).sqrt();
+                        place(&mut candidate, x, &step, middle, system);
+                        let candidate_energy = objective.value_recording(&candidate, &mut spare);
+                        if candidate_energy < best && energy - candidate_energy >= ARMIJO * middle * descent {
+                            (best, alpha) = (candidate_energy, middle);
+                            std::mem::swap(&mut trial, &mut candidate);
+                            std::mem::swap(&mut tested, &mut spare);
+                        } else {
+                            rejected = middle;
+                        }
+                    }
+                }
                 x.copy_from_slice(&trial);
                 std::mem::swap(&mut accepted, &mut tested);
                 break;
             }
+            rejected = alpha;
             backtracks += 1;
             if backtracks > MAX_BACKTRACKS || alpha * largest <= 1e-14 * diagonal || descent <= 0.0 {
                 // No decrease is representable: the energy is flat to round-off.
