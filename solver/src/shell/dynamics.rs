@@ -1,12 +1,23 @@
 //! Implicit Euler time stepping as a sequence of incremental-potential
 //! minimizations (Martin et al. 2011; paper §3.4): each step minimizes
 //! [`Objective`] with inertia around `x̂ = x_n + h v_n`, then `v_{n+1} = (x_{n+1} − x_n)/h`.
+//!
+//! Newton starts each step from x̂ or from `x_n`, whichever has the lower
+//! objective: where the sheet runs into a limit, x̂ carries strain points far
+//! past it and the penalty's `k d̂³` dwarfs every other term. A step that
+//! Newton at the material's k does not finish within a short budget (the
+//! sheet being stopped by its limits) continues with the statics' penalty
+//! continuation from where it got to ([`penalty_stages`]). Measured on
+//! `examples/scenarios/cantilever_gravity_dynamic.json`: from x̂ alone 2 of its
+//! 40 steps converged (3,817 iterations); with the choice of start 29; with
+//! the continuation all 40 (1,364 iterations).
 
 use super::loads::Loads;
 use super::model::ShellModel;
-use super::newton::{minimize, NewtonSettings};
+use super::newton::{minimize, NewtonReport, NewtonSettings};
 use super::objective::{Inertia, Objective};
 use super::sparse_system::SparseSystem;
+use super::statics::penalty_stages;
 use super::ShellError;
 use nalgebra::Vector3;
 
@@ -21,10 +32,19 @@ pub struct DynamicsReport {
     pub energy: f64,
 }
 
+/// Newton iterations a step gets at the material's penalty stiffness before
+/// it continues through the softer stages.
+const FULL_PENALTY_BUDGET: usize = 20;
+
+/// Decades of penalty continuation a step that needs it goes through.
+const STEP_CONTINUATION_DECADES: i32 = 3;
+
 /// Runs `steps` implicit Euler steps of length `time_step` (s) from rest at
-/// `x`, calling `on_step(step, positions)` after every step.
+/// `x`, calling `on_step(step, positions)` after every step. `max_iterations`
+/// of `settings` bounds each Newton solve (each continuation stage); `model`
+/// is left at its material's penalty stiffness.
 pub fn simulate_dynamics(
-    model: &ShellModel,
+    model: &mut ShellModel,
     loads: &Loads,
     x: &mut [Vector3<f64>],
     time_step: f64,
@@ -46,10 +66,20 @@ pub fn simulate_dynamics(
             .zip(&loads.clamped)
             .map(|((p, v), clamped)| if *clamped { *p } else { p + v * time_step })
             .collect();
-        x.copy_from_slice(&predicted);
         let inertia = Inertia { time_step, predicted };
         let objective = Objective::new(model, loads, Some(&inertia));
-        let newton = minimize(&objective, x, &mut system, settings)?;
+        if objective.value(&inertia.predicted) < objective.value(&previous) {
+            x.copy_from_slice(&inertia.predicted);
+        }
+        let budget = NewtonSettings { max_iterations: settings.max_iterations.min(FULL_PENALTY_BUDGET), ..*settings };
+        let attempt = minimize(&objective, x, &mut system, &budget)?;
+        let newton = if attempt.converged {
+            attempt
+        } else {
+            let stages =
+                penalty_stages(model, loads, Some(&inertia), x, &mut system, settings, STEP_CONTINUATION_DECADES, 0)?;
+            NewtonReport { iterations: attempt.iterations + stages.iterations, ..stages }
+        };
         report.iterations += newton.iterations;
         report.converged_steps += usize::from(newton.converged);
         report.energy = newton.energy;
@@ -59,4 +89,38 @@ pub fn simulate_dynamics(
         on_step(step, x);
     }
     Ok(report)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::scenario::{run_scenario, Scenario};
+    use super::super::scenario_input::prepare_scenario;
+    use crate::mesh_io::parse_obj;
+
+    #[test]
+    fn the_cantilever_example_converges_every_step_and_ends_at_its_bending_limit() {
+        // A 6 × 3 cm sheet clamped along one short side, released under
+        // gravity onto an asymmetric bending boundary (the shipped example).
+        // Started from x̂ alone, 38 of its 40 steps ran out of iterations.
+        let scenario: Scenario =
+            serde_json::from_str(include_str!("../../../examples/scenarios/cantilever_gravity_dynamic.json")).unwrap();
+        let stretch = parse_obj(include_str!("../../../examples/scenarios/materials/synthetic/stretch.obj"));
+        let bend = parse_obj(include_str!("../../../examples/scenarios/materials/synthetic/bend_asymmetric.obj"));
+        let prepared = prepare_scenario(scenario, None, &stretch.unwrap(), &bend.unwrap()).unwrap();
+        let mut lowest = Vec::new();
+        let outcome = run_scenario(&prepared, |_, positions| {
+            lowest.push(positions.iter().map(|p| p.z).fold(f64::INFINITY, f64::min));
+        })
+        .unwrap();
+        let report = outcome.report;
+        assert!(report.converged, "{report:?}");
+        assert_eq!(lowest.len(), 40);
+        assert!(lowest[39] < -5e-3, "the free end fell {} m", lowest[39]);
+        // Held by the bending limit: curvature points end just outside it.
+        assert!(
+            report.max_bend_violation > 0.0 && report.max_bend_violation < 1e-4,
+            "largest normalized bending violation {}",
+            report.max_bend_violation
+        );
+    }
 }

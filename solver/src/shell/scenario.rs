@@ -318,11 +318,12 @@ pub fn run_scenario(
         }
         SolveSpec::Dynamic { time_step, steps, max_iterations } => {
             let settings = NewtonSettings { max_iterations, ..NewtonSettings::default() };
-            let report = simulate_dynamics(&model, &loads, &mut x, time_step, steps, &settings, |step, positions| {
-                let world = to_world(positions);
-                on_frame(step, &world);
-                frames.push(world);
-            })?;
+            let report =
+                simulate_dynamics(&mut model, &loads, &mut x, time_step, steps, &settings, |step, positions| {
+                    let world = to_world(positions);
+                    on_frame(step, &world);
+                    frames.push(world);
+                })?;
             (report.iterations, report.converged_steps == steps, report.energy)
         }
     };

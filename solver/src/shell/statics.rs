@@ -12,7 +12,7 @@
 use super::loads::Loads;
 use super::model::ShellModel;
 use super::newton::{minimize, NewtonReport, NewtonSettings};
-use super::objective::Objective;
+use super::objective::{Inertia, Objective};
 use super::pre_sag::pre_sag;
 use super::sparse_system::SparseSystem;
 use super::ShellError;
@@ -56,19 +56,42 @@ pub fn solve_static(
         Stages::First => CONTINUATION_DECADES,
     };
     let mut system = SparseSystem::new(&model.sheet.nodes, &loads.clamped, &model.coupled_node_sets())?;
+    let mut pre_sag_factorizations = 0;
+    if start == FirstStageStart::PreSag {
+        model.set_penalty_scale(10f64.powi(-CONTINUATION_DECADES));
+        pre_sag_factorizations = pre_sag(&Objective::new(model, loads, None), x, &mut system)?.factorizations;
+    }
+    let mut report = penalty_stages(model, loads, None, x, &mut system, settings, CONTINUATION_DECADES, last_decade)?;
+    report.iterations += pre_sag_factorizations;
+    Ok(report)
+}
+
+/// Newton on the penalty stiffnesses k·10^−`first` … k·10^−`last` in tenfold
+/// steps, each stage started from the previous one's result; stages softer
+/// than the material's k stop at 100× the force tolerance (they only lead the
+/// way). `inertia` makes each stage an implicit Euler step's minimization. The
+/// report sums the stages' factorizations; `model` is left at the last stage's
+/// penalty stiffness.
+#[allow(clippy::too_many_arguments)]
+pub fn penalty_stages(
+    model: &mut ShellModel,
+    loads: &Loads,
+    inertia: Option<&Inertia>,
+    x: &mut [Vector3<f64>],
+    system: &mut SparseSystem,
+    settings: &NewtonSettings,
+    first: i32,
+    last: i32,
+) -> Result<NewtonReport, ShellError> {
     let mut total = NewtonReport { iterations: 0, converged: false, energy: 0.0 };
-    // Stages k·10⁻⁶ … k·10^−last_decade.
-    for decade in (last_decade..=CONTINUATION_DECADES).rev() {
+    for decade in (last..=first).rev() {
         model.set_penalty_scale(10f64.powi(-decade));
         let stage = if decade == 0 {
             *settings
         } else {
             NewtonSettings { force_tolerance: settings.force_tolerance * 100.0, ..*settings }
         };
-        if decade == CONTINUATION_DECADES && start == FirstStageStart::PreSag {
-            total.iterations += pre_sag(&Objective::new(model, loads, None), x, &mut system)?.factorizations;
-        }
-        let report = minimize(&Objective::new(model, loads, None), x, &mut system, &stage)?;
+        let report = minimize(&Objective::new(model, loads, inertia), x, system, &stage)?;
         total.iterations += report.iterations;
         total.converged = report.converged;
         total.energy = report.energy;
