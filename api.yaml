@@ -408,7 +408,7 @@ components:
           description: '`"mesh"` (signed distance to the boundary meshes, the default) or `{"spline": {"cells"}}` (a C² spline of it, 8–96 cells; see `examples/scenarios/README.md`).'
           default: mesh
         solve:
-          description: '`{"static": {"max_iterations"}}` or `{"dynamic": {"time_step", "steps", "max_iterations"}}`.'
+          description: '`{"static": {"max_iterations"}}` or `{"dynamic": {"time_step", "steps", "max_iterations"}}`; `max_iterations` bounds each Newton solve, i.e. each penalty-continuation stage of a static solve or of a time step.'
           type: object
     Simulation:
       type: object

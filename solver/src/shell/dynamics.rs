@@ -9,8 +9,8 @@
 //! sheet being stopped by its limits) continues with the statics' penalty
 //! continuation from where it got to ([`penalty_stages`]). Measured on
 //! `examples/scenarios/cantilever_gravity_dynamic.json`: from x̂ alone 2 of its
-//! 40 steps converged (3,817 iterations); with the choice of start 29; with
-//! the continuation all 40 (1,364 iterations).
+//! 40 steps converged (3,822 iterations); with the choice of start 29; with
+//! the continuation all 40 (1,324 iterations).
 
 use super::loads::Loads;
 use super::model::ShellModel;
