@@ -110,9 +110,11 @@ impl SparseSystem {
         if free.is_empty() {
             return Err(ShellError::Input("every node is clamped: nothing to solve".into()));
         }
+        // `node_of_column[c]`: the c-th eliminated node, whose coordinates are 3c..3c + 3.
+        let node_of_column = nested_dissection(&free, rest, &neighbours);
         let mut dof_of_node = vec![None; node_count];
-        for (k, v) in nested_dissection(&free, rest, &neighbours).into_iter().enumerate() {
-            dof_of_node[v] = Some(3 * k);
+        for (column, &v) in node_of_column.iter().enumerate() {
+            dof_of_node[v] = Some(3 * column);
         }
         let size = 3 * free.len();
         let later_neighbours: Vec<Vec<usize>> = (0..node_count)
@@ -124,12 +126,6 @@ impl SparseSystem {
                 dofs
             })
             .collect();
-        let mut node_of_column = vec![0; free.len()];
-        for (b, dof) in dof_of_node.iter().enumerate() {
-            if let Some(cb) = dof {
-                node_of_column[cb / 3] = b;
-            }
-        }
         let mut col_ptr = vec![0];
         let mut row_idx = Vec::new();
         let mut diagonal = Vec::with_capacity(size);
@@ -149,7 +145,7 @@ impl SparseSystem {
         let upper = transposed(&structure);
         let symbolic = factorize_symbolic_cholesky(
             upper.as_ref(),
-            Side::Lower,
+            Side::Upper,
             SymmetricOrdering::Identity,
             CholeskySymbolicParams {
                 supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
