@@ -1,9 +1,10 @@
 //! `dim bench shell`: timings of the macro-scale shell solver on one thread of work (the
 //! factorization is single-threaded): the paper's 217-node disk under a 0.5 N point load
 //! (median of repeats, with the mesh and the spline limit distance) and a large square
-//! sheet, both to static equilibrium with synthetic chainmail-like limits.
+//! sheet, both to static equilibrium with synthetic chainmail-like limits, and one Newton
+//! solve of that sheet in double and in mixed precision.
 
-use solver::shell::bench::{bench_large_sheet, bench_point_load_disk, BENCH_SPLINE};
+use solver::shell::bench::{bench_large_sheet, bench_newton_solve, bench_point_load_disk, BENCH_SPLINE};
 use solver::shell::scenario::{LimitDistance, RunReport};
 
 fn describe(report: &RunReport) -> String {
@@ -34,7 +35,8 @@ fn disk_median(repeats: usize, distance: LimitDistance) -> Result<(RunReport, Ve
 
 /// Runs the shell benchmarks: the disk `repeats` times with the mesh limit
 /// distance, then with the spline (medians and their ratio), then one `side ×
-/// side`-node sheet with the spline distance, or the mesh distance if `sheet_mesh`.
+/// side`-node sheet with the spline distance, or the mesh distance if `sheet_mesh`,
+/// after timing its Newton solve in both precisions (`3 × repeats` alternations).
 pub fn run(repeats: usize, side: usize, sheet_mesh: bool) -> Result<(), String> {
     let mut medians = Vec::new();
     for (name, distance) in [("mesh distance", LimitDistance::Mesh), ("spline distance", BENCH_SPLINE)] {
@@ -49,6 +51,18 @@ pub fn run(repeats: usize, side: usize, sheet_mesh: bool) -> Result<(), String> 
         medians.push(median.seconds);
     }
     println!("disk: mesh / spline distance median time ratio {:.2}", medians[0] / medians[1]);
+    let solve = bench_newton_solve(side, 3 * repeats).map_err(|e| e.to_string())?;
+    println!(
+        "square sheet of {} nodes, one Newton solve ({} unknowns, {:.2} M factor entries), median of {} alternations: double precision {:.4} s, mixed {:.4} s, ratio {:.2}{}",
+        side * side,
+        solve.unknowns,
+        solve.factor_entries as f64 * 1e-6,
+        3 * repeats,
+        solve.double,
+        solve.mixed,
+        solve.double / solve.mixed,
+        if solve.mixed.is_nan() { " (too small for mixed precision, or its factor had subnormal entries)" } else { "" },
+    );
     let (name, distance) = if sheet_mesh { ("mesh", LimitDistance::Mesh) } else { ("spline", BENCH_SPLINE) };
     let sheet = bench_large_sheet(0.1, side, distance).map_err(|e| e.to_string())?;
     println!("square sheet (0.1 m), 0.5 N point load, {name} distance: {}", describe(&sheet));

@@ -1,14 +1,17 @@
 //! Benchmarks of the macro-scale solver (called from ignored tests that print
 //! their figures, and usable from a command line): the paper's 217-node disk
-//! under a 0.5 N point load (Fig. 9) and 2,500- and 10,000-node sheets.
+//! under a 0.5 N point load (Fig. 9), 2,500- and 10,000-node sheets, and one
+//! Newton solve of a large sheet in double against mixed precision.
 
 use super::boundary_shapes::ellipsoid_mesh;
 use super::model::MaterialLimits;
+use super::model::{ShellMaterial, ShellModel};
 use super::scenario::{
     run_scenario, ClampSpec, LimitDistance, MaterialSource, PointLoadSpec, PreparedScenario, RegularizerSpec,
     RunReport, Scenario, SheetSpec, SolveSpec,
 };
 use super::sheet::SheetMesh;
+use super::sparse_system::SparseSystem;
 use super::strain_boundary::StrainBoundary;
 use super::ShellError;
 use nalgebra::Vector3;
@@ -71,6 +74,66 @@ pub fn bench_large_sheet(side: f64, n: usize, limit_distance: LimitDistance) -> 
     let sheet = SheetMesh::rectangle(side, side, cells, cells)?;
     let prepared = PreparedScenario { scenario, sheet, limits: synthetic_limits()? };
     Ok(run_scenario(&prepared, |_, _| {})?.report)
+}
+
+/// Median seconds of one Newton solve (factorization and solve of
+/// `(H + μI) p = −g`) in each precision, timed in alternation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolveTimes {
+    /// Free coordinates of the system.
+    pub unknowns: usize,
+    /// Entries of its Cholesky factor.
+    pub factor_entries: usize,
+    /// Double-precision factorization and triangular solves.
+    pub double: f64,
+    /// Single-precision factorization refined by conjugate gradients.
+    pub mixed: f64,
+}
+
+/// One Newton solve of an `n × n`-node, 0.1 m sheet (rim clamped, synthetic
+/// limits) whose Hessian is taken at a 10 mm dome, with the shift floor of
+/// Newton's first try, `alternations` times in each precision.
+pub fn bench_newton_solve(n: usize, alternations: usize) -> Result<SolveTimes, ShellError> {
+    let cells = n.saturating_sub(1).max(1);
+    let model =
+        ShellModel::new(SheetMesh::rectangle(0.1, 0.1, cells, cells)?, ShellMaterial::default(), synthetic_limits()?)?;
+    let dome: Vec<Vector3<f64>> =
+        model.sheet.nodes.iter().map(|p| p - Vector3::z() * 0.01 * (31.4 * p.x).cos() * (31.4 * p.y).cos()).collect();
+    let clamped = &model.topology.is_boundary_node;
+    let sets = model.coupled_node_sets();
+    let mut double = SparseSystem::new(&model.sheet.nodes, clamped, &sets)?;
+    double.disable_mixed_precision();
+    let mut mixed = SparseSystem::new(&model.sheet.nodes, clamped, &sets)?;
+    let (_, gradient) = model.energy_gradient(&dome, Some(&mut double))?;
+    model.energy_gradient(&dome, Some(&mut mixed))?;
+    let mut rhs = vec![0.0; double.size()];
+    for (node, g) in gradient.iter().enumerate() {
+        if let Some(dof) = double.dof(node) {
+            rhs[dof..dof + 3].copy_from_slice(&(-g).as_slice()[..3]);
+        }
+    }
+    let shift = 1e-13 * double.max_diagonal();
+    let mut times = [Vec::new(), Vec::new()];
+    for _ in 0..alternations.max(1) {
+        for (system, samples) in [&mut double, &mut mixed].into_iter().zip(&mut times) {
+            let start = std::time::Instant::now();
+            system
+                .solve(&rhs, shift)?
+                .ok_or_else(|| ShellError::Numerical("the dome's Hessian is not definite".into()))?;
+            samples.push(start.elapsed().as_secs_f64());
+        }
+    }
+    let median = |samples: &mut Vec<f64>| {
+        samples.sort_by(f64::total_cmp);
+        samples[samples.len() / 2]
+    };
+    let [double_times, mixed_times] = &mut times;
+    Ok(SolveTimes {
+        unknowns: double.size(),
+        factor_entries: double.factor_nonzeros(),
+        double: median(double_times),
+        mixed: if mixed.uses_mixed_precision() { median(mixed_times) } else { f64::NAN },
+    })
 }
 
 #[cfg(test)]

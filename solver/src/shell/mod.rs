@@ -15,13 +15,14 @@
 //! [`membrane`], [`dihedral`], [`shape_operator`] (kinematics), [`regularizer`],
 //! [`strain_boundary`] (with [`distance_grid`] and [`candidate_grid`]), [`penalty`] (energies), [`model`] (their sum,
 //! with [`limit_queries`] reused between a line search and the next gradient),
-//! [`loads`], [`objective`], [`sparse_system`], [`newton`], [`pre_sag`], [`dynamics`]
+//! [`loads`], [`objective`], [`sparse_system`] (with [`conjugate_gradients`]), [`newton`], [`pre_sag`], [`dynamics`]
 //! (solvers), [`metrics`], [`scenario`] (a run described as data), [`scenario_input`] (its checks), [`bench`].
 
 pub mod bench;
 pub mod boundary_shapes;
 pub mod candidate_grid;
 pub mod coarse_start;
+pub mod conjugate_gradients;
 pub mod dihedral;
 pub mod distance_grid;
 pub mod dynamics;

@@ -17,19 +17,48 @@
 //! simplicial kernel for small systems (the 120 free nodes of the Fig. 9
 //! comparison disk), where the supernodal one (dense 3×3-node blocks) measured
 //! 1.6× faster per iteration.
+//!
+//! Large systems are solved in mixed precision: the Cholesky factorization in
+//! single precision (half the memory traffic, twice the SIMD lanes), then
+//! conjugate gradients on the double-precision matrix with that factor as the
+//! preconditioner, to a relative residual of 10⁻⁶ (Higham 2002, "Accuracy
+//! and Stability of Numerical Algorithms", §12.1: refinement with a
+//! lower-precision factor). Where single precision does not carry the matrix
+//! (a pivot that is not positive in it, refinement that stalls) the step is
+//! factored again in double precision. A factor with subnormal entries (the
+//! exponentially decaying factor of a strongly diagonally dominant matrix,
+//! such as small time steps' mass term) makes single precision slower, not
+//! faster, so the system then stays in double precision.
 
+use super::conjugate_gradients::preconditioned_conjugate_gradients;
 use super::hessian_sink::HessianSink;
 use super::ordering::nested_dissection;
 use super::ShellError;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::solvers::LltError;
 use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, CholeskySymbolicParams, SymbolicCholesky, SymmetricOrdering,
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
 };
 use faer::sparse::linalg::SupernodalThreshold;
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 use nalgebra::{Matrix3, Vector3};
+
+/// Systems whose factor has fewer entries are factored in double precision
+/// only: there the factorization is a small part of an iteration, and the
+/// refinement's extra triangular solves would cost what it saves.
+const MIXED_PRECISION_MIN_FACTOR_ENTRIES: usize = 200_000;
+
+/// Relative residual the refinement of a single-precision solve must reach:
+/// an inexact Newton step with a forcing term this small converges as the
+/// exact one (Dembo, Eisenstat & Steihaug 1982); on the 10,000-node benchmark
+/// sheet 10⁻⁶, 10⁻⁸ and 10⁻¹⁰ all took the same 64 iterations, with 3.1, 4.5
+/// and 6.0 conjugate-gradient iterations per solve.
+const REFINEMENT_TOLERANCE: f64 = 1e-6;
+
+/// Conjugate-gradient iterations allowed before a solve falls back to double
+/// precision.
+const REFINEMENT_MAX_ITERATIONS: usize = 40;
 
 /// A sparse symmetric matrix over free coordinates with a reusable symbolic factorization.
 pub struct SparseSystem {
@@ -52,6 +81,35 @@ pub struct SparseSystem {
     factor: Vec<f64>,
     /// Workspace of the numeric factorization and the triangular solves.
     workspace: MemBuffer,
+    /// The single-precision factorization, while the system uses mixed precision.
+    single: Option<SinglePrecision>,
+}
+
+/// Buffers of the single-precision factorization.
+struct SinglePrecision {
+    shifted: Vec<f32>,
+    factor: Vec<f32>,
+    workspace: MemBuffer,
+}
+
+impl SinglePrecision {
+    fn new(symbolic: &SymbolicCholesky<usize>, stored: usize) -> Result<Self, ShellError> {
+        let scratch = symbolic
+            .factorize_numeric_llt_scratch::<f32>(Par::Seq, Default::default())
+            .or(symbolic.solve_in_place_scratch::<f32>(1, Par::Seq));
+        let workspace = MemBuffer::try_new(scratch)
+            .map_err(|_| ShellError::Numerical("out of memory for the Cholesky workspace".into()))?;
+        Ok(Self { shifted: vec![0.0; stored], factor: vec![0.0; symbolic.len_val()], workspace })
+    }
+}
+
+/// How a mixed-precision attempt ended.
+enum MixedOutcome {
+    Solved(Vec<f64>),
+    /// Single precision could not carry this matrix: factor it in double.
+    Retry,
+    /// The factor had subnormal entries: double precision from now on.
+    Abandon,
 }
 
 /// Every node's neighbours in `node_sets` (symmetric, without itself), sorted.
@@ -95,6 +153,17 @@ impl SparseSystem {
     /// `node_sets`, eliminated in the nested-dissection order of the nodes'
     /// rest positions `rest` (m; [`nested_dissection`]).
     pub fn new(rest: &[Vector3<f64>], clamped: &[bool], node_sets: &[Vec<usize>]) -> Result<Self, ShellError> {
+        Self::with_mixed_precision_from(rest, clamped, node_sets, MIXED_PRECISION_MIN_FACTOR_ENTRIES)
+    }
+
+    /// [`Self::new`], solving in mixed precision if the factor has at least
+    /// `min_factor_entries` entries.
+    fn with_mixed_precision_from(
+        rest: &[Vector3<f64>],
+        clamped: &[bool],
+        node_sets: &[Vec<usize>],
+        min_factor_entries: usize,
+    ) -> Result<Self, ShellError> {
         let node_count = rest.len();
         if clamped.len() != node_count {
             return Err(ShellError::Input(format!("{} clamp flags given for {node_count} nodes", clamped.len())));
@@ -159,7 +228,13 @@ impl SparseSystem {
         let workspace = MemBuffer::try_new(scratch)
             .map_err(|_| ShellError::Numerical("out of memory for the Cholesky workspace".into()))?;
         let values = vec![0.0; structure.compute_nnz()];
+        let single = if symbolic.len_val() >= min_factor_entries {
+            Some(SinglePrecision::new(&symbolic, values.len())?)
+        } else {
+            None
+        };
         Ok(Self {
+            single,
             dof_of_node,
             later_neighbours,
             size,
@@ -205,7 +280,20 @@ impl SparseSystem {
         self.diagonal.iter().map(|&i| self.values[i]).fold(0.0, f64::max)
     }
 
-    /// Solves `(A + shift·I) y = rhs` by sparse Cholesky; `None` if a pivot is not positive.
+    /// Whether solves start in single precision (large systems, until a
+    /// factor with subnormal entries is met).
+    pub fn uses_mixed_precision(&self) -> bool {
+        self.single.is_some()
+    }
+
+    /// Solves in double precision only from now on (a baseline for benchmarks).
+    pub fn disable_mixed_precision(&mut self) {
+        self.single = None;
+    }
+
+    /// Solves `(A + shift·I) y = rhs` by sparse Cholesky (in mixed precision
+    /// for large systems: the relative residual is then at most 10⁻⁶);
+    /// `None` if a pivot is not positive in double precision.
     pub fn solve(&mut self, rhs: &[f64], shift: f64) -> Result<Option<Vec<f64>>, ShellError> {
         if rhs.len() != self.size {
             return Err(ShellError::Input(format!(
@@ -217,6 +305,11 @@ impl SparseSystem {
         self.shifted.copy_from_slice(&self.values);
         for &i in &self.diagonal {
             self.shifted[i] += shift;
+        }
+        match self.solve_mixed(rhs) {
+            Some(MixedOutcome::Solved(solution)) => return Ok(Some(solution)),
+            Some(MixedOutcome::Abandon) => self.single = None,
+            Some(MixedOutcome::Retry) | None => {}
         }
         let matrix = SparseColMatRef::new(self.structure.as_ref(), &self.shifted);
         let stack = MemStack::new(&mut self.workspace);
@@ -240,6 +333,86 @@ impl SparseSystem {
             MemStack::new(&mut self.workspace),
         );
         Ok(Some(solution))
+    }
+
+    /// The mixed-precision solve of `shifted · y = rhs`, if the system uses it.
+    fn solve_mixed(&mut self, rhs: &[f64]) -> Option<MixedOutcome> {
+        let single = self.single.as_mut()?;
+        for (low, &high) in single.shifted.iter_mut().zip(&self.shifted) {
+            *low = high as f32;
+        }
+        let matrix = SparseColMatRef::new(self.structure.as_ref(), &single.shifted);
+        let factored = self.symbolic.factorize_numeric_llt(
+            &mut single.factor,
+            matrix,
+            Side::Lower,
+            Default::default(),
+            Par::Seq,
+            MemStack::new(&mut single.workspace),
+            Default::default(),
+        );
+        if factored.is_err() {
+            return Some(MixedOutcome::Retry);
+        }
+        if has_subnormal(&single.factor) {
+            return Some(MixedOutcome::Abandon);
+        }
+        let factor = LltRef::new(&self.symbolic, &single.factor);
+        let mut rounded = vec![0.0_f32; self.size];
+        let precondition = |r: &mut [f64]| {
+            for (low, &high) in rounded.iter_mut().zip(r.iter()) {
+                *low = high as f32;
+            }
+            factor.solve_in_place_with_conj(
+                Conj::No,
+                MatMut::from_column_major_slice_mut(&mut rounded, r.len(), 1),
+                Par::Seq,
+                MemStack::new(&mut single.workspace),
+            );
+            for (high, &low) in r.iter_mut().zip(&rounded) {
+                *high = f64::from(low);
+            }
+        };
+        let (structure, shifted) = (self.structure.as_ref(), &self.shifted);
+        let multiply = |x: &[f64], out: &mut [f64]| lower_symmetric_product(structure, shifted, x, out);
+        match preconditioned_conjugate_gradients(
+            multiply,
+            precondition,
+            rhs,
+            REFINEMENT_TOLERANCE,
+            REFINEMENT_MAX_ITERATIONS,
+        ) {
+            Ok((solution, _)) => Some(MixedOutcome::Solved(solution)),
+            Err(_) => Some(MixedOutcome::Retry),
+        }
+    }
+}
+
+/// Whether any of `values` is subnormal (branch-free per chunk, so it vectorizes).
+fn has_subnormal(values: &[f32]) -> bool {
+    values.chunks(4096).any(|chunk| {
+        chunk.iter().fold(false, |found, v| {
+            let bits = v.to_bits();
+            found | ((bits & 0x7f80_0000 == 0) & (bits & 0x007f_ffff != 0))
+        })
+    })
+}
+
+/// `out = A x` for the symmetric matrix whose lower triangle `pattern` and
+/// `values` store (CSC).
+fn lower_symmetric_product(pattern: SymbolicSparseColMatRef<'_, usize>, values: &[f64], x: &[f64], out: &mut [f64]) {
+    out.iter_mut().for_each(|v| *v = 0.0);
+    let (col_ptr, row_idx) = (pattern.col_ptr(), pattern.row_idx());
+    for (column, &xc) in x.iter().enumerate() {
+        let mut transposed_sum = 0.0;
+        for entry in col_ptr[column]..col_ptr[column + 1] {
+            let (row, value) = (row_idx[entry], values[entry]);
+            out[row] += value * xc;
+            if row != column {
+                transposed_sum += value * x[row];
+            }
+        }
+        out[column] += transposed_sum;
     }
 }
 
@@ -386,6 +559,85 @@ mod tests {
             factorize_symbolic_cholesky(structure, Side::Lower, SymmetricOrdering::Amd, Default::default()).unwrap();
         assert!(matches!(automatic.raw(), SymbolicCholeskyRaw::Simplicial(_)));
         assert!(matches!(system.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_)));
+    }
+
+    /// `‖(A + shift·I) y − rhs‖ / ‖rhs‖` in double precision.
+    fn relative_residual(system: &mut SparseSystem, y: &[f64], rhs: &[f64], shift: f64) -> f64 {
+        system.shifted.copy_from_slice(&system.values);
+        for &i in &system.diagonal {
+            system.shifted[i] += shift;
+        }
+        let mut product = vec![0.0; y.len()];
+        lower_symmetric_product(system.structure.as_ref(), &system.shifted, y, &mut product);
+        let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let difference: Vec<f64> = product.iter().zip(rhs).map(|(a, b)| a - b).collect();
+        norm(&difference) / norm(rhs)
+    }
+
+    #[test]
+    fn large_sheet_hessians_are_solved_in_mixed_precision_to_the_refinement_tolerance() {
+        // The model's Hessian of a 30 × 30-node sheet sagged into a dome, at
+        // the shift floor Newton starts from.
+        let model = ShellModel::new(
+            SheetMesh::rectangle(0.1, 0.1, 29, 29).unwrap(),
+            ShellMaterial::default(),
+            synthetic_limits().unwrap(),
+        )
+        .unwrap();
+        let x: Vec<Vector3<f64>> = model
+            .sheet
+            .nodes
+            .iter()
+            .map(|p| p - Vector3::z() * 0.01 * (31.4 * p.x).cos() * (31.4 * p.y).cos())
+            .collect();
+        let clamped = model.topology.is_boundary_node.clone();
+        let sets = model.coupled_node_sets();
+        let mut mixed = SparseSystem::new(&model.sheet.nodes, &clamped, &sets).unwrap();
+        let mut double = SparseSystem::new(&model.sheet.nodes, &clamped, &sets).unwrap();
+        double.disable_mixed_precision();
+        model.energy_gradient(&x, Some(&mut mixed)).unwrap();
+        model.energy_gradient(&x, Some(&mut double)).unwrap();
+        assert!(mixed.factor_nonzeros() >= MIXED_PRECISION_MIN_FACTOR_ENTRIES, "{}", mixed.factor_nonzeros());
+        let shift = 1e-13 * mixed.max_diagonal();
+        let rhs: Vec<f64> = (0..mixed.size()).map(|i| ((i * 37) % 11) as f64 - 5.0).collect();
+        let y_mixed = mixed.solve(&rhs, shift).unwrap().unwrap();
+        let y_double = double.solve(&rhs, shift).unwrap().unwrap();
+        assert!(mixed.uses_mixed_precision());
+        let r_mixed = relative_residual(&mut mixed, &y_mixed, &rhs, shift);
+        let r_double = relative_residual(&mut double, &y_double, &rhs, shift);
+        assert!(r_mixed <= REFINEMENT_TOLERANCE && r_mixed > r_double, "mixed {r_mixed:e}, double {r_double:e}");
+    }
+
+    #[test]
+    fn a_factor_with_subnormal_entries_sends_the_system_to_double_precision() {
+        // Strongly diagonally dominant blocks: the factor decays below f32's
+        // smallest normal number a few nodes from the diagonal.
+        let (rest, clamped, sets) = sheet_pattern(30);
+        let mut system = SparseSystem::new(&rest, &clamped, &sets).unwrap();
+        for set in &sets {
+            for &a in set {
+                for &b in set.iter().filter(|&&b| b <= a) {
+                    let block = if a == b { Matrix3::identity() * 10.0 } else { Matrix3::repeat(1e-3) };
+                    system.add_block(a, b, &block);
+                }
+            }
+        }
+        assert!(system.uses_mixed_precision());
+        let rhs = vec![1.0; system.size()];
+        let y = system.solve(&rhs, 0.0).unwrap().unwrap();
+        assert!(!system.uses_mixed_precision());
+        assert!(relative_residual(&mut system, &y, &rhs, 0.0) < 1e-14);
+    }
+
+    #[test]
+    fn a_matrix_singular_in_single_precision_is_solved_in_double() {
+        // Positive definite, with a pivot of 10⁻⁹ that single precision rounds to 0.
+        let mut system = SparseSystem::with_mixed_precision_from(&[Vector3::zeros()], &[false], &[vec![0]], 0).unwrap();
+        assert!(system.uses_mixed_precision());
+        system.add_block(0, 0, &Matrix3::new(1.0, 1.0, 0.0, 1.0, 1.0 + 1e-9, 0.0, 0.0, 0.0, 2.0));
+        let y = system.solve(&[2.0, 2.0 + 1e-9, 2.0], 0.0).unwrap().unwrap();
+        assert!((y[0] - 1.0).abs() < 1e-6 && (y[1] - 1.0).abs() < 1e-6 && (y[2] - 1.0).abs() < 1e-15, "{y:?}");
+        assert!(system.uses_mixed_precision(), "a pivot failure alone keeps mixed precision for later solves");
     }
 
     #[test]
