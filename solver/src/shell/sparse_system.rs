@@ -21,7 +21,7 @@
 //! Large systems are solved in mixed precision: the Cholesky factorization in
 //! single precision (half the memory traffic, twice the SIMD lanes), then
 //! conjugate gradients on the double-precision matrix with that factor as the
-//! preconditioner, to a relative residual of 10⁻⁶ (Higham 2002, "Accuracy
+//! preconditioner, to a relative residual of 10⁻⁴ (Higham 2002, "Accuracy
 //! and Stability of Numerical Algorithms", §12.1: refinement with a
 //! lower-precision factor). Where single precision does not carry the matrix
 //! (a pivot that is not positive in it, refinement that stalls) the step is
@@ -51,10 +51,12 @@ const MIXED_PRECISION_MIN_FACTOR_ENTRIES: usize = 200_000;
 
 /// Relative residual the refinement of a single-precision solve must reach:
 /// an inexact Newton step with a forcing term this small converges as the
-/// exact one (Dembo, Eisenstat & Steihaug 1982); on the 10,000-node benchmark
-/// sheet 10⁻⁶, 10⁻⁸ and 10⁻¹⁰ all took the same 64 iterations, with 3.1, 4.5
-/// and 6.0 conjugate-gradient iterations per solve.
-const REFINEMENT_TOLERANCE: f64 = 1e-6;
+/// exact one until the residual is 10⁻⁴ of where the step started, and no
+/// Newton step here reduces it that far (Dembo, Eisenstat & Steihaug 1982).
+/// On the 10,000-node benchmark sheet 10⁻⁴, 10⁻⁶, 10⁻⁸ and 10⁻¹⁰ all took
+/// the same 64 (+33 coarse) iterations, with 1.4, 3.1, 4.5 and 6.0
+/// conjugate-gradient iterations per solve.
+const REFINEMENT_TOLERANCE: f64 = 1e-4;
 
 /// Conjugate-gradient iterations allowed before a solve falls back to double
 /// precision.
@@ -292,7 +294,7 @@ impl SparseSystem {
     }
 
     /// Solves `(A + shift·I) y = rhs` by sparse Cholesky (in mixed precision
-    /// for large systems: the relative residual is then at most 10⁻⁶);
+    /// for large systems: the relative residual is then at most 10⁻⁴);
     /// `None` if a pivot is not positive in double precision.
     pub fn solve(&mut self, rhs: &[f64], shift: f64) -> Result<Option<Vec<f64>>, ShellError> {
         if rhs.len() != self.size {
