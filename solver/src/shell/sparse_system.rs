@@ -41,6 +41,7 @@ use faer::sparse::linalg::cholesky::{
 };
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
+use faer::traits::ComplexField;
 use faer::{Conj, MatMut, Par, Side};
 use nalgebra::{Matrix3, Vector3};
 
@@ -96,13 +97,51 @@ struct SinglePrecision {
 
 impl SinglePrecision {
     fn new(symbolic: &SymbolicCholesky<usize>, stored: usize) -> Result<Self, ShellError> {
-        let scratch = symbolic
-            .factorize_numeric_llt_scratch::<f32>(Par::Seq, Default::default())
-            .or(symbolic.solve_in_place_scratch::<f32>(1, Par::Seq));
-        let workspace = MemBuffer::try_new(scratch)
-            .map_err(|_| ShellError::Numerical("out of memory for the Cholesky workspace".into()))?;
-        Ok(Self { shifted: vec![0.0; stored], factor: vec![0.0; symbolic.len_val()], workspace })
+        Ok(Self {
+            shifted: vec![0.0; stored],
+            factor: vec![0.0; symbolic.len_val()],
+            workspace: cholesky_workspace::<f32>(symbolic)?,
+        })
     }
+}
+
+/// Workspace for faer's numeric factorization and one-column solves in `T`.
+fn cholesky_workspace<T: ComplexField>(symbolic: &SymbolicCholesky<usize>) -> Result<MemBuffer, ShellError> {
+    let scratch = symbolic
+        .factorize_numeric_llt_scratch::<T>(Par::Seq, Default::default())
+        .or(symbolic.solve_in_place_scratch::<T>(1, Par::Seq));
+    MemBuffer::try_new(scratch).map_err(|_| ShellError::Numerical("out of memory for the Cholesky workspace".into()))
+}
+
+/// faer's sequential numeric Cholesky factorization of the lower triangle
+/// `values` on `structure` into `factor`.
+fn factorize<'f, T: ComplexField>(
+    symbolic: &'f SymbolicCholesky<usize>,
+    factor: &'f mut [T],
+    structure: SymbolicSparseColMatRef<'_, usize>,
+    values: &[T],
+    workspace: &mut MemBuffer,
+) -> Result<LltRef<'f, usize, T>, LltError> {
+    symbolic.factorize_numeric_llt(
+        factor,
+        SparseColMatRef::new(structure, values),
+        Side::Lower,
+        Default::default(),
+        Par::Seq,
+        MemStack::new(workspace),
+        Default::default(),
+    )
+}
+
+/// Replaces `column` by the solution of `L Lᵀ y = column`.
+fn solve_in_place<T: ComplexField>(factor: &LltRef<'_, usize, T>, column: &mut [T], workspace: &mut MemBuffer) {
+    let rows = column.len();
+    factor.solve_in_place_with_conj(
+        Conj::No,
+        MatMut::from_column_major_slice_mut(column, rows, 1),
+        Par::Seq,
+        MemStack::new(workspace),
+    );
 }
 
 /// How a mixed-precision attempt ended.
@@ -224,11 +263,7 @@ impl SparseSystem {
             },
         )
         .map_err(|e| ShellError::Numerical(format!("symbolic Cholesky failed: {e:?}")))?;
-        let scratch = symbolic
-            .factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())
-            .or(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
-        let workspace = MemBuffer::try_new(scratch)
-            .map_err(|_| ShellError::Numerical("out of memory for the Cholesky workspace".into()))?;
+        let workspace = cholesky_workspace::<f64>(&symbolic)?;
         let values = vec![0.0; structure.compute_nnz()];
         let single = if symbolic.len_val() >= min_factor_entries {
             Some(SinglePrecision::new(&symbolic, values.len())?)
@@ -313,27 +348,14 @@ impl SparseSystem {
             Some(MixedOutcome::Abandon) => self.single = None,
             Some(MixedOutcome::Retry) | None => {}
         }
-        let matrix = SparseColMatRef::new(self.structure.as_ref(), &self.shifted);
-        let stack = MemStack::new(&mut self.workspace);
-        let factor = match self.symbolic.factorize_numeric_llt(
-            &mut self.factor,
-            matrix,
-            Side::Lower,
-            Default::default(),
-            Par::Seq,
-            stack,
-            Default::default(),
-        ) {
+        let factored =
+            factorize(&self.symbolic, &mut self.factor, self.structure.as_ref(), &self.shifted, &mut self.workspace);
+        let factor = match factored {
             Ok(f) => f,
             Err(LltError::NonPositivePivot { .. }) => return Ok(None),
         };
         let mut solution = rhs.to_vec();
-        factor.solve_in_place_with_conj(
-            Conj::No,
-            MatMut::from_column_major_slice_mut(&mut solution, self.size, 1),
-            Par::Seq,
-            MemStack::new(&mut self.workspace),
-        );
+        solve_in_place(&factor, &mut solution, &mut self.workspace);
         Ok(Some(solution))
     }
 
@@ -343,17 +365,8 @@ impl SparseSystem {
         for (low, &high) in single.shifted.iter_mut().zip(&self.shifted) {
             *low = high as f32;
         }
-        let matrix = SparseColMatRef::new(self.structure.as_ref(), &single.shifted);
-        let factored = self.symbolic.factorize_numeric_llt(
-            &mut single.factor,
-            matrix,
-            Side::Lower,
-            Default::default(),
-            Par::Seq,
-            MemStack::new(&mut single.workspace),
-            Default::default(),
-        );
-        if factored.is_err() {
+        let structure = self.structure.as_ref();
+        if factorize(&self.symbolic, &mut single.factor, structure, &single.shifted, &mut single.workspace).is_err() {
             return Some(MixedOutcome::Retry);
         }
         if has_subnormal(&single.factor) {
@@ -365,17 +378,12 @@ impl SparseSystem {
             for (low, &high) in rounded.iter_mut().zip(r.iter()) {
                 *low = high as f32;
             }
-            factor.solve_in_place_with_conj(
-                Conj::No,
-                MatMut::from_column_major_slice_mut(&mut rounded, r.len(), 1),
-                Par::Seq,
-                MemStack::new(&mut single.workspace),
-            );
+            solve_in_place(&factor, &mut rounded, &mut single.workspace);
             for (high, &low) in r.iter_mut().zip(&rounded) {
                 *high = f64::from(low);
             }
         };
-        let (structure, shifted) = (self.structure.as_ref(), &self.shifted);
+        let shifted = &self.shifted;
         let multiply = |x: &[f64], out: &mut [f64]| lower_symmetric_product(structure, shifted, x, out);
         match preconditioned_conjugate_gradients(
             multiply,
