@@ -4,8 +4,7 @@
 //! Newton solve of a large sheet in double against mixed precision.
 
 use super::boundary_shapes::ellipsoid_mesh;
-use super::model::MaterialLimits;
-use super::model::{ShellMaterial, ShellModel};
+use super::model::{MaterialLimits, ShellMaterial, ShellModel};
 use super::scenario::{
     run_scenario, ClampSpec, LimitDistance, MaterialSource, PointLoadSpec, PreparedScenario, RegularizerSpec,
     RunReport, Scenario, SheetSpec, SolveSpec,
@@ -90,6 +89,13 @@ pub struct SolveTimes {
     pub mixed: f64,
 }
 
+/// The nodes of a flat sheet centred at the origin lowered into a 10 mm dome
+/// (a quarter cosine wave over 0.05 m each way): a bent state inside the
+/// synthetic limits, so its Hessian has membrane and bending terms only.
+pub fn dome(nodes: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
+    nodes.iter().map(|p| p - Vector3::z() * 0.01 * (31.4 * p.x).cos() * (31.4 * p.y).cos()).collect()
+}
+
 /// One Newton solve of an `n × n`-node, 0.1 m sheet (rim clamped, synthetic
 /// limits) whose Hessian is taken at a 10 mm dome, with the shift floor of
 /// Newton's first try, `alternations` times in each precision.
@@ -97,8 +103,7 @@ pub fn bench_newton_solve(n: usize, alternations: usize) -> Result<SolveTimes, S
     let cells = n.saturating_sub(1).max(1);
     let model =
         ShellModel::new(SheetMesh::rectangle(0.1, 0.1, cells, cells)?, ShellMaterial::default(), synthetic_limits()?)?;
-    let dome: Vec<Vector3<f64>> =
-        model.sheet.nodes.iter().map(|p| p - Vector3::z() * 0.01 * (31.4 * p.x).cos() * (31.4 * p.y).cos()).collect();
+    let dome = dome(&model.sheet.nodes);
     let clamped = &model.topology.is_boundary_node;
     let sets = model.coupled_node_sets();
     let mut double = SparseSystem::new(&model.sheet.nodes, clamped, &sets)?;

@@ -462,7 +462,7 @@ impl HessianSink for SparseSystem {
 
 #[cfg(test)]
 mod tests {
-    use super::super::bench::synthetic_limits;
+    use super::super::bench::{dome, synthetic_limits};
     use super::super::model::{ShellMaterial, ShellModel};
     use super::super::sheet::SheetMesh;
     use super::*;
@@ -594,12 +594,7 @@ mod tests {
             synthetic_limits().unwrap(),
         )
         .unwrap();
-        let x: Vec<Vector3<f64>> = model
-            .sheet
-            .nodes
-            .iter()
-            .map(|p| p - Vector3::z() * 0.01 * (31.4 * p.x).cos() * (31.4 * p.y).cos())
-            .collect();
+        let x = dome(&model.sheet.nodes);
         let clamped = model.topology.is_boundary_node.clone();
         let sets = model.coupled_node_sets();
         let mut mixed = SparseSystem::new(&model.sheet.nodes, &clamped, &sets).unwrap();
