@@ -339,10 +339,7 @@ impl SparseSystem {
                 self.size
             )));
         }
-        self.shifted.copy_from_slice(&self.values);
-        for &i in &self.diagonal {
-            self.shifted[i] += shift;
-        }
+        self.fill_shifted(shift);
         match self.solve_mixed(rhs) {
             Some(MixedOutcome::Solved(solution)) => return Ok(Some(solution)),
             Some(MixedOutcome::Abandon) => self.single = None,
@@ -357,6 +354,14 @@ impl SparseSystem {
         let mut solution = rhs.to_vec();
         solve_in_place(&factor, &mut solution, &mut self.workspace);
         Ok(Some(solution))
+    }
+
+    /// Sets `shifted` to the stored matrix plus `shift·I`.
+    fn fill_shifted(&mut self, shift: f64) {
+        self.shifted.copy_from_slice(&self.values);
+        for &i in &self.diagonal {
+            self.shifted[i] += shift;
+        }
     }
 
     /// The mixed-precision solve of `shifted · y = rhs`, if the system uses it.
@@ -573,10 +578,7 @@ mod tests {
 
     /// `‖(A + shift·I) y − rhs‖ / ‖rhs‖` in double precision.
     fn relative_residual(system: &mut SparseSystem, y: &[f64], rhs: &[f64], shift: f64) -> f64 {
-        system.shifted.copy_from_slice(&system.values);
-        for &i in &system.diagonal {
-            system.shifted[i] += shift;
-        }
+        system.fill_shifted(shift);
         let mut product = vec![0.0; y.len()];
         lower_symmetric_product(system.structure.as_ref(), &system.shifted, y, &mut product);
         let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
