@@ -89,35 +89,59 @@ pub struct SolveTimes {
     pub mixed: f64,
 }
 
-/// The nodes of a flat sheet centred at the origin lowered into a 10 mm dome
-/// (a quarter cosine wave over 0.05 m each way): a bent state inside the
-/// synthetic limits, so its Hessian has membrane and bending terms only.
-pub fn dome(nodes: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
-    nodes.iter().map(|p| p - Vector3::z() * 0.01 * (31.4 * p.x).cos() * (31.4 * p.y).cos()).collect()
+/// The Newton system of an `n × n`-node, 0.1 m sheet (rim clamped, synthetic
+/// limits) lowered into a 10 mm dome (a quarter cosine wave over 0.05 m each
+/// way: a bent state inside the limits, so its Hessian has membrane and
+/// bending terms only), assembled into a double-precision-only and a
+/// default system, with `−∇E` and the shift floor of Newton's first try.
+pub struct DomeSystems {
+    /// The system with mixed precision disabled.
+    pub double: SparseSystem,
+    /// The same system as [`SparseSystem::new`] makes it.
+    pub mixed: SparseSystem,
+    /// `−∇E` at the dome, in the systems' coordinates.
+    pub rhs: Vec<f64>,
+    /// Newton's shift floor, 10⁻¹³ of the largest diagonal entry.
+    pub shift: f64,
 }
 
-/// One Newton solve of an `n × n`-node, 0.1 m sheet (rim clamped, synthetic
-/// limits) whose Hessian is taken at a 10 mm dome, with the shift floor of
-/// Newton's first try, `alternations` times in each precision.
-pub fn bench_newton_solve(n: usize, alternations: usize) -> Result<SolveTimes, ShellError> {
-    let cells = n.saturating_sub(1).max(1);
-    let model =
-        ShellModel::new(SheetMesh::rectangle(0.1, 0.1, cells, cells)?, ShellMaterial::default(), synthetic_limits()?)?;
-    let dome = dome(&model.sheet.nodes);
-    let clamped = &model.topology.is_boundary_node;
-    let sets = model.coupled_node_sets();
-    let mut double = SparseSystem::new(&model.sheet.nodes, clamped, &sets)?;
-    double.disable_mixed_precision();
-    let mut mixed = SparseSystem::new(&model.sheet.nodes, clamped, &sets)?;
-    let (_, gradient) = model.energy_gradient(&dome, Some(&mut double))?;
-    model.energy_gradient(&dome, Some(&mut mixed))?;
-    let mut rhs = vec![0.0; double.size()];
-    for (node, g) in gradient.iter().enumerate() {
-        if let Some(dof) = double.dof(node) {
-            rhs[dof..dof + 3].copy_from_slice(&(-g).as_slice()[..3]);
+impl DomeSystems {
+    /// Builds and assembles both systems.
+    pub fn new(n: usize) -> Result<Self, ShellError> {
+        let cells = n.saturating_sub(1).max(1);
+        let model = ShellModel::new(
+            SheetMesh::rectangle(0.1, 0.1, cells, cells)?,
+            ShellMaterial::default(),
+            synthetic_limits()?,
+        )?;
+        let dome: Vec<Vector3<f64>> = model
+            .sheet
+            .nodes
+            .iter()
+            .map(|p| p - Vector3::z() * 0.01 * (31.4 * p.x).cos() * (31.4 * p.y).cos())
+            .collect();
+        let clamped = &model.topology.is_boundary_node;
+        let sets = model.coupled_node_sets();
+        let mut double = SparseSystem::new(&model.sheet.nodes, clamped, &sets)?;
+        double.disable_mixed_precision();
+        let mut mixed = SparseSystem::new(&model.sheet.nodes, clamped, &sets)?;
+        let (_, gradient) = model.energy_gradient(&dome, Some(&mut double))?;
+        model.energy_gradient(&dome, Some(&mut mixed))?;
+        let mut rhs = vec![0.0; double.size()];
+        for (node, g) in gradient.iter().enumerate() {
+            if let Some(dof) = double.dof(node) {
+                rhs[dof..dof + 3].copy_from_slice(&(-g).as_slice()[..3]);
+            }
         }
+        let shift = 1e-13 * double.max_diagonal();
+        Ok(Self { double, mixed, rhs, shift })
     }
-    let shift = 1e-13 * double.max_diagonal();
+}
+
+/// One Newton solve of the [`DomeSystems`] of an `n × n`-node sheet,
+/// `alternations` times in each precision.
+pub fn bench_newton_solve(n: usize, alternations: usize) -> Result<SolveTimes, ShellError> {
+    let DomeSystems { mut double, mut mixed, rhs, shift } = DomeSystems::new(n)?;
     let mut times = [Vec::new(), Vec::new()];
     for _ in 0..alternations.max(1) {
         for (system, samples) in [&mut double, &mut mixed].into_iter().zip(&mut times) {

@@ -467,7 +467,7 @@ impl HessianSink for SparseSystem {
 
 #[cfg(test)]
 mod tests {
-    use super::super::bench::{dome, synthetic_limits};
+    use super::super::bench::{synthetic_limits, DomeSystems};
     use super::super::model::{ShellMaterial, ShellModel};
     use super::super::sheet::SheetMesh;
     use super::*;
@@ -590,23 +590,8 @@ mod tests {
     fn large_sheet_hessians_are_solved_in_mixed_precision_to_the_refinement_tolerance() {
         // The model's Hessian of a 30 × 30-node sheet sagged into a dome, at
         // the shift floor Newton starts from.
-        let model = ShellModel::new(
-            SheetMesh::rectangle(0.1, 0.1, 29, 29).unwrap(),
-            ShellMaterial::default(),
-            synthetic_limits().unwrap(),
-        )
-        .unwrap();
-        let x = dome(&model.sheet.nodes);
-        let clamped = model.topology.is_boundary_node.clone();
-        let sets = model.coupled_node_sets();
-        let mut mixed = SparseSystem::new(&model.sheet.nodes, &clamped, &sets).unwrap();
-        let mut double = SparseSystem::new(&model.sheet.nodes, &clamped, &sets).unwrap();
-        double.disable_mixed_precision();
-        model.energy_gradient(&x, Some(&mut mixed)).unwrap();
-        model.energy_gradient(&x, Some(&mut double)).unwrap();
+        let DomeSystems { mut mixed, mut double, rhs, shift } = DomeSystems::new(30).unwrap();
         assert!(mixed.factor_nonzeros() >= MIXED_PRECISION_MIN_FACTOR_ENTRIES, "{}", mixed.factor_nonzeros());
-        let shift = 1e-13 * mixed.max_diagonal();
-        let rhs: Vec<f64> = (0..mixed.size()).map(|i| ((i * 37) % 11) as f64 - 5.0).collect();
         let y_mixed = mixed.solve(&rhs, shift).unwrap().unwrap();
         let y_double = double.solve(&rhs, shift).unwrap().unwrap();
         assert!(mixed.uses_mixed_precision());
