@@ -48,6 +48,7 @@ pub mod smooth_distance;
 pub mod sparse_system;
 pub mod statics;
 pub mod strain_boundary;
+pub mod subnormal_flush;
 pub mod topology;
 pub mod units;
 

@@ -25,14 +25,16 @@
 //! and Stability of Numerical Algorithms", §12.1: refinement with a
 //! lower-precision factor). Where single precision does not carry the matrix
 //! (a pivot that is not positive in it, refinement that stalls) the step is
-//! factored again in double precision. A factor with subnormal entries (the
-//! exponentially decaying factor of a strongly diagonally dominant matrix,
-//! such as small time steps' mass term) makes single precision slower, not
-//! faster, so the system then stays in double precision.
+//! factored again in double precision. The single-precision work runs with
+//! subnormals flushed to zero ([`with_subnormals_flushed`]): the
+//! exponentially decaying factor of a strongly diagonally dominant matrix
+//! (small time steps' mass term) would otherwise reach f32's subnormal range
+//! and be slower than double precision.
 
 use super::conjugate_gradients::preconditioned_conjugate_gradients;
 use super::hessian_sink::HessianSink;
 use super::ordering::nested_dissection;
+use super::subnormal_flush::with_subnormals_flushed;
 use super::ShellError;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::solvers::LltError;
@@ -142,15 +144,6 @@ fn solve_in_place<T: ComplexField>(factor: &LltRef<'_, usize, T>, column: &mut [
         Par::Seq,
         MemStack::new(workspace),
     );
-}
-
-/// How a mixed-precision attempt ended.
-enum MixedOutcome {
-    Solved(Vec<f64>),
-    /// Single precision could not carry this matrix: factor it in double.
-    Retry,
-    /// The factor had subnormal entries: double precision from now on.
-    Abandon,
 }
 
 /// Every node's neighbours in `node_sets` (symmetric, without itself), sorted.
@@ -340,10 +333,8 @@ impl SparseSystem {
             )));
         }
         self.fill_shifted(shift);
-        match self.solve_mixed(rhs) {
-            Some(MixedOutcome::Solved(solution)) => return Ok(Some(solution)),
-            Some(MixedOutcome::Abandon) => self.single = None,
-            Some(MixedOutcome::Retry) | None => {}
+        if let Some(solution) = self.solve_mixed(rhs) {
+            return Ok(Some(solution));
         }
         let factored =
             factorize(&self.symbolic, &mut self.factor, self.structure.as_ref(), &self.shifted, &mut self.workspace);
@@ -364,18 +355,19 @@ impl SparseSystem {
         }
     }
 
-    /// The mixed-precision solve of `shifted · y = rhs`, if the system uses it.
-    fn solve_mixed(&mut self, rhs: &[f64]) -> Option<MixedOutcome> {
+    /// The mixed-precision solve of `shifted · y = rhs`, if the system uses it
+    /// and single precision carries the matrix (`None` otherwise: solve in double).
+    fn solve_mixed(&mut self, rhs: &[f64]) -> Option<Vec<f64>> {
         let single = self.single.as_mut()?;
         for (low, &high) in single.shifted.iter_mut().zip(&self.shifted) {
             *low = high as f32;
         }
         let structure = self.structure.as_ref();
-        if factorize(&self.symbolic, &mut single.factor, structure, &single.shifted, &mut single.workspace).is_err() {
-            return Some(MixedOutcome::Retry);
-        }
-        if has_subnormal(&single.factor) {
-            return Some(MixedOutcome::Abandon);
+        let factored = with_subnormals_flushed(|| {
+            factorize(&self.symbolic, &mut single.factor, structure, &single.shifted, &mut single.workspace).is_ok()
+        });
+        if !factored {
+            return None;
         }
         let factor = LltRef::new(&self.symbolic, &single.factor);
         let mut rounded = vec![0.0_f32; self.size];
@@ -383,34 +375,17 @@ impl SparseSystem {
             for (low, &high) in rounded.iter_mut().zip(r.iter()) {
                 *low = high as f32;
             }
-            solve_in_place(&factor, &mut rounded, &mut single.workspace);
+            with_subnormals_flushed(|| solve_in_place(&factor, &mut rounded, &mut single.workspace));
             for (high, &low) in r.iter_mut().zip(&rounded) {
                 *high = f64::from(low);
             }
         };
         let shifted = &self.shifted;
         let multiply = |x: &[f64], out: &mut [f64]| lower_symmetric_product(structure, shifted, x, out);
-        match preconditioned_conjugate_gradients(
-            multiply,
-            precondition,
-            rhs,
-            REFINEMENT_TOLERANCE,
-            REFINEMENT_MAX_ITERATIONS,
-        ) {
-            Ok((solution, _)) => Some(MixedOutcome::Solved(solution)),
-            Err(_) => Some(MixedOutcome::Retry),
-        }
+        preconditioned_conjugate_gradients(multiply, precondition, rhs, REFINEMENT_TOLERANCE, REFINEMENT_MAX_ITERATIONS)
+            .ok()
+            .map(|(solution, _)| solution)
     }
-}
-
-/// Whether any of `values` is subnormal (branch-free per chunk, so it vectorizes).
-fn has_subnormal(values: &[f32]) -> bool {
-    values.chunks(4096).any(|chunk| {
-        chunk.iter().fold(false, |found, v| {
-            let bits = v.to_bits();
-            found | ((bits & 0x7f80_0000 == 0) & (bits & 0x007f_ffff != 0))
-        })
-    })
 }
 
 /// `out = A x` for the symmetric matrix whose lower triangle `pattern` and
@@ -601,7 +576,7 @@ mod tests {
     }
 
     #[test]
-    fn a_factor_with_subnormal_entries_sends_the_system_to_double_precision() {
+    fn a_factor_decaying_below_single_precision_is_flushed_and_still_refined() {
         // Strongly diagonally dominant blocks: the factor decays below f32's
         // smallest normal number a few nodes from the diagonal.
         let (rest, clamped, sets) = sheet_pattern(30);
@@ -614,11 +589,21 @@ mod tests {
                 }
             }
         }
-        assert!(system.uses_mixed_precision());
         let rhs = vec![1.0; system.size()];
         let y = system.solve(&rhs, 0.0).unwrap().unwrap();
-        assert!(!system.uses_mixed_precision());
-        assert!(relative_residual(&mut system, &y, &rhs, 0.0) < 1e-14);
+        assert!(system.uses_mixed_precision());
+        assert!(relative_residual(&mut system, &y, &rhs, 0.0) <= REFINEMENT_TOLERANCE);
+        let single = system.single.as_ref().unwrap().factor.clone();
+        assert!(!single.iter().any(|v| v.is_subnormal()));
+        // The same factor in double precision: the entries below f32's normal
+        // range are the ones flushed to zero.
+        system.disable_mixed_precision();
+        system.solve(&rhs, 0.0).unwrap().unwrap();
+        let below_single: Vec<usize> = (0..single.len())
+            .filter(|&i| system.factor[i] != 0.0 && system.factor[i].abs() < f64::from(f32::MIN_POSITIVE))
+            .collect();
+        assert!(!below_single.is_empty());
+        assert!(below_single.iter().all(|&i| single[i] == 0.0));
     }
 
     #[test]
