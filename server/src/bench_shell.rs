@@ -4,7 +4,9 @@
 //! sheet, both to static equilibrium with synthetic chainmail-like limits, and one Newton
 //! solve of that sheet in double and in mixed precision.
 
-use solver::shell::bench::{bench_large_sheet, bench_newton_solve, bench_point_load_disk, BENCH_SPLINE};
+use solver::shell::bench::{
+    bench_assembly, bench_large_sheet, bench_newton_solve, bench_point_load_disk, BENCH_SPLINE,
+};
 use solver::shell::scenario::{LimitDistance, RunReport};
 
 fn describe(report: &RunReport) -> String {
@@ -61,7 +63,17 @@ pub fn run(repeats: usize, side: usize, sheet_mesh: bool) -> Result<(), String> 
         solve.double,
         solve.mixed,
         solve.double / solve.mixed,
-        if solve.mixed.is_nan() { " (too small for mixed precision, or its factor had subnormal entries)" } else { "" },
+        if solve.mixed.is_nan() { " (too small for mixed precision)" } else { "" },
+    );
+    let assembly = bench_assembly(side, 3 * repeats).map_err(|e| e.to_string())?;
+    println!(
+        "square sheet of {} nodes, one gradient and Hessian assembly ({} blocks), median of {} alternations: places searched {:.4} s, replayed {:.4} s, ratio {:.2}",
+        side * side,
+        assembly.blocks,
+        3 * repeats,
+        assembly.searched,
+        assembly.replayed,
+        assembly.searched / assembly.replayed,
     );
     let (name, distance) = if sheet_mesh { ("mesh", LimitDistance::Mesh) } else { ("spline", BENCH_SPLINE) };
     let sheet = bench_large_sheet(0.1, side, distance).map_err(|e| e.to_string())?;

@@ -105,21 +105,22 @@ pub struct DomeSystems {
     pub shift: f64,
 }
 
+/// The model of an `n × n`-node, 0.1 m sheet (rim clamped, synthetic limits)
+/// and its nodes lowered into a 10 mm dome (a quarter cosine wave over 0.05 m
+/// each way: a bent state inside the limits).
+fn dome_sheet(n: usize) -> Result<(ShellModel, Vec<Vector3<f64>>), ShellError> {
+    let cells = n.saturating_sub(1).max(1);
+    let model =
+        ShellModel::new(SheetMesh::rectangle(0.1, 0.1, cells, cells)?, ShellMaterial::default(), synthetic_limits()?)?;
+    let dome =
+        model.sheet.nodes.iter().map(|p| p - Vector3::z() * 0.01 * (31.4 * p.x).cos() * (31.4 * p.y).cos()).collect();
+    Ok((model, dome))
+}
+
 impl DomeSystems {
     /// Builds and assembles both systems.
     pub fn new(n: usize) -> Result<Self, ShellError> {
-        let cells = n.saturating_sub(1).max(1);
-        let model = ShellModel::new(
-            SheetMesh::rectangle(0.1, 0.1, cells, cells)?,
-            ShellMaterial::default(),
-            synthetic_limits()?,
-        )?;
-        let dome: Vec<Vector3<f64>> = model
-            .sheet
-            .nodes
-            .iter()
-            .map(|p| p - Vector3::z() * 0.01 * (31.4 * p.x).cos() * (31.4 * p.y).cos())
-            .collect();
+        let (model, dome) = dome_sheet(n)?;
         let clamped = &model.topology.is_boundary_node;
         let sets = model.coupled_node_sets();
         let mut double = SparseSystem::new(&model.sheet.nodes, clamped, &sets)?;
@@ -152,10 +153,6 @@ pub fn bench_newton_solve(n: usize, alternations: usize) -> Result<SolveTimes, S
             samples.push(start.elapsed().as_secs_f64());
         }
     }
-    let median = |samples: &mut Vec<f64>| {
-        samples.sort_by(f64::total_cmp);
-        samples[samples.len() / 2]
-    };
     let [double_times, mixed_times] = &mut times;
     Ok(SolveTimes {
         unknowns: double.size(),
@@ -163,6 +160,46 @@ pub fn bench_newton_solve(n: usize, alternations: usize) -> Result<SolveTimes, S
         double: median(double_times),
         mixed: if mixed.uses_mixed_precision() { median(mixed_times) } else { f64::NAN },
     })
+}
+
+/// The median of `samples` (reordered).
+fn median(samples: &mut [f64]) -> f64 {
+    samples.sort_by(f64::total_cmp);
+    samples[samples.len() / 2]
+}
+
+/// Median seconds of one gradient-and-Hessian evaluation assembled into the
+/// sparse system, timed in alternation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AssemblyTimes {
+    /// Hessian blocks delivered per assembly.
+    pub blocks: usize,
+    /// With every block's place searched in the pattern (a first assembly).
+    pub searched: f64,
+    /// With the places read from the last assembly's record.
+    pub replayed: f64,
+}
+
+/// Gradient and Hessian of the [`dome_sheet`] of an `n × n`-node sheet,
+/// `alternations` times each way.
+pub fn bench_assembly(n: usize, alternations: usize) -> Result<AssemblyTimes, ShellError> {
+    let (model, dome) = dome_sheet(n)?;
+    let mut system =
+        SparseSystem::new(&model.sheet.nodes, &model.topology.is_boundary_node, &model.coupled_node_sets())?;
+    let mut times = [Vec::new(), Vec::new()];
+    for _ in 0..alternations.max(1) {
+        for (search, samples) in [true, false].into_iter().zip(&mut times) {
+            system.clear();
+            if search {
+                system.forget_assembly_plan();
+            }
+            let start = std::time::Instant::now();
+            model.energy_gradient(&dome, Some(&mut system))?;
+            samples.push(start.elapsed().as_secs_f64());
+        }
+    }
+    let [searched, replayed] = &mut times;
+    Ok(AssemblyTimes { blocks: system.recorded_blocks(), searched: median(searched), replayed: median(replayed) })
 }
 
 #[cfg(test)]

@@ -18,6 +18,7 @@
 //! [`loads`], [`objective`], [`sparse_system`] (with [`conjugate_gradients`]), [`newton`], [`pre_sag`], [`dynamics`]
 //! (solvers), [`metrics`], [`scenario`] (a run described as data), [`scenario_input`] (its checks), [`bench`].
 
+mod assembly_plan;
 pub mod bench;
 pub mod boundary_shapes;
 pub mod candidate_grid;

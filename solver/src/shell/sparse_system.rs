@@ -10,7 +10,8 @@
 //! block-wise: the lower part of column `3c + k` (the c-th eliminated node)
 //! holds, after the diagonal block's `3 − k` rows, three consecutive rows for
 //! each coupled node eliminated later, so a 3×3 block lands at offsets found
-//! by one binary search over the node's neighbours. The factorization runs
+//! by one binary search over the node's neighbours, and the next assembly
+//! reads them back from an [`AssemblyPlan`]. The factorization runs
 //! sequentially: the systems are small enough that thread hand-offs cost more
 //! than they gain.
 //! It is always supernodal: faer's automatic choice picks the scalar
@@ -31,6 +32,7 @@
 //! (small time steps' mass term) would otherwise reach f32's subnormal range
 //! and be slower than double precision.
 
+use super::assembly_plan::AssemblyPlan;
 use super::conjugate_gradients::preconditioned_conjugate_gradients;
 use super::hessian_sink::HessianSink;
 use super::ordering::nested_dissection;
@@ -88,6 +90,22 @@ pub struct SparseSystem {
     workspace: MemBuffer,
     /// The single-precision factorization, while the system uses mixed precision.
     single: Option<SinglePrecision>,
+    /// Where the blocks of the last assembly went, for the next one.
+    plan: AssemblyPlan<BlockTarget>,
+}
+
+/// Where a 3×3 block delivered to [`HessianSink::add_block`] lands in `values`.
+#[derive(Clone, Copy, Debug)]
+enum BlockTarget {
+    /// Nowhere: a clamped node's block, or an upper block (the sink contract
+    /// delivers its transpose instead).
+    Dropped,
+    /// A node's diagonal block: column `k`'s lower part, from row `k` on,
+    /// starts at `columns[k]`.
+    Diagonal { columns: [u32; 3] },
+    /// An off-diagonal block: column `k`'s three rows start at `columns[k]`;
+    /// `transposed` when the block's rows belong to the column's node.
+    Lower { columns: [u32; 3], transposed: bool },
 }
 
 /// Buffers of the single-precision factorization.
@@ -243,6 +261,12 @@ impl SparseSystem {
                 col_ptr.push(row_idx.len());
             }
         }
+        if row_idx.len() > u32::MAX as usize || node_count > u32::MAX as usize {
+            return Err(ShellError::Input(format!(
+                "{node_count} nodes and {} stored entries: too large a system",
+                row_idx.len()
+            )));
+        }
         let structure = SymbolicSparseColMat::new_checked(size, size, col_ptr.clone(), None, row_idx);
         // Without a permutation faer analyses the upper triangle as given.
         let upper = transposed(&structure);
@@ -276,6 +300,7 @@ impl SparseSystem {
             factor: vec![0.0; symbolic.len_val()],
             symbolic,
             workspace,
+            plan: AssemblyPlan::default(),
         })
     }
 
@@ -295,9 +320,10 @@ impl SparseSystem {
         self.dof_of_node[node]
     }
 
-    /// Zeroes the stored values, keeping the pattern.
+    /// Zeroes the stored values, keeping the pattern, for a new assembly.
     pub fn clear(&mut self) {
         self.values.iter_mut().for_each(|v| *v = 0.0);
+        self.plan.restart();
     }
 
     /// Adds `value` to the diagonal entry of free coordinate `dof`.
@@ -310,10 +336,20 @@ impl SparseSystem {
         self.diagonal.iter().map(|&i| self.values[i]).fold(0.0, f64::max)
     }
 
-    /// Whether solves start in single precision (large systems, until a
-    /// factor with subnormal entries is met).
+    /// Whether solves start in single precision (large systems).
     pub fn uses_mixed_precision(&self) -> bool {
         self.single.is_some()
+    }
+
+    /// Makes the next assembly search every block's place in the pattern
+    /// again (a baseline for benchmarks).
+    pub fn forget_assembly_plan(&mut self) {
+        self.plan = AssemblyPlan::default();
+    }
+
+    /// Blocks delivered by the last assembly, as recorded for the next one.
+    pub fn recorded_blocks(&self) -> usize {
+        self.plan.len()
     }
 
     /// Solves in double precision only from now on (a baseline for benchmarks).
@@ -406,35 +442,57 @@ fn lower_symmetric_product(pattern: SymbolicSparseColMatRef<'_, usize>, values: 
     }
 }
 
+/// Where block `(a, b)` lands (see [`BlockTarget`]), found through the
+/// pattern: the column of the node eliminated first, and in it the slot of the
+/// other node among that node's later neighbours.
+fn find_block_target(
+    dof_of_node: &[Option<usize>],
+    later_neighbours: &[Vec<usize>],
+    col_ptr: &[usize],
+    a: usize,
+    b: usize,
+) -> BlockTarget {
+    let (Some(ra), Some(cb)) = (dof_of_node[a], dof_of_node[b]) else {
+        return BlockTarget::Dropped;
+    };
+    if a < b {
+        return BlockTarget::Dropped;
+    }
+    // Offsets fit in u32: `new` refuses larger patterns.
+    let offsets = |start: &dyn Fn(usize) -> usize| [0, 1, 2].map(|kb| start(kb) as u32);
+    if ra == cb {
+        return BlockTarget::Diagonal { columns: offsets(&|kb| col_ptr[cb + kb]) };
+    }
+    let (row, column, column_node) = if ra > cb { (ra, cb, b) } else { (cb, ra, a) };
+    // Every coupled pair was put in the pattern by `new`.
+    let slot = later_neighbours[column_node]
+        .binary_search(&row)
+        .unwrap_or_else(|_| unreachable!("block ({a}, {b}) outside the pattern"));
+    BlockTarget::Lower { columns: offsets(&|kb| col_ptr[column + kb] + (3 - kb) + 3 * slot), transposed: ra < cb }
+}
+
 impl HessianSink for SparseSystem {
     fn add_block(&mut self, a: usize, b: usize, block: &Matrix3<f64>) {
-        let (Some(ra), Some(cb)) = (self.dof_of_node[a], self.dof_of_node[b]) else {
-            return;
-        };
-        if a < b {
-            // An upper block: the contract delivers its transpose (b, a) instead.
-            return;
-        }
-        if ra == cb {
-            for kb in 0..3 {
-                let start = self.col_ptr[cb + kb];
-                for ka in kb..3 {
-                    self.values[start + ka - kb] += block[(ka, kb)];
+        let (dof_of_node, later_neighbours, col_ptr) = (&self.dof_of_node, &self.later_neighbours, &self.col_ptr);
+        let target = self
+            .plan
+            .destination(a as u32, b as u32, || find_block_target(dof_of_node, later_neighbours, col_ptr, a, b));
+        match target {
+            BlockTarget::Dropped => {}
+            BlockTarget::Diagonal { columns } => {
+                for (kb, &start) in columns.iter().enumerate() {
+                    for ka in kb..3 {
+                        self.values[start as usize + ka - kb] += block[(ka, kb)];
+                    }
                 }
             }
-            return;
-        }
-        // The pair is stored in the column of the node eliminated first.
-        let (row, column, block) = if ra > cb { (ra, cb, *block) } else { (cb, ra, block.transpose()) };
-        let column_node = if ra > cb { b } else { a };
-        // Every coupled pair was put in the pattern by `new`.
-        let slot = self.later_neighbours[column_node]
-            .binary_search(&row)
-            .unwrap_or_else(|_| unreachable!("block ({a}, {b}) outside the pattern"));
-        for kb in 0..3 {
-            let start = self.col_ptr[column + kb] + (3 - kb) + 3 * slot;
-            for ka in 0..3 {
-                self.values[start + ka] += block[(ka, kb)];
+            BlockTarget::Lower { columns, transposed } => {
+                for (kb, &start) in columns.iter().enumerate() {
+                    for ka in 0..3 {
+                        let entry = if transposed { block[(kb, ka)] } else { block[(ka, kb)] };
+                        self.values[start as usize + ka] += entry;
+                    }
+                }
             }
         }
     }
