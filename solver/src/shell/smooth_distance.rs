@@ -114,25 +114,31 @@ impl SmoothDistance {
     /// work), summed in the same order, so equal to its value bit for bit.
     pub fn value(&self, p: &Vector3<f64>) -> Option<f64> {
         let (first, weights) = self.stencil(p)?;
-        let (nx, nxy) = (self.nodes[0], self.nodes[0] * self.nodes[1]);
-        let mut value = 0.0;
-        for (k, &[wz, ..]) in weights[2].iter().enumerate() {
-            for (j, &[wy, ..]) in weights[1].iter().enumerate() {
-                let row = first + k * nxy + j * nx;
-                let line = self.coefficients[row..row + 4].iter().zip(&weights[0]).fold(0.0, |s, (c, w)| s + c * w[0]);
-                value += line * wy * wz;
-            }
-        }
-        Some(value)
+        Some(self.value_on(first, &weights).0)
     }
 
-    /// The spline at `p`, or `None` where its support leaves the grid. Each
-    /// grid line along x is summed once per derivative order, then weighted
-    /// along y and z.
+    /// The spline at `p`, or `None` where its support leaves the grid.
     pub fn evaluate(&self, p: &Vector3<f64>) -> Option<SplineValue> {
+        self.evaluate_where(p, |_| true).map(|(value, derivatives)| {
+            let (gradient, hessian) = derivatives.expect("asked for everywhere");
+            SplineValue { value, gradient, hessian }
+        })
+    }
+
+    /// The spline's value at `p` and, if `wanted(value)`, its gradient and
+    /// Hessian, from one stencil (a limit query needs the derivatives only
+    /// outside the boundary); `None` where the support leaves the grid.
+    pub fn evaluate_where(
+        &self,
+        p: &Vector3<f64>,
+        wanted: impl FnOnce(f64) -> bool,
+    ) -> Option<(f64, Option<(Vector3<f64>, Matrix3<f64>)>)> {
         let (first, weights) = self.stencil(p)?;
+        let (value, lines) = self.value_on(first, &weights);
+        if !wanted(value) {
+            return Some((value, None));
+        }
         let (nx, nxy) = (self.nodes[0], self.nodes[0] * self.nodes[1]);
-        let mut value = 0.0;
         let (mut gx, mut gy, mut gz) = (0.0, 0.0, 0.0);
         let (mut hxx, mut hxy, mut hxz, mut hyy, mut hyz, mut hzz) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
         for (k, &[wz, dz, hz]) in weights[2].iter().enumerate() {
@@ -141,8 +147,7 @@ impl SmoothDistance {
                 let line = |order: usize| {
                     self.coefficients[row..row + 4].iter().zip(&weights[0]).fold(0.0, |s, (c, w)| s + c * w[order])
                 };
-                let (s0, s1, s2) = (line(0), line(1), line(2));
-                value += s0 * wy * wz;
+                let (s0, s1, s2) = (lines[4 * k + j], line(1), line(2));
                 gx += s1 * wy * wz;
                 gy += s0 * dy * wz;
                 gz += s0 * wy * dz;
@@ -155,7 +160,24 @@ impl SmoothDistance {
             }
         }
         let hessian = Matrix3::new(hxx, hxy, hxz, hxy, hyy, hyz, hxz, hyz, hzz);
-        Some(SplineValue { value, gradient: Vector3::new(gx, gy, gz), hessian })
+        Some((value, Some((Vector3::new(gx, gy, gz), hessian))))
+    }
+
+    /// The value on the stencil `(first, weights)`, and the 16 grid lines
+    /// along x summed with the x weights (y, z order), which the derivatives reuse.
+    fn value_on(&self, first: usize, weights: &[[[f64; 3]; 4]; 3]) -> (f64, [f64; 16]) {
+        let (nx, nxy) = (self.nodes[0], self.nodes[0] * self.nodes[1]);
+        let mut lines = [0.0; 16];
+        let mut value = 0.0;
+        for (k, &[wz, ..]) in weights[2].iter().enumerate() {
+            for (j, &[wy, ..]) in weights[1].iter().enumerate() {
+                let row = first + k * nxy + j * nx;
+                let line = self.coefficients[row..row + 4].iter().zip(&weights[0]).fold(0.0, |s, (c, w)| s + c * w[0]);
+                lines[4 * k + j] = line;
+                value += line * wy * wz;
+            }
+        }
+        (value, lines)
     }
 
     /// The largest `|spline − distance|` over the half-integer lattice points

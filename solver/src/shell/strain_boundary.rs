@@ -170,11 +170,17 @@ impl StrainBoundary {
     pub fn signed_distance_bound(&self, point: &Vector3<f64>) -> SignedDistance {
         if let Some((spline, shift)) = &self.smooth {
             // Inside, the value alone: the penalty needs no derivatives there.
-            match spline.value(point).map(|v| v + shift) {
-                Some(inside) if inside <= 0.0 => {
-                    return SignedDistance { distance: inside, gradient: Vector3::zeros(), hessian: Matrix3::zeros() }
+            match spline.evaluate_where(point, |v| v + shift > 0.0) {
+                Some((value, Some((gradient, hessian)))) => {
+                    return SignedDistance { distance: value + shift, gradient, hessian }
                 }
-                Some(_) => return self.smooth_signed_distance(point).expect("the spline covers the point"),
+                Some((value, None)) => {
+                    return SignedDistance {
+                        distance: value + shift,
+                        gradient: Vector3::zeros(),
+                        hessian: Matrix3::zeros(),
+                    }
+                }
                 None => {}
             }
         }
