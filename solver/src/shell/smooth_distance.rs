@@ -21,6 +21,13 @@ pub struct SplineValue {
     pub hessian: Matrix3<f64>,
 }
 
+/// Gradient and Hessian of the spline at a point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SplineDerivatives {
+    pub gradient: Vector3<f64>,
+    pub hessian: Matrix3<f64>,
+}
+
 /// Tricubic B-spline coefficients on a regular grid of cubic cells.
 #[derive(Clone, Debug)]
 pub struct SmoothDistance {
@@ -120,7 +127,7 @@ impl SmoothDistance {
     /// The spline at `p`, or `None` where its support leaves the grid.
     pub fn evaluate(&self, p: &Vector3<f64>) -> Option<SplineValue> {
         self.evaluate_where(p, |_| true).map(|(value, derivatives)| {
-            let (gradient, hessian) = derivatives.expect("asked for everywhere");
+            let SplineDerivatives { gradient, hessian } = derivatives.expect("asked for everywhere");
             SplineValue { value, gradient, hessian }
         })
     }
@@ -132,7 +139,7 @@ impl SmoothDistance {
         &self,
         p: &Vector3<f64>,
         wanted: impl FnOnce(f64) -> bool,
-    ) -> Option<(f64, Option<(Vector3<f64>, Matrix3<f64>)>)> {
+    ) -> Option<(f64, Option<SplineDerivatives>)> {
         let (first, weights) = self.stencil(p)?;
         let (value, lines) = self.value_on(first, &weights);
         if !wanted(value) {
@@ -160,7 +167,7 @@ impl SmoothDistance {
             }
         }
         let hessian = Matrix3::new(hxx, hxy, hxz, hxy, hyy, hyz, hxz, hyz, hzz);
-        Some((value, Some((Vector3::new(gx, gy, gz), hessian))))
+        Some((value, Some(SplineDerivatives { gradient: Vector3::new(gx, gy, gz), hessian })))
     }
 
     /// The value on the stencil `(first, weights)`, and the 16 grid lines

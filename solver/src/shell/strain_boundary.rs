@@ -10,7 +10,7 @@
 
 use super::candidate_grid::{CandidateGrid, Cell};
 use super::distance_grid::DistanceGrid;
-use super::smooth_distance::SmoothDistance;
+use super::smooth_distance::{SmoothDistance, SplineDerivatives};
 use super::units::PER_METRE_PER_PER_MM;
 use super::ShellError;
 use crate::mesh_io::TriangleMesh;
@@ -171,7 +171,7 @@ impl StrainBoundary {
         if let Some((spline, shift)) = &self.smooth {
             // Inside, the value alone: the penalty needs no derivatives there.
             match spline.evaluate_where(point, |v| v + shift > 0.0) {
-                Some((value, Some((gradient, hessian)))) => {
+                Some((value, Some(SplineDerivatives { gradient, hessian }))) => {
                     return SignedDistance { distance: value + shift, gradient, hessian }
                 }
                 Some((value, None)) => {
