@@ -459,16 +459,16 @@ fn find_block_target(
         return BlockTarget::Dropped;
     }
     // Offsets fit in u32: `new` refuses larger patterns.
-    let offsets = |start: &dyn Fn(usize) -> usize| [0, 1, 2].map(|kb| start(kb) as u32);
     if ra == cb {
-        return BlockTarget::Diagonal { columns: offsets(&|kb| col_ptr[cb + kb]) };
+        return BlockTarget::Diagonal { columns: [0, 1, 2].map(|kb| col_ptr[cb + kb] as u32) };
     }
     let (row, column, column_node) = if ra > cb { (ra, cb, b) } else { (cb, ra, a) };
     // Every coupled pair was put in the pattern by `new`.
     let slot = later_neighbours[column_node]
         .binary_search(&row)
         .unwrap_or_else(|_| unreachable!("block ({a}, {b}) outside the pattern"));
-    BlockTarget::Lower { columns: offsets(&|kb| col_ptr[column + kb] + (3 - kb) + 3 * slot), transposed: ra < cb }
+    let columns = [0, 1, 2].map(|kb| (col_ptr[column + kb] + (3 - kb) + 3 * slot) as u32);
+    BlockTarget::Lower { columns, transposed: ra < cb }
 }
 
 impl HessianSink for SparseSystem {

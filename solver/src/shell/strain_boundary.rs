@@ -170,18 +170,10 @@ impl StrainBoundary {
     pub fn signed_distance_bound(&self, point: &Vector3<f64>) -> SignedDistance {
         if let Some((spline, shift)) = &self.smooth {
             // Inside, the value alone: the penalty needs no derivatives there.
-            match spline.evaluate_where(point, |v| v + shift > 0.0) {
-                Some((value, Some(SplineDerivatives { gradient, hessian }))) => {
-                    return SignedDistance { distance: value + shift, gradient, hessian }
-                }
-                Some((value, None)) => {
-                    return SignedDistance {
-                        distance: value + shift,
-                        gradient: Vector3::zeros(),
-                        hessian: Matrix3::zeros(),
-                    }
-                }
-                None => {}
+            if let Some((value, derivatives)) = spline.evaluate_where(point, |v| v + shift > 0.0) {
+                let SplineDerivatives { gradient, hessian } =
+                    derivatives.unwrap_or(SplineDerivatives { gradient: Vector3::zeros(), hessian: Matrix3::zeros() });
+                return SignedDistance { distance: value + shift, gradient, hessian };
             }
         }
         let radius = point.norm();
