@@ -28,6 +28,7 @@ pub mod dihedral;
 pub mod distance_grid;
 pub mod dynamics;
 pub mod hessian_sink;
+mod limit_correction;
 pub mod limit_queries;
 pub mod loads;
 pub mod membrane;

@@ -87,6 +87,26 @@ pub struct TriangleStates {
     pub bend_distance: Vec<f64>,
 }
 
+/// Which of a triangle's two limits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Limit {
+    /// The Green strain against the stretch boundary.
+    Stretch,
+    /// The curvature point against the bending boundary.
+    Bend,
+}
+
+/// A triangle's depth outside one limit, linearized in the node positions.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LimitDepth {
+    /// The normalized signed distance d̂ (positive outside).
+    pub depth: f64,
+    /// `∂d̂/∂x` per node the depth depends on (1/m).
+    pub nodes: Vec<(usize, Vector3<f64>)>,
+    /// `Ā k` (J): the penalty term is `Ā k d̂³` for d̂ > 0.
+    pub weight: f64,
+}
+
 /// A sheet with its material: everything needed to evaluate the internal energy.
 #[derive(Clone, Debug)]
 pub struct ShellModel {
@@ -367,6 +387,53 @@ impl ShellModel {
             return Err(ShellError::Numerical("the internal energy is not finite".into()));
         }
         Ok((energy, gradient))
+    }
+
+    /// Triangle `t`'s normalized signed distance d̂ to a limit, its gradient
+    /// with respect to the positions of the nodes it depends on (the Jacobian
+    /// of the strain or curvature point, Gauss–Newton in the hinge angles as
+    /// in [`Self::energy_gradient`]), and the penalty's weight `Ā k` (the term is
+    /// `Ā k d̂³` outside). `None` if a hinge has degenerated.
+    pub fn limit_depth(&self, x: &[Vector3<f64>], t: usize, limit: Limit) -> Option<LimitDepth> {
+        let rest = &self.rest[t];
+        let weight = rest.area * self.penalty;
+        match limit {
+            Limit::Stretch => {
+                let tri = self.sheet.triangles[t];
+                let strain = membrane_strain(&tri.map(|i| x[i]), rest);
+                let boundary = &self.limits.stretch;
+                let signed = boundary.signed_distance(&strain.strain);
+                let g = strain.jacobian.transpose() * (signed.gradient / boundary.diagonal());
+                let nodes = (0..3).map(|a| (tri[a], Vector3::new(g[3 * a], g[3 * a + 1], g[3 * a + 2]))).collect();
+                Some(LimitDepth { depth: signed.distance / boundary.diagonal(), nodes, weight })
+            }
+            Limit::Bend => {
+                let stencil = &self.stencils[t];
+                let mut theta = Vector3::zeros();
+                let mut hinge_gradients = [None; 3];
+                for (i, slot) in stencil.slots.iter().enumerate() {
+                    if let Some((hinge, map)) = slot {
+                        let angle = dihedral_angle_gradient(&self.topology.hinges[*hinge].nodes.map(|n| x[n]))?;
+                        theta[i] = angle.theta;
+                        hinge_gradients[i] = Some((angle.gradient, *map));
+                    }
+                }
+                let boundary = &self.limits.bend;
+                let signed = boundary.signed_distance(&curvature_point(rest, &theta));
+                let g_theta = rest.curvature_weights.transpose() * (signed.gradient / boundary.diagonal());
+                let mut nodes: Vec<(usize, Vector3<f64>)> =
+                    stencil.nodes[..stencil.len].iter().map(|&n| (n, Vector3::zeros())).collect();
+                for (i, entry) in hinge_gradients.iter().enumerate() {
+                    if let Some((gradient, map)) = entry {
+                        for (k, &slot) in map.iter().enumerate() {
+                            nodes[slot].1 +=
+                                Vector3::new(gradient[3 * k], gradient[3 * k + 1], gradient[3 * k + 2]) * g_theta[i];
+                        }
+                    }
+                }
+                Some(LimitDepth { depth: signed.distance / boundary.diagonal(), nodes, weight })
+            }
+        }
     }
 
     /// Strain and curvature points of every triangle and their normalized

@@ -199,3 +199,51 @@ fn recorded_limit_queries_give_the_fresh_evaluation_bit_for_bit() {
     assert_eq!(m.energy_gradient_reusing(&y, Some(&record), None).unwrap(), m.energy_gradient(&y, None).unwrap());
     assert_ne!(m.energy_gradient(&y, None).unwrap(), plain);
 }
+
+/// `limit_depth` gives the penalty's normalized distance, and its node
+/// gradient matches central differences of it, for both limits of the spline
+/// disk (points inside and outside, near and far from the boundaries).
+#[test]
+fn limit_depth_gradients_match_finite_differences() {
+    use super::model::Limit;
+    let sheet = SheetMesh::disk(0.014, 3).unwrap();
+    let material = ShellMaterial { penalty_stiffness: 1e-2, ..ShellMaterial::default() };
+    let m = ShellModel::new(sheet, material, ellipsoid_limits(true)).unwrap();
+    let x: Vec<_> = m
+        .sheet
+        .nodes
+        .iter()
+        .map(|p| {
+            let r2 = (p.x * p.x + p.y * p.y) / 0.014_f64.powi(2);
+            Vector3::new(p.x * 1.02, p.y * 0.99, -0.006 * (1.0 - r2).powi(2))
+        })
+        .collect();
+    let (mut inside, mut outside) = (0, 0);
+    for t in 0..m.sheet.triangles.len() {
+        for (limit, boundary) in [(Limit::Stretch, &m.limits.stretch), (Limit::Bend, &m.limits.bend)] {
+            let at = m.limit_depth(&x, t, limit).unwrap();
+            if at.depth > 0.0 {
+                outside += 1
+            } else {
+                inside += 1
+            }
+            let scale = at.nodes.iter().fold(0.0_f64, |s, (_, g)| s.max(g.abs().max()));
+            for (node, gradient) in &at.nodes {
+                for k in 0..3 {
+                    let h = 1e-7;
+                    let depth =
+                        |sign: f64| m.limit_depth(&perturb(&x, 3 * node + k, sign * h), t, limit).unwrap().depth;
+                    let fd = (depth(1.0) - depth(-1.0)) / (2.0 * h);
+                    assert!(
+                        (fd - gradient[k]).abs() <= 1e-5 * scale,
+                        "t{t} {limit:?} node {node}/{k}: {fd} {}",
+                        gradient[k]
+                    );
+                }
+            }
+            assert!(boundary.is_smoothed());
+            assert_eq!(at.weight, m.rest[t].area * super::units::penalty_stiffness_si(1e-2));
+        }
+    }
+    assert!(inside > 10 && outside > 10, "inside {inside}, outside {outside}");
+}

@@ -17,6 +17,7 @@
 //! factorization costs energy evaluations only, where raising μ and
 //! refactoring costs a factorization per try.
 
+use super::limit_correction::corrected_step;
 use super::limit_queries::LimitQueries;
 use super::objective::Objective;
 use super::sparse_system::SparseSystem;
@@ -64,6 +65,11 @@ const MAX_BACKTRACKS: usize = 60;
 
 /// Geometric bisections of a cut step's bracket (a line-search energy each).
 const CUT_STEP_REFINEMENTS: usize = 2;
+
+/// A full step is corrected ([`corrected_step`]) where a triangle's penalty
+/// model misses the force at the step's end by more than this fraction of the
+/// current residual.
+const CORRECTION_FRACTION: f64 = 0.03;
 
 /// `target = x + alpha·step` on the free nodes, `x` on the clamped ones.
 fn place(target: &mut [Vector3<f64>], x: &[Vector3<f64>], step: &[f64], alpha: f64, system: &SparseSystem) {
@@ -139,8 +145,25 @@ pub fn minimize(
                 None => mu = (4.0 * mu).max(floor),
             }
         };
-        let largest = step.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        // −gᵀp > 0 since H + μI is positive definite.
+        let mut step = step;
+        let mut largest = step.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        // The energy at the full step, if it is the line search's first trial.
+        let mut full_step_energy = None;
+        if settings.max_step * diagonal >= largest {
+            place(&mut trial, x, &step, 1.0, system);
+            let at_full_step = objective.value_recording(&trial, &mut tested);
+            let threshold = (CORRECTION_FRACTION * residual).max(settings.force_tolerance * reference);
+            let corrected = corrected_step(objective.model, x, system, &step, &accepted, &tested, threshold)
+                .filter(|p| p.iter().zip(&rhs).map(|(p, r)| p * r).sum::<f64>() > 0.0);
+            match corrected {
+                Some(corrected) => {
+                    step = corrected;
+                    largest = step.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+                }
+                None => full_step_energy = Some(at_full_step),
+            }
+        }
+        // −gᵀp > 0 since H + μI is positive definite (and the correction keeps it).
         let descent: f64 = step.iter().zip(&rhs).map(|(p, r)| p * r).sum();
         if !largest.is_finite() || !descent.is_finite() {
             return Err(ShellError::Numerical("the Newton step is not finite".into()));
@@ -150,8 +173,13 @@ pub fn minimize(
         // The last step length rejected (the bracket's upper end once one is cut).
         let mut rejected = alpha;
         loop {
-            place(&mut trial, x, &step, alpha, system);
-            let trial_energy = objective.value_recording(&trial, &mut tested);
+            let trial_energy = match full_step_energy.take() {
+                Some(known) => known,
+                None => {
+                    place(&mut trial, x, &step, alpha, system);
+                    objective.value_recording(&trial, &mut tested)
+                }
+            };
             // Below round-off of the energy the decrease is noise: trust the model.
             let negligible = alpha * descent <= 1e-11 * energy.abs().max(f64::MIN_POSITIVE) && trial_energy.is_finite();
             if negligible || energy - trial_energy >= ARMIJO * alpha * descent {

@@ -39,15 +39,20 @@ use super::ordering::nested_dissection;
 use super::subnormal_flush::with_subnormals_flushed;
 use super::ShellError;
 use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::LltError;
+use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
+use faer::reborrow::{Reborrow, ReborrowMut};
+use faer::sparse::linalg::cholesky::supernodal::SupernodalLltRef;
 use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky, SymbolicCholeskyRaw,
+    SymmetricOrdering,
 };
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
 use faer::traits::ComplexField;
-use faer::{Conj, MatMut, Par, Side};
-use nalgebra::{Matrix3, Vector3};
+use faer::{Accum, Conj, MatMut, Par, Side};
+use nalgebra::{DMatrix, Matrix3, Vector3};
 
 /// Systems whose factor has fewer entries are factored in double precision
 /// only: there the factorization is a small part of an iteration, and the
@@ -92,6 +97,16 @@ pub struct SparseSystem {
     single: Option<SinglePrecision>,
     /// Where the blocks of the last assembly went, for the next one.
     plan: AssemblyPlan<BlockTarget>,
+    /// Which factorization holds the last solved matrix.
+    last_factor: Factored,
+}
+
+/// Which factorization of the shifted matrix is current.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Factored {
+    Neither,
+    Single,
+    Double,
 }
 
 /// Where a 3×3 block delivered to [`HessianSink::add_block`] lands in `values`.
@@ -301,6 +316,7 @@ impl SparseSystem {
             symbolic,
             workspace,
             plan: AssemblyPlan::default(),
+            last_factor: Factored::Neither,
         })
     }
 
@@ -369,6 +385,7 @@ impl SparseSystem {
             )));
         }
         self.fill_shifted(shift);
+        self.last_factor = Factored::Neither;
         if let Some(solution) = self.solve_mixed(rhs) {
             return Ok(Some(solution));
         }
@@ -378,6 +395,7 @@ impl SparseSystem {
             Ok(f) => f,
             Err(LltError::NonPositivePivot { .. }) => return Ok(None),
         };
+        self.last_factor = Factored::Double;
         let mut solution = rhs.to_vec();
         solve_in_place(&factor, &mut solution, &mut self.workspace);
         Ok(Some(solution))
@@ -418,9 +436,110 @@ impl SparseSystem {
         };
         let shifted = &self.shifted;
         let multiply = |x: &[f64], out: &mut [f64]| lower_symmetric_product(structure, shifted, x, out);
-        preconditioned_conjugate_gradients(multiply, precondition, rhs, REFINEMENT_TOLERANCE, REFINEMENT_MAX_ITERATIONS)
-            .ok()
-            .map(|(solution, _)| solution)
+        let refined = preconditioned_conjugate_gradients(
+            multiply,
+            precondition,
+            rhs,
+            REFINEMENT_TOLERANCE,
+            REFINEMENT_MAX_ITERATIONS,
+        )
+        .ok()
+        .map(|(solution, _)| solution);
+        if refined.is_some() {
+            self.last_factor = Factored::Single;
+        }
+        refined
+    }
+
+    /// `Y = L⁻¹ B` with `L Lᵀ` the factorization of the last successful
+    /// [`Self::solve`] (the single-precision one if that solve used it: then
+    /// `L Lᵀ` approximates the matrix) and B the sparse columns `(coordinate,
+    /// value)`. Supernodes that a column's nonzeros do not reach are skipped,
+    /// so a column touches only its path up the elimination tree. `None` if no
+    /// factor is current.
+    pub fn forward_solve_sparse(&self, columns: &[Vec<(usize, f64)>]) -> Option<DMatrix<f64>> {
+        let (n, k) = (self.size, columns.len());
+        let mut block = vec![0.0; n * k];
+        for (j, column) in columns.iter().enumerate() {
+            for &(i, v) in column {
+                block[j * n + i] += v;
+            }
+        }
+        match self.last_factor {
+            Factored::Neither => return None,
+            Factored::Single => {
+                let factor = supernodal(&self.symbolic, &self.single.as_ref()?.factor)?;
+                let mut low: Vec<f32> = block.iter().map(|&v| v as f32).collect();
+                with_subnormals_flushed(|| forward_skipping_zeros(factor, &mut low, n, k));
+                block.iter_mut().zip(&low).for_each(|(high, &l)| *high = f64::from(l));
+            }
+            Factored::Double => forward_skipping_zeros(supernodal(&self.symbolic, &self.factor)?, &mut block, n, k),
+        }
+        Some(DMatrix::from_vec(n, k, block))
+    }
+
+    /// `L⁻ᵀ y` with the factor of [`Self::forward_solve_sparse`].
+    pub fn backward_solve(&mut self, y: &[f64]) -> Option<Vec<f64>> {
+        let n = self.size;
+        match self.last_factor {
+            Factored::Neither => None,
+            Factored::Single => {
+                let single = self.single.as_mut()?;
+                let factor = supernodal(&self.symbolic, &single.factor)?;
+                let mut low: Vec<f32> = y.iter().map(|&v| v as f32).collect();
+                let column = MatMut::from_column_major_slice_mut(&mut low, n, 1);
+                let stack = MemStack::new(&mut single.workspace);
+                with_subnormals_flushed(|| factor.l_transpose_solve_with_conj(Conj::No, column, Par::Seq, stack));
+                Some(low.iter().map(|&v| f64::from(v)).collect())
+            }
+            Factored::Double => {
+                let factor = supernodal(&self.symbolic, &self.factor)?;
+                let mut high = y.to_vec();
+                let column = MatMut::from_column_major_slice_mut(&mut high, n, 1);
+                factor.l_transpose_solve_with_conj(Conj::No, column, Par::Seq, MemStack::new(&mut self.workspace));
+                Some(high)
+            }
+        }
+    }
+}
+
+/// The supernodal view of the factor values `values` of `symbolic`.
+fn supernodal<'a, T>(symbolic: &'a SymbolicCholesky<usize>, values: &'a [T]) -> Option<SupernodalLltRef<'a, usize, T>> {
+    match symbolic.raw() {
+        SymbolicCholeskyRaw::Supernodal(supernodal) => Some(SupernodalLltRef::new(supernodal, values)),
+        SymbolicCholeskyRaw::Simplicial(_) => None,
+    }
+}
+
+/// `x ← L⁻¹ x` for the `k` columns of `x` (column-major, `n` rows), skipping
+/// every supernode whose rows of `x` are all zero (it would add nothing).
+fn forward_skipping_zeros<T: ComplexField + Copy + PartialEq + std::ops::SubAssign>(
+    factor: SupernodalLltRef<'_, usize, T>,
+    x: &mut [T],
+    n: usize,
+    k: usize,
+) {
+    let zero = T::zero_impl();
+    let mut update: Vec<T> = Vec::new();
+    for s in 0..factor.symbolic().n_supernodes() {
+        let supernode = factor.supernode(s);
+        let (start, pattern, values) = (supernode.start(), supernode.pattern(), supernode.val());
+        let size = values.ncols();
+        if (0..k).all(|j| x[j * n + start..j * n + start + size].iter().all(|v| *v == zero)) {
+            continue;
+        }
+        let (top, bottom) = values.split_at_row(size);
+        let mut all = MatMut::from_column_major_slice_mut(x, n, k);
+        solve_lower_triangular_in_place(top, all.rb_mut().subrows_mut(start, size), Par::Seq);
+        update.clear();
+        update.resize(pattern.len() * k, zero);
+        let mut product = MatMut::from_column_major_slice_mut(&mut update, pattern.len(), k);
+        matmul(product.rb_mut(), Accum::Replace, bottom, all.rb().subrows(start, size), T::one_impl(), Par::Seq);
+        for j in 0..k {
+            for (row, &i) in pattern.iter().enumerate() {
+                x[j * n + i] -= update[j * pattern.len() + row];
+            }
+        }
     }
 }
 
@@ -617,6 +736,49 @@ mod tests {
         let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
         let difference: Vec<f64> = product.iter().zip(rhs).map(|(a, b)| a - b).collect();
         norm(&difference) / norm(rhs)
+    }
+
+    /// `L⁻ᵀ (L⁻¹ b)` for a sparse b is the solve of `A y = b`: exactly with the
+    /// double factor, to single precision's accuracy with the single one (no
+    /// refinement); the zero-skipping forward solve agrees with faer's full one.
+    #[test]
+    fn the_factor_triangles_solved_apart_give_the_solve() {
+        let DomeSystems { mut mixed, mut double, rhs, shift } = DomeSystems::new(30).unwrap();
+        let column: Vec<(usize, f64)> = [(40, 1.0), (41, -0.5), (1200, 2.0)].into();
+        let dense: Vec<f64> = (0..rhs.len()).map(|i| column.iter().filter(|c| c.0 == i).map(|c| c.1).sum()).collect();
+        for (system, tolerance) in [(&mut double, 1e-10), (&mut mixed, 1e-3)] {
+            assert_eq!(system.forward_solve_sparse(std::slice::from_ref(&column)), None, "no factor yet");
+            system.solve(&rhs, shift).unwrap().unwrap();
+            let y = system.forward_solve_sparse(&[column.clone(), vec![(7, 1.0)]]).unwrap();
+            let mut full = dense.clone();
+            let factor = match system.symbolic.raw() {
+                SymbolicCholeskyRaw::Supernodal(s) => s,
+                SymbolicCholeskyRaw::Simplicial(_) => unreachable!("always supernodal"),
+            };
+            let single: Vec<f64>;
+            let values = if system.uses_mixed_precision() {
+                single = system.single.as_ref().unwrap().factor.iter().map(|&v| f64::from(v)).collect();
+                &single
+            } else {
+                &system.factor
+            };
+            let mut workspace = MemBuffer::new(factor.solve_in_place_scratch::<f64>(1, Par::Seq));
+            SupernodalLltRef::new(factor, values).l_solve_with_conj(
+                Conj::No,
+                MatMut::from_column_major_slice_mut(&mut full, rhs.len(), 1),
+                Par::Seq,
+                MemStack::new(&mut workspace),
+            );
+            let scale = full.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            assert!(y.column(0).iter().zip(&full).all(|(a, b)| (a - b).abs() <= 1e-5 * scale));
+            let z = system.backward_solve(y.column(0).as_slice()).unwrap();
+            assert!(
+                relative_residual(system, &z, &dense, shift) <= tolerance,
+                "{}",
+                relative_residual(system, &z, &dense, shift)
+            );
+        }
+        assert!(mixed.uses_mixed_precision() && !double.uses_mixed_precision());
     }
 
     #[test]

@@ -151,6 +151,12 @@ impl StrainBoundary {
         (self, departure)
     }
 
+    /// Whether the penalty measures the C² spline of the mesh distance
+    /// ([`Self::smoothed`]) rather than the piecewise-flat mesh distance.
+    pub fn is_smoothed(&self) -> bool {
+        self.smooth.is_some()
+    }
+
     /// The length of the boundary's bounding-box diagonal (strain-space units).
     pub fn diagonal(&self) -> f64 {
         self.diagonal
