@@ -4,8 +4,11 @@
 //! the Armijo condition holds (Nocedal & Wright 2006, "Numerical
 //! Optimization", Alg. 3.1 with the safeguarded quadratic interpolation of
 //! §3.5). A full step is tried first, so near the solution the iteration is
-//! plain Newton; a cut step is refined by geometric bisection between the
-//! accepted and the last rejected length (two more energies; 7–25 % fewer
+//! plain Newton, except that a full step whose end the limit penalties' model
+//! badly mispredicts is first corrected with the cubic taken exactly for those
+//! triangles ([`super::limit_correction`]); a cut step is refined by geometric
+//! bisection between the accepted and the last rejected length (two more
+//! energies; 7–25 % fewer
 //! factorizations on the benchmark sheets, `docs/shell-convergence.md`). The
 //! small shift μ keeps the system positive definite along the nearly free
 //! directions of a slack sheet; it shrinks after full steps
