@@ -186,8 +186,8 @@ mod tests {
     use super::super::hessian_sink::HessianSink;
     use super::super::model::{ShellMaterial, ShellModel};
     use super::super::sheet::SheetMesh;
+    use super::super::sparse_system::tests::add_dominant_blocks;
     use super::*;
-    use nalgebra::{DMatrix, Matrix3};
 
     #[test]
     fn the_remainder_is_the_cubic_beyond_its_taylor_model() {
@@ -218,21 +218,7 @@ mod tests {
         .unwrap();
         let (nodes, sets) = (model.sheet.nodes.len(), model.coupled_node_sets());
         let mut system = SparseSystem::new(&model.sheet.nodes, &vec![false; nodes], &sets).unwrap();
-        let mut dense = DMatrix::zeros(3 * nodes, 3 * nodes);
-        for set in &sets {
-            for &a in set {
-                for &b in set.iter().filter(|&&b| b <= a) {
-                    let block = if a == b {
-                        Matrix3::from_diagonal(&Vector3::new(10.0, 11.0, 12.0))
-                    } else {
-                        let s = 0.01 * (1 + (a + b) % 7) as f64;
-                        Matrix3::new(s, 0.2 * s, 0.0, 0.2 * s, -s, 0.1 * s, 0.0, 0.1 * s, 0.5 * s)
-                    };
-                    system.add_block(a, b, &block);
-                    dense.add_block(a, b, &block);
-                }
-            }
-        }
+        let mut dense = add_dominant_blocks(&mut system, &sets);
         // Three depths over overlapping node sets: one entering from inside,
         // one outside, one leaving; weights large enough to bend the step.
         // Each over the nodes of one coupled set (a triangle's stencil), two of them overlapping.

@@ -157,9 +157,10 @@ fn disk_with_spline_limits_matches_finite_differences() {
     disk_with_ellipsoid_limits(true);
 }
 
-/// A disk domed and stretched far outside both boundaries in places (edges and
-/// vertices of their meshes; beyond the splines' boxes and within them).
-fn disk_with_ellipsoid_limits(spline: bool) {
+/// The 14 mm disk with the bench limits (or their splines), domed and
+/// stretched far outside both boundaries in places (edges and vertices of
+/// their meshes; beyond the splines' boxes and within them).
+fn domed_disk(spline: bool) -> (ShellModel, Vec<Vector3<f64>>) {
     let sheet = SheetMesh::disk(0.014, 3).unwrap();
     let material = ShellMaterial { penalty_stiffness: 1e-2, ..ShellMaterial::default() };
     let m = ShellModel::new(sheet, material, ellipsoid_limits(spline)).unwrap();
@@ -172,6 +173,11 @@ fn disk_with_ellipsoid_limits(spline: bool) {
             Vector3::new(p.x * 1.02, p.y * 0.99, -0.006 * (1.0 - r2).powi(2))
         })
         .collect();
+    (m, x)
+}
+
+fn disk_with_ellipsoid_limits(spline: bool) {
+    let (m, x) = domed_disk(spline);
     let states = m.triangle_states(&x);
     let outside = |d: &[f64]| d.iter().filter(|d| **d > 0.0).count();
     assert!(outside(&states.stretch_distance) > 10 && outside(&states.bend_distance) > 10);
@@ -206,18 +212,7 @@ fn recorded_limit_queries_give_the_fresh_evaluation_bit_for_bit() {
 #[test]
 fn limit_depth_gradients_match_finite_differences() {
     use super::model::Limit;
-    let sheet = SheetMesh::disk(0.014, 3).unwrap();
-    let material = ShellMaterial { penalty_stiffness: 1e-2, ..ShellMaterial::default() };
-    let m = ShellModel::new(sheet, material, ellipsoid_limits(true)).unwrap();
-    let x: Vec<_> = m
-        .sheet
-        .nodes
-        .iter()
-        .map(|p| {
-            let r2 = (p.x * p.x + p.y * p.y) / 0.014_f64.powi(2);
-            Vector3::new(p.x * 1.02, p.y * 0.99, -0.006 * (1.0 - r2).powi(2))
-        })
-        .collect();
+    let (m, x) = domed_disk(true);
     let (mut inside, mut outside) = (0, 0);
     for t in 0..m.sheet.triangles.len() {
         for (limit, boundary) in [(Limit::Stretch, &m.limits.stretch), (Limit::Bend, &m.limits.bend)] {

@@ -618,7 +618,7 @@ impl HessianSink for SparseSystem {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::super::bench::{synthetic_limits, DomeSystems};
     use super::super::model::{ShellMaterial, ShellModel};
     use super::super::sheet::SheetMesh;
@@ -662,17 +662,14 @@ mod tests {
         (model.sheet.nodes.clone(), model.topology.is_boundary_node.clone(), model.coupled_node_sets())
     }
 
-    #[test]
-    fn nested_dissection_order_solves_a_sheet_system_exactly() {
-        // 144 free nodes: the order is far from the identity. Diagonally
-        // dominant symmetric blocks on every coupled pair of the pattern.
-        let (rest, _, sets) = sheet_pattern(12);
-        let clamped = vec![false; rest.len()];
-        let mut system = SparseSystem::new(&rest, &clamped, &sets).unwrap();
-        let mut dense = DMatrix::zeros(3 * rest.len(), 3 * rest.len());
-        for set in &sets {
+    /// Adds diagonally dominant symmetric blocks on every coupled pair of
+    /// `sets` to `system` (the lower blocks by node index, as a sink receives
+    /// them) and returns the same matrix dense, by node.
+    pub(in super::super) fn add_dominant_blocks(system: &mut SparseSystem, sets: &[Vec<usize>]) -> DMatrix<f64> {
+        let nodes = system.dof_of_node.len();
+        let mut dense = DMatrix::zeros(3 * nodes, 3 * nodes);
+        for set in sets {
             for &a in set {
-                // The lower blocks by node index, as a sink receives them.
                 for &b in set.iter().filter(|&&b| b <= a) {
                     let block = if a == b {
                         Matrix3::from_diagonal(&Vector3::new(10.0, 11.0, 12.0))
@@ -685,6 +682,16 @@ mod tests {
                 }
             }
         }
+        dense
+    }
+
+    #[test]
+    fn nested_dissection_order_solves_a_sheet_system_exactly() {
+        // 144 free nodes: the order is far from the identity.
+        let (rest, _, sets) = sheet_pattern(12);
+        let clamped = vec![false; rest.len()];
+        let mut system = SparseSystem::new(&rest, &clamped, &sets).unwrap();
+        let dense = add_dominant_blocks(&mut system, &sets);
         // The system numbers coordinates in elimination order, the dense matrix by node.
         let rhs = DVector::from_fn(3 * rest.len(), |i, _| ((i * 37) % 11) as f64 - 5.0);
         let mut ordered_rhs = vec![0.0; system.size()];
