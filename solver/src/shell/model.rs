@@ -2,7 +2,7 @@
 //! sheet = membrane regularizer + bending regularizer + strain-space limit
 //! penalties, with gradient and PSD-safe Hessian over the node positions.
 
-use super::dihedral::{dihedral_angle, dihedral_angle_gradient, HingeAngle};
+use super::dihedral::{dihedral_angle, dihedral_angle_gradient, HingeAngle, Vec12};
 use super::hessian_sink::HessianSink;
 use super::limit_queries::LimitQueries;
 use super::membrane::membrane_gradient_hessian;
@@ -137,6 +137,22 @@ struct Stencil {
     nodes: [usize; 6],
     len: usize,
     slots: [Option<(usize, [usize; 4])>; 3],
+}
+
+/// Jθ: the 3 × (3·stencil) Jacobian of a triangle's edge angles over its
+/// stencil's nodes, from each edge's hinge-angle gradient (`None` on the rim).
+fn edge_angle_jacobian(stencil: &Stencil, hinge_gradients: [Option<&Vec12>; 3]) -> SMatrix<f64, 3, 18> {
+    let mut jacobian = SMatrix::<f64, 3, 18>::zeros();
+    for (i, (slot, gradient)) in stencil.slots.iter().zip(hinge_gradients).enumerate() {
+        if let (Some((_, map)), Some(gradient)) = (slot, gradient) {
+            for (k, &s) in map.iter().enumerate() {
+                for c in 0..3 {
+                    jacobian[(i, 3 * s + c)] = gradient[3 * k + c];
+                }
+            }
+        }
+    }
+    jacobian
 }
 
 /// The bending stencil of triangle `t`.
@@ -349,17 +365,8 @@ impl ShellModel {
             let w = &rest.curvature_weights;
             let g_theta = w.transpose() * (dpsi + pen.gradient) * rest.area;
             let h_theta = w.transpose() * (self.bending.stiffness + pen.hessian) * w * rest.area;
-            // Jθ: 3 × (3·stencil) Jacobian of the edge angles.
-            let mut jacobian = SMatrix::<f64, 3, 18>::zeros();
-            for (i, slot) in stencil.slots.iter().enumerate() {
-                if let Some((hinge, map)) = slot {
-                    for (k, &s) in map.iter().enumerate() {
-                        for c in 0..3 {
-                            jacobian[(i, 3 * s + c)] = hinges[*hinge].gradient[3 * k + c];
-                        }
-                    }
-                }
-            }
+            let jacobian =
+                edge_angle_jacobian(stencil, stencil.slots.map(|slot| slot.map(|(h, _)| &hinges[h].gradient)));
             let g_local = jacobian.transpose() * g_theta;
             for (s, &node) in stencil.nodes[..stencil.len].iter().enumerate() {
                 gradient[node] += g_local.fixed_rows::<3>(3 * s);
@@ -409,28 +416,23 @@ impl ShellModel {
             }
             Limit::Bend => {
                 let stencil = &self.stencils[t];
-                let mut theta = Vector3::zeros();
-                let mut hinge_gradients = [None; 3];
-                for (i, slot) in stencil.slots.iter().enumerate() {
-                    if let Some((hinge, map)) = slot {
-                        let angle = dihedral_angle_gradient(&self.topology.hinges[*hinge].nodes.map(|n| x[n]))?;
-                        theta[i] = angle.theta;
-                        hinge_gradients[i] = Some((angle.gradient, *map));
+                let mut angles = [None, None, None];
+                for (angle, slot) in angles.iter_mut().zip(&stencil.slots) {
+                    if let Some((hinge, _)) = slot {
+                        *angle = Some(dihedral_angle_gradient(&self.topology.hinges[*hinge].nodes.map(|n| x[n]))?);
                     }
                 }
+                let theta = Vector3::from_fn(|i, _| angles[i].as_ref().map_or(0.0, |a| a.theta));
                 let boundary = &self.limits.bend;
                 let signed = boundary.signed_distance(&curvature_point(rest, &theta));
                 let g_theta = rest.curvature_weights.transpose() * (signed.gradient / boundary.diagonal());
-                let mut nodes: Vec<(usize, Vector3<f64>)> =
-                    stencil.nodes[..stencil.len].iter().map(|&n| (n, Vector3::zeros())).collect();
-                for (i, entry) in hinge_gradients.iter().enumerate() {
-                    if let Some((gradient, map)) = entry {
-                        for (k, &slot) in map.iter().enumerate() {
-                            nodes[slot].1 +=
-                                Vector3::new(gradient[3 * k], gradient[3 * k + 1], gradient[3 * k + 2]) * g_theta[i];
-                        }
-                    }
-                }
+                let jacobian = edge_angle_jacobian(stencil, angles.each_ref().map(|a| a.as_ref().map(|a| &a.gradient)));
+                let g = jacobian.transpose() * g_theta;
+                let nodes = stencil.nodes[..stencil.len]
+                    .iter()
+                    .enumerate()
+                    .map(|(s, &n)| (n, g.fixed_rows::<3>(3 * s).into_owned()))
+                    .collect();
                 Some(LimitDepth { depth: signed.distance / boundary.diagonal(), nodes, weight })
             }
         }
