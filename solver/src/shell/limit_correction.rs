@@ -49,10 +49,10 @@ fn remainder(weight: f64, depth: f64, delta: f64) -> (f64, f64, f64) {
 }
 
 /// The full Newton step `step` (of the matrix `system` last factored),
-/// corrected for the triangles whose penalty force at the step's end
-/// (`trial`, whose limit queries `at_trial` holds) the model misses by more
-/// than `threshold` (N); `at_x` holds the queries of the current positions
-/// `x`. `None` if there are none, or if the records do not fit.
+/// corrected for the triangles whose penalty force at the step's end (whose
+/// limit queries `at_trial` holds) the model misses by more than `threshold`
+/// (N); `at_x` holds the queries of the current positions `x`. `None` if there
+/// are none, or if the records do not fit.
 pub fn corrected_step(
     model: &ShellModel,
     x: &[Vector3<f64>],
