@@ -8,8 +8,8 @@
 //! badly mispredicts is first corrected with the cubic taken exactly for those
 //! triangles ([`super::limit_correction`]); a cut step is refined by geometric
 //! bisection between the accepted and the last rejected length (two more
-//! energies; 7–25 % fewer
-//! factorizations on the benchmark sheets, `docs/shell-convergence.md`). The
+//! energies; 7–25 % fewer factorizations on the benchmark sheets,
+//! `docs/shell-convergence.md`). The
 //! small shift μ keeps the system positive definite along the nearly free
 //! directions of a slack sheet; it shrinks after full steps
 //! and grows after cut ones (a Levenberg–Marquardt-style damping, Nielsen
@@ -148,6 +148,9 @@ pub fn minimize(
                 None => mu = (4.0 * mu).max(floor),
             }
         };
+        // −gᵀp along a step: positive for the Newton step, since H + μI is
+        // positive definite; a correction is kept only if it stays so.
+        let descent_along = |p: &[f64]| p.iter().zip(&rhs).map(|(p, r)| p * r).sum::<f64>();
         let mut step = step;
         let mut largest = step.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         // The energy at the full step, if it is the line search's first trial.
@@ -157,7 +160,7 @@ pub fn minimize(
             let at_full_step = objective.value_recording(&trial, &mut tested);
             let threshold = (CORRECTION_FRACTION * residual).max(settings.force_tolerance * reference);
             let corrected = corrected_step(objective.model, x, system, &step, &accepted, &tested, threshold)
-                .filter(|p| p.iter().zip(&rhs).map(|(p, r)| p * r).sum::<f64>() > 0.0);
+                .filter(|p| descent_along(p) > 0.0);
             match corrected {
                 Some(corrected) => {
                     step = corrected;
@@ -166,8 +169,7 @@ pub fn minimize(
                 None => full_step_energy = Some(at_full_step),
             }
         }
-        // −gᵀp > 0 since H + μI is positive definite (and the correction keeps it).
-        let descent: f64 = step.iter().zip(&rhs).map(|(p, r)| p * r).sum();
+        let descent = descent_along(&step);
         if !largest.is_finite() || !descent.is_finite() {
             return Err(ShellError::Numerical("the Newton step is not finite".into()));
         }
