@@ -6,8 +6,9 @@ use clap::{Args, ValueEnum};
 use nalgebra::DVector;
 use solver::material::Material;
 use solver::sampling::{check_bend_equilibrium, Probe, ProbeKind, ProbeSettings, Sign, Space};
-use solver::scenarios::paraboloid_patch::{bend_patch_system, run_bend_probe};
+use solver::scenarios::paraboloid_patch::{bend_patch_system, run_bend_probe, TargetSurface};
 use solver::scenarios::periodic_cell::{cell_system, run_cell_probe, CellProbe};
+use solver::scenarios::periodic_cylinder::{cylinder_system, run_cylinder_probe};
 use solver::scenarios::{SolveStats, Target};
 use solver::system::ContactSystem;
 use std::path::{Path, PathBuf};
@@ -58,14 +59,51 @@ pub struct ProbeArgs {
     /// Write the deformed cell or patch (all bodies) as OBJ.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Bending: the periodic cylinder (a cell tiled by turns about the bending axis; no
+    /// rim, size-independent) instead of a finite patch.
+    #[arg(long)]
+    pub periodic: bool,
+    /// Bending: the surface the patch is drawn toward.
+    #[arg(long, value_enum)]
+    pub surface: Option<Surface>,
+    /// Bending: patch size in elements along its diameter (paper Fig. 8), 2 to 8.
+    #[arg(long)]
+    pub patch_elements: Option<f64>,
 }
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Surface {
+    /// A torus with the target's apex curvatures, exactly cylindrical under uniaxial bending.
+    Torus,
+    /// The paper's paraboloid z = ½κp u² + ½κo v².
+    Paraboloid,
+}
+
+/// Largest patch of `--patch-elements`: 8 elements along the diameter is 50–150 bodies, a
+/// dense Newton system of up to ~1,800 dofs.
+const MAX_PATCH_ELEMENTS: f64 = 8.0;
 
 pub fn run(args: &ProbeArgs) -> Result<(), String> {
     if !args.theta.is_finite() {
         return Err(format!("--theta must be a finite angle in degrees, got {}", args.theta));
     }
     let material = load_material(&args.material)?;
-    let settings = ProbeSettings::default();
+    let mut settings = ProbeSettings::default();
+    if args.space == ProbeSpace::Stretch && (args.periodic || args.surface.is_some() || args.patch_elements.is_some()) {
+        return Err("--periodic, --surface and --patch-elements apply to bending probes (--space bend)".into());
+    }
+    if let Some(elements) = args.patch_elements {
+        if !(2.0..=MAX_PATCH_ELEMENTS).contains(&elements) {
+            return Err(format!("--patch-elements must be between 2 and {MAX_PATCH_ELEMENTS}, got {elements}"));
+        }
+        settings.patch_radius_cells = 0.5 * elements;
+    }
+    if let Some(surface) = args.surface {
+        settings.bend_surface = match surface {
+            Surface::Torus => TargetSurface::Torus,
+            Surface::Paraboloid => TargetSurface::Paraboloid,
+        };
+    }
     let sign = match args.direction {
         Direction::Stretch => Sign::Positive,
         Direction::Compress => Sign::Negative,
@@ -129,6 +167,9 @@ fn run_bend(args: &ProbeArgs, material: &Material, settings: &ProbeSettings, sig
             .into());
     }
     let theta = args.theta.to_radians();
+    if args.periodic {
+        return run_cylinder(args, material, settings, sign);
+    }
     let probe = Probe { space: Space::Bend, direction_index: 0, theta, kind: ProbeKind::Uniaxial { direction: sign } };
     let bend = settings.bend_probe(material, &probe);
     let result = run_bend_probe(material, &bend, settings.contact.clone(), &settings.bend_newton());
@@ -177,6 +218,58 @@ fn run_bend(args: &ProbeArgs, material: &Material, settings: &ProbeSettings, sig
         );
     }
     check_bend_equilibrium(&probe.key(), result.residual, stats.newton_iterations, result.axis_clearance)?;
+    check_solve(stats)
+}
+
+/// One periodic-cylinder probe: the uniaxial curvature limit toward `sign` at θ.
+fn run_cylinder(args: &ProbeArgs, material: &Material, settings: &ProbeSettings, sign: Sign) -> Result<(), String> {
+    if args.surface.is_some() || args.patch_elements.is_some() {
+        return Err("--surface and --patch-elements describe a finite patch; --periodic has none".into());
+    }
+    let probe = settings.cylinder_probe(material, args.theta.to_radians(), sign);
+    let result = run_cylinder_probe(material, &probe, settings.contact.clone(), &settings.newton());
+    if let Some(path) = &args.out {
+        let system = cylinder_system(material, probe.theta, settings.contact.clone());
+        write_bodies(path, &system, &result.dofs)?;
+    }
+    let stats = &result.stats;
+    let curvature = result.curvature;
+    if args.json {
+        let value = serde_json::json!({
+            "material": material.name,
+            "space": "bend",
+            "test": "periodic_cylinder",
+            "theta_deg": args.theta,
+            "direction": if sign == Sign::Positive { "positive" } else { "negative" },
+            "principal_curvature": result.kappa,
+            "axial_stretch": result.axial_stretch,
+            "curvature": [curvature.x, curvature.y, curvature.z],
+            "cell_bodies": result.cell_bodies,
+        });
+        println!("{}", with_solve_fields(value, stats));
+    } else {
+        println!(
+            "{} θ = {}°, periodic cylinder bending {}: curvature {:+.5} 1/mm, axial stretch {:.5}, \
+             curvature [{:.5}, {:.5}, {:.5}] 1/mm",
+            material.name,
+            args.theta,
+            if sign == Sign::Positive { "positive" } else { "negative" },
+            result.kappa,
+            result.axial_stretch,
+            curvature.x,
+            curvature.y,
+            curvature.z
+        );
+        println!(
+            "{} cell bodies, {} Newton iterations ({}), min distance {:.2e} mm, {} interpenetrating pairs, {:.3} s",
+            result.cell_bodies,
+            stats.newton_iterations,
+            if stats.converged { "converged" } else { "NOT converged" },
+            stats.min_distance,
+            stats.intersecting_pairs,
+            stats.seconds
+        );
+    }
     check_solve(stats)
 }
 

@@ -20,6 +20,20 @@ pub struct Characterization {
     pub failed: Vec<(String, String)>,
     /// Probes that reached their far target: those points bound the sampled region only.
     pub unbounded: Vec<String>,
+    /// Probes whose far target could not be reached in equilibrium and whose point was
+    /// bisected ([`ProbeValue::bracket`]).
+    pub bisected: Vec<BisectedProbe>,
+}
+
+/// A probe whose boundary point came from bisecting its target.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct BisectedProbe {
+    pub probe: String,
+    /// The extremized curvature of the point, a verified equilibrium (1/mm): the boundary
+    /// lies at or beyond it.
+    pub verified: f64,
+    /// The nearest target the solver did not reach in equilibrium (1/mm).
+    pub not_reached: f64,
 }
 
 /// One output file.
@@ -69,7 +83,14 @@ pub fn characterize(
     let [stretch, bend] = meshes;
     let unbounded =
         outcomes.iter().filter(|(_, r)| r.as_ref().is_ok_and(|v| v.reached_target)).map(|(p, _)| p.key()).collect();
-    Ok(Characterization { stretch, bend, limits, failed, unbounded })
+    let bisected = outcomes
+        .iter()
+        .filter_map(|(p, r)| {
+            let [verified, not_reached] = r.as_ref().ok()?.bracket?;
+            Some(BisectedProbe { probe: p.key(), verified, not_reached })
+        })
+        .collect();
+    Ok(Characterization { stretch, bend, limits, failed, unbounded, bisected })
 }
 
 /// The uniaxial value of `space`, direction `i`, toward `sign`: (principal, orthogonal).
@@ -138,6 +159,7 @@ impl Characterization {
             "limits": &self.limits,
             "failed_probes": &self.failed,
             "probes_that_reached_their_far_target": &self.unbounded,
+            "probes_bounded_by_bisection": &self.bisected,
         });
         files.push(file(
             "limits.json".into(),

@@ -47,9 +47,9 @@ fn asymmetry(material: &Material) -> (f64, f64, f64) {
     (positive, negative, (a - b).abs() / a.max(b))
 }
 
-/// A bending probe is accepted only in equilibrium: cut off after a few Newton iterations
-/// (the patch still sliding toward its limit) it is failed with its residual named; run to
-/// the end it is accepted.
+/// A bending probe is accepted only in equilibrium: with a single Newton iteration per solve
+/// neither the far target nor any bisected one is reached, and the probe is failed with its
+/// residual named; run to the end it is accepted.
 #[test]
 fn bending_probes_out_of_equilibrium_are_failed_with_their_residual() {
     let material = common::example("threefold-chainmail.json");
@@ -59,11 +59,35 @@ fn bending_probes_out_of_equilibrium_are_failed_with_their_residual() {
         theta: 0.0,
         kind: ProbeKind::Uniaxial { direction: Sign::Positive },
     };
-    let cut_short = ProbeSettings { bend_newton_max_iterations: 10, ..ProbeSettings::default() };
+    let cut_short = ProbeSettings { bend_newton_max_iterations: 1, ..ProbeSettings::default() };
     let error = run_probe(&material, &probe, &cut_short).unwrap_err();
     assert!(error.contains("out of equilibrium") && error.contains("residual"), "{error}");
     let value = run_probe(&material, &probe, &ProbeSettings::default()).unwrap();
     assert!(value.converged && value.principal > 0.3, "{value:?}");
+}
+
+/// A probe whose Newton budget is too short for its far target is bisected: its point is a
+/// verified equilibrium at or below the limit the full probe finds, at a bisected target.
+#[test]
+fn a_probe_that_cannot_reach_its_far_target_is_bisected_to_a_bracket_around_the_limit() {
+    let material = common::example("threefold-chainmail.json");
+    let probe = Probe {
+        space: Space::Bend,
+        direction_index: 0,
+        theta: 0.0,
+        kind: ProbeKind::Uniaxial { direction: Sign::Positive },
+    };
+    let full = run_probe(&material, &probe, &ProbeSettings::default()).unwrap();
+    assert!(full.bracket.is_none(), "the full probe reaches its limit directly");
+    let short = ProbeSettings { bend_newton_max_iterations: 60, ..ProbeSettings::default() };
+    let value = run_probe(&material, &probe, &short).unwrap();
+    let [verified, not_reached] = value.bracket.expect("a bracket from bisection");
+    assert!(value.converged && (value.principal - verified).abs() < 1e-2 * verified, "{value:?}");
+    assert!(0.0 < verified && verified < not_reached && verified < full.principal * 1.01, "{value:?} vs {full:?}");
+    // Bisected between the start (0) and the far target: a multiple of far/2^BISECTION_STEPS.
+    let far = short.bend_reach / material.lattice[0].norm().min(material.lattice[1].norm());
+    let steps = verified / far * f64::powi(2.0, solver::sampling::BISECTION_STEPS as i32);
+    assert!((steps - steps.round()).abs() < 1e-9, "{verified} is not a bisection of [0, {far}]");
 }
 
 #[test]

@@ -7,8 +7,10 @@
 //! extremes of the orthogonal value in both directions, the principal value held.
 //! Bending is sampled the same way in (κp, κo).
 
+mod bend_bisection;
 mod plan;
 mod run;
 
+pub use bend_bisection::BISECTION_STEPS;
 pub use plan::{level_probes, uniaxial_probes, Probe, ProbeKind, Sampling, Sign, Space};
 pub use run::{check_bend_equilibrium, run_probe, ProbeSettings, ProbeValue, BEND_RESIDUAL_LIMIT};

@@ -1,10 +1,12 @@
 //! Running one probe job on the native-scale model.
 
+use super::bend_bisection::solve_bend;
 use super::plan::{Probe, ProbeKind, Sign, Space};
 use crate::material::Material;
 use crate::newton::NewtonSettings;
-use crate::scenarios::paraboloid_patch::{run_bend_probe, BendProbe};
+use crate::scenarios::paraboloid_patch::{BendProbe, TargetSurface};
 use crate::scenarios::periodic_cell::{run_cell_probe, CellProbe};
+use crate::scenarios::periodic_cylinder::CylinderProbe;
 use crate::scenarios::{SolveStats, Target};
 use crate::system::ContactParams;
 use nalgebra::Vector3;
@@ -69,7 +71,8 @@ pub struct ProbeSettings {
     pub stretch_reach: f64,
     /// Far curvature targets are κ̂ = ± this / (shortest lattice vector) (1/mm).
     pub bend_reach: f64,
-    /// Bending patch radius, in shortest lattice vectors.
+    /// Bending patch radius, in shortest lattice vectors: a patch of N elements along its
+    /// diameter (paper Fig. 8) has radius N/2.
     pub patch_radius_cells: f64,
     /// Height tie stiffness of the bending patch (N/mm per body).
     pub tie_stiffness: f64,
@@ -77,6 +80,12 @@ pub struct ProbeSettings {
     /// `½K[(λp − 1)² + (λo − 1)²]`, which keeps the patch from shrinking in-plane instead of
     /// bending (see [`crate::scenarios::paraboloid_patch`]).
     pub stretch_tie_stiffness: f64,
+    /// The surface bending patches are drawn toward.
+    pub bend_surface: TargetSurface,
+    /// Stiffness of the periodic cylinder's image tie (N/mm).
+    pub cylinder_image_stiffness: f64,
+    /// Stiffness of the periodic cylinder's mean-radius tie (N/mm).
+    pub cylinder_radius_stiffness: f64,
     pub newton_max_iterations: usize,
     /// Newton iteration cap of each bending stage: a patch curling to a limit past half a
     /// turn slides its interlocked elements along each other the whole way (400–1000
@@ -99,6 +108,9 @@ impl Default for ProbeSettings {
             patch_radius_cells: 1.6,
             tie_stiffness: 1e3,
             stretch_tie_stiffness: 1e5,
+            bend_surface: TargetSurface::Torus,
+            cylinder_image_stiffness: 1e4,
+            cylinder_radius_stiffness: 1e4,
             newton_max_iterations: 1000,
             bend_newton_max_iterations: 2000,
             step_tolerance: 1e-4,
@@ -121,6 +133,12 @@ pub struct ProbeValue {
     /// chainmail's bending is limited by remote contacts, not by a constant-curvature stop).
     #[serde(default)]
     pub reached_target: bool,
+    /// Set when the far target could not be reached in equilibrium and the point came from
+    /// bisecting the target ([`super::bend_bisection`]): the extremized curvature (1/mm) of
+    /// the highest verified equilibrium (the point; the boundary lies at or beyond it) and of
+    /// the nearest target the solver did not reach.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bracket: Option<[f64; 2]>,
     pub newton_iterations: usize,
     pub converged: bool,
     pub min_distance: f64,
@@ -191,6 +209,18 @@ impl ProbeSettings {
         }
     }
 
+    /// The periodic-cylinder test of uniaxial bending at θ toward `sign` (far target as a
+    /// uniaxial bending probe's).
+    pub fn cylinder_probe(&self, material: &Material, theta: f64, sign: Sign) -> CylinderProbe {
+        let (reach, center) = self.reach_and_center(material, Space::Bend);
+        CylinderProbe {
+            theta,
+            curvature: self.far_target(sign, center, reach, self.bend_target_weight),
+            image_tie_stiffness: self.cylinder_image_stiffness,
+            radius_tie_stiffness: self.cylinder_radius_stiffness,
+        }
+    }
+
     /// The bending-patch test of a bend-space probe (patch radius and ties from these settings).
     pub fn bend_probe(&self, material: &Material, probe: &Probe) -> BendProbe {
         let (principal, orthogonal, hold_principal) = self.targets(material, probe);
@@ -202,16 +232,18 @@ impl ProbeSettings {
             patch_radius: self.patch_radius_cells * shortest_cell_vector(material),
             tie_stiffness: self.tie_stiffness,
             stretch_tie_stiffness: self.stretch_tie_stiffness,
+            surface: self.bend_surface,
         }
     }
 }
 
 /// Runs one probe from the rest state. An error says why no boundary point was found
-/// (a bending patch ended out of equilibrium, the solve did not converge, or left bodies
-/// interpenetrating).
+/// (a bending patch ended out of equilibrium even with its target bisected, the solve did
+/// not converge, or left bodies interpenetrating).
 pub fn run_probe(material: &Material, probe: &Probe, settings: &ProbeSettings) -> Result<ProbeValue, String> {
     let newton = settings.newton();
     let (principal_reach, _) = settings.reach_and_center(material, probe.space);
+    let mut bracket = None;
     let (point, principal_value, orthogonal_value, stats): (Vector3<f64>, f64, f64, SolveStats) = match probe.space {
         Space::Stretch => {
             let (principal, orthogonal, hold) = settings.targets(material, probe);
@@ -221,9 +253,9 @@ pub fn run_probe(material: &Material, probe: &Probe, settings: &ProbeSettings) -
             (r.green_strain, r.lambda_p - 1.0, r.lambda_o - 1.0, r.stats)
         }
         Space::Bend => {
-            let bend = settings.bend_probe(material, probe);
-            let r = run_bend_probe(material, &bend, settings.contact.clone(), &settings.bend_newton());
-            check_bend_equilibrium(&probe.key(), r.residual, r.stats.newton_iterations, r.axis_clearance)?;
+            let outcome = solve_bend(material, probe, settings)?;
+            bracket = outcome.bracket;
+            let r = outcome.result;
             (r.curvature, r.kappa_p, r.kappa_o, r.stats)
         }
     };
@@ -249,6 +281,7 @@ pub fn run_probe(material: &Material, probe: &Probe, settings: &ProbeSettings) -
         principal: principal_value,
         orthogonal: orthogonal_value,
         reached_target,
+        bracket,
         newton_iterations: stats.newton_iterations,
         converged: stats.converged,
         min_distance: stats.min_distance,

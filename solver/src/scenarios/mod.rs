@@ -3,10 +3,12 @@
 //! adds its own energy terms, and minimizes.
 
 pub mod finite_patch;
+pub(crate) mod jet;
 pub mod objective;
 pub mod paraboloid_patch;
 pub mod patch_objective;
 pub mod periodic_cell;
+pub mod periodic_cylinder;
 pub mod point_loaded_disk;
 pub mod rigid_motion;
 pub mod tiling;

@@ -136,6 +136,7 @@ mod tests {
             center: center.xy(),
             rest_heights: vec![center.z],
             kappa_dof: 12,
+            surface: crate::scenarios::paraboloid_patch::TargetSurface::Torus,
         }
     }
 

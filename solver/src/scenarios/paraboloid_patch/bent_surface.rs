@@ -1,21 +1,92 @@
-//! The target surface of the bending test and the arc lengths along it, as jets of the
-//! local variables (positions in mm, curvatures in 1/mm).
+//! The target surfaces of the bending test and the arc lengths along them, as jets of the
+//! local variables (positions in mm, curvatures in 1/mm). `u`, `v` are a point's in-plane
+//! coordinates along dp, do from the apex, `z` its height above the rest plane.
 //!
-//! The paper's target is the paraboloid `z = A x² + B y²` (§3.2, eq. 4), whose curvature is
-//! `2A` only at the apex: at `2A·x = 2` it has dropped elevenfold. A patch with a rim at
-//! `κR ≳ 1` then "bends" as one sharp hinge at the apex between two flat flanks. Here the
-//! target is the torus with the same curvatures (κp, κo) at the apex: the circle of
-//! curvature κp in the (u, z) plane (`u`, `v` along dp, do from the apex, `z` above the
-//! rest plane), swept about the axis parallel to dp at height 1/κo. It is exactly the
-//! cylinder of curvature κp when κo = 0, the cylinder of curvature κo when κp = 0 and the
-//! sphere when κp = κo, its curvature along dp is κp everywhere, and it has no cap inside a
-//! uniaxially bent patch (a closed quadric with the same apex did: with κo = 0.036 its end
-//! cap stood 8.3 mm from the apex of an 11 mm patch, and the arc length of a body on it was
-//! undefined). A point's coordinates on it are its meridian height `w` (the height above the
-//! circle of curvature κo, toward that circle's centre) and the two angles it subtends at the
-//! centres of the two circles; the arc lengths are those angles over the curvatures.
+//! Two surfaces have the principal curvatures (κp, κo) at the apex ([`TargetSurface`]):
+//!
+//! - The paper's paraboloid `z = ½κp u² + ½κo v²` (§3.2, eq. 4, with κ = 2A): a graph over
+//!   the rest plane, so every state of curvature has one and no point of the plane is
+//!   singular. Its curvature is κ only at the apex: at `κu = 2` it has dropped elevenfold, so
+//!   a patch with a rim at `κR ≳ 1` bends mostly near its centre.
+//! - The torus with the same apex curvatures: the circle of curvature κp in the (u, z) plane,
+//!   swept about the axis parallel to dp at height 1/κo. It is exactly the cylinder of
+//!   curvature κp when κo = 0, the cylinder of curvature κo when κp = 0 and the sphere when
+//!   κp = κo, and its curvature along dp is κp everywhere, so a uniaxially bent patch is
+//!   bent uniformly however far it wraps. It is singular on its sweep axis, which the rim
+//!   of a dome wrapped past a quarter turn reaches. A point's coordinates on it are its
+//!   meridian height `w` (the height above the circle of curvature κo, toward that circle's
+//!   centre) and the two angles it subtends at the centres of the two circles; the arc
+//!   lengths are those angles over the curvatures.
 
-use super::jet::Jet;
+use crate::scenarios::jet::Jet;
+use serde::{Deserialize, Serialize};
+
+/// The surface a bending patch is drawn toward (see the module docs).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TargetSurface {
+    /// `z = ½κp u² + ½κo v²`.
+    Paraboloid,
+    /// The torus of the module docs.
+    #[default]
+    Torus,
+}
+
+impl TargetSurface {
+    /// The surface residual `Q` (mm) of the point `(u, v, z)`: zero on the surface, ≈ the
+    /// distance below it near the apex.
+    pub fn residual<const N: usize>(self, u: Jet<N>, v: Jet<N>, z: Jet<N>, kappa_p: Jet<N>, kappa_o: Jet<N>) -> Jet<N> {
+        match self {
+            TargetSurface::Paraboloid => (kappa_p * u * u + kappa_o * v * v) * 0.5 - z,
+            TargetSurface::Torus => torus_residual(u, v, z, kappa_p, kappa_o),
+        }
+    }
+
+    /// The arc lengths `(s_p, s_o)` (mm) of the point `(u, v, z)` along the surface's two
+    /// principal directions through the apex. Paraboloid: along the parabolas
+    /// `z = ½κ u²` of its two principal sections, at the point's coordinates u and v
+    /// ([`parabola_arc_length`]; exact on its cylinders). Torus: [`torus_arc_lengths`], whose
+    /// `reference` angles pick the branch.
+    pub fn arc_lengths<const N: usize>(
+        self,
+        u: Jet<N>,
+        v: Jet<N>,
+        z: Jet<N>,
+        kappa_p: Jet<N>,
+        kappa_o: Jet<N>,
+        reference: [f64; 2],
+    ) -> [Jet<N>; 2] {
+        match self {
+            TargetSurface::Paraboloid => [parabola_arc_length(u, kappa_p), parabola_arc_length(v, kappa_o)],
+            TargetSurface::Torus => torus_arc_lengths(u, v, z, kappa_p, kappa_o, reference),
+        }
+    }
+
+    /// Distance (mm) of the point `(v, z)` from the surface's singular set: the torus's
+    /// sweep axis ([`sweep_axis_distance`]); infinite for the paraboloid, which has none.
+    pub fn singular_clearance(self, v: f64, z: f64, kappa_o: f64) -> f64 {
+        match self {
+            TargetSurface::Paraboloid => f64::INFINITY,
+            TargetSurface::Torus => sweep_axis_distance(v, z, kappa_o),
+        }
+    }
+}
+
+/// Below this |κu| the parabola's arc length uses its series (truncation (κu)⁸, against
+/// a cancellation of ~1e-16/(κu)⁴ in the closed form's second derivative in κ).
+const PARABOLA_SERIES_BELOW: f64 = 1e-2;
+
+/// Arc length (mm) from the apex to `u` along the parabola `z = ½κ u²`:
+/// `∫₀ᵘ √(1 + κ²t²) dt = ½[u√(1 + κ²u²) + asinh(κu)/κ]`.
+pub fn parabola_arc_length<const N: usize>(u: Jet<N>, kappa: Jet<N>) -> Jet<N> {
+    let slope = kappa * u;
+    if slope.value.abs() < PARABOLA_SERIES_BELOW {
+        // √(1 + x²) = 1 + x²/2 − x⁴/8 + x⁶/16 − …, integrated term by term.
+        let x2 = slope * slope;
+        return u * (x2 * (x2 * (x2 * (1.0 / 112.0) + (-1.0 / 40.0)) + 1.0 / 6.0) + 1.0);
+    }
+    (u * (slope * slope + 1.0).sqrt() + slope.asinh() * kappa.recip()) * 0.5
+}
 
 /// The meridian height `w` (mm) of the point `(v, z)`: its distance from the circle of
 /// curvature κo tangent to the rest plane at the apex, positive toward +z at the apex.
@@ -41,7 +112,7 @@ pub fn sweep_axis_distance(v: f64, z: f64, kappa_o: f64) -> f64 {
 /// The torus residual `Q = ½κp(u² + w²) − w` (mm), `w` the [`meridian_height`]: zero on the
 /// target surface and, in the meridian plane, `½κp(d_c² − 1/κp²)` with `d_c` the distance
 /// from the circle's centre, so ≈ the signed distance above the surface near it.
-pub fn surface_residual<const N: usize>(u: Jet<N>, v: Jet<N>, z: Jet<N>, kappa_p: Jet<N>, kappa_o: Jet<N>) -> Jet<N> {
+pub fn torus_residual<const N: usize>(u: Jet<N>, v: Jet<N>, z: Jet<N>, kappa_p: Jet<N>, kappa_o: Jet<N>) -> Jet<N> {
     let w = meridian_height(v, z, kappa_o);
     kappa_p * (u * u + w * w) * 0.5 - w
 }
@@ -52,7 +123,7 @@ pub fn surface_residual<const N: usize>(u: Jet<N>, v: Jet<N>, z: Jet<N>, kappa_p
 /// through the apex). Both are exact on the torus: the point at angles (α, β) has
 /// `(s_p, s_o) = (α/κp, β/κo)`. `reference`: the two angles κp·s_p, κo·s_o the point had at
 /// the last iterate (rad), which pick the branch of each ([`circle_arc_length`]).
-pub fn surface_arc_lengths<const N: usize>(
+pub fn torus_arc_lengths<const N: usize>(
     u: Jet<N>,
     v: Jet<N>,
     z: Jet<N>,
@@ -134,9 +205,9 @@ mod tests {
             for (sp, so) in [(0.0, 0.0), (4.0, -2.0), (-5.5, 6.0), (2.0, 8.0), (-3.0, -3.0)] {
                 let [u, v, z] = torus_point(kp, ko, sp, so);
                 let (cu, cv, cz, ckp, cko) = (constant(u), constant(v), constant(z), constant(kp), constant(ko));
-                let q = surface_residual(cu, cv, cz, ckp, cko);
+                let q = torus_residual(cu, cv, cz, ckp, cko);
                 assert!(q.value.abs() < 1e-12, "κ ({kp}, {ko}) at ({sp}, {so}): Q = {}", q.value);
-                let [arc_p, arc_o] = surface_arc_lengths(cu, cv, cz, ckp, cko, [kp * sp, ko * so]);
+                let [arc_p, arc_o] = torus_arc_lengths(cu, cv, cz, ckp, cko, [kp * sp, ko * so]);
                 assert!((arc_p.value - sp).abs() < 1e-12, "κ ({kp}, {ko}) s_p {sp}: {}", arc_p.value);
                 assert!((arc_o.value - so).abs() < 1e-12, "κ ({kp}, {ko}) s_o {so}: {}", arc_o.value);
             }
@@ -144,19 +215,58 @@ mod tests {
         // Cylinders are the circle of either curvature extruded along the other axis, and the
         // sphere is swept about its own centre.
         let (u, z) = on_circle(0.3, 2.0);
-        let cylinder = surface_residual(constant(u), constant(7.0), constant(z), constant(0.3), constant(0.0));
+        let cylinder = torus_residual(constant(u), constant(7.0), constant(z), constant(0.3), constant(0.0));
         assert!(cylinder.value.abs() < 1e-12);
         let (v, z) = on_circle(0.3, 2.0);
-        let cylinder = surface_residual(constant(7.0), constant(v), constant(z), constant(0.0), constant(0.3));
+        let cylinder = torus_residual(constant(7.0), constant(v), constant(z), constant(0.0), constant(0.3));
         assert!(cylinder.value.abs() < 1e-12);
         let (r, z) = on_circle(0.25, 6.0);
-        let sphere =
-            surface_residual(constant(0.6 * r), constant(0.8 * r), constant(z), constant(0.25), constant(0.25));
+        let sphere = torus_residual(constant(0.6 * r), constant(0.8 * r), constant(z), constant(0.25), constant(0.25));
         assert!(sphere.value.abs() < 1e-12, "{}", sphere.value);
         // Flat: the plane z = 0, and arc length is the coordinate.
-        let flat = surface_residual(constant(3.0), constant(2.0), constant(0.5), constant(0.0), constant(0.0));
+        let flat = torus_residual(constant(3.0), constant(2.0), constant(0.5), constant(0.0), constant(0.0));
         assert_eq!(flat.value, -0.5);
         assert_eq!(circle_arc_length(constant(3.0), constant(0.5), constant(0.0), 3.0).value, 3.0);
+    }
+
+    #[test]
+    fn parabola_arc_length_is_the_integral_of_the_line_element() {
+        // Simpson's rule on ∫₀ᵘ √(1 + κ²t²) dt, both sides of the series switch and both signs.
+        for (u, kappa) in [(3.0, 0.2), (-5.0, 0.4), (2.0, -1.5), (4.0, 1e-3), (-3.0, 2e-3), (6.0, 0.0)] {
+            let steps = 2000;
+            let h = u / steps as f64;
+            let line = |t: f64| (1.0 + kappa * kappa * t * t).sqrt();
+            let simpson: f64 = (0..steps)
+                .map(|i| {
+                    let t = i as f64 * h;
+                    h / 6.0 * (line(t) + 4.0 * line(t + 0.5 * h) + line(t + h))
+                })
+                .sum();
+            let arc = parabola_arc_length(constant(u), constant(kappa)).value;
+            assert!((arc - simpson).abs() < 1e-10 * simpson.abs(), "u {u} κ {kappa}: {arc} vs {simpson}");
+        }
+        for point in [[3.0, 0.2, 0.0], [-5.0, 1e-3, 0.0], [2.0, 5.1e-3, 0.0], [2.0, 4.9e-3, 0.0]] {
+            check_jet(|x| parabola_arc_length(x[0], x[1]), point, "parabola arc");
+        }
+    }
+
+    #[test]
+    fn paraboloid_residual_vanishes_on_the_graph_and_has_no_singular_point() {
+        let paraboloid = TargetSurface::Paraboloid;
+        for [kp, ko] in CURVATURES {
+            for (u, v) in [(0.0, 0.0), (40.0, -30.0), (-7.0, 12.0)] {
+                let z = 0.5 * (kp * u * u + ko * v * v);
+                let q = paraboloid.residual(constant(u), constant(v), constant(z), constant(kp), constant(ko));
+                assert!(q.value.abs() < 1e-12 * (1.0 + z.abs()), "κ ({kp}, {ko}) at ({u}, {v}): {}", q.value);
+                assert_eq!(paraboloid.singular_clearance(v, z, ko), f64::INFINITY);
+            }
+        }
+        for point in [[3.0, -2.0, 0.7, 0.3, 0.1], [-5.0, 4.0, 2.0, 0.25, -0.2]] {
+            check_jet(|x| paraboloid.residual(x[0], x[1], x[2], x[3], x[4]), point, "paraboloid Q");
+            for axis in 0..2 {
+                check_jet(|x| paraboloid.arc_lengths(x[0], x[1], x[2], x[3], x[4], [0.0; 2])[axis], point, "arc");
+            }
+        }
     }
 
     #[test]
@@ -179,7 +289,7 @@ mod tests {
         for sp in [-11.0, -7.0, 0.5, 7.0, 11.0] {
             for so in [-11.0, -8.3, 0.0, 8.3, 11.0] {
                 let [u, v, z] = torus_point(kp, ko, sp, so);
-                let arcs = surface_arc_lengths(
+                let arcs = torus_arc_lengths(
                     constant(u),
                     constant(v),
                     constant(z),
@@ -199,7 +309,7 @@ mod tests {
         let (kappa, angle, d) = (0.2_f64, 1.1_f64, 0.01);
         let radius = 1.0 / kappa;
         let (r, z) = ((radius - d) * angle.sin(), radius - (radius - d) * angle.cos());
-        let q = surface_residual(constant(0.6 * r), constant(0.8 * r), constant(z), constant(kappa), constant(kappa));
+        let q = torus_residual(constant(0.6 * r), constant(0.8 * r), constant(z), constant(kappa), constant(kappa));
         assert!((q.value + d * (1.0 - 0.5 * kappa * d)).abs() < 1e-12, "{}", q.value);
     }
 
@@ -239,11 +349,11 @@ mod tests {
             [1.0, 6.0, -1.5, -0.3, 2e-4],
             [4.0, 3.0, 1.0, 0.0, 0.4],
         ] {
-            check_jet(|x| surface_residual(x[0], x[1], x[2], x[3], x[4]), point, "Q");
+            check_jet(|x| torus_residual(x[0], x[1], x[2], x[3], x[4]), point, "Q");
             for axis in 0..2 {
                 check_jet(
                     |x| {
-                        surface_arc_lengths(x[0], x[1], x[2], x[3], x[4], [point[3] * point[0], point[4] * point[1]])
+                        torus_arc_lengths(x[0], x[1], x[2], x[3], x[4], [point[3] * point[0], point[4] * point[1]])
                             [axis]
                     },
                     point,

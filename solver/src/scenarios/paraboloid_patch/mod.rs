@@ -18,11 +18,12 @@
 //!   strain, while bodies stay free to rotate and to rearrange locally.
 
 mod bend_objective;
-mod bent_surface;
-mod jet;
+pub(crate) mod bent_surface;
 mod patch_frame;
 mod stretch_tie;
 mod surface_tie;
+
+pub use bent_surface::TargetSurface;
 
 use super::objective::{ExtraEnergy, ScenarioObjective, Target};
 use super::tiling::{all_pairs, disk_patch_bodies};
@@ -55,8 +56,10 @@ pub struct BendProbe {
     pub patch_radius: f64,
     /// Stiffness k of the surface tie (N/mm per body).
     pub tie_stiffness: f64,
-    /// Stiffness K of the mean-stretch tie `½K[(λp − 1)² + (λo − 1)²]` (N·mm).
+    /// Stiffness K of the mean-stretch tie `½K[(λp − 1)² + (λo − 1)²]` (N·mm; 0: no tie).
     pub stretch_tie_stiffness: f64,
+    /// The surface the patch is drawn toward.
+    pub surface: TargetSurface,
 }
 
 /// The state a bending probe reached.
@@ -133,6 +136,7 @@ pub fn run_bend_probe(
         center,
         rest_heights: system.bodies.iter().map(|b| b.rest_center.z).collect(),
         kappa_dof,
+        surface: probe.surface,
     };
     let rest_along = |direction: Vector2<f64>| -> Vec<f64> {
         system.bodies.iter().map(|b| direction.dot(&(b.rest_center.xy() - center))).collect()

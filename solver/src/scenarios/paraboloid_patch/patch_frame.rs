@@ -2,9 +2,9 @@
 //! (`u`, `v` along dp, do, `z` above its rest height) and the target's two curvatures, as
 //! jets of the local variables (x, y, z, κp, κo) that both ties differentiate.
 
-use super::bent_surface::sweep_axis_distance;
-use super::jet::Jet;
+use super::bent_surface::TargetSurface;
 use crate::bodies::affine::DOFS_PER_BODY;
+use crate::scenarios::jet::Jet;
 use nalgebra::{DVector, Vector2};
 
 /// Where a patch's target surface sits and which dofs carry its curvatures.
@@ -19,6 +19,8 @@ pub(super) struct PatchFrame {
     pub rest_heights: Vec<f64>,
     /// Index of κp in the dof vector (κo follows it).
     pub kappa_dof: usize,
+    /// The surface both ties measure against.
+    pub surface: TargetSurface,
 }
 
 /// One body centre in the frame of the apex, with the target's curvatures.
@@ -48,13 +50,13 @@ impl PatchFrame {
         (point, index)
     }
 
-    /// Smallest distance of a body centre at `q` from the target torus's sweep axis (mm;
-    /// infinite for κo = 0).
+    /// Smallest distance of a body centre at `q` from the target's singular set (the torus's
+    /// sweep axis; mm, infinite for κo = 0 and for the paraboloid).
     pub fn axis_clearance(&self, q: &DVector<f64>) -> f64 {
         (0..self.bodies())
             .map(|body| {
                 let (point, _) = self.local(q, body);
-                sweep_axis_distance(point.v.value, point.z.value, point.kappa_o.value)
+                self.surface.singular_clearance(point.v.value, point.z.value, point.kappa_o.value)
             })
             .fold(f64::INFINITY, f64::min)
     }

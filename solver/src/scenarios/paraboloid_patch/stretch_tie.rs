@@ -6,17 +6,16 @@
 //! turns by less. Per principal axis the tie measures the least-squares stretch of the
 //! bodies' arc-length coordinates against their rest coordinates,
 //! `λ = Σ_b ū_b·s_b / Σ_b ū_b²`, with `s_b` the body's arc length along that axis on the
-//! target torus ([`super::bent_surface::surface_arc_lengths`]). A patch laid on the torus
-//! at its rest arc lengths has λp = λo = 1 exactly (for cylinders, isometrically). Only these
+//! target surface ([`super::bent_surface::TargetSurface::arc_lengths`]). A patch laid on the
+//! torus at its rest arc lengths has λp = λo = 1 exactly (for cylinders, isometrically). Only these
 //! two global numbers are penalized, `½K[(λp − 1)² + (λo − 1)²]`, so bodies stay free to
 //! rearrange locally within their slack, and a doubly curved patch may still strain
 //! differentially (stretch at the centre, compression at the rim), which Gauss's theorem
 //! requires (paper §4.2).
 
-use super::bent_surface::surface_arc_lengths;
-use super::jet::Jet;
 use super::patch_frame::PatchFrame;
 use crate::contact::project_to_psd;
+use crate::scenarios::jet::Jet;
 use nalgebra::{DMatrix, DVector, SMatrix};
 use std::cell::RefCell;
 
@@ -50,7 +49,7 @@ impl StretchTie {
             .map(|body| {
                 let (p, index) = frame.local(q, body);
                 let reference = [angles[0][body], angles[1][body]];
-                (surface_arc_lengths(p.u, p.v, p.z, p.kappa_p, p.kappa_o, reference), index)
+                (frame.surface.arc_lengths(p.u, p.v, p.z, p.kappa_p, p.kappa_o, reference), index)
             })
             .collect()
     }
@@ -134,27 +133,32 @@ impl StretchTie {
 
 #[cfg(test)]
 mod tests {
-    use super::super::bent_surface::torus_point;
+    use super::super::bent_surface::{on_circle, torus_point, TargetSurface};
     use super::*;
     use nalgebra::Vector2;
 
     const REST_XY: [[f64; 2]; 3] = [[4.0, 1.0], [-3.0, 2.5], [0.5, -4.0]];
     const REST_Z: [f64; 3] = [0.2, -0.1, 0.0];
 
-    fn tie(theta: f64, project_hessians: bool) -> (PatchFrame, StretchTie) {
+    fn tie(theta: f64, project_hessians: bool, surface: TargetSurface) -> (PatchFrame, StretchTie) {
         let dp = Vector2::new(theta.cos(), theta.sin());
         let dor = Vector2::new(-theta.sin(), theta.cos());
-        let frame =
-            PatchFrame { dp, dor, center: Vector2::new(0.3, -0.2), rest_heights: REST_Z.to_vec(), kappa_dof: 36 };
+        let center = Vector2::new(0.3, -0.2);
+        let frame = PatchFrame { dp, dor, center, rest_heights: REST_Z.to_vec(), kappa_dof: 36, surface };
         let rest = [dp, dor].map(|d| REST_XY.iter().map(|p| d.dot(&Vector2::from(*p))).collect());
         (frame, StretchTie::new(rest, 50.0, project_hessians))
     }
 
     /// The rest placement laid on the torus of curvatures (κp, κo) at its rest arc lengths.
     fn on_torus(frame: &PatchFrame, t: &StretchTie, kappa_p: f64, kappa_o: f64) -> DVector<f64> {
+        placed(frame, kappa_p, kappa_o, |b| torus_point(kappa_p, kappa_o, t.rest[0][b], t.rest[1][b]))
+    }
+
+    /// The bodies at the local points `point(b)` (mm) from the apex, with curvatures (κp, κo).
+    fn placed(frame: &PatchFrame, kappa_p: f64, kappa_o: f64, point: impl Fn(usize) -> [f64; 3]) -> DVector<f64> {
         let mut q = DVector::zeros(38);
         for b in 0..REST_XY.len() {
-            let [u, v, z] = torus_point(kappa_p, kappa_o, t.rest[0][b], t.rest[1][b]);
+            let [u, v, z] = point(b);
             let xy = frame.center + frame.dp * u + frame.dor * v;
             q[12 * b] = xy.x;
             q[12 * b + 1] = xy.y;
@@ -167,7 +171,7 @@ mod tests {
 
     #[test]
     fn flat_cylindrical_and_toroidal_placements_have_unit_stretch() {
-        let (frame, t) = tie(0.4, true);
+        let (frame, t) = tie(0.4, true, TargetSurface::Torus);
         for [kp, ko] in [[0.0, 0.0], [0.3, 0.0], [-0.5, 0.0], [0.0, 0.35], [0.2, 0.15], [0.3, -0.25]] {
             let (lp, lo) = t.stretches(&frame, &on_torus(&frame, &t, kp, ko));
             assert!((lp - 1.0).abs() < 1e-13 && (lo - 1.0).abs() < 1e-13, "κ ({kp}, {ko}): {lp} {lo}");
@@ -182,9 +186,47 @@ mod tests {
         assert!((lp - 0.9).abs() < 1e-13 && (lo - 0.9).abs() < 1e-13, "{lp} {lo}");
     }
 
+    /// The coordinate u whose parabola arc length at curvature κ is `arc` (bisection).
+    fn parabola_coordinate(kappa: f64, arc: f64) -> f64 {
+        let length =
+            |u: f64| super::super::bent_surface::parabola_arc_length::<1>(Jet::constant(u), Jet::constant(kappa)).value;
+        let (mut low, mut high) = (-arc.abs(), arc.abs());
+        for _ in 0..200 {
+            let middle = 0.5 * (low + high);
+            if length(middle) < arc {
+                low = middle;
+            } else {
+                high = middle;
+            }
+        }
+        0.5 * (low + high)
+    }
+
+    #[test]
+    fn parabolic_cylinders_at_their_rest_arc_lengths_have_unit_stretch() {
+        let (frame, t) = tie(0.4, true, TargetSurface::Paraboloid);
+        for [kp, ko] in [[0.0, 0.0], [0.3, 0.0], [-0.5, 0.0], [0.0, 0.35]] {
+            let q = placed(&frame, kp, ko, |b| {
+                let (u, v) = (parabola_coordinate(kp, t.rest[0][b]), parabola_coordinate(ko, t.rest[1][b]));
+                [u, v, 0.5 * (kp * u * u + ko * v * v)]
+            });
+            let (lp, lo) = t.stretches(&frame, &q);
+            assert!((lp - 1.0).abs() < 1e-12 && (lo - 1.0).abs() < 1e-12, "κ ({kp}, {ko}): {lp} {lo}");
+        }
+        // Left at their rest coordinates on the bent paraboloid, the bodies are stretched.
+        let q = placed(&frame, 0.3, 0.0, |b| [t.rest[0][b], t.rest[1][b], 0.15 * t.rest[0][b].powi(2)]);
+        assert!(t.stretches(&frame, &q).0 > 1.05);
+    }
+
     #[test]
     fn stretch_tie_derivatives_match_finite_differences() {
-        let (frame, t) = tie(0.7, false);
+        for surface in [TargetSurface::Torus, TargetSurface::Paraboloid] {
+            check_derivatives(surface);
+        }
+    }
+
+    fn check_derivatives(surface: TargetSurface) {
+        let (frame, t) = tie(0.7, false, surface);
         let n = 38;
         let mut q = DVector::from_fn(n, |i, _| ((i * 37 % 11) as f64 - 5.0) * 0.6 + 0.01 * i as f64);
         q[36] = 0.12;
@@ -219,7 +261,7 @@ mod tests {
         let smallest = |project| {
             let mut g = DVector::zeros(38);
             let mut h = DMatrix::zeros(38, 38);
-            let (frame, t) = tie(0.2, project);
+            let (frame, t) = tie(0.2, project, TargetSurface::Torus);
             t.energy(&frame, &q, Some((&mut g, &mut h)));
             let norm = h.norm();
             h.symmetric_eigen().eigenvalues.min() / norm

@@ -1,9 +1,8 @@
 //! The surface tie of the bending test: each body's centre is drawn to the target surface
 //! (paper §3.2, eq. 4, which "encourages" the curvature rather than enforcing it) by
-//! `Σ_b ½k·Q_b²`, with `Q` the torus residual of [`super::bent_surface`] at the body's
+//! `Σ_b ½k·Q_b²`, with `Q` the residual of the frame's [`super::bent_surface::TargetSurface`] at the body's
 //! offset from its rest centre. Rotations and motion along the surface stay free.
 
-use super::bent_surface::surface_residual;
 use super::patch_frame::PatchFrame;
 use crate::contact::project_to_psd;
 use nalgebra::{DMatrix, DVector};
@@ -26,7 +25,7 @@ impl SurfaceTie {
         let mut energy = 0.0;
         for body in 0..frame.bodies() {
             let (p, index) = frame.local(q, body);
-            let residual = surface_residual(p.u, p.v, p.z, p.kappa_p, p.kappa_o);
+            let residual = frame.surface.residual(p.u, p.v, p.z, p.kappa_p, p.kappa_o);
             let tie = residual * residual * (0.5 * self.stiffness);
             energy += tie.value;
             let Some((g, h)) = derivatives.as_mut() else { continue };
@@ -44,11 +43,18 @@ impl SurfaceTie {
 
 #[cfg(test)]
 mod tests {
+    use super::super::bent_surface::TargetSurface;
     use super::*;
     use nalgebra::Vector2;
 
     #[test]
     fn surface_tie_derivatives_match_finite_differences() {
+        for surface in [TargetSurface::Torus, TargetSurface::Paraboloid] {
+            check_derivatives(surface);
+        }
+    }
+
+    fn check_derivatives(surface: TargetSurface) {
         let theta: f64 = 0.4;
         let frame = PatchFrame {
             dp: Vector2::new(theta.cos(), theta.sin()),
@@ -56,6 +62,7 @@ mod tests {
             center: Vector2::new(0.3, -0.2),
             rest_heights: vec![0.1, -0.3],
             kappa_dof: 24,
+            surface,
         };
         let tie = SurfaceTie { stiffness: 7.0, project_hessians: false };
         let mut q = DVector::from_fn(26, |i, _| ((i * 37 % 11) as f64 - 5.0) * 0.37 + 0.01 * i as f64);
@@ -72,14 +79,14 @@ mod tests {
             qp[i] += step;
             qm[i] -= step;
             let fd = (tie.energy(&frame, &qp, None) - tie.energy(&frame, &qm, None)) / (2.0 * step);
-            assert!((fd - g[i]).abs() <= 1e-5 * (1.0 + g[i].abs()), "gradient {i}: {fd} vs {}", g[i]);
+            assert!((fd - g[i]).abs() <= 1e-5 * (1.0 + g[i].abs()), "{surface:?} gradient {i}: {fd} vs {}", g[i]);
             let (mut gp, mut gm) = (DVector::zeros(26), DVector::zeros(26));
             let (mut hp, mut hm) = (DMatrix::zeros(26, 26), DMatrix::zeros(26, 26));
             tie.energy(&frame, &qp, Some((&mut gp, &mut hp)));
             tie.energy(&frame, &qm, Some((&mut gm, &mut hm)));
             let column = (gp - gm) / (2.0 * step);
             for j in 0..26 {
-                assert!((column[j] - h[(j, i)]).abs() <= 1e-4 * (1.0 + h[(j, i)].abs()), "hessian {j},{i}");
+                assert!((column[j] - h[(j, i)]).abs() <= 1e-4 * (1.0 + h[(j, i)].abs()), "{surface:?} hessian {j},{i}");
             }
         }
     }

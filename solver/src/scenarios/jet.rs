@@ -1,6 +1,6 @@
 //! Second-order forward-mode differentiation over a few local variables: a value with
 //! its gradient and Hessian (a "jet"), for the small closed-form energies of the bending
-//! patch. Each operation applies the chain rule `∇f(g) = f′∇g`,
+//! tests. Each operation applies the chain rule `∇f(g) = f′∇g`,
 //! `∇²f(g) = f′∇²g + f″∇g∇gᵀ` (and its two-argument form), so the energies are written once
 //! and differentiated exactly.
 
@@ -57,6 +57,25 @@ impl<const N: usize> Jet<N> {
     pub fn sqrt(&self) -> Self {
         let root = self.value.sqrt();
         self.map(root, 0.5 / root, -0.25 / (root * self.value))
+    }
+
+    /// `sin(self)`.
+    pub fn sin(&self) -> Self {
+        let (s, c) = self.value.sin_cos();
+        self.map(s, c, -s)
+    }
+
+    /// `cos(self)`.
+    pub fn cos(&self) -> Self {
+        let (s, c) = self.value.sin_cos();
+        self.map(c, -s, -c)
+    }
+
+    /// `asinh(self)`.
+    pub fn asinh(&self) -> Self {
+        let x = self.value;
+        let root = (1.0 + x * x).sqrt();
+        self.map(x.asinh(), 1.0 / root, -x / (root * root * root))
     }
 
     /// `1/self` (self ≠ 0).
@@ -130,10 +149,10 @@ impl<const N: usize> Add<f64> for Jet<N> {
 mod tests {
     use super::*;
 
-    /// `f(x, y) = atan2(y·x, 1 − x²)·√(1 + y²)/y + x·y`, built from every operation.
+    /// `f(x, y) = atan2(y·x, 1 − x²)·√(1 + y²)/y + x·y + asinh(3xy) + sin x cos y`, built from every operation.
     fn f(x: Jet<2>, y: Jet<2>) -> Jet<2> {
         let angle = (y * x).atan2(&(-(x * x) + 1.0));
-        angle * ((y * y) + 1.0).sqrt() * y.recip() + x * y - y * 0.5
+        angle * ((y * y) + 1.0).sqrt() * y.recip() + x * y - y * 0.5 + (x * y * 3.0).asinh() + x.sin() * y.cos()
     }
 
     #[test]
