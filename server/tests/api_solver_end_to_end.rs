@@ -29,8 +29,9 @@ async fn a_real_material_is_characterized_over_http() {
     let (seen, last) = poll_until_terminal(addr, &location, Duration::from_secs(600)).await;
     assert_eq!(last["status"], "done", "{last}");
     assert!(seen.windows(2).all(|w| w[0] <= w[1]), "progress never goes back: {seen:?}");
-    // 2 spaces × 4 directions × (2 uniaxial + 1 level × 2) probes.
-    assert_eq!(last["progress"]["total"], 32, "{last}");
+    // 2 spaces × 4 directions × (2 uniaxial + 1 level × 2) probes, and 2 periodic-cylinder
+    // probes per bending direction.
+    assert_eq!(last["progress"]["total"], 40, "{last}");
 
     for space in ["stretch", "bend"] {
         let base = format!("{location}/boundaries/{space}");

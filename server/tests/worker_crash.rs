@@ -78,7 +78,8 @@ async fn a_killed_worker_loses_nothing() {
         .fetch_one(queue.database().reader())
         .await
         .unwrap();
-    // 4 directions × (2 uniaxial + 1 level × 2) bending probes, each with exactly one result.
-    assert_eq!((row.get::<i64, _>("probes"), row.get::<i64, _>("missing"), results), (16, 0, 16));
+    // 4 directions × (2 uniaxial + 2 periodic + 1 level × 2) bending probes, each with exactly
+    // one result.
+    assert_eq!((row.get::<i64, _>("probes"), row.get::<i64, _>("missing"), results), (24, 0, 24));
     assert!(row.get::<i64, _>("attempts") >= 2, "the killed worker's probes were reclaimed");
 }

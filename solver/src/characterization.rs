@@ -23,6 +23,17 @@ pub struct Characterization {
     /// Probes whose far target could not be reached in equilibrium and whose point was
     /// bisected ([`ProbeValue::bracket`]).
     pub bisected: Vec<BisectedProbe>,
+    /// The periodic cylinder's uniaxial bending limits per direction (both signs succeeded).
+    pub periodic: Vec<PeriodicLimit>,
+}
+
+/// The size-independent uniaxial bending limits of one direction, from the periodic
+/// cylinder (1/mm).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct PeriodicLimit {
+    pub theta_degrees: f64,
+    pub positive: f64,
+    pub negative: f64,
 }
 
 /// A probe whose boundary point came from bisecting its target.
@@ -61,8 +72,11 @@ pub fn characterize(
         outcomes.iter().filter_map(|(p, r)| r.as_ref().err().map(|e| (p.key(), e.clone()))).collect();
     let mut meshes = [None, None];
     for &space in &sampling.spaces {
-        let of_space: Vec<&(Probe, Result<ProbeValue, String>)> =
-            outcomes.iter().filter(|(p, _)| p.space == space).collect();
+        // Periodic-cylinder probes are a reference beside the boundary, not points of it.
+        let of_space: Vec<&(Probe, Result<ProbeValue, String>)> = outcomes
+            .iter()
+            .filter(|(p, _)| p.space == space && !matches!(p.kind, ProbeKind::Periodic { .. }))
+            .collect();
         let points: Vec<Vector3<f64>> = of_space.iter().filter_map(|(_, r)| r.as_ref().ok().map(|v| v.point)).collect();
         let fraction = points.len() as f64 / of_space.len().max(1) as f64;
         let name = space_of(space).name();
@@ -90,7 +104,21 @@ pub fn characterize(
             Some(BisectedProbe { probe: p.key(), verified, not_reached })
         })
         .collect();
-    Ok(Characterization { stretch, bend, limits, failed, unbounded, bisected })
+    let periodic = periodic_limits(sampling, outcomes);
+    Ok(Characterization { stretch, bend, limits, failed, unbounded, bisected, periodic })
+}
+
+/// The value of the stage-0 probe `kind` of `space`, direction `i`: (principal, orthogonal).
+fn stage_zero_value(
+    outcomes: &[(Probe, Result<ProbeValue, String>)],
+    space: Space,
+    i: usize,
+    kind: ProbeKind,
+) -> Option<(f64, f64)> {
+    outcomes.iter().find_map(|(p, r)| {
+        let matches = p.space == space && p.direction_index == i && p.kind == kind;
+        matches.then(|| r.as_ref().ok().map(|v| (v.principal, v.orthogonal))).flatten()
+    })
 }
 
 /// The uniaxial value of `space`, direction `i`, toward `sign`: (principal, orthogonal).
@@ -100,10 +128,21 @@ fn uniaxial(
     i: usize,
     sign: Sign,
 ) -> Option<(f64, f64)> {
-    outcomes.iter().find_map(|(p, r)| {
-        let matches = p.space == space && p.direction_index == i && p.kind == ProbeKind::Uniaxial { direction: sign };
-        matches.then(|| r.as_ref().ok().map(|v| (v.principal, v.orthogonal))).flatten()
-    })
+    stage_zero_value(outcomes, space, i, ProbeKind::Uniaxial { direction: sign })
+}
+
+/// The periodic cylinder's limits of every direction whose two probes succeeded.
+fn periodic_limits(sampling: &Sampling, outcomes: &[(Probe, Result<ProbeValue, String>)]) -> Vec<PeriodicLimit> {
+    let limit = |i: usize, sign: Sign| {
+        stage_zero_value(outcomes, Space::Bend, i, ProbeKind::Periodic { direction: sign })
+            .map(|(principal, _)| principal)
+    };
+    (0..sampling.directions)
+        .filter_map(|i| {
+            let (positive, negative) = (limit(i, Sign::Positive)?, limit(i, Sign::Negative)?);
+            Some(PeriodicLimit { theta_degrees: sampling.theta(i).to_degrees(), positive, negative })
+        })
+        .collect()
 }
 
 fn in_plane_limits(sampling: &Sampling, outcomes: &[(Probe, Result<ProbeValue, String>)]) -> Vec<InPlaneLimit> {
@@ -160,6 +199,7 @@ impl Characterization {
             "failed_probes": &self.failed,
             "probes_that_reached_their_far_target": &self.unbounded,
             "probes_bounded_by_bisection": &self.bisected,
+            "periodic_cylinder": { "units": "1/mm", "limits": &self.periodic },
         });
         files.push(file(
             "limits.json".into(),

@@ -46,7 +46,7 @@ fn trust(probe: &Probe, result: &BendResult) -> Result<(), String> {
 /// The value of the curvature `probe` extremizes (κp for a uniaxial probe, κo for a level).
 fn extremized(probe: &Probe, result: &BendResult) -> f64 {
     match probe.kind {
-        ProbeKind::Uniaxial { .. } => result.kappa_p,
+        ProbeKind::Uniaxial { .. } | ProbeKind::Periodic { .. } => result.kappa_p,
         ProbeKind::Level { .. } => result.kappa_o,
     }
 }
@@ -55,7 +55,7 @@ fn extremized(probe: &Probe, result: &BendResult) -> f64 {
 fn with_target(probe: &Probe, bend: &BendProbe, target: Target) -> BendProbe {
     let mut nearer = *bend;
     match probe.kind {
-        ProbeKind::Uniaxial { .. } => nearer.principal = target,
+        ProbeKind::Uniaxial { .. } | ProbeKind::Periodic { .. } => nearer.principal = target,
         ProbeKind::Level { .. } => nearer.orthogonal = target,
     }
     nearer
@@ -72,7 +72,7 @@ pub fn solve_bend(material: &Material, probe: &Probe, settings: &ProbeSettings) 
         Err(failure) => failure,
     };
     let far_target = match probe.kind {
-        ProbeKind::Uniaxial { .. } => bend.principal,
+        ProbeKind::Uniaxial { .. } | ProbeKind::Periodic { .. } => bend.principal,
         ProbeKind::Level { .. } => bend.orthogonal,
     };
     let Target::Toward { value: far, .. } = far_target else { return Err(failure) };

@@ -38,6 +38,10 @@ pub enum ProbeKind {
     /// The principal value held at `level` (principal strain λp − 1, or κp in 1/mm), the
     /// orthogonal one toward `direction`.
     Level { level_index: usize, level: f64, direction: Sign },
+    /// Bending only: the uniaxial curvature limit toward `direction` on the periodic cylinder
+    /// ([`crate::scenarios::periodic_cylinder`]), the size-independent reference reported
+    /// beside the patch's limits (not a point of the patch-measured boundary).
+    Periodic { direction: Sign },
 }
 
 /// One probe job: `(space, θ, kind)` of a material; it can be serialized, run anywhere,
@@ -66,6 +70,9 @@ impl Probe {
             }
             ProbeKind::Level { level_index, direction, .. } => {
                 format!("{space}/d{}/level{level_index}-{}", self.direction_index, sign(direction))
+            }
+            ProbeKind::Periodic { direction } => {
+                format!("{space}/d{}/periodic-{}", self.direction_index, sign(direction))
             }
         }
     }
@@ -131,18 +138,18 @@ impl Sampling {
     }
 }
 
-/// Stage 0: the uniaxial probes of every sampled space and direction.
+/// Stage 0: the uniaxial probes of every sampled space and direction, and for bending also
+/// the periodic-cylinder probes of each direction.
 pub fn uniaxial_probes(sampling: &Sampling) -> Vec<Probe> {
     let mut probes = Vec::new();
     for &space in &sampling.spaces {
         for direction_index in 0..sampling.directions {
+            let theta = sampling.theta(direction_index);
             for direction in [Sign::Positive, Sign::Negative] {
-                probes.push(Probe {
-                    space,
-                    direction_index,
-                    theta: sampling.theta(direction_index),
-                    kind: ProbeKind::Uniaxial { direction },
-                });
+                probes.push(Probe { space, direction_index, theta, kind: ProbeKind::Uniaxial { direction } });
+                if space == Space::Bend {
+                    probes.push(Probe { space, direction_index, theta, kind: ProbeKind::Periodic { direction } });
+                }
             }
         }
     }
@@ -188,6 +195,9 @@ mod tests {
 
     #[test]
     fn plan_counts_and_levels_lie_strictly_between_the_limits() {
+        let both = Sampling { directions: 4, levels: 3, spaces: vec![Space::Stretch, Space::Bend] };
+        let periodic = uniaxial_probes(&both).iter().filter(|p| matches!(p.kind, ProbeKind::Periodic { .. })).count();
+        assert_eq!((uniaxial_probes(&both).len(), periodic), (8 + 16, 8), "bending adds periodic probes");
         let sampling = Sampling { directions: 4, levels: 3, spaces: vec![Space::Stretch] };
         let stage0 = uniaxial_probes(&sampling);
         assert_eq!(stage0.len(), 8);

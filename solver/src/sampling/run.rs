@@ -6,7 +6,7 @@ use crate::material::Material;
 use crate::newton::NewtonSettings;
 use crate::scenarios::paraboloid_patch::{BendProbe, TargetSurface};
 use crate::scenarios::periodic_cell::{run_cell_probe, CellProbe};
-use crate::scenarios::periodic_cylinder::CylinderProbe;
+use crate::scenarios::periodic_cylinder::{run_cylinder_probe, CylinderProbe};
 use crate::scenarios::{SolveStats, Target};
 use crate::system::ContactParams;
 use nalgebra::Vector3;
@@ -198,7 +198,7 @@ impl ProbeSettings {
         let (reach, center) = self.reach_and_center(material, probe.space);
         let (weight, hold_weight) = self.weights(probe.space);
         match probe.kind {
-            ProbeKind::Uniaxial { direction } => {
+            ProbeKind::Uniaxial { direction } | ProbeKind::Periodic { direction } => {
                 (self.far_target(direction, center, reach, weight), Target::Free, false)
             }
             ProbeKind::Level { level, direction, .. } => {
@@ -244,21 +244,35 @@ pub fn run_probe(material: &Material, probe: &Probe, settings: &ProbeSettings) -
     let newton = settings.newton();
     let (principal_reach, _) = settings.reach_and_center(material, probe.space);
     let mut bracket = None;
-    let (point, principal_value, orthogonal_value, stats): (Vector3<f64>, f64, f64, SolveStats) = match probe.space {
-        Space::Stretch => {
-            let (principal, orthogonal, hold) = settings.targets(material, probe);
-            let cell =
-                CellProbe { theta: probe.theta, principal, orthogonal, hold_principal: hold, orthogonal_fixed: false };
-            let r = run_cell_probe(material, &cell, settings.contact.clone(), &newton);
-            (r.green_strain, r.lambda_p - 1.0, r.lambda_o - 1.0, r.stats)
-        }
-        Space::Bend => {
-            let outcome = solve_bend(material, probe, settings)?;
-            bracket = outcome.bracket;
-            let r = outcome.result;
-            (r.curvature, r.kappa_p, r.kappa_o, r.stats)
-        }
-    };
+    let (point, principal_value, orthogonal_value, stats): (Vector3<f64>, f64, f64, SolveStats) =
+        match (probe.space, probe.kind) {
+            (Space::Stretch, ProbeKind::Periodic { .. }) => {
+                return Err(format!("probe {}: periodic-cylinder probes are bending probes", probe.key()));
+            }
+            (Space::Stretch, _) => {
+                let (principal, orthogonal, hold) = settings.targets(material, probe);
+                let cell = CellProbe {
+                    theta: probe.theta,
+                    principal,
+                    orthogonal,
+                    hold_principal: hold,
+                    orthogonal_fixed: false,
+                };
+                let r = run_cell_probe(material, &cell, settings.contact.clone(), &newton);
+                (r.green_strain, r.lambda_p - 1.0, r.lambda_o - 1.0, r.stats)
+            }
+            (Space::Bend, ProbeKind::Periodic { direction }) => {
+                let cylinder = settings.cylinder_probe(material, probe.theta, direction);
+                let r = run_cylinder_probe(material, &cylinder, settings.contact.clone(), &newton);
+                (r.curvature, r.kappa, 0.0, r.stats)
+            }
+            (Space::Bend, _) => {
+                let outcome = solve_bend(material, probe, settings)?;
+                bracket = outcome.bracket;
+                let r = outcome.result;
+                (r.curvature, r.kappa_p, r.kappa_o, r.stats)
+            }
+        };
     if stats.intersecting_pairs > 0 {
         return Err(format!(
             "probe {} ended with {} interpenetrating body pairs",
@@ -270,7 +284,9 @@ pub fn run_probe(material: &Material, probe: &Probe, settings: &ProbeSettings) -
         return Err(format!("probe {} did not converge in {} Newton iterations", probe.key(), stats.newton_iterations));
     }
     let (extremized, far_value) = match probe.kind {
-        ProbeKind::Uniaxial { direction } => (principal_value, direction.factor() * principal_reach),
+        ProbeKind::Uniaxial { direction } | ProbeKind::Periodic { direction } => {
+            (principal_value, direction.factor() * principal_reach)
+        }
         ProbeKind::Level { direction, .. } => (orthogonal_value, direction.factor() * principal_reach),
     };
     // Within 1 % of the reach from the far target (in strain or curvature units): the
