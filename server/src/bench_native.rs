@@ -1,7 +1,8 @@
 //! `dim bench native`: timings of the native-scale solver.
 //!
-//! Figures: contact energy + gradient + Hessian per active pair, one uniaxial stretch probe and
-//! one uniaxial bending probe of the material (square 4-in-1 by default; medians of repeats), the
+//! Figures: contact energy + gradient + Hessian per active pair, one uniaxial stretch probe, one
+//! uniaxial bending probe and one periodic-cylinder probe of the material (square 4-in-1 by
+//! default; medians of repeats), the
 //! contact evaluation of the bent patch with the candidate list reused and gathered afresh and of
 //! its energy alone (as line searches evaluate it), and a finite patch of about 61 elements under
 //! a 0.5 N point load to equilibrium.
@@ -11,6 +12,7 @@ use nalgebra::{DMatrix, DVector, Vector3};
 use solver::sampling::{Probe, ProbeKind, ProbeSettings, Sign, Space};
 use solver::scenarios::paraboloid_patch::{bend_patch_system, run_bend_probe};
 use solver::scenarios::periodic_cell::{cell_system, run_cell_probe, CellProbe};
+use solver::scenarios::periodic_cylinder::run_cylinder_probe;
 use solver::scenarios::point_loaded_disk::PointLoadedDisk;
 use solver::scenarios::Target;
 use std::path::Path;
@@ -111,6 +113,22 @@ pub fn run(material_path: &Path, repeats: usize) -> Result<(), String> {
         bent.stats.newton_iterations,
         median(per_iteration) * 1e3,
         bent.kappa_p
+    );
+    let cylinder = settings.cylinder_probe(&material, 0.0, Sign::Positive);
+    let mut seconds = Vec::new();
+    let mut last_cylinder = None;
+    for _ in 0..repeats {
+        let r = run_cylinder_probe(&material, &cylinder, settings.contact.clone(), &settings.newton());
+        seconds.push(r.stats.seconds);
+        last_cylinder = Some(r);
+    }
+    let cylinder = last_cylinder.ok_or("bench native needs at least one repeat")?;
+    println!(
+        "periodic-cylinder bending probe θ = 0 of {}: {}, {} Newton iterations (last run), limit κ {:.4}/mm",
+        material.name,
+        spread(&seconds, 2),
+        cylinder.stats.newton_iterations,
+        cylinder.kappa
     );
     let system = bend_patch_system(&material, bend.patch_radius, settings.contact.clone());
     let with_derivatives = |system: &solver::system::ContactSystem| {

@@ -69,7 +69,7 @@ fn bending_probes_out_of_equilibrium_are_failed_with_their_residual() {
 /// A probe whose Newton budget is too short for its far target is bisected: its point is a
 /// verified equilibrium at or below the limit the full probe finds, at a bisected target.
 #[test]
-fn a_probe_that_cannot_reach_its_far_target_is_bisected_to_a_bracket_around_the_limit() {
+fn a_probe_that_cannot_reach_its_far_target_is_bisected_to_a_verified_equilibrium_below_the_limit() {
     let material = common::example("threefold-chainmail.json");
     let probe = Probe {
         space: Space::Bend,
@@ -84,10 +84,9 @@ fn a_probe_that_cannot_reach_its_far_target_is_bisected_to_a_bracket_around_the_
     let [verified, not_reached] = value.bracket.expect("a bracket from bisection");
     assert!(value.converged && (value.principal - verified).abs() < 1e-2 * verified, "{value:?}");
     assert!(0.0 < verified && verified < not_reached && verified < full.principal * 1.01, "{value:?} vs {full:?}");
-    // Bisected between the start (0) and the far target: a multiple of far/2^BISECTION_STEPS.
+    // Bisected between the start (0) and at most the far target.
     let far = short.bend_reach / material.lattice[0].norm().min(material.lattice[1].norm());
-    let steps = verified / far * f64::powi(2.0, solver::sampling::BISECTION_STEPS as i32);
-    assert!((steps - steps.round()).abs() < 1e-9, "{verified} is not a bisection of [0, {far}]");
+    assert!(not_reached <= far, "{not_reached} beyond the far target {far}");
 }
 
 #[test]

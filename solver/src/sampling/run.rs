@@ -270,7 +270,10 @@ pub fn run_probe(material: &Material, probe: &Probe, settings: &ProbeSettings) -
                 let outcome = solve_bend(material, probe, settings)?;
                 bracket = outcome.bracket;
                 let r = outcome.result;
-                (r.curvature, r.kappa_p, r.kappa_o, r.stats)
+                let mut stats = r.stats;
+                // Every solve the probe ran, bisection trials included.
+                (stats.newton_iterations, stats.seconds) = (outcome.newton_iterations, outcome.seconds);
+                (r.curvature, r.kappa_p, r.kappa_o, stats)
             }
         };
     if stats.intersecting_pairs > 0 {

@@ -121,6 +121,29 @@ pub fn run_bend_probe(
     params: ContactParams,
     settings: &NewtonSettings,
 ) -> BendResult {
+    solve_bend_probe(material, probe, params, settings, None)
+}
+
+/// Runs the bending probe `probe` from `from`, the dofs of an earlier probe of the same patch
+/// whose κp already sits where `probe` holds it: a level probe runs only its second stage.
+pub fn continue_bend_probe(
+    material: &Material,
+    probe: &BendProbe,
+    params: ContactParams,
+    settings: &NewtonSettings,
+    from: &DVector<f64>,
+) -> BendResult {
+    solve_bend_probe(material, probe, params, settings, Some(from))
+}
+
+/// [`run_bend_probe`] from `from`, or from rest.
+fn solve_bend_probe(
+    material: &Material,
+    probe: &BendProbe,
+    params: ContactParams,
+    settings: &NewtonSettings,
+    from: Option<&DVector<f64>>,
+) -> BendResult {
     let start = Instant::now();
     let system = bend_patch_system(material, probe.patch_radius, params);
     let count = system.bodies.len();
@@ -146,19 +169,19 @@ pub fn run_bend_probe(
         stretch: StretchTie::new([rest_along(dp), rest_along(dor)], probe.stretch_tie_stiffness, project_hessians),
         frame,
     };
-    // A body this close to the target's sweep axis has no well-defined arc length along do:
-    // failing torus-knot domes got within 0.01 mm in their second stage's first 300 iterations,
-    // then ran 1,700 more at residuals of 1e3-1e4; accepted torus-knot domes stayed 2.4-2.6 mm
-    // away. Four square 4-in-1 domes (45°, 135°) that used to end balanced pass this close and
-    // are rejected too: a boundary point measured on the target's singular axis is not trusted.
+    // Near the torus's sweep axis a body has no well-defined arc length along do: a state
+    // measured there is not trusted, and a solve that gets there does not come back.
     let abandon_below = ABANDON_AXIS_FRACTION * probe.patch_radius;
     // A unit change of κ moves the rim by ½R², the dof's length scale.
     let scales = vec![0.5 * probe.patch_radius * probe.patch_radius; 2];
-    let mut q = system.rest_dofs();
+    let mut q = from.cloned().unwrap_or_else(|| system.rest_dofs());
     let mut fixed = vec![false; system.dofs()];
     let mut stages = Vec::new();
     let mut targets = vec![(kappa_dof, probe.principal), (kappa_dof + 1, probe.orthogonal)];
-    if probe.hold_principal {
+    if probe.hold_principal && from.is_some() {
+        fixed[kappa_dof] = true;
+        targets = vec![(kappa_dof + 1, probe.orthogonal)];
+    } else if probe.hold_principal {
         let inner = ScenarioObjective {
             system: &system,
             targets: vec![(kappa_dof, probe.principal)],
