@@ -133,7 +133,7 @@ impl StretchTie {
 
 #[cfg(test)]
 mod tests {
-    use super::super::bent_surface::{on_circle, torus_point, TargetSurface};
+    use super::super::bent_surface::{torus_point, TargetSurface};
     use super::*;
     use nalgebra::Vector2;
 
