@@ -1,12 +1,14 @@
-//! Bending symmetry under κ → −κ (paper §4.2): a material that is mirror-symmetric through
-//! its thickness has equal curvature limits both ways; the scale mail, whose plates sit on
-//! one side of its rings, does not. Every solve is checked with the exact intersection test.
+//! Bending patches (paper §4.2): a material that is mirror-symmetric through its thickness at
+//! θ = 0 has equal curvature limits both ways there; the scale mail, whose plates sit on one
+//! side of its rings, does not; limits turn with the material and repeat with its lattice; a
+//! probe that cannot reach its far target is bisected to a verified equilibrium. Every solve is
+//! checked with the exact intersection test.
 //!
-//! Tolerance. The limit is where the barrier stops the far target; changing the tie
-//! stiffness, the mean-stretch stiffness or the target weight tenfold moves the threefold
-//! chainmail's limit by less than 0.7 % (0.3495–0.3518 /mm), so the solver resolves a limit to
-//! well within 2 %. A mirror-symmetric material must agree within that 2 %; an asymmetric
-//! one must differ by more.
+//! Tolerance. The limit is where the barrier stops the far target; changing the target weight,
+//! the surface tie's or the mean-stretch tie's stiffness tenfold either way keeps the threefold
+//! chainmail's limit at θ = 0 within 0.2996–0.3047 /mm (1.7 %), so the solver resolves a limit
+//! to within 2 %. Limits a symmetry makes equal must agree within that 2 %; an asymmetric
+//! material's must differ by more.
 
 mod common;
 
@@ -99,4 +101,29 @@ fn threefold_chainmail_bends_equally_toward_both_sides() {
 fn scale_mail_bends_differently_toward_its_plates_and_away() {
     let (positive, negative, relative) = asymmetry(&common::example("scale-mail.json"));
     assert!(relative > SYMMETRY_TOLERANCE, "κ+ {positive}, κ− {negative}: {relative}");
+}
+
+/// The patch's limits follow the material: turned in-plane by α, its limit at θ + α is the
+/// limit at θ, and the threefold chainmail's repeat every 60°.
+#[test]
+fn threefold_patch_limits_turn_with_the_material_and_repeat_every_sixty_degrees() {
+    let material = common::example("threefold-chainmail.json");
+    let limit = |material: &Material, theta: f64| {
+        let probe = Probe {
+            space: Space::Bend,
+            direction_index: 0,
+            theta,
+            kind: ProbeKind::Uniaxial { direction: Sign::Positive },
+        };
+        let value =
+            run_probe(material, &probe, &ProbeSettings::default()).unwrap_or_else(|e| panic!("θ = {theta}: {e}"));
+        assert!(value.bracket.is_none(), "θ = {theta}: bisected {value:?}");
+        value.principal
+    };
+    let close =
+        |a: f64, b: f64, what: &str| assert!((a - b).abs() <= SYMMETRY_TOLERANCE * a.max(b), "{what}: {a} vs {b}");
+    let (theta, alpha) = (0.2, 0.35);
+    let base = limit(&material, theta);
+    close(base, limit(&material, theta + std::f64::consts::FRAC_PI_3), "θ = 0.2 and 0.2 + π/3");
+    close(base, limit(&material.rotated_in_plane(alpha), theta + alpha), "the material turned by 0.35");
 }
