@@ -13,7 +13,7 @@
 //! trial that failed proves only that the solver did not reach it, not that it is infeasible.
 
 use super::plan::{Probe, ProbeKind};
-use super::run::{check_bend_equilibrium, ProbeSettings};
+use super::run::{check_bend_equilibrium, check_solve, ProbeSettings};
 use crate::material::Material;
 use crate::scenarios::paraboloid_patch::{continue_bend_probe, run_bend_probe, BendProbe, BendResult};
 use crate::scenarios::Target;
@@ -36,17 +36,7 @@ pub struct BendOutcome {
 fn trust(probe: &Probe, result: &BendResult) -> Result<(), String> {
     let stats = &result.stats;
     check_bend_equilibrium(&probe.key(), result.residual, stats.newton_iterations, result.axis_clearance)?;
-    if stats.intersecting_pairs > 0 {
-        return Err(format!(
-            "probe {} ended with {} interpenetrating body pairs",
-            probe.key(),
-            stats.intersecting_pairs
-        ));
-    }
-    if !stats.converged {
-        return Err(format!("probe {} did not converge in {} Newton iterations", probe.key(), stats.newton_iterations));
-    }
-    Ok(())
+    check_solve(&probe.key(), stats)
 }
 
 /// The value of the curvature `probe` extremizes (κp for a uniaxial probe, κo for a level).

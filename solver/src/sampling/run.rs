@@ -48,6 +48,18 @@ pub fn check_bend_equilibrium(
     Ok(())
 }
 
+/// `Err` naming the problem when the solve of probe `key` left bodies interpenetrating or did
+/// not converge.
+pub(super) fn check_solve(key: &str, stats: &SolveStats) -> Result<(), String> {
+    if stats.intersecting_pairs > 0 {
+        return Err(format!("probe {key} ended with {} interpenetrating body pairs", stats.intersecting_pairs));
+    }
+    if !stats.converged {
+        return Err(format!("probe {key} did not converge in {} Newton iterations", stats.newton_iterations));
+    }
+    Ok(())
+}
+
 /// How probes are run.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(default)]
@@ -276,16 +288,7 @@ pub fn run_probe(material: &Material, probe: &Probe, settings: &ProbeSettings) -
                 (r.curvature, r.kappa_p, r.kappa_o, stats)
             }
         };
-    if stats.intersecting_pairs > 0 {
-        return Err(format!(
-            "probe {} ended with {} interpenetrating body pairs",
-            probe.key(),
-            stats.intersecting_pairs
-        ));
-    }
-    if !stats.converged {
-        return Err(format!("probe {} did not converge in {} Newton iterations", probe.key(), stats.newton_iterations));
-    }
+    check_solve(&probe.key(), &stats)?;
     let (extremized, far_value) = match probe.kind {
         ProbeKind::Uniaxial { direction } | ProbeKind::Periodic { direction } => {
             (principal_value, direction.factor() * principal_reach)

@@ -2,6 +2,8 @@
 //! patch under loads: each builds a [`ContactSystem`](crate::system::ContactSystem),
 //! adds its own energy terms, and minimizes.
 
+#[cfg(test)]
+pub(crate) mod finite_differences;
 pub mod finite_patch;
 pub(crate) mod jet;
 pub mod objective;

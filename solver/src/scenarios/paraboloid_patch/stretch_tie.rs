@@ -135,6 +135,7 @@ impl StretchTie {
 mod tests {
     use super::super::bent_surface::{torus_point, TargetSurface};
     use super::*;
+    use crate::scenarios::finite_differences::assert_derivatives_match;
     use nalgebra::Vector2;
 
     const REST_XY: [[f64; 2]; 3] = [[4.0, 1.0], [-3.0, 2.5], [0.5, -4.0]];
@@ -227,30 +228,11 @@ mod tests {
 
     fn check_derivatives(surface: TargetSurface) {
         let (frame, t) = tie(0.7, false, surface);
-        let n = 38;
-        let mut q = DVector::from_fn(n, |i, _| ((i * 37 % 11) as f64 - 5.0) * 0.6 + 0.01 * i as f64);
+        let mut q = DVector::from_fn(38, |i, _| ((i * 37 % 11) as f64 - 5.0) * 0.6 + 0.01 * i as f64);
         q[36] = 0.12;
         q[37] = -0.31;
-        let mut g = DVector::zeros(n);
-        let mut h = DMatrix::zeros(n, n);
-        t.energy(&frame, &q, Some((&mut g, &mut h)));
+        let g = assert_derivatives_match(&|q, d| t.energy(&frame, q, d), &q, &format!("{surface:?}"));
         assert!(g.norm() > 1e-3, "the test point must not be stationary");
-        let step = 1e-6;
-        for i in 0..n {
-            let (mut qp, mut qm) = (q.clone(), q.clone());
-            qp[i] += step;
-            qm[i] -= step;
-            let fd = (t.energy(&frame, &qp, None) - t.energy(&frame, &qm, None)) / (2.0 * step);
-            assert!((fd - g[i]).abs() <= 1e-5 * (1.0 + g[i].abs()), "gradient {i}: {fd} vs {}", g[i]);
-            let (mut gp, mut gm) = (DVector::zeros(n), DVector::zeros(n));
-            let (mut hp, mut hm) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
-            t.energy(&frame, &qp, Some((&mut gp, &mut hp)));
-            t.energy(&frame, &qm, Some((&mut gm, &mut hm)));
-            let column = (gp - gm) / (2.0 * step);
-            for j in 0..n {
-                assert!((column[j] - h[(j, i)]).abs() <= 1e-4 * (1.0 + h[(j, i)].abs()), "hessian {j},{i}");
-            }
-        }
     }
 
     #[test]

@@ -45,6 +45,7 @@ impl SurfaceTie {
 mod tests {
     use super::super::bent_surface::TargetSurface;
     use super::*;
+    use crate::scenarios::finite_differences::assert_derivatives_match;
     use nalgebra::Vector2;
 
     #[test]
@@ -68,26 +69,7 @@ mod tests {
         let mut q = DVector::from_fn(26, |i, _| ((i * 37 % 11) as f64 - 5.0) * 0.37 + 0.01 * i as f64);
         q[24] = 0.21;
         q[25] = -0.13;
-        let mut g = DVector::zeros(26);
-        let mut h = DMatrix::zeros(26, 26);
-        tie.energy(&frame, &q, Some((&mut g, &mut h)));
+        let g = assert_derivatives_match(&|q, d| tie.energy(&frame, q, d), &q, &format!("{surface:?}"));
         assert!(g.norm() > 1e-2, "the test point must not be stationary");
-        let step = 1e-6;
-        for i in 0..26 {
-            let mut qp = q.clone();
-            let mut qm = q.clone();
-            qp[i] += step;
-            qm[i] -= step;
-            let fd = (tie.energy(&frame, &qp, None) - tie.energy(&frame, &qm, None)) / (2.0 * step);
-            assert!((fd - g[i]).abs() <= 1e-5 * (1.0 + g[i].abs()), "{surface:?} gradient {i}: {fd} vs {}", g[i]);
-            let (mut gp, mut gm) = (DVector::zeros(26), DVector::zeros(26));
-            let (mut hp, mut hm) = (DMatrix::zeros(26, 26), DMatrix::zeros(26, 26));
-            tie.energy(&frame, &qp, Some((&mut gp, &mut hp)));
-            tie.energy(&frame, &qm, Some((&mut gm, &mut hm)));
-            let column = (gp - gm) / (2.0 * step);
-            for j in 0..26 {
-                assert!((column[j] - h[(j, i)]).abs() <= 1e-4 * (1.0 + h[(j, i)].abs()), "{surface:?} hessian {j},{i}");
-            }
-        }
     }
 }

@@ -124,6 +124,7 @@ impl ImageTie {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scenarios::finite_differences::assert_derivatives_match;
     use nalgebra::Vector3;
 
     fn setup() -> (CylinderFrame, ImageTie) {
@@ -144,37 +145,12 @@ mod tests {
     #[test]
     fn image_tie_derivatives_match_finite_differences() {
         let (frame, tie) = setup();
-        let n = 38;
         for kappa in [0.21, -0.13, 1e-4] {
-            let mut q = DVector::from_fn(n, |i, _| ((i * 37 % 11) as f64 - 5.0) * 0.3 + 0.01 * i as f64);
+            let mut q = DVector::from_fn(38, |i, _| ((i * 37 % 11) as f64 - 5.0) * 0.3 + 0.01 * i as f64);
             q[36] = kappa;
             q[37] = 1.1;
-            let mut g = DVector::zeros(n);
-            let mut h = DMatrix::zeros(n, n);
-            let energy = tie.energy(&frame, &q, Some((&mut g, &mut h)));
-            assert!((energy - tie.energy(&frame, &q, None)).abs() < 1e-9 * energy, "energy paths differ");
+            let g = assert_derivatives_match(&|q, d| tie.energy(&frame, q, d), &q, &format!("κ {kappa}"));
             assert!(g.norm() > 1e-2, "the test point must not be stationary");
-            let step = 1e-6;
-            for i in 0..n {
-                let (mut qp, mut qm) = (q.clone(), q.clone());
-                qp[i] += step;
-                qm[i] -= step;
-                let fd = (tie.energy(&frame, &qp, None) - tie.energy(&frame, &qm, None)) / (2.0 * step);
-                assert!((fd - g[i]).abs() <= 1e-5 * (1.0 + g[i].abs()), "κ {kappa} gradient {i}: {fd} vs {}", g[i]);
-                let (mut gp, mut gm) = (DVector::zeros(n), DVector::zeros(n));
-                let (mut hp, mut hm) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
-                tie.energy(&frame, &qp, Some((&mut gp, &mut hp)));
-                tie.energy(&frame, &qm, Some((&mut gm, &mut hm)));
-                let column = (gp - gm) / (2.0 * step);
-                for j in 0..n {
-                    assert!(
-                        (column[j] - h[(j, i)]).abs() <= 1e-4 * (1.0 + h[(j, i)].abs()),
-                        "κ {kappa} hessian {j},{i}: {} vs {}",
-                        column[j],
-                        h[(j, i)]
-                    );
-                }
-            }
         }
     }
 

@@ -83,6 +83,7 @@ impl RadiusTie {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scenarios::finite_differences::assert_derivatives_match;
     use nalgebra::Vector3;
 
     fn setup(project_hessians: bool) -> (CylinderFrame, RadiusTie) {
@@ -99,33 +100,11 @@ mod tests {
     #[test]
     fn radius_tie_derivatives_match_finite_differences() {
         let (frame, tie) = setup(false);
-        let n = 26;
         for kappa in [0.25, -0.4, 0.0] {
-            let mut q = DVector::from_fn(n, |i, _| ((i * 37 % 11) as f64 - 5.0) * 0.5 + 0.01 * i as f64);
+            let mut q = DVector::from_fn(26, |i, _| ((i * 37 % 11) as f64 - 5.0) * 0.5 + 0.01 * i as f64);
             q[24] = kappa;
-            let mut g = DVector::zeros(n);
-            let mut h = DMatrix::zeros(n, n);
-            tie.energy(&frame, &q, Some((&mut g, &mut h)));
+            let g = assert_derivatives_match(&|q, d| tie.energy(&frame, q, d), &q, &format!("κ {kappa}"));
             assert!(g.norm() > 1e-3, "the test point must not be stationary");
-            let step = 1e-6;
-            for i in 0..n {
-                let (mut qp, mut qm) = (q.clone(), q.clone());
-                qp[i] += step;
-                qm[i] -= step;
-                let fd = (tie.energy(&frame, &qp, None) - tie.energy(&frame, &qm, None)) / (2.0 * step);
-                assert!((fd - g[i]).abs() <= 1e-5 * (1.0 + g[i].abs()), "κ {kappa} gradient {i}: {fd} vs {}", g[i]);
-                let (mut gp, mut gm) = (DVector::zeros(n), DVector::zeros(n));
-                let (mut hp, mut hm) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
-                tie.energy(&frame, &qp, Some((&mut gp, &mut hp)));
-                tie.energy(&frame, &qm, Some((&mut gm, &mut hm)));
-                let column = (gp - gm) / (2.0 * step);
-                for j in 0..n {
-                    assert!(
-                        (column[j] - h[(j, i)]).abs() <= 1e-4 * (1.0 + h[(j, i)].abs()),
-                        "κ {kappa} hessian {j},{i}"
-                    );
-                }
-            }
         }
     }
 
