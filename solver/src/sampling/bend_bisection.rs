@@ -47,6 +47,14 @@ fn extremized(probe: &Probe, result: &BendResult) -> f64 {
     }
 }
 
+/// The target of the curvature `probe` extremizes in `bend`.
+fn target_of(probe: &Probe, bend: &BendProbe) -> Target {
+    match probe.kind {
+        ProbeKind::Uniaxial { .. } | ProbeKind::Periodic { .. } => bend.principal,
+        ProbeKind::Level { .. } => bend.orthogonal,
+    }
+}
+
 /// `bend` with the extremized curvature's target replaced by `target`.
 fn with_target(probe: &Probe, bend: &BendProbe, target: Target) -> BendProbe {
     let mut nearer = *bend;
@@ -70,11 +78,7 @@ pub fn solve_bend(material: &Material, probe: &Probe, settings: &ProbeSettings) 
         Ok(()) => return Ok(BendOutcome { result, bracket: None, newton_iterations, seconds }),
         Err(failure) => failure,
     };
-    let far_target = match probe.kind {
-        ProbeKind::Uniaxial { .. } | ProbeKind::Periodic { .. } => bend.principal,
-        ProbeKind::Level { .. } => bend.orthogonal,
-    };
-    let Target::Toward { value: far, .. } = far_target else { return Err(failure) };
+    let Target::Toward { value: far, .. } = target_of(probe, &bend) else { return Err(failure) };
     let reach = far.abs();
     // The failed solve got as far as `reached` without a trustworthy state: the bracket's
     // upper end, when it lies on the way to the far target.
