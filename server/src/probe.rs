@@ -183,7 +183,7 @@ fn run_bend(args: &ProbeArgs, material: &Material, settings: &ProbeSettings, sig
             "material": material.name,
             "space": "bend",
             "theta_deg": args.theta,
-            "direction": if sign == Sign::Positive { "positive" } else { "negative" },
+            "direction": bend_sign(sign),
             "principal_curvature": result.kappa_p,
             "orthogonal_curvature": result.kappa_o,
             "curvature": [curvature.x, curvature.y, curvature.z],
@@ -198,7 +198,7 @@ fn run_bend(args: &ProbeArgs, material: &Material, settings: &ProbeSettings, sig
              curvature [{:.5}, {:.5}, {:.5}] 1/mm",
             material.name,
             args.theta,
-            if sign == Sign::Positive { "positive" } else { "negative" },
+            bend_sign(sign),
             result.kappa_p,
             result.kappa_o,
             curvature.x,
@@ -240,7 +240,7 @@ fn run_cylinder(args: &ProbeArgs, material: &Material, settings: &ProbeSettings,
             "space": "bend",
             "test": "periodic_cylinder",
             "theta_deg": args.theta,
-            "direction": if sign == Sign::Positive { "positive" } else { "negative" },
+            "direction": bend_sign(sign),
             "principal_curvature": result.kappa,
             "axial_stretch": result.axial_stretch,
             "curvature": [curvature.x, curvature.y, curvature.z],
@@ -253,7 +253,7 @@ fn run_cylinder(args: &ProbeArgs, material: &Material, settings: &ProbeSettings,
              curvature [{:.5}, {:.5}, {:.5}] 1/mm",
             material.name,
             args.theta,
-            if sign == Sign::Positive { "positive" } else { "negative" },
+            bend_sign(sign),
             result.kappa,
             result.axial_stretch,
             curvature.x,
@@ -271,6 +271,15 @@ fn run_cylinder(args: &ProbeArgs, material: &Material, settings: &ProbeSettings,
         );
     }
     check_solve(stats)
+}
+
+/// The name of a bending direction.
+fn bend_sign(sign: Sign) -> &'static str {
+    if sign == Sign::Positive {
+        "positive"
+    } else {
+        "negative"
+    }
 }
 
 /// Writes every body of `system` at `dofs` to `path` as OBJ.

@@ -19,12 +19,17 @@ use solver::scenarios::paraboloid_patch::{bend_patch_system, run_bend_probe};
 /// Relative tolerance on |κ+| vs |κ−| (see the module comment).
 const SYMMETRY_TOLERANCE: f64 = 0.02;
 
+/// The uniaxial bending probe at θ toward `direction`.
+fn uniaxial(theta: f64, direction: Sign) -> Probe {
+    Probe { space: Space::Bend, direction_index: 0, theta, kind: ProbeKind::Uniaxial { direction } }
+}
+
 /// The uniaxial curvature limit at θ = 0 toward `direction` (1/mm), after checking the
 /// final state converged, did not just reach the far target, and is intersection-free by
 /// the exact triangle/segment tests.
 fn uniaxial_limit(material: &Material, direction: Sign) -> f64 {
     let settings = ProbeSettings::default();
-    let probe = Probe { space: Space::Bend, direction_index: 0, theta: 0.0, kind: ProbeKind::Uniaxial { direction } };
+    let probe = uniaxial(0.0, direction);
     let bend = settings.bend_probe(material, &probe);
     let result = run_bend_probe(material, &bend, settings.contact.clone(), &settings.newton());
     assert!(result.stats.converged, "{direction:?}: {} Newton iterations", result.stats.newton_iterations);
@@ -55,12 +60,7 @@ fn asymmetry(material: &Material) -> (f64, f64, f64) {
 #[test]
 fn bending_probes_out_of_equilibrium_are_failed_with_their_residual() {
     let material = common::example("threefold-chainmail.json");
-    let probe = Probe {
-        space: Space::Bend,
-        direction_index: 0,
-        theta: 0.0,
-        kind: ProbeKind::Uniaxial { direction: Sign::Positive },
-    };
+    let probe = uniaxial(0.0, Sign::Positive);
     let cut_short = ProbeSettings { bend_newton_max_iterations: 1, ..ProbeSettings::default() };
     let error = run_probe(&material, &probe, &cut_short).unwrap_err();
     assert!(error.contains("out of equilibrium") && error.contains("residual"), "{error}");
@@ -73,12 +73,7 @@ fn bending_probes_out_of_equilibrium_are_failed_with_their_residual() {
 #[test]
 fn a_probe_that_cannot_reach_its_far_target_is_bisected_to_a_verified_equilibrium_below_the_limit() {
     let material = common::example("threefold-chainmail.json");
-    let probe = Probe {
-        space: Space::Bend,
-        direction_index: 0,
-        theta: 0.0,
-        kind: ProbeKind::Uniaxial { direction: Sign::Positive },
-    };
+    let probe = uniaxial(0.0, Sign::Positive);
     let full = run_probe(&material, &probe, &ProbeSettings::default()).unwrap();
     assert!(full.bracket.is_none(), "the full probe reaches its limit directly");
     let short = ProbeSettings { bend_newton_max_iterations: 60, ..ProbeSettings::default() };
@@ -109,12 +104,7 @@ fn scale_mail_bends_differently_toward_its_plates_and_away() {
 fn threefold_patch_limits_turn_with_the_material_and_repeat_every_sixty_degrees() {
     let material = common::example("threefold-chainmail.json");
     let limit = |material: &Material, theta: f64| {
-        let probe = Probe {
-            space: Space::Bend,
-            direction_index: 0,
-            theta,
-            kind: ProbeKind::Uniaxial { direction: Sign::Positive },
-        };
+        let probe = uniaxial(theta, Sign::Positive);
         let value =
             run_probe(material, &probe, &ProbeSettings::default()).unwrap_or_else(|e| panic!("θ = {theta}: {e}"));
         assert!(value.bracket.is_none(), "θ = {theta}: bisected {value:?}");
