@@ -147,14 +147,7 @@ pub fn run(args: &ProbeArgs) -> Result<(), String> {
             result.green_strain.y,
             result.green_strain.z
         );
-        println!(
-            "{} Newton iterations ({}), min distance {:.2e} mm, {} interpenetrating pairs, {:.3} s",
-            stats.newton_iterations,
-            if stats.converged { "converged" } else { "NOT converged" },
-            stats.min_distance,
-            stats.intersecting_pairs,
-            stats.seconds
-        );
+        println!("{}", solve_summary(stats));
     }
     check_solve(stats)
 }
@@ -260,17 +253,21 @@ fn run_cylinder(args: &ProbeArgs, material: &Material, settings: &ProbeSettings,
             curvature.y,
             curvature.z
         );
-        println!(
-            "{} cell bodies, {} Newton iterations ({}), min distance {:.2e} mm, {} interpenetrating pairs, {:.3} s",
-            result.cell_bodies,
-            stats.newton_iterations,
-            if stats.converged { "converged" } else { "NOT converged" },
-            stats.min_distance,
-            stats.intersecting_pairs,
-            stats.seconds
-        );
+        println!("{} cell bodies, {}", result.cell_bodies, solve_summary(stats));
     }
     check_solve(stats)
+}
+
+/// "N Newton iterations (converged), min distance …, P interpenetrating pairs, T s".
+fn solve_summary(stats: &SolveStats) -> String {
+    format!(
+        "{} Newton iterations ({}), min distance {:.2e} mm, {} interpenetrating pairs, {:.3} s",
+        stats.newton_iterations,
+        if stats.converged { "converged" } else { "NOT converged" },
+        stats.min_distance,
+        stats.intersecting_pairs,
+        stats.seconds
+    )
 }
 
 /// The name of a bending direction.

@@ -72,15 +72,15 @@ impl ImageTie {
         })
     }
 
+    /// `|r|²` (mm²) of a link at `q`, without derivatives.
+    fn squared_mismatch(&self, frame: &CylinderFrame, link: &ImageLink, q: &DVector<f64>) -> f64 {
+        let x = Self::indices(frame, link).map(|i| Jet::<1>::constant(q[i]));
+        self.residuals(frame, link, &x).iter().map(|r| r.value * r.value).sum()
+    }
+
     /// The largest residual |r| (mm) of a link at `q`.
     pub fn largest_mismatch(&self, frame: &CylinderFrame, q: &DVector<f64>) -> f64 {
-        self.links
-            .iter()
-            .map(|link| {
-                let x = Self::indices(frame, link).map(|i| Jet::<1>::constant(q[i]));
-                self.residuals(frame, link, &x).iter().map(|r| r.value * r.value).sum::<f64>().sqrt()
-            })
-            .fold(0.0, f64::max)
+        self.links.iter().map(|link| self.squared_mismatch(frame, link, q).sqrt()).fold(0.0, f64::max)
     }
 
     /// `Σ ½k|r|²` (N·mm) over the links, its gradient and Hessian (each link's PSD-projected
@@ -92,15 +92,7 @@ impl ImageTie {
         derivatives: Option<(&mut DVector<f64>, &mut DMatrix<f64>)>,
     ) -> f64 {
         let Some((g, h)) = derivatives else {
-            return self
-                .links
-                .iter()
-                .map(|link| {
-                    let x = Self::indices(frame, link).map(|i| Jet::<1>::constant(q[i]));
-                    let r = self.residuals(frame, link, &x);
-                    0.5 * self.stiffness * r.iter().map(|r| r.value * r.value).sum::<f64>()
-                })
-                .sum();
+            return self.links.iter().map(|link| 0.5 * self.stiffness * self.squared_mismatch(frame, link, q)).sum();
         };
         let mut energy = 0.0;
         for link in &self.links {
