@@ -54,18 +54,19 @@ fn asymmetry(material: &Material) -> (f64, f64, f64) {
     (positive, negative, (a - b).abs() / a.max(b))
 }
 
-/// A bending probe is accepted only in equilibrium: with a single Newton iteration per solve
-/// neither the far target nor any bisected one is reached, and the probe is failed with its
-/// residual named; run to the end it is accepted.
+/// A bending probe is accepted only in equilibrium: with no Newton iteration every solve ends
+/// where it starts (the patch wrapped toward its target, pulled by it), neither the far target
+/// nor any bisected one is reached, and the probe is failed with its residual named; run to
+/// the end it is accepted.
 #[test]
 fn bending_probes_out_of_equilibrium_are_failed_with_their_residual() {
     let material = common::example("threefold-chainmail.json");
     let probe = uniaxial(0.0, Sign::Positive);
-    let cut_short = ProbeSettings { bend_newton_max_iterations: 1, ..ProbeSettings::default() };
+    let cut_short = ProbeSettings { bend_newton_max_iterations: 0, ..ProbeSettings::default() };
     let error = run_probe(&material, &probe, &cut_short).unwrap_err();
     assert!(error.contains("out of equilibrium") && error.contains("residual"), "{error}");
     let value = run_probe(&material, &probe, &ProbeSettings::default()).unwrap();
-    assert!(value.converged && value.principal > 0.3, "{value:?}");
+    assert!(value.converged && value.bracket.is_none() && value.principal > 0.25, "{value:?}");
 }
 
 /// A probe whose Newton budget is too short for its far target is bisected: its point is a

@@ -2,6 +2,7 @@
 //! patch under loads: each builds a [`ContactSystem`](crate::system::ContactSystem),
 //! adds its own energy terms, and minimizes.
 
+pub(crate) mod cylinder_wrap;
 #[cfg(test)]
 pub(crate) mod finite_differences;
 pub mod finite_patch;

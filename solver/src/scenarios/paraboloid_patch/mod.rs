@@ -174,7 +174,11 @@ fn solve_bend_probe(
     let abandon_below = ABANDON_AXIS_FRACTION * probe.patch_radius;
     // A unit change of κ moves the rim by ½R², the dof's length scale.
     let scales = vec![0.5 * probe.patch_radius * probe.patch_radius; 2];
-    let mut q = from.cloned().unwrap_or_else(|| system.rest_dofs());
+    let mut q = match (from, probe.principal) {
+        (Some(from), _) => from.clone(),
+        (None, Target::Toward { value, .. }) => ties.frame.wrap().pre_wrap(&system, &system.rest_dofs(), value),
+        (None, Target::Free) => system.rest_dofs(),
+    };
     let mut fixed = vec![false; system.dofs()];
     let mut stages = Vec::new();
     let mut targets = vec![(kappa_dof, probe.principal), (kappa_dof + 1, probe.orthogonal)];
@@ -211,5 +215,38 @@ fn solve_bend_probe(
         axis_clearance,
         stats: SolveStats::finish(stages, &system, &q, start),
         dofs: q,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::material::MaterialSpec;
+
+    #[test]
+    fn a_patch_wrapped_onto_the_cylinder_sits_on_its_target_at_rest_stretch() {
+        let spec = MaterialSpec::from_json(include_str!("../../../../examples/scale-mail.json")).unwrap();
+        let material = spec.validate().unwrap();
+        let radius = 1.6 * material.lattice[0].norm().min(material.lattice[1].norm());
+        let system = bend_patch_system(&material, radius, ContactParams::default());
+        let theta: f64 = 0.7;
+        let frame = PatchFrame {
+            dp: Vector2::new(theta.cos(), theta.sin()),
+            dor: Vector2::new(-theta.sin(), theta.cos()),
+            center: material.instances[0].position.xy(),
+            rest_heights: system.bodies.iter().map(|b| b.rest_center.z).collect(),
+            kappa_dof: system.first_extra_dof(),
+            surface: TargetSurface::Torus,
+        };
+        let along = |d: Vector2<f64>| system.bodies.iter().map(|b| d.dot(&(b.rest_center.xy() - frame.center))).collect();
+        let stretch = StretchTie::new([along(frame.dp), along(frame.dor)], 1.0, false);
+        let surface = SurfaceTie { stiffness: 1.0, project_hessians: false };
+        for kappa in [0.1, -0.25] {
+            let q = frame.wrap().wrapped(&system, &system.rest_dofs(), kappa);
+            let off_target = surface.energy(&frame, &q, None);
+            assert!(off_target < 1e-24, "κ = {kappa}: ½Σ Q² = {off_target}");
+            let (lambda_p, lambda_o) = stretch.stretches(&frame, &q);
+            assert!((lambda_p - 1.0).abs() < 1e-12 && (lambda_o - 1.0).abs() < 1e-12, "{lambda_p} {lambda_o}");
+        }
     }
 }

@@ -4,6 +4,7 @@
 
 use super::bent_surface::TargetSurface;
 use crate::bodies::affine::DOFS_PER_BODY;
+use crate::scenarios::cylinder_wrap::{CylinderWrap, WrapHeights};
 use crate::scenarios::jet::Jet;
 use nalgebra::{DVector, Vector2};
 
@@ -59,6 +60,11 @@ impl PatchFrame {
                 self.surface.singular_clearance(point.v.value, point.z.value, point.kappa_o.value)
             })
             .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The cylinder of curvature κp this frame's target is under uniaxial bending.
+    pub fn wrap(&self) -> CylinderWrap {
+        CylinderWrap { dp: self.dp, dor: self.dor, apex: self.center, kappa_dof: self.kappa_dof, heights: WrapHeights::Vertical }
     }
 
     /// Number of bodies.

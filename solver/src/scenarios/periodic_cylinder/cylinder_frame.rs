@@ -7,6 +7,7 @@
 //! and `R(φ)` turns dp toward +ẑ. The translation is the apex's own path on the circle of
 //! curvature κ, finite as κ → 0, where the map becomes the flat cell's translation by `t`.
 
+use crate::scenarios::cylinder_wrap::{CylinderWrap, WrapHeights};
 use crate::scenarios::jet::Jet;
 use nalgebra::Vector3;
 
@@ -25,6 +26,19 @@ pub(super) struct CylinderFrame {
     pub apex: Vector3<f64>,
     /// Index of κ (1/mm) in the dof vector; the axial stretch λo follows it.
     pub kappa_dof: usize,
+}
+
+impl CylinderFrame {
+    /// The flat sheet's wrap onto this cylinder.
+    pub fn wrap(&self) -> CylinderWrap {
+        CylinderWrap {
+            dp: self.dp.xy(),
+            dor: self.dor.xy(),
+            apex: self.apex.xy(),
+            kappa_dof: self.kappa_dof,
+            heights: WrapHeights::AlongNormal { apex_height: self.apex.z },
+        }
+    }
 }
 
 /// The rigid motion of one image at angle φ = κa, as jets: `cos φ`, `sin φ` and the apex's

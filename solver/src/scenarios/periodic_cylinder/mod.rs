@@ -114,28 +114,14 @@ pub fn run_cylinder_probe(
     let (system, links) = system_and_links(material, probe.theta, params);
     let count = material.instances.len();
     let kappa_dof = system.first_extra_dof();
-    let cell = &system.bodies[..count];
-    let apex = cell.iter().map(|b| b.rest_center).sum::<Vector3<f64>>() / count as f64;
-    let frame = CylinderFrame {
-        dp: Vector3::new(probe.theta.cos(), probe.theta.sin(), 0.0),
-        dor: Vector3::new(-probe.theta.sin(), probe.theta.cos(), 0.0),
-        apex,
-        kappa_dof,
-    };
-    let project_hessians = system.params.project_hessians;
-    let sizes = system.bodies.iter().map(|b| b.rest_offsets.iter().map(|x| x.norm()).fold(0.0, f64::max)).collect();
-    let ties = CylinderTies {
-        images: ImageTie { links, stiffness: probe.image_tie_stiffness, sizes, project_hessians },
-        radius: RadiusTie {
-            rest_heights: cell.iter().map(|b| b.rest_center.z - apex.z).collect(),
-            stiffness: probe.radius_tie_stiffness,
-            project_hessians,
-        },
-        frame,
-    };
+    let ties = cylinder_ties(&system, links, count, probe);
     let cell_size = material.lattice[0].norm().max(material.lattice[1].norm());
-    let mut q = system.rest_dofs();
-    q[kappa_dof + 1] = 1.0;
+    let mut flat = system.rest_dofs();
+    flat[kappa_dof + 1] = 1.0;
+    let mut q = match probe.curvature {
+        Target::Toward { value, .. } => ties.frame.wrap().pre_wrap(&system, &flat, value),
+        Target::Free => flat,
+    };
     let mut objective = ScenarioObjective {
         system: &system,
         targets: vec![(kappa_dof, probe.curvature), (kappa_dof + 1, Target::Free)],
@@ -156,5 +142,66 @@ pub fn run_cylinder_probe(
         cell_bodies: count,
         stats: SolveStats::finish(stages, &system, &q, start),
         dofs: q,
+    }
+}
+
+/// The ties of the cylinder `system` whose first `count` bodies are the cell.
+fn cylinder_ties(system: &ContactSystem, links: Vec<ImageLink>, count: usize, probe: &CylinderProbe) -> CylinderTies {
+    let cell = &system.bodies[..count];
+    let apex = cell.iter().map(|b| b.rest_center).sum::<Vector3<f64>>() / count as f64;
+    let frame = CylinderFrame {
+        dp: Vector3::new(probe.theta.cos(), probe.theta.sin(), 0.0),
+        dor: Vector3::new(-probe.theta.sin(), probe.theta.cos(), 0.0),
+        apex,
+        kappa_dof: system.first_extra_dof(),
+    };
+    let project_hessians = system.params.project_hessians;
+    let sizes = system.bodies.iter().map(|b| b.rest_offsets.iter().map(|x| x.norm()).fold(0.0, f64::max)).collect();
+    CylinderTies {
+        images: ImageTie { links, stiffness: probe.image_tie_stiffness, sizes, project_hessians },
+        radius: RadiusTie {
+            rest_heights: cell.iter().map(|b| b.rest_center.z - apex.z).collect(),
+            stiffness: probe.radius_tie_stiffness,
+            project_hessians,
+        },
+        frame,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::material::MaterialSpec;
+    use crate::sampling::ProbeSettings;
+    use crate::scenarios::cylinder_wrap::{CylinderWrap, WrapHeights};
+
+    /// The square 4-in-1 with one of its three rings raised 0.2 mm, so cell bodies sit at
+    /// different heights above the apex.
+    fn uneven_square() -> Material {
+        let spec = MaterialSpec::from_json(include_str!("../../../../examples/square-4in1.json")).unwrap();
+        let mut material = spec.validate().unwrap();
+        material.instances[1].position.z += 0.2;
+        material
+    }
+
+    #[test]
+    fn a_sheet_wrapped_onto_the_cylinder_satisfies_both_ties() {
+        let material = uneven_square();
+        let probe = ProbeSettings::default().cylinder_probe(&material, 0.4, crate::sampling::Sign::Positive);
+        let (system, links) = system_and_links(&material, probe.theta, ContactParams::default());
+        let ties = cylinder_ties(&system, links, material.instances.len(), &probe);
+        let mut flat = system.rest_dofs();
+        flat[ties.frame.kappa_dof + 1] = 1.0;
+        let wrap = ties.frame.wrap();
+        for kappa in [0.05, 0.2, -0.3] {
+            let q = wrap.wrapped(&system, &flat, kappa);
+            let mismatch = ties.images.largest_mismatch(&ties.frame, &q);
+            assert!(mismatch < 1e-12, "κ = {kappa}: image mismatch {mismatch} mm");
+            assert!(ties.radius.mean_height(&ties.frame, &q).abs() < 1e-12);
+        }
+        // Carried vertically instead of along the normal, the raised ring's images miss.
+        let vertical = CylinderWrap { heights: WrapHeights::Vertical, ..ties.frame.wrap() };
+        let q = vertical.wrapped(&system, &flat, 0.2);
+        assert!(ties.images.largest_mismatch(&ties.frame, &q) > 1e-3);
     }
 }
