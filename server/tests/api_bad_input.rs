@@ -10,7 +10,7 @@ use support::{get, post_json, send, serve};
 
 const TOKEN: &str = "s3cret";
 
-async fn stored(server: &server::serve::RunningServer) -> (i64, i64) {
+async fn stored(server: &server::http::server::RunningServer) -> (i64, i64) {
     let row = sqlx::query("SELECT (SELECT COUNT(*) FROM materials) AS m, (SELECT COUNT(*) FROM jobs) AS j")
         .fetch_one(server.queue.database().reader())
         .await
@@ -26,7 +26,7 @@ async fn bad_requests_are_refused_without_side_effects() {
     let auth = format!("Bearer {TOKEN}");
     let json_auth = [("Content-Type", "application/json"), ("Authorization", auth.as_str())];
     let post = |body: &'static [u8]| send(addr, "POST", "/v1/materials", &json_auth, Some(body));
-    let big = vec![b' '; server::api::BODY_LIMIT_BYTES + 1];
+    let big = vec![b' '; server::http::BODY_LIMIT_BYTES + 1];
 
     let cases: Vec<(&str, support::Reply, u16, &str, Option<&str>)> = vec![
         ("malformed JSON", post(b"{\"spec\": {").await, 400, "malformed_json", None),

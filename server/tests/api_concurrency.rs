@@ -122,7 +122,7 @@ async fn slow_validations_are_bounded_and_leave_other_requests_alone() {
         validation_wait: Duration::from_millis(150),
         ..test_config(&db.url(), 0, None)
     };
-    let server = server::serve::start(config, pipeline).await.unwrap();
+    let server = server::http::server::start(config, pipeline).await.unwrap();
     let addr = server.addr;
     let first = tokio::spawn(async move { post_json(addr, "/v1/materials", &submission("first"), None).await });
     tokio::time::sleep(Duration::from_millis(100)).await;

@@ -10,7 +10,7 @@ use std::time::Duration;
 use support::fake::{FakePipeline, ScratchDb};
 use support::{get, post_json, send, serve};
 
-async fn simulation_rows(server: &server::serve::RunningServer) -> i64 {
+async fn simulation_rows(server: &server::http::server::RunningServer) -> i64 {
     sqlx::query_scalar("SELECT COUNT(*) FROM simulations").fetch_one(server.queue.database().reader()).await.unwrap()
 }
 

@@ -87,7 +87,7 @@ fn api_yaml() -> String {
 #[test]
 fn api_yaml_matches_the_route_table() {
     let documented: BTreeSet<(String, String)> = documented_operations(&api_yaml()).into_keys().collect();
-    let served: BTreeSet<(String, String)> = server::api::routes::route_table()
+    let served: BTreeSet<(String, String)> = server::http::routes::route_table()
         .iter()
         .map(|route| (route.verb.method().to_string(), route.path.to_owned()))
         .collect();
@@ -167,7 +167,7 @@ async fn every_error_a_route_answers_is_documented_for_it() {
     assert_eq!(simulation.status, 202, "{}", simulation.text());
     let simulation = simulation.json()["id"].as_str().unwrap().to_owned();
 
-    let too_large = vec![b' '; server::api::BODY_LIMIT_BYTES + 1];
+    let too_large = vec![b' '; server::http::BODY_LIMIT_BYTES + 1];
     let materials = "/v1/materials";
     let material = "/v1/materials/{id}";
     let boundary = "/v1/materials/{id}/boundaries/{space}";

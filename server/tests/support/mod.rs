@@ -6,8 +6,8 @@
 pub mod fake;
 
 use serde_json::Value;
-pub use server::serve::ServerConfig;
-use server::serve::{start, RunningServer};
+pub use server::http::server::ServerConfig;
+use server::http::server::{start, RunningServer};
 use std::collections::HashMap;
 use std::net::SocketAddr;
 use std::sync::Arc;

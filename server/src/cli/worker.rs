@@ -24,17 +24,17 @@ pub fn run(args: WorkerArgs) -> Result<(), String> {
     if args.lease_secs == 0 {
         return Err("--lease-secs must be at least 1".into());
     }
-    let threads = args.threads.unwrap_or_else(crate::runtime::cores);
+    let threads = args.threads.unwrap_or_else(crate::cli::runtime::cores);
     if threads == 0 {
         return Err("--threads must be at least 1".into());
     }
-    crate::runtime::block_on(async move {
+    crate::cli::runtime::block_on(async move {
         let db = Database::open(&args.db).await.map_err(|e| format!("cannot open {}: {e}", args.db))?;
         let queue = Queue::new(db, QueueConfig::default());
         let config = PoolConfig { lease: Duration::from_secs(args.lease_secs), ..PoolConfig::new(threads) };
         let pool = WorkerPool::start(queue.clone(), default_pipeline(), config);
         tracing::info!("worker running {threads} threads on {}", args.db);
-        crate::shutdown::signal().await;
+        crate::cli::signal::wait().await;
         let report = pool.shutdown().await;
         queue.database().close().await;
         tracing::info!("worker stopped: {report:?}");

@@ -1,28 +1,14 @@
-//! `dim serve`: the HTTP API plus, unless `--workers 0`, a worker pool in the same process.
+//! Starting and stopping the HTTP server: binds, serves the [router](super::router) in the
+//! background with, unless its pool has no threads, a worker pool in the same process.
 
-use crate::api::validation_gate::{ValidationGate, DEFAULT_VALIDATION_WAIT};
-use crate::api::{router, AppState};
-use crate::pipeline_choice::default_pipeline;
+use super::validation_gate::{ValidationGate, DEFAULT_VALIDATION_WAIT};
+use super::{router, AppState};
 use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::Duration;
 use tokio::sync::oneshot;
 use tokio::task::JoinHandle;
 use worker::{Database, Pipeline, PoolConfig, PoolReport, Queue, QueueConfig, WorkerPool};
-
-/// Arguments of `dim serve`.
-#[derive(Debug, clap::Args)]
-pub struct ServeArgs {
-    /// Address to listen on (loopback by default; give 0.0.0.0:8080 to expose it).
-    #[arg(long, default_value = "127.0.0.1:8080")]
-    pub addr: SocketAddr,
-    /// Queue database: a file path or sqlite:// URL (created if missing).
-    #[arg(long, default_value = "dim.db")]
-    pub db: String,
-    /// Solver threads of the built-in worker pool; 0 serves the API only. Default: all cores.
-    #[arg(long)]
-    pub workers: Option<usize>,
-}
 
 /// Everything a server needs.
 #[derive(Debug, Clone)]
@@ -110,20 +96,3 @@ impl RunningServer {
     }
 }
 
-/// Runs `dim serve` until SIGTERM or ctrl-c.
-pub fn run(args: ServeArgs) -> Result<(), String> {
-    let token = std::env::var("DIM_API_TOKEN").ok().filter(|t| !t.is_empty());
-    if !args.addr.ip().is_loopback() && token.is_none() {
-        tracing::warn!("listening on {} without DIM_API_TOKEN: anyone who can reach it may submit", args.addr);
-    }
-    let threads = args.workers.unwrap_or_else(crate::runtime::cores);
-    let config = ServerConfig { token, ..ServerConfig::new(args.addr, args.db, threads) };
-    crate::runtime::block_on(async move {
-        let server = start(config, default_pipeline()).await?;
-        tracing::info!("serving on http://{} with {threads} worker threads", server.addr);
-        crate::shutdown::signal().await;
-        let report = server.stop().await?;
-        tracing::info!("stopped: {report:?}");
-        Ok(())
-    })?
-}

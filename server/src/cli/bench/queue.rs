@@ -1,64 +1,13 @@
 //! `dim bench queue`: queue overhead per job (claim, heartbeat, store) with the trivial
 //! pipeline's echo body.
 
+use super::QueueBenchArgs;
 use serde_json::Value;
 use std::time::{Duration, Instant};
 use worker::queue::{JobKind, JobOutput};
 use worker::time::now_millis;
 use worker::trivial::TrivialPipeline;
 use worker::{Database, Pipeline, Queue, QueueConfig, QueueError};
-
-/// `dim bench …`.
-#[derive(Debug, clap::Subcommand)]
-pub enum BenchCommand {
-    /// Jobs per second through claim + heartbeat + store on a fresh SQLite file.
-    Queue(QueueBenchArgs),
-    /// Native-scale solver: contact evaluation, a stretch and a bending probe, a 61-element patch.
-    Native(NativeBenchArgs),
-    /// Macro-scale shell: the 217-node disk and a large sheet to static equilibrium.
-    Shell(ShellBenchArgs),
-}
-
-/// Arguments of `dim bench shell`.
-#[derive(Debug, clap::Args)]
-pub struct ShellBenchArgs {
-    /// Repeats of the 217-node disk (the median is reported).
-    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..=1000))]
-    pub repeats: u64,
-    /// Nodes along each side of the square sheet (100: 10,000 nodes).
-    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(2..=500))]
-    pub side: u64,
-    /// How the sheet's strain points are measured against the limits: `spline`
-    /// (the C² spline of the mesh distance) or `mesh` (the paper's mesh
-    /// distance, minutes at 10,000 nodes). The disk runs with both.
-    #[arg(long, default_value = "spline", value_parser = ["spline", "mesh"])]
-    pub sheet_limits: String,
-}
-
-/// Arguments of `dim bench native`.
-#[derive(Debug, clap::Args)]
-pub struct NativeBenchArgs {
-    /// Material to benchmark.
-    #[arg(long, default_value = "examples/square-4in1.json")]
-    pub material: std::path::PathBuf,
-    /// Repeats of each timing (the median is reported).
-    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..=1000))]
-    pub repeats: u64,
-}
-
-/// Arguments of `dim bench queue`.
-#[derive(Debug, clap::Args)]
-pub struct QueueBenchArgs {
-    /// Probe jobs to push through.
-    #[arg(long, default_value_t = 5_000)]
-    pub jobs: u64,
-    /// Concurrent claimers.
-    #[arg(long, default_value_t = 4)]
-    pub threads: usize,
-    /// Database file to use (default: a new file in the temporary directory, removed after).
-    #[arg(long)]
-    pub db: Option<String>,
-}
 
 /// What one run measured.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -126,18 +75,11 @@ pub async fn bench_queue(queue: &Queue, jobs: u64, threads: usize) -> Result<Que
     Ok(QueueBenchReport { jobs: done, elapsed: start.elapsed() })
 }
 
-/// Runs a benchmark command and prints its figures.
-pub fn run(command: BenchCommand) -> Result<(), String> {
-    let args = match command {
-        BenchCommand::Queue(args) => args,
-        BenchCommand::Native(args) => return crate::bench_native::run(&args.material, args.repeats as usize),
-        BenchCommand::Shell(args) => {
-            return crate::bench_shell::run(args.repeats as usize, args.side as usize, args.sheet_limits == "mesh")
-        }
-    };
+/// Runs `dim bench queue` on a scratch SQLite file (or `--db`) and prints its figures.
+pub fn run(args: &QueueBenchArgs) -> Result<(), String> {
     let scratch = std::env::temp_dir().join(format!("dim-bench-{}-{:x}.db", std::process::id(), now_millis()));
     let path = args.db.clone().unwrap_or_else(|| scratch.display().to_string());
-    let report = crate::runtime::block_on(async {
+    let report = crate::cli::runtime::block_on(async {
         let db = Database::open(&path).await.map_err(|e| format!("cannot open {path}: {e}"))?;
         let queue = Queue::new(db, QueueConfig::default());
         let report = bench_queue(&queue, args.jobs, args.threads).await;

@@ -1,6 +1,6 @@
 //! `dim validate`: report every problem of a material specification.
 
-use crate::material_file::load_material;
+use crate::cli::input_files::load_material;
 use clap::Args;
 use std::path::PathBuf;
 

@@ -1,7 +1,7 @@
 //! `dim probe`: one uniaxial probe of a material: in-plane on its periodic cell, or bending
 //! on a finite patch.
 
-use crate::material_file::load_material;
+use crate::cli::input_files::load_material;
 use clap::{Args, ValueEnum};
 use nalgebra::DVector;
 use solver::material::Material;

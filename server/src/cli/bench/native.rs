@@ -7,7 +7,7 @@
 //! its energy alone (as line searches evaluate it), and a finite patch of about 61 elements under
 //! a 0.5 N point load to equilibrium.
 
-use crate::material_file::load_material;
+use crate::cli::input_files::load_material;
 use nalgebra::{DMatrix, DVector, Vector3};
 use solver::sampling::{Probe, ProbeKind, ProbeSettings, Sign, Space};
 use solver::scenarios::paraboloid_patch::{bend_patch_system, run_bend_probe};

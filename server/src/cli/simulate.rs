@@ -5,7 +5,8 @@
 //! scenario file's folder.
 
 use clap::Args;
-use solver::mesh_io::{parse_obj, write_obj, TriangleMesh};
+use crate::cli::input_files::read_obj;
+use solver::mesh_io::{write_obj, TriangleMesh};
 use solver::shell::scenario::{run_scenario, MaterialSource, PreparedScenario, Scenario, SheetSpec};
 use solver::shell::scenario_input::{prepare_scenario, scenario_problems};
 use std::path::{Path, PathBuf};
@@ -21,12 +22,6 @@ pub struct SimulateArgs {
     /// Output folder for the meshes (default: `<scenario stem>.out` beside the scenario).
     #[arg(long)]
     pub out: Option<PathBuf>,
-}
-
-/// Reads an OBJ file.
-pub fn read_obj(path: &Path) -> Result<TriangleMesh, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    parse_obj(&text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 fn resolve(base: &Path, path: &str) -> PathBuf {

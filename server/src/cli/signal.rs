@@ -1,7 +1,7 @@
 //! Waiting for the signal to stop.
 
 /// Resolves on ctrl-c (SIGINT) or SIGTERM.
-pub async fn signal() {
+pub async fn wait() {
     let interrupt = async {
         if let Err(error) = tokio::signal::ctrl_c().await {
             tracing::error!("cannot listen for ctrl-c: {error}");

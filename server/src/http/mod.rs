@@ -1,5 +1,6 @@
 //! The HTTP API: a thin edge over the queue. Handlers parse, call the queue or the pipeline's
-//! validation, and map the result; every failure is an [`error::ApiError`].
+//! validation, and map the result; every failure is an [`error::ApiError`]. [`server`] binds
+//! it, serves it beside a worker pool and stops both.
 
 pub mod artifacts;
 pub mod auth;
@@ -8,6 +9,7 @@ pub mod health;
 pub mod json_body;
 pub mod materials;
 pub mod routes;
+pub mod server;
 pub mod simulations;
 pub mod validation_gate;
 

@@ -3,9 +3,10 @@
 //! and rerun with the same folder, it continues: finished probes are kept in the queue.
 //! The local pool claims only this material's jobs, whatever else `queue.db` holds.
 
+use crate::cli::input_files::read_material_json;
 use crate::pipeline_choice::default_pipeline;
 use clap::Args;
-use serde_json::{json, Value};
+use serde_json::json;
 use solver::sampling::Space;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -35,11 +36,6 @@ pub struct CharacterizeArgs {
     pub threads: Option<usize>,
 }
 
-fn read_spec(path: &Path) -> Result<Value, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    serde_json::from_str(&text).map_err(|e| format!("{}: not JSON: {e}", path.display()))
-}
-
 pub fn run(args: &CharacterizeArgs) -> Result<(), String> {
     let spaces: Vec<Space> = args
         .spaces
@@ -47,7 +43,7 @@ pub fn run(args: &CharacterizeArgs) -> Result<(), String> {
         .map(|s| serde_json::from_value(json!(s)).map_err(|_| format!("--spaces: unknown space '{s}' (stretch, bend)")))
         .collect::<Result<_, _>>()?;
     let pipeline = default_pipeline();
-    let spec = pipeline.validate(&read_spec(&args.material)?).map_err(|errors| {
+    let spec = pipeline.validate(&read_material_json(&args.material)?).map_err(|errors| {
         let lines: Vec<String> = errors.iter().map(|e| format!("  {}: {}", e.field, e.message)).collect();
         format!("{}: invalid material:\n{}", args.material.display(), lines.join("\n"))
     })?;
@@ -58,8 +54,8 @@ pub fn run(args: &CharacterizeArgs) -> Result<(), String> {
         })?;
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let db_path = args.out.join("queue.db");
-    let threads = args.threads.unwrap_or_else(crate::runtime::cores).max(1);
-    crate::runtime::block_on(async {
+    let threads = args.threads.unwrap_or_else(crate::cli::runtime::cores).max(1);
+    crate::cli::runtime::block_on(async {
         let db =
             Database::open(&db_path.display().to_string()).await.map_err(|e| format!("{}: {e}", db_path.display()))?;
         let queue = Queue::new(db, QueueConfig::default());

@@ -3,8 +3,7 @@
 //! solver and by the macro-scale shell over the material's boundaries (`stretch.obj`,
 //! `bend.obj` from `dim characterize`), with both shapes, their distance and both run times.
 
-use crate::material_file::load_material;
-use crate::simulate::read_obj;
+use crate::cli::input_files::{load_material, read_obj};
 use clap::Args;
 use solver::comparison::{compare, ComparisonSettings};
 use solver::mesh_io::write_obj;

@@ -1,0 +1,37 @@
+//! `dim serve`: the HTTP API plus, unless `--workers 0`, a worker pool in the same process.
+
+use crate::http::server::{start, ServerConfig};
+use crate::pipeline_choice::default_pipeline;
+use std::net::SocketAddr;
+
+/// Arguments of `dim serve`.
+#[derive(Debug, clap::Args)]
+pub struct ServeArgs {
+    /// Address to listen on (loopback by default; give 0.0.0.0:8080 to expose it).
+    #[arg(long, default_value = "127.0.0.1:8080")]
+    pub addr: SocketAddr,
+    /// Queue database: a file path or sqlite:// URL (created if missing).
+    #[arg(long, default_value = "dim.db")]
+    pub db: String,
+    /// Solver threads of the built-in worker pool; 0 serves the API only. Default: all cores.
+    #[arg(long)]
+    pub workers: Option<usize>,
+}
+
+/// Runs `dim serve` until SIGTERM or ctrl-c.
+pub fn run(args: ServeArgs) -> Result<(), String> {
+    let token = std::env::var("DIM_API_TOKEN").ok().filter(|t| !t.is_empty());
+    if !args.addr.ip().is_loopback() && token.is_none() {
+        tracing::warn!("listening on {} without DIM_API_TOKEN: anyone who can reach it may submit", args.addr);
+    }
+    let threads = args.workers.unwrap_or_else(crate::cli::runtime::cores);
+    let config = ServerConfig { token, ..ServerConfig::new(args.addr, args.db, threads) };
+    crate::cli::runtime::block_on(async move {
+        let server = start(config, default_pipeline()).await?;
+        tracing::info!("serving on http://{} with {threads} worker threads", server.addr);
+        crate::cli::signal::wait().await;
+        let report = server.stop().await?;
+        tracing::info!("stopped: {report:?}");
+        Ok(())
+    })?
+}
