@@ -10,13 +10,10 @@ use crate::material::Material;
 use crate::mesh_io::TriangleMesh;
 use crate::newton::NewtonSettings;
 use crate::scenarios::point_loaded_disk::{PointLoadedDisk, CLAMPED_BEYOND};
-use crate::shell::model::MaterialLimits;
-use crate::shell::scenario::{
-    run_scenario, ClampSpec, LimitDistance, MaterialSource, PointLoadSpec, PreparedScenario, RegularizerSpec, Scenario,
-    SheetSpec, SolveSpec,
+use crate::shell::{
+    run_scenario, ClampSpec, LimitDistance, MaterialLimits, MaterialSource, PointLoadSpec, PreparedScenario,
+    RegularizerSpec, Scenario, SheetMesh, SheetSpec, ShellError, SolveSpec,
 };
-use crate::shell::sheet::SheetMesh;
-use crate::shell::ShellError;
 use crate::system::ContactParams;
 use nalgebra::{Vector2, Vector3};
 use serde::Serialize;

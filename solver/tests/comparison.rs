@@ -6,7 +6,7 @@ use solver::comparison::{compare, ComparisonSettings};
 use solver::material::MaterialSpec;
 use solver::sampling::ProbeSettings;
 use solver::shell::bench::synthetic_limits;
-use solver::shell::scenario::MaterialSource;
+use solver::shell::MaterialSource;
 
 #[test]
 fn a_small_point_loaded_disk_sags_at_both_scales() {

@@ -5,8 +5,9 @@
 use crate::pipeline::{Artifact, FieldError};
 use serde_json::Value;
 use solver::mesh_io::{parse_obj, write_obj, TriangleMesh};
-use solver::shell::scenario::{run_scenario, MaterialSource, Scenario, SheetSpec, SolveSpec};
-use solver::shell::scenario_input::{generated_nodes, prepare_scenario, scenario_problems};
+use solver::shell::{
+    generated_nodes, prepare_scenario, run_scenario, scenario_problems, MaterialSource, Scenario, SheetSpec, SolveSpec,
+};
 
 /// Largest `nodes × frames` a dynamic run may store (each frame is one OBJ file).
 pub const MAX_STORED_NODE_FRAMES: usize = 1_000_000;
@@ -67,7 +68,7 @@ pub fn check_scenario(document: &Value) -> Result<CheckedScenario, Vec<FieldErro
 /// What a finished simulation stores.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimulationOutput {
-    /// The run's figures (`solver::shell::scenario::RunReport`, plus `frames`).
+    /// The run's figures (`solver::shell::RunReport`, plus `frames`).
     pub report: Value,
     /// `final.obj` and, for dynamics, `frame_NNNN.obj` per step (metres, world frame).
     pub files: Vec<Artifact>,

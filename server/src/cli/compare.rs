@@ -8,8 +8,7 @@ use clap::Args;
 use solver::comparison::{compare, ComparisonSettings};
 use solver::mesh_io::write_obj;
 use solver::sampling::ProbeSettings;
-use solver::shell::scenario::MaterialSource;
-use solver::shell::scenario_input::material_limits;
+use solver::shell::{material_limits, MaterialSource};
 use std::path::PathBuf;
 
 /// Arguments of `dim compare`.

@@ -1,14 +1,15 @@
 //! `dim simulate SCENARIO.json [--json] [--out DIR]`: runs a macro-scale shell
-//! scenario (see `solver::shell::scenario` for the file format) and writes the
+//! scenario (see `solver::shell::Scenario` for the file format) and writes the
 //! deformed sheet as OBJ (metres): `final.obj`, and `frame_NNNN.obj` per time
 //! step for dynamics. Relative paths in the scenario are resolved against the
 //! scenario file's folder.
 
-use clap::Args;
 use crate::cli::input_files::read_obj;
+use clap::Args;
 use solver::mesh_io::{write_obj, TriangleMesh};
-use solver::shell::scenario::{run_scenario, MaterialSource, PreparedScenario, Scenario, SheetSpec};
-use solver::shell::scenario_input::{prepare_scenario, scenario_problems};
+use solver::shell::{
+    prepare_scenario, run_scenario, scenario_problems, MaterialSource, PreparedScenario, Scenario, SheetSpec,
+};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `dim simulate`.
@@ -84,7 +85,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), String> {
     });
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let triangles = prepared.sheet.triangles.clone();
-    let dynamic = matches!(prepared.scenario.solve, solver::shell::scenario::SolveSpec::Dynamic { .. });
+    let dynamic = matches!(prepared.scenario.solve, solver::shell::SolveSpec::Dynamic { .. });
     let mut frame_error = None;
     let outcome = run_scenario(&prepared, |step, positions| {
         if frame_error.is_none() {

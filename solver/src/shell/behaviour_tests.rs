@@ -3,16 +3,16 @@
 //! from its limits, asymmetric bending limits give asymmetric sag).
 
 use super::bench::synthetic_limits;
-use super::boundary_shapes::{box_mesh, ellipsoid_mesh};
-use super::model::{MaterialLimits, ShellMaterial, ShellModel};
-use super::newton::NewtonSettings;
-use super::scenario::{
+use crate::shell::energy::model::{MaterialLimits, ShellMaterial, ShellModel};
+use crate::shell::limits::boundary_shapes::{box_mesh, ellipsoid_mesh};
+use crate::shell::limits::strain_boundary::StrainBoundary;
+use crate::shell::mesh::sheet::SheetMesh;
+use crate::shell::scenario::{
     run_scenario, scenario_loads, ClampSpec, LimitDistance, MaterialSource, PointLoadSpec, PreparedScenario,
     RegularizerSpec, RunOutcome, Scenario, SheetSpec, SolveSpec,
 };
-use super::sheet::SheetMesh;
-use super::statics::{solve_static, FirstStageStart, Stages};
-use super::strain_boundary::StrainBoundary;
+use crate::shell::solve::newton::NewtonSettings;
+use crate::shell::solve::statics::{solve_static, FirstStageStart, Stages};
 use nalgebra::Vector3;
 
 fn scenario(sheet: SheetSpec) -> Scenario {

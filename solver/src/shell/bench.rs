@@ -3,16 +3,16 @@
 //! under a 0.5 N point load (Fig. 9), 2,500- and 10,000-node sheets, and one
 //! Newton solve of a large sheet in double against mixed precision.
 
-use super::boundary_shapes::ellipsoid_mesh;
-use super::model::{MaterialLimits, ShellMaterial, ShellModel};
-use super::scenario::{
+use crate::shell::energy::model::{MaterialLimits, ShellMaterial, ShellModel};
+use crate::shell::limits::boundary_shapes::ellipsoid_mesh;
+use crate::shell::limits::strain_boundary::StrainBoundary;
+use crate::shell::linalg::sparse_system::SparseSystem;
+use crate::shell::mesh::sheet::SheetMesh;
+use crate::shell::scenario::{
     run_scenario, ClampSpec, LimitDistance, MaterialSource, PointLoadSpec, PreparedScenario, RegularizerSpec,
     RunReport, Scenario, SheetSpec, SolveSpec,
 };
-use super::sheet::SheetMesh;
-use super::sparse_system::SparseSystem;
-use super::strain_boundary::StrainBoundary;
-use super::ShellError;
+use crate::shell::ShellError;
 use nalgebra::Vector3;
 
 /// Synthetic chainmail-like limits (not a characterized material): stretch

@@ -1,5 +1,4 @@
-//! The macro-scale shell held inside strain-space boundaries (paper §3.4, §4.3;
-//! DESIGN §5).
+//! The macro-scale shell held inside strain-space boundaries (paper §3.4, §4.3).
 //!
 //! A flat triangle mesh of the sheet with node positions as unknowns: a
 //! linear-triangle membrane on the Green strain, a per-triangle shape operator
@@ -8,56 +7,39 @@
 //! triangle's strain point inside the stretch boundary and its curvature point
 //! inside the bending boundary. Static equilibrium by Newton with a sparse
 //! Cholesky factorization (faer), dynamics by implicit Euler as an incremental
-//! potential. Units: SI throughout (see [`units`] for the one conversion from
-//! the native-scale boundaries).
+//! potential. Units: SI throughout (`limits::units` holds the one conversion from
+//! the native-scale boundaries). `docs/shell-convergence.md` explains the solver's
+//! mechanisms.
 //!
-//! Reading order: [`sheet`] and [`topology`] (the mesh), [`rest_state`],
-//! [`membrane`], [`dihedral`], [`shape_operator`] (kinematics), [`regularizer`],
-//! [`strain_boundary`] (with [`distance_grid`] and [`candidate_grid`]), [`penalty`] (energies), [`model`] (their sum,
-//! with [`limit_queries`] reused between a line search and the next gradient),
-//! [`loads`], [`objective`], [`sparse_system`] (with [`conjugate_gradients`]), [`newton`], [`pre_sag`], [`dynamics`]
-//! (solvers), [`metrics`], [`scenario`] (a run described as data), [`scenario_input`] (its checks), [`bench`].
+//! Layers, each using only those before it: `mesh` (the sheet, its topology and
+//! rest state), `limits` (strain-space boundaries and their distance queries),
+//! `energy` (kinematics, regularizer, penalties, the model and the objective),
+//! `linalg` (the sparse Newton system), `solve` (Newton, statics, dynamics) and
+//! `scenario` (a run described as data, its checks, the coarse start). Callers
+//! use what is re-exported here.
 
-mod assembly_plan;
+mod energy;
+mod limits;
+mod linalg;
+mod mesh;
+mod scenario;
+mod solve;
+
 pub mod bench;
-pub mod boundary_shapes;
-pub mod candidate_grid;
-pub mod coarse_start;
-pub mod conjugate_gradients;
-pub mod dihedral;
-pub mod distance_grid;
-pub mod dynamics;
-pub mod hessian_sink;
-mod limit_correction;
-pub mod limit_queries;
-pub mod loads;
-pub mod membrane;
-pub mod metrics;
-pub mod model;
-pub mod newton;
-pub mod objective;
-pub mod ordering;
-pub mod penalty;
-pub mod pre_sag;
-pub mod prolongation;
-pub mod regularizer;
-pub mod rest_state;
-pub mod scenario;
-pub mod scenario_input;
-pub mod shape_operator;
-pub mod sheet;
-pub mod smooth_distance;
-pub mod sparse_system;
-pub mod statics;
-pub mod strain_boundary;
-pub mod subnormal_flush;
-pub mod topology;
-pub mod units;
 
 #[cfg(test)]
 mod behaviour_tests;
-#[cfg(test)]
-mod model_tests;
+
+pub use energy::model::{MaterialLimits, SplineDeparture};
+pub use mesh::sheet::SheetMesh;
+pub use scenario::input::{
+    generated_nodes, material_limits, prepare_scenario, scenario_problems, ScenarioProblem, MAX_NEWTON_ITERATIONS,
+    MAX_SHEET_NODES, MAX_SPLINE_CELLS, MAX_TIME_STEPS, MIN_SPLINE_CELLS,
+};
+pub use scenario::{
+    run_scenario, ClampSpec, LimitDistance, MaterialSource, PointLoadSpec, PreparedScenario, RegularizerSpec,
+    RunOutcome, RunReport, Scenario, SheetSpec, SolveSpec,
+};
 
 /// Why a shell simulation could not be set up or run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

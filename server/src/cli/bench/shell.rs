@@ -7,7 +7,7 @@
 use solver::shell::bench::{
     bench_assembly, bench_large_sheet, bench_newton_solve, bench_point_load_disk, BENCH_SPLINE,
 };
-use solver::shell::scenario::{LimitDistance, RunReport};
+use solver::shell::{LimitDistance, RunReport};
 
 fn describe(report: &RunReport) -> String {
     let departure = report.spline_departure.map_or(String::new(), |d| {

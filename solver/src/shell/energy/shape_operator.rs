@@ -2,22 +2,10 @@
 //! `S = Σ_i θ_i/(2Ā|ē_i|) t̄_i t̄_iᵀ` over the triangle's three edges, a full 2×2
 //! tensor in the material frame, reported as the curvature point
 //! `(κxx, κyy, κxy)` in 1/m. Boundary edges contribute nothing. Positive κ: the
-//! sheet curves toward its +normal side (the sign of [`super::dihedral`]).
+//! sheet curves toward its +normal side (the sign of [`crate::shell::energy::dihedral`]).
 
-use super::dihedral::dihedral_angle;
-use super::rest_state::TriangleRest;
-use super::topology::SheetTopology;
+use crate::shell::mesh::rest_state::TriangleRest;
 use nalgebra::Vector3;
-
-/// The dihedral angle (rad) of every hinge of the sheet at world positions `x` (m).
-pub fn hinge_angles(x: &[Vector3<f64>], topology: &SheetTopology) -> Vec<f64> {
-    topology.hinges.iter().map(|h| dihedral_angle(&h.nodes.map(|i| x[i]))).collect()
-}
-
-/// The three edge angles of triangle `t` (0 on boundary edges).
-pub fn triangle_edge_angles(t: usize, topology: &SheetTopology, angles: &[f64]) -> Vector3<f64> {
-    Vector3::from_fn(|i, _| topology.triangle_hinges[t][i].map_or(0.0, |h| angles[h]))
-}
 
 /// Curvature point `(κxx, κyy, κxy)` (1/m) of a triangle from its edge angles.
 pub fn curvature_point(rest: &TriangleRest, edge_angles: &Vector3<f64>) -> Vector3<f64> {
@@ -26,9 +14,21 @@ pub fn curvature_point(rest: &TriangleRest, edge_angles: &Vector3<f64>) -> Vecto
 
 #[cfg(test)]
 mod tests {
-    use super::super::rest_state::triangle_rest_states;
-    use super::super::sheet::SheetMesh;
     use super::*;
+    use crate::shell::energy::dihedral::dihedral_angle;
+    use crate::shell::mesh::rest_state::triangle_rest_states;
+    use crate::shell::mesh::sheet::SheetMesh;
+    use crate::shell::mesh::topology::SheetTopology;
+
+    /// The dihedral angle (rad) of every hinge of the sheet at world positions `x` (m).
+    fn hinge_angles(x: &[Vector3<f64>], topology: &SheetTopology) -> Vec<f64> {
+        topology.hinges.iter().map(|h| dihedral_angle(&h.nodes.map(|i| x[i]))).collect()
+    }
+
+    /// The three edge angles of triangle `t` (0 on boundary edges).
+    fn triangle_edge_angles(t: usize, topology: &SheetTopology, angles: &[f64]) -> Vector3<f64> {
+        Vector3::from_fn(|i, _| topology.triangle_hinges[t][i].map_or(0.0, |h| angles[h]))
+    }
 
     fn curvatures(sheet: &SheetMesh, x: &[Vector3<f64>], angle: f64) -> Vec<Vector3<f64>> {
         let topology = SheetTopology::new(sheet.nodes.len(), &sheet.triangles).unwrap();

@@ -1,10 +1,10 @@
 //! Finite-difference checks of the whole model's gradient and Hessian.
 
-use super::boundary_shapes::box_mesh;
-use super::dihedral::dihedral_angle_gradient;
-use super::model::{MaterialLimits, ShellMaterial, ShellModel};
-use super::sheet::SheetMesh;
-use super::strain_boundary::StrainBoundary;
+use crate::shell::energy::dihedral::dihedral_angle_gradient;
+use crate::shell::energy::model::{MaterialLimits, ShellMaterial, ShellModel};
+use crate::shell::limits::boundary_shapes::box_mesh;
+use crate::shell::limits::strain_boundary::StrainBoundary;
+use crate::shell::mesh::sheet::SheetMesh;
 use nalgebra::{DMatrix, Vector3};
 
 /// Box limits with half-extents `stretch` (Green strain) and `bend_per_mm` (1/mm).
@@ -68,17 +68,17 @@ fn dropped_bending_term(model: &ShellModel, x: &[Vector3<f64>], moments: &[f64])
 
 /// ∂E/∂θ_e for every hinge, summed over its two triangles through κ = Wθ.
 fn hinge_moments(model: &ShellModel, x: &[Vector3<f64>]) -> Vec<f64> {
-    let regularizer = super::regularizer::Regularizer {
+    let regularizer = crate::shell::energy::regularizer::Regularizer {
         young: model.material.young,
         poisson: model.material.poisson,
         thickness: model.material.thickness,
     };
-    let k = super::units::penalty_stiffness_si(model.material.penalty_stiffness);
+    let k = crate::shell::limits::units::penalty_stiffness_si(model.material.penalty_stiffness);
     let states = model.triangle_states(x);
     let mut moments = vec![0.0; model.topology.hinges.len()];
     for (t, rest) in model.rest.iter().enumerate() {
         let kappa = states.curvature[t];
-        let pen = super::penalty::limit_penalty(&model.limits.bend, k, &kappa);
+        let pen = crate::shell::energy::penalty::limit_penalty(&model.limits.bend, k, &kappa);
         let g =
             rest.curvature_weights.transpose() * (regularizer.bending().evaluate(&kappa).1 + pen.gradient) * rest.area;
         for i in 0..3 {
@@ -140,7 +140,7 @@ fn penalty_gradient_and_hessian_match_finite_differences() {
 
 /// The bench limits, or their splines (32 cells) if `spline`.
 fn ellipsoid_limits(spline: bool) -> MaterialLimits {
-    let limits = super::bench::synthetic_limits().unwrap();
+    let limits = crate::shell::bench::synthetic_limits().unwrap();
     if !spline {
         return limits;
     }
@@ -191,7 +191,7 @@ fn recorded_limit_queries_give_the_fresh_evaluation_bit_for_bit() {
     let m = model(Vector3::new(0.02, 1.0, 1.0), Vector3::new(0.005, 1.0, 1.0));
     let x = deformed(&m, 1.1, 30.0);
     let n = x.len();
-    let mut record = super::limit_queries::LimitQueries::default();
+    let mut record = crate::shell::limits::queries::LimitQueries::default();
     assert_eq!(m.energy_recording(&x, &mut record), m.energy(&x));
     assert!(record.holds(&x, m.sheet.triangles.len()));
     let (mut fresh, mut reused) = (DMatrix::zeros(3 * n, 3 * n), DMatrix::zeros(3 * n, 3 * n));
@@ -211,7 +211,7 @@ fn recorded_limit_queries_give_the_fresh_evaluation_bit_for_bit() {
 /// disk (points inside and outside, near and far from the boundaries).
 #[test]
 fn limit_depth_gradients_match_finite_differences() {
-    use super::model::Limit;
+    use crate::shell::energy::model::Limit;
     let (m, x) = domed_disk(true);
     let (mut inside, mut outside) = (0, 0);
     for t in 0..m.sheet.triangles.len() {
@@ -237,7 +237,7 @@ fn limit_depth_gradients_match_finite_differences() {
                 }
             }
             assert!(boundary.is_smoothed());
-            assert_eq!(at.weight, m.rest[t].area * super::units::penalty_stiffness_si(1e-2));
+            assert_eq!(at.weight, m.rest[t].area * crate::shell::limits::units::penalty_stiffness_si(1e-2));
         }
     }
     assert!(inside > 10 && outside > 10, "inside {inside}, outside {outside}");

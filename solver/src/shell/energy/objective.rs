@@ -3,11 +3,11 @@
 //! al. 2011; paper §3.4): `E_IP(x) = Σ_v m_v/(2h²)|x_v − x̂_v|² + E(x) − f_ext·x`,
 //! `x̂ = x_n + h v_n`. Without inertia its minimizers are static equilibria.
 
-use super::hessian_sink::HessianSink;
-use super::limit_queries::LimitQueries;
-use super::loads::Loads;
-use super::model::ShellModel;
-use super::ShellError;
+use crate::shell::energy::loads::Loads;
+use crate::shell::energy::model::ShellModel;
+use crate::shell::limits::queries::LimitQueries;
+use crate::shell::linalg::hessian_sink::HessianSink;
+use crate::shell::ShellError;
 use nalgebra::{Matrix3, Vector3};
 
 /// The inertia term of one implicit Euler step.
@@ -96,12 +96,12 @@ impl<'a> Objective<'a> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::boundary_shapes::box_mesh;
-    use super::super::loads::PointForce;
-    use super::super::model::{MaterialLimits, ShellMaterial};
-    use super::super::sheet::SheetMesh;
-    use super::super::strain_boundary::StrainBoundary;
     use super::*;
+    use crate::shell::energy::loads::PointForce;
+    use crate::shell::energy::model::{MaterialLimits, ShellMaterial};
+    use crate::shell::limits::boundary_shapes::box_mesh;
+    use crate::shell::limits::strain_boundary::StrainBoundary;
+    use crate::shell::mesh::sheet::SheetMesh;
     use nalgebra::DMatrix;
 
     #[test]

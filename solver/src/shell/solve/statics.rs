@@ -4,18 +4,18 @@
 //! d = 0, so Newton from a state far inside the limits overshoots badly when k
 //! is large; from the previous stage's equilibrium every active strain point
 //! sits just outside its boundary, where Newton on `k d³` converges fast.
-//! The first stage starts from the pre-sag of `x` ([`super::pre_sag`]): a flat
+//! The first stage starts from the pre-sag of `x` ([`crate::shell::solve::pre_sag`]): a flat
 //! sheet has no out-of-plane membrane stiffness to carry a transverse load; or
 //! from a given start, such as a coarser sheet's first-stage equilibrium
-//! carried over ([`super::prolongation`]; nested iteration).
+//! carried over ([`crate::shell::scenario::prolongation`]; nested iteration).
 
-use super::loads::Loads;
-use super::model::ShellModel;
-use super::newton::{minimize, NewtonReport, NewtonSettings};
-use super::objective::{Inertia, Objective};
-use super::pre_sag::pre_sag;
-use super::sparse_system::SparseSystem;
-use super::ShellError;
+use crate::shell::energy::loads::Loads;
+use crate::shell::energy::model::ShellModel;
+use crate::shell::energy::objective::{Inertia, Objective};
+use crate::shell::linalg::sparse_system::SparseSystem;
+use crate::shell::solve::newton::{minimize, NewtonReport, NewtonSettings};
+use crate::shell::solve::pre_sag::pre_sag;
+use crate::shell::ShellError;
 use nalgebra::Vector3;
 
 /// Decades of penalty continuation before the final stage.

@@ -2,8 +2,8 @@
 //! triangles ordered counter-clockwise seen from +z, so the sheet's +normal (the
 //! material's +z side) is world +z at rest.
 
-use super::ShellError;
 use crate::mesh_io::TriangleMesh;
+use crate::shell::ShellError;
 use nalgebra::Vector3;
 
 /// A flat triangle mesh of the sheet at rest. Positions in metres, `z = 0`.

@@ -2,9 +2,9 @@
 //! `E_ss = k·d̂³` per unit rest area for d̂ > 0, else 0, where d̂ = d/D is the
 //! signed distance outside the boundary divided by the boundary's bounding-box
 //! diagonal D. C² at d̂ = 0; the Hessian in strain space is exact.
-//! `k` here is in SI (J/m²); see [`super::units`].
+//! `k` here is in SI (J/m²); see [`crate::shell::limits::units`].
 
-use super::strain_boundary::{SignedDistance, StrainBoundary};
+use crate::shell::limits::strain_boundary::SignedDistance;
 use nalgebra::{Matrix3, Vector3};
 
 /// Penalty density at a strain point: value, gradient and Hessian.
@@ -18,7 +18,7 @@ pub struct PenaltyDensity {
     /// inside): the Gauss–Newton term of DESIGN §5 plus the distance field's
     /// own curvature (for a mesh zero near a face, PSD near an edge or vertex,
     /// so PSD; a spline's may have a negative eigenvalue, see
-    /// [`StrainBoundary::smoothed`]).
+    /// [`StrainBoundary::smoothed`](crate::shell::limits::strain_boundary::StrainBoundary::smoothed)).
     /// It vanishes continuously at d̂ = 0 (the penalty is C²); Newton's line
     /// search, not a stiffness floor, stops steps that cross a limit too far.
     pub hessian: Matrix3<f64>,
@@ -26,13 +26,19 @@ pub struct PenaltyDensity {
     pub normalized_distance: f64,
 }
 
-/// The penalty density of the strain point `p` against `boundary` with stiffness `k` (J/m²).
-pub fn limit_penalty(boundary: &StrainBoundary, k: f64, p: &Vector3<f64>) -> PenaltyDensity {
+/// The penalty density of the strain point `p` against `boundary` with stiffness `k` (J/m²);
+/// the model evaluates it through [`penalty_from_distance`] with reused distances.
+#[cfg(test)]
+pub fn limit_penalty(
+    boundary: &crate::shell::limits::strain_boundary::StrainBoundary,
+    k: f64,
+    p: &Vector3<f64>,
+) -> PenaltyDensity {
     penalty_from_distance(&boundary.signed_distance_bound(p), boundary.diagonal(), k)
 }
 
 /// The penalty density from a strain point's signed distance `signed` (as
-/// [`StrainBoundary::signed_distance_bound`] gives it) to a boundary whose
+/// [`StrainBoundary::signed_distance_bound`](crate::shell::limits::strain_boundary::StrainBoundary::signed_distance_bound) gives it) to a boundary whose
 /// bounding-box diagonal is `diagonal` (strain-space units), with stiffness `k` (J/m²).
 pub fn penalty_from_distance(signed: &SignedDistance, diagonal: f64, k: f64) -> PenaltyDensity {
     let d = signed.distance / diagonal;
@@ -56,8 +62,9 @@ pub fn penalty_from_distance(signed: &SignedDistance, diagonal: f64, k: f64) -> 
 
 #[cfg(test)]
 mod tests {
-    use super::super::boundary_shapes::box_mesh;
     use super::*;
+    use crate::shell::limits::boundary_shapes::box_mesh;
+    use crate::shell::limits::strain_boundary::StrainBoundary;
 
     #[test]
     fn zero_inside_and_cubic_outside() {

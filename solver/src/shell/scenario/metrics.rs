@@ -2,7 +2,7 @@
 //! per-triangle distance outside a boundary divided by that boundary's
 //! bounding-box diagonal (0 when every point is inside).
 
-use super::model::TriangleStates;
+use crate::shell::energy::model::TriangleStates;
 
 /// Largest normalized violations of the two boundaries.
 #[derive(Clone, Copy, Debug, PartialEq)]

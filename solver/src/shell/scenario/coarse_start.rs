@@ -12,13 +12,13 @@
 //! its strain errors (10⁻² of a boundary's diagonal) are far deeper than a
 //! stage's violations (10⁻⁵), and the cubic penalty's forces there are huge.
 
-use super::model::{MaterialLimits, ShellMaterial, ShellModel};
-use super::newton::NewtonSettings;
-use super::prolongation::prolongate;
-use super::scenario::{scenario_loads, ClampSpec, Scenario, SheetSpec};
-use super::sheet::SheetMesh;
-use super::statics::{solve_static, FirstStageStart, Stages};
-use super::ShellError;
+use crate::shell::energy::model::{MaterialLimits, ShellMaterial, ShellModel};
+use crate::shell::mesh::sheet::SheetMesh;
+use crate::shell::scenario::prolongation::prolongate;
+use crate::shell::scenario::{scenario_loads, ClampSpec, Scenario, SheetSpec};
+use crate::shell::solve::newton::NewtonSettings;
+use crate::shell::solve::statics::{solve_static, FirstStageStart, Stages};
+use crate::shell::ShellError;
 use nalgebra::Vector3;
 
 /// Sheets with fewer nodes start from the pre-sag: below this a coarse solve
@@ -87,9 +87,9 @@ fn coarser_sheet(sheet: &SheetSpec) -> Result<Option<(SheetSpec, SheetMesh)>, Sh
 
 #[cfg(test)]
 mod tests {
-    use super::super::bench::synthetic_limits;
-    use super::super::scenario::{MaterialSource, RegularizerSpec, SolveSpec};
     use super::*;
+    use crate::shell::bench::synthetic_limits;
+    use crate::shell::scenario::{MaterialSource, RegularizerSpec, SolveSpec};
 
     fn clamped_rectangle(cells: usize, clamps: Vec<ClampSpec>) -> Option<usize> {
         let sheet = SheetSpec::Rectangle { width: 0.05, height: 0.05, nx: cells, ny: cells };

@@ -21,9 +21,9 @@
 //! facet (facet hopping, `docs/shell-convergence.md`) and the exact cubic
 //! along it is no better a model.
 
-use super::limit_queries::LimitQueries;
-use super::model::{Limit, LimitDepth, ShellModel};
-use super::sparse_system::SparseSystem;
+use crate::shell::energy::model::{Limit, LimitDepth, ShellModel};
+use crate::shell::limits::queries::LimitQueries;
+use crate::shell::linalg::sparse_system::SparseSystem;
 use nalgebra::{DVector, Vector3};
 
 /// Most triangle limits corrected in one step (the benchmark sheets took
@@ -182,12 +182,12 @@ fn cubic_model_step(system: &mut SparseSystem, step: &[f64], limits: &[LimitDept
 
 #[cfg(test)]
 mod tests {
-    use super::super::bench::synthetic_limits;
-    use super::super::hessian_sink::HessianSink;
-    use super::super::model::{ShellMaterial, ShellModel};
-    use super::super::sheet::SheetMesh;
-    use super::super::sparse_system::tests::add_dominant_blocks;
     use super::*;
+    use crate::shell::bench::synthetic_limits;
+    use crate::shell::energy::model::{ShellMaterial, ShellModel};
+    use crate::shell::linalg::hessian_sink::HessianSink;
+    use crate::shell::linalg::sparse_system::tests::add_dominant_blocks;
+    use crate::shell::mesh::sheet::SheetMesh;
 
     #[test]
     fn the_remainder_is_the_cubic_beyond_its_taylor_model() {

@@ -5,6 +5,7 @@ use crate::mesh_io::TriangleMesh;
 use nalgebra::Vector3;
 use std::collections::HashMap;
 
+#[cfg(test)]
 /// An axis-aligned box `[lo, hi]` as a closed outward triangle mesh (12 triangles).
 pub fn box_mesh(lo: Vector3<f64>, hi: Vector3<f64>) -> TriangleMesh {
     let vertices = (0..8)
@@ -59,8 +60,8 @@ pub fn ellipsoid_mesh(center: Vector3<f64>, semi_axes: Vector3<f64>, subdivision
 
 #[cfg(test)]
 mod tests {
-    use super::super::strain_boundary::StrainBoundary;
     use super::*;
+    use crate::shell::limits::strain_boundary::StrainBoundary;
 
     #[test]
     fn ellipsoid_is_a_valid_boundary_close_to_the_exact_surface() {

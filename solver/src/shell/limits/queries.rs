@@ -7,7 +7,7 @@
 //! positions, so the reused answers are the ones a fresh query would give, bit
 //! for bit.
 
-use super::strain_boundary::SignedDistance;
+use crate::shell::limits::strain_boundary::SignedDistance;
 use nalgebra::Vector3;
 
 /// Per-triangle signed distances at the node positions they were computed for.
@@ -15,16 +15,16 @@ use nalgebra::Vector3;
 pub struct LimitQueries {
     /// The node positions (m) of the recorded configuration.
     positions: Vec<Vector3<f64>>,
-    /// [`super::strain_boundary::StrainBoundary::signed_distance_bound`] of each
+    /// [`crate::shell::limits::strain_boundary::StrainBoundary::signed_distance_bound`] of each
     /// triangle's Green strain to the stretch boundary.
-    pub(super) stretch: Vec<SignedDistance>,
+    pub(in crate::shell) stretch: Vec<SignedDistance>,
     /// The same for each triangle's curvature point (1/m) and the bending boundary.
-    pub(super) bend: Vec<SignedDistance>,
+    pub(in crate::shell) bend: Vec<SignedDistance>,
 }
 
 impl LimitQueries {
     /// Empties the record and ties it to the positions `x` (m) about to be queried.
-    pub(super) fn start(&mut self, x: &[Vector3<f64>]) {
+    pub(in crate::shell) fn start(&mut self, x: &[Vector3<f64>]) {
         self.positions.clear();
         self.positions.extend_from_slice(x);
         self.stretch.clear();

@@ -18,9 +18,9 @@
 //! search on the objective Newton minimizes (Nocedal & Wright 2006, §3.1), so
 //! along that shape the start carries the load as well as it can.
 
-use super::objective::Objective;
-use super::sparse_system::SparseSystem;
-use super::ShellError;
+use crate::shell::energy::objective::Objective;
+use crate::shell::linalg::sparse_system::SparseSystem;
+use crate::shell::ShellError;
 use nalgebra::Vector3;
 
 /// What the pre-sag did.
@@ -148,12 +148,12 @@ pub fn pre_sag(
 
 #[cfg(test)]
 mod tests {
-    use super::super::bench::synthetic_limits;
-    use super::super::loads::{Loads, PointForce};
-    use super::super::model::{ShellMaterial, ShellModel};
-    use super::super::sheet::SheetMesh;
-    use super::super::statics::CONTINUATION_DECADES;
     use super::*;
+    use crate::shell::bench::synthetic_limits;
+    use crate::shell::energy::loads::{Loads, PointForce};
+    use crate::shell::energy::model::{ShellMaterial, ShellModel};
+    use crate::shell::mesh::sheet::SheetMesh;
+    use crate::shell::solve::statics::CONTINUATION_DECADES;
 
     /// The paper's 217-node disk (r = 14 mm), rim clamped, `load` (N) down at
     /// its centre and `gravity` (m/s²) down, at the first continuation stage's penalty.

@@ -1,10 +1,10 @@
 //! Edge adjacency of the sheet: the hinges (interior edges with their two
 //! opposite vertices) that the shape operator needs, and the boundary nodes.
 
-use super::ShellError;
+use crate::shell::ShellError;
 use std::collections::HashMap;
 
-/// An interior edge with its two faces, in the layout of [`super::dihedral`]:
+/// An interior edge with its two faces, in the layout of [`crate::shell::energy::dihedral`]:
 /// `nodes = [x0, x1, x2, x3]`, `(x0, x1, x2)` a counter-clockwise triangle and
 /// `(x1, x0, x3)` the other one.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -84,7 +84,7 @@ mod tests {
 
     #[test]
     fn disk_interior_nodes_and_edge_count() {
-        let disk = super::super::sheet::SheetMesh::disk(1.0, 3).unwrap();
+        let disk = crate::shell::mesh::sheet::SheetMesh::disk(1.0, 3).unwrap();
         let topology = SheetTopology::new(disk.nodes.len(), &disk.triangles).unwrap();
         // Euler: V − E + F = 1 for a disk; interior edges = E − boundary edges (18).
         let edges = disk.nodes.len() + disk.triangles.len() - 1;

@@ -5,7 +5,7 @@
 //! `R(−φ)·(X, Y)`. Strains and curvatures computed from these quantities are
 //! therefore tensor components in the material frame, as the boundaries expect.
 
-use super::sheet::SheetMesh;
+use crate::shell::mesh::sheet::SheetMesh;
 use nalgebra::{Matrix2, Matrix3, Vector2};
 
 /// Rest data of one triangle (SI units).

@@ -3,17 +3,22 @@
 //! read by the caller; this module receives the meshes.
 //!
 //! Units: lengths in metres, forces in newtons, accelerations in m/s², angles in
-//! degrees, times in seconds; the penalty stiffness in N/mm ([`super::units`]).
+//! degrees, times in seconds; the penalty stiffness in N/mm ([`crate::shell::limits::units`]).
 
-use super::coarse_start::coarse_first_stage;
-use super::dynamics::simulate_dynamics;
-use super::loads::{Loads, PointForce};
-use super::metrics::{violations, Violations};
-use super::model::{MaterialLimits, ShellMaterial, ShellModel, SplineDeparture};
-use super::newton::NewtonSettings;
-use super::sheet::SheetMesh;
-use super::statics::{solve_static, FirstStageStart, Stages};
-use super::ShellError;
+pub mod coarse_start;
+pub mod input;
+pub mod metrics;
+pub mod prolongation;
+
+use crate::shell::energy::loads::{Loads, PointForce};
+use crate::shell::energy::model::{MaterialLimits, ShellMaterial, ShellModel, SplineDeparture};
+use crate::shell::mesh::sheet::SheetMesh;
+use crate::shell::scenario::coarse_start::coarse_first_stage;
+use crate::shell::scenario::metrics::{violations, Violations};
+use crate::shell::solve::dynamics::simulate_dynamics;
+use crate::shell::solve::newton::NewtonSettings;
+use crate::shell::solve::statics::{solve_static, FirstStageStart, Stages};
+use crate::shell::ShellError;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -92,7 +97,7 @@ pub enum LimitDistance {
     Mesh,
     /// A C² tricubic spline of the mesh distance on `cells` cells along the
     /// boundary's longest side, shifted to lie inside the mesh
-    /// ([`super::strain_boundary::StrainBoundary::smoothed`]): Newton then
+    /// ([`crate::shell::limits::strain_boundary::StrainBoundary::smoothed`]): Newton then
     /// sees the boundary's curvature instead of flat facets.
     Spline { cells: usize },
 }
@@ -187,7 +192,7 @@ pub struct RunReport {
     /// Newton iterations (summed over steps for dynamics).
     pub iterations: usize,
     /// Factorizations on coarser sheets for the first stage's start
-    /// ([`super::coarse_start`]), not counted in `iterations`.
+    /// ([`crate::shell::scenario::coarse_start`]), not counted in `iterations`.
     pub coarse_iterations: usize,
     /// Whether every Newton solve met its tolerance.
     pub converged: bool,

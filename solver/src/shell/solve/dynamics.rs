@@ -12,13 +12,13 @@
 //! 40 steps converged (3,822 iterations); with the choice of start 29; with
 //! the continuation all 40 (1,324 iterations).
 
-use super::loads::Loads;
-use super::model::ShellModel;
-use super::newton::{minimize, NewtonReport, NewtonSettings};
-use super::objective::{Inertia, Objective};
-use super::sparse_system::SparseSystem;
-use super::statics::penalty_stages;
-use super::ShellError;
+use crate::shell::energy::loads::Loads;
+use crate::shell::energy::model::ShellModel;
+use crate::shell::energy::objective::{Inertia, Objective};
+use crate::shell::linalg::sparse_system::SparseSystem;
+use crate::shell::solve::newton::{minimize, NewtonReport, NewtonSettings};
+use crate::shell::solve::statics::penalty_stages;
+use crate::shell::ShellError;
 use nalgebra::Vector3;
 
 /// Summary of a dynamic run.
@@ -93,9 +93,9 @@ pub fn simulate_dynamics(
 
 #[cfg(test)]
 mod tests {
-    use super::super::scenario::{run_scenario, Scenario};
-    use super::super::scenario_input::prepare_scenario;
     use crate::mesh_io::parse_obj;
+    use crate::shell::scenario::input::prepare_scenario;
+    use crate::shell::scenario::{run_scenario, Scenario};
 
     #[test]
     fn the_cantilever_example_converges_every_step_and_ends_at_its_bending_limit() {
@@ -103,9 +103,10 @@ mod tests {
         // gravity onto an asymmetric bending boundary (the shipped example).
         // Started from x̂ alone, 38 of its 40 steps ran out of iterations.
         let scenario: Scenario =
-            serde_json::from_str(include_str!("../../../examples/scenarios/cantilever_gravity_dynamic.json")).unwrap();
-        let stretch = parse_obj(include_str!("../../../examples/scenarios/materials/synthetic/stretch.obj"));
-        let bend = parse_obj(include_str!("../../../examples/scenarios/materials/synthetic/bend_asymmetric.obj"));
+            serde_json::from_str(include_str!("../../../../examples/scenarios/cantilever_gravity_dynamic.json"))
+                .unwrap();
+        let stretch = parse_obj(include_str!("../../../../examples/scenarios/materials/synthetic/stretch.obj"));
+        let bend = parse_obj(include_str!("../../../../examples/scenarios/materials/synthetic/bend_asymmetric.obj"));
         let prepared = prepare_scenario(scenario, None, &stretch.unwrap(), &bend.unwrap()).unwrap();
         let mut lowest = Vec::new();
         let outcome = run_scenario(&prepared, |_, positions| {

@@ -2,20 +2,20 @@
 //! sheet = membrane regularizer + bending regularizer + strain-space limit
 //! penalties, with gradient and PSD-safe Hessian over the node positions.
 
-use super::dihedral::{dihedral_angle, dihedral_angle_gradient, HingeAngle, Vec12};
-use super::hessian_sink::HessianSink;
-use super::limit_queries::LimitQueries;
-use super::membrane::membrane_gradient_hessian;
-use super::membrane::membrane_strain;
-use super::penalty::penalty_from_distance;
-use super::regularizer::{QuadraticDensity, Regularizer};
-use super::rest_state::{triangle_rest_states, TriangleRest};
-use super::shape_operator::curvature_point;
-use super::sheet::SheetMesh;
-use super::strain_boundary::StrainBoundary;
-use super::topology::SheetTopology;
-use super::units::penalty_stiffness_si;
-use super::ShellError;
+use crate::shell::energy::dihedral::{dihedral_angle, dihedral_angle_gradient, HingeAngle, Vec12};
+use crate::shell::energy::membrane::membrane_gradient_hessian;
+use crate::shell::energy::membrane::membrane_strain;
+use crate::shell::energy::penalty::penalty_from_distance;
+use crate::shell::energy::regularizer::{QuadraticDensity, Regularizer};
+use crate::shell::energy::shape_operator::curvature_point;
+use crate::shell::limits::queries::LimitQueries;
+use crate::shell::limits::strain_boundary::StrainBoundary;
+use crate::shell::limits::units::penalty_stiffness_si;
+use crate::shell::linalg::hessian_sink::HessianSink;
+use crate::shell::mesh::rest_state::{triangle_rest_states, TriangleRest};
+use crate::shell::mesh::sheet::SheetMesh;
+use crate::shell::mesh::topology::SheetTopology;
+use crate::shell::ShellError;
 use nalgebra::{SMatrix, Vector3};
 use serde::Serialize;
 
@@ -30,7 +30,7 @@ pub struct ShellMaterial {
     pub density: f64,
     /// Sheet thickness (m).
     pub thickness: f64,
-    /// Limit penalty stiffness k in N/mm (see [`super::units`]); paper: 1e7.
+    /// Limit penalty stiffness k in N/mm (see [`crate::shell::limits::units`]); paper: 1e7.
     pub penalty_stiffness: f64,
     /// Angle of the material frame's x axis from the sheet's x axis (rad, CCW about +z).
     pub frame_angle: f64,

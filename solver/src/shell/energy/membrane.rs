@@ -2,7 +2,7 @@
 //! its derivatives, and the chain rule from a strain-space energy density to a
 //! triangle's nodal gradient and PSD Hessian (paper §3.4, DESIGN §5).
 
-use super::rest_state::TriangleRest;
+use crate::shell::mesh::rest_state::TriangleRest;
 use nalgebra::{Matrix2, Matrix3, SMatrix, SVector, Vector3};
 
 /// 9-vector over a triangle's node coordinates.
@@ -95,9 +95,9 @@ pub fn membrane_gradient_hessian(
 
 #[cfg(test)]
 mod tests {
-    use super::super::rest_state::triangle_rest_states;
-    use super::super::sheet::SheetMesh;
     use super::*;
+    use crate::shell::mesh::rest_state::triangle_rest_states;
+    use crate::shell::mesh::sheet::SheetMesh;
 
     fn setup() -> (TriangleRest, [Vector3<f64>; 3]) {
         let sheet = SheetMesh::rectangle(0.02, 0.01, 1, 1).unwrap();

@@ -4,12 +4,12 @@
 //! Field names in problems are the scenario JSON's own paths (`sheet.disk.radius`,
 //! `solve.dynamic.time_step`, …) so that a user can find what to fix.
 
-use super::model::MaterialLimits;
-use super::scenario::{ClampSpec, LimitDistance, PreparedScenario, Scenario, SheetSpec, SolveSpec};
-use super::sheet::SheetMesh;
-use super::strain_boundary::StrainBoundary;
-use super::ShellError;
 use crate::mesh_io::TriangleMesh;
+use crate::shell::energy::model::MaterialLimits;
+use crate::shell::limits::strain_boundary::StrainBoundary;
+use crate::shell::mesh::sheet::SheetMesh;
+use crate::shell::scenario::{ClampSpec, LimitDistance, PreparedScenario, Scenario, SheetSpec, SolveSpec};
+use crate::shell::ShellError;
 
 /// Largest sheet accepted (nodes): ~25× the 10,000-node benchmark, minutes of solving.
 pub const MAX_SHEET_NODES: usize = 250_000;
@@ -258,7 +258,7 @@ mod tests {
 
     #[test]
     fn preparing_reports_the_first_problem_and_needs_the_sheet_mesh() {
-        let ellipsoid = crate::shell::boundary_shapes::ellipsoid_mesh(
+        let ellipsoid = crate::shell::limits::boundary_shapes::ellipsoid_mesh(
             nalgebra::Vector3::zeros(),
             nalgebra::Vector3::new(0.1, 0.1, 0.1),
             2,

@@ -4,7 +4,7 @@
 //! joules. Strain-space boundaries arrive from the native-scale pipeline in its
 //! units (mm, N): stretch boundaries in dimensionless Green strain, bending
 //! boundaries in curvature 1/mm. They are converted when loaded
-//! ([`super::strain_boundary::StrainBoundary::bending_from_mesh_per_mm`]).
+//! ([`crate::shell::limits::strain_boundary::StrainBoundary::bending_from_mesh_per_mm`]).
 //!
 //! Penalty stiffness k (paper eq. 5, `k·Ā·d̂³` per triangle) is given in N/mm,
 //! i.e. N·mm of energy per mm² of rest area, with d̂ the distance outside the

@@ -8,12 +8,12 @@
 //! & Aanæs 2005), which is robust for points far outside and deep inside. Both
 //! paths give parry's own `TriMesh` answer.
 
-use super::candidate_grid::{CandidateGrid, Cell};
-use super::distance_grid::DistanceGrid;
-use super::smooth_distance::{SmoothDistance, SplineDerivatives};
-use super::units::PER_METRE_PER_PER_MM;
-use super::ShellError;
 use crate::mesh_io::TriangleMesh;
+use crate::shell::limits::candidate_grid::{CandidateGrid, Cell};
+use crate::shell::limits::distance_grid::DistanceGrid;
+use crate::shell::limits::smooth_distance::{SmoothDistance, SplineDerivatives};
+use crate::shell::limits::units::PER_METRE_PER_PER_MM;
+use crate::shell::ShellError;
 use nalgebra::{Matrix3, Vector3};
 use parry3d_f64::math::Vector as ParryVector;
 use parry3d_f64::query::{PointProjection, PointQueryWithLocation};
@@ -321,8 +321,8 @@ fn to_parry(v: Vector3<f64>) -> ParryVector {
 
 #[cfg(test)]
 mod tests {
-    use super::super::boundary_shapes::{box_mesh, ellipsoid_mesh};
     use super::*;
+    use crate::shell::limits::boundary_shapes::{box_mesh, ellipsoid_mesh};
 
     fn unit_box() -> StrainBoundary {
         StrainBoundary::stretch_from_mesh(&box_mesh(Vector3::new(-1.0, -2.0, -0.5), Vector3::new(1.0, 2.0, 0.5)))

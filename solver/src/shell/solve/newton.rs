@@ -6,7 +6,7 @@
 //! §3.5). A full step is tried first, so near the solution the iteration is
 //! plain Newton, except that a full step whose end the limit penalties' model
 //! badly mispredicts is first corrected with the cubic taken exactly for those
-//! triangles ([`super::limit_correction`]); a cut step is refined by geometric
+//! triangles ([`crate::shell::solve::limit_correction`]); a cut step is refined by geometric
 //! bisection between the accepted and the last rejected length (two more
 //! energies; 7–25 % fewer factorizations on the benchmark sheets,
 //! `docs/shell-convergence.md`). The
@@ -20,11 +20,11 @@
 //! factorization costs energy evaluations only, where raising μ and
 //! refactoring costs a factorization per try.
 
-use super::limit_correction::corrected_step;
-use super::limit_queries::LimitQueries;
-use super::objective::Objective;
-use super::sparse_system::SparseSystem;
-use super::ShellError;
+use crate::shell::energy::objective::Objective;
+use crate::shell::limits::queries::LimitQueries;
+use crate::shell::linalg::sparse_system::SparseSystem;
+use crate::shell::solve::limit_correction::corrected_step;
+use crate::shell::ShellError;
 use nalgebra::Vector3;
 
 /// Newton controls.
@@ -237,12 +237,12 @@ pub fn minimize(
 
 #[cfg(test)]
 mod tests {
-    use super::super::boundary_shapes::box_mesh;
-    use super::super::loads::{Loads, PointForce};
-    use super::super::model::{MaterialLimits, ShellMaterial, ShellModel};
-    use super::super::sheet::SheetMesh;
-    use super::super::strain_boundary::StrainBoundary;
     use super::*;
+    use crate::shell::energy::loads::{Loads, PointForce};
+    use crate::shell::energy::model::{MaterialLimits, ShellMaterial, ShellModel};
+    use crate::shell::limits::boundary_shapes::box_mesh;
+    use crate::shell::limits::strain_boundary::StrainBoundary;
+    use crate::shell::mesh::sheet::SheetMesh;
 
     /// A 2 × 1 cm strip clamped along x = −1 cm and pulled along +x at its far
     /// corners hard enough to reach a ±0.05 Green-strain box.

@@ -1,6 +1,6 @@
 //! The Newton system over the free node coordinates: a fixed lower-triangular
 //! CSC pattern, its symbolic Cholesky factorization computed once (faer, with a
-//! fill-reducing nested-dissection ordering of the rest mesh, [`super::ordering`])
+//! fill-reducing nested-dissection ordering of the rest mesh, [`crate::shell::linalg::ordering`])
 //! and numeric factorizations into buffers that are
 //! allocated once and reused for every iteration (and every continuation stage).
 //!
@@ -32,12 +32,12 @@
 //! (small time steps' mass term) would otherwise reach f32's subnormal range
 //! and be slower than double precision.
 
-use super::assembly_plan::AssemblyPlan;
-use super::conjugate_gradients::preconditioned_conjugate_gradients;
-use super::hessian_sink::HessianSink;
-use super::ordering::nested_dissection;
-use super::subnormal_flush::with_subnormals_flushed;
-use super::ShellError;
+use crate::shell::linalg::assembly_plan::AssemblyPlan;
+use crate::shell::linalg::conjugate_gradients::preconditioned_conjugate_gradients;
+use crate::shell::linalg::hessian_sink::HessianSink;
+use crate::shell::linalg::ordering::nested_dissection;
+use crate::shell::linalg::subnormal_flush::with_subnormals_flushed;
+use crate::shell::ShellError;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::LltError;
@@ -618,11 +618,11 @@ impl HessianSink for SparseSystem {
 }
 
 #[cfg(test)]
-pub(super) mod tests {
-    use super::super::bench::{synthetic_limits, DomeSystems};
-    use super::super::model::{ShellMaterial, ShellModel};
-    use super::super::sheet::SheetMesh;
+pub(in crate::shell) mod tests {
     use super::*;
+    use crate::shell::bench::{synthetic_limits, DomeSystems};
+    use crate::shell::energy::model::{ShellMaterial, ShellModel};
+    use crate::shell::mesh::sheet::SheetMesh;
     use faer::sparse::linalg::cholesky::SymbolicCholeskyRaw;
     use nalgebra::{DMatrix, DVector};
 
@@ -665,7 +665,7 @@ pub(super) mod tests {
     /// Adds diagonally dominant symmetric blocks on every coupled pair of
     /// `sets` to `system` (the lower blocks by node index, as a sink receives
     /// them) and returns the same matrix dense, by node.
-    pub(in super::super) fn add_dominant_blocks(system: &mut SparseSystem, sets: &[Vec<usize>]) -> DMatrix<f64> {
+    pub(in crate::shell) fn add_dominant_blocks(system: &mut SparseSystem, sets: &[Vec<usize>]) -> DMatrix<f64> {
         let nodes = system.dof_of_node.len();
         let mut dense = DMatrix::zeros(3 * nodes, 3 * nodes);
         for set in sets {

@@ -1,0 +1,11 @@
+//! The sparse linear algebra of the Newton system: the system itself ([`sparse_system`]: a fixed
+//! pattern, its reused symbolic Cholesky factorization, numeric factorization and solves), the
+//! replayed [`assembly_plan`], the fill-reducing [`ordering`], [`conjugate_gradients`] for the
+//! mixed-precision refinement, [`subnormal_flush`] and the [`hessian_sink`] element Hessians go to.
+
+pub mod assembly_plan;
+pub mod conjugate_gradients;
+pub mod hessian_sink;
+pub mod ordering;
+pub mod sparse_system;
+pub mod subnormal_flush;
