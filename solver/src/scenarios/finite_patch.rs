@@ -8,7 +8,7 @@ use super::tiling::all_pairs;
 use super::SolveStats;
 use crate::bodies::affine::{self, DOFS_PER_BODY};
 use crate::newton::{minimize, NewtonSettings};
-use crate::system::{Body, ContactParams, ContactSystem, Copy};
+use crate::system::{Body, BodyCopy, ContactParams, ContactSystem};
 use nalgebra::{DMatrix, DVector, Vector3};
 use std::time::Instant;
 
@@ -70,7 +70,7 @@ impl ExtraEnergy for LoadPotential {
 
 /// The contact system of a finite patch: every body once, every pair may touch.
 pub fn patch_system(bodies: Vec<Body>, params: ContactParams) -> ContactSystem {
-    let copies = (0..bodies.len()).map(|body| Copy { body, shift: Vec::new() }).collect();
+    let copies = (0..bodies.len()).map(|body| BodyCopy { body, shift: Vec::new() }).collect();
     let pairs = all_pairs(bodies.len());
     ContactSystem::new(bodies, copies, pairs, 0, params)
 }

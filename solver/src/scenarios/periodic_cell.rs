@@ -10,7 +10,7 @@ use super::tiling::{cell_bodies, lattice_translation};
 use super::SolveStats;
 use crate::material::Material;
 use crate::newton::{minimize, NewtonSettings};
-use crate::system::{ContactParams, ContactSystem, Copy};
+use crate::system::{BodyCopy, ContactParams, ContactSystem};
 use nalgebra::{DVector, Vector3};
 use std::time::Instant;
 
@@ -50,13 +50,13 @@ pub fn cell_system(material: &Material, theta: f64, params: ContactParams) -> Co
     let lambda_o = lambda_p + 1;
     let dp = Vector3::new(theta.cos(), theta.sin(), 0.0);
     let dor = Vector3::new(-theta.sin(), theta.cos(), 0.0);
-    let mut copies: Vec<Copy> = (0..count).map(|body| Copy { body, shift: Vec::new() }).collect();
+    let mut copies: Vec<BodyCopy> = (0..count).map(|body| BodyCopy { body, shift: Vec::new() }).collect();
     let mut copy_pairs: Vec<(usize, usize)> = super::tiling::all_pairs(count);
     for offset in material.neighbour_offsets().into_iter().filter(|o| *o != [0, 0]) {
         let t = lattice_translation(material, offset);
         let positive = offset > [0, 0];
         for body in 0..count {
-            copies.push(Copy { body, shift: vec![(lambda_p, dp.dot(&t) * dp), (lambda_o, dor.dot(&t) * dor)] });
+            copies.push(BodyCopy { body, shift: vec![(lambda_p, dp.dot(&t) * dp), (lambda_o, dor.dot(&t) * dor)] });
             let image = copies.len() - 1;
             // Each physical pair once: (i, 0)–(j, o) equals (j, 0)–(i, −o).
             for i in 0..count {

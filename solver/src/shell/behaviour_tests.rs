@@ -11,7 +11,7 @@ use crate::shell::scenario::{
     run_scenario, scenario_loads, ClampSpec, LimitDistance, MaterialSource, PointLoadSpec, PreparedScenario,
     RegularizerSpec, RunOutcome, Scenario, SheetSpec, SolveSpec,
 };
-use crate::shell::solve::newton::NewtonSettings;
+use crate::shell::solve::newton::SparseNewtonSettings;
 use crate::shell::solve::statics::{solve_static, FirstStageStart, Stages};
 use nalgebra::Vector3;
 
@@ -124,9 +124,9 @@ fn a_coarse_first_stage_start_reaches_the_pre_sag_equilibrium() {
     let mut model = ShellModel::new(sheet.clone(), ShellMaterial::default(), limits).unwrap();
     let loads = scenario_loads(&s, &model.sheet, &model.topology.is_boundary_node).unwrap();
     let mut x = model.sheet.nodes.clone();
-    let settings = NewtonSettings { max_iterations: 400, ..NewtonSettings::default() };
+    let settings = SparseNewtonSettings { max_iterations: 400, ..SparseNewtonSettings::default() };
     let plain = solve_static(&mut model, &loads, &mut x, &settings, FirstStageStart::PreSag, Stages::All).unwrap();
-    assert!(plain.converged);
+    assert!(plain.converged());
     let centre = sheet.nearest_node(0.0, 0.0);
     let deflection = -x[centre].z;
     let apart = x.iter().zip(&nested.frames[0]).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max);

@@ -18,6 +18,8 @@
 //! `scenario` (a run described as data, its checks, the coarse start). Callers
 //! use what is re-exported here.
 
+#![warn(missing_docs)]
+
 mod energy;
 mod limits;
 mod linalg;

@@ -89,7 +89,7 @@ pub type AffineMap = (Matrix3<f64>, Vector3<f64>);
 
 /// A placement of a body whose points move with extra scalar dofs.
 #[derive(Clone, Debug)]
-pub struct Copy {
+pub struct BodyCopy {
     pub body: usize,
     /// `(dof, c)`: the copy's points are shifted by `q[dof]·c`.
     pub shift: Vec<(usize, Vector3<f64>)>,
@@ -100,7 +100,7 @@ pub struct Copy {
 #[derive(Clone, Debug)]
 pub struct ContactSystem {
     pub bodies: Vec<Body>,
-    pub copies: Vec<Copy>,
+    pub copies: Vec<BodyCopy>,
     pub copy_pairs: Vec<(usize, usize)>,
     pub extra_dofs: usize,
     pub params: ContactParams,
@@ -112,7 +112,7 @@ impl ContactSystem {
     /// and `extra_dofs` scalar dofs after the bodies'.
     pub fn new(
         bodies: Vec<Body>,
-        copies: Vec<Copy>,
+        copies: Vec<BodyCopy>,
         copy_pairs: Vec<(usize, usize)>,
         extra_dofs: usize,
         params: ContactParams,

@@ -99,7 +99,7 @@ mod tests {
     use super::*;
     use crate::newton::Objective;
     use crate::scenarios::objective::ExtraEnergy;
-    use crate::system::{Body, ContactParams, Copy};
+    use crate::system::{Body, BodyCopy, ContactParams};
     use nalgebra::{DMatrix, Matrix3, Vector2, Vector3};
     use std::sync::Arc;
 
@@ -120,7 +120,7 @@ mod tests {
         let body = Body::placed(Arc::new(shape), &Vector3::new(1.0, 2.0, 0.0), &Matrix3::identity());
         ContactSystem::new(
             vec![body],
-            vec![Copy { body: 0, shift: Vec::new() }],
+            vec![BodyCopy { body: 0, shift: Vec::new() }],
             Vec::new(),
             2,
             ContactParams::default(),

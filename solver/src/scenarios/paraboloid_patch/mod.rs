@@ -30,7 +30,7 @@ use super::tiling::{all_pairs, disk_patch_bodies};
 use super::SolveStats;
 use crate::material::Material;
 use crate::newton::{minimize, NewtonSettings};
-use crate::system::{ContactParams, ContactSystem, Copy};
+use crate::system::{BodyCopy, ContactParams, ContactSystem};
 use bend_objective::bend_objective;
 use nalgebra::{DMatrix, DVector, Vector2, Vector3};
 use patch_frame::PatchFrame;
@@ -110,7 +110,7 @@ impl ExtraEnergy for PatchTies {
 pub fn bend_patch_system(material: &Material, radius: f64, params: ContactParams) -> ContactSystem {
     let bodies = disk_patch_bodies(material, radius);
     let count = bodies.len();
-    let copies = (0..count).map(|body| Copy { body, shift: Vec::new() }).collect();
+    let copies = (0..count).map(|body| BodyCopy { body, shift: Vec::new() }).collect();
     ContactSystem::new(bodies, copies, all_pairs(count), 2, params)
 }
 

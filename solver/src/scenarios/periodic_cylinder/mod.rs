@@ -18,7 +18,7 @@ use super::tiling::{all_pairs, cell_bodies, lattice_translation};
 use super::SolveStats;
 use crate::material::Material;
 use crate::newton::{minimize, NewtonSettings};
-use crate::system::{Body, ContactParams, ContactSystem, Copy};
+use crate::system::{Body, BodyCopy, ContactParams, ContactSystem};
 use cylinder_frame::CylinderFrame;
 use image_tie::{ImageLink, ImageTie};
 use nalgebra::{DMatrix, DVector, Vector3};
@@ -99,7 +99,7 @@ fn system_and_links(material: &Material, theta: f64, params: ContactParams) -> (
             copy_pairs.extend((0..count).filter(|&i| i < source || (i == source && positive)).map(|i| (i, image)));
         }
     }
-    let copies = (0..bodies.len()).map(|body| Copy { body, shift: Vec::new() }).collect();
+    let copies = (0..bodies.len()).map(|body| BodyCopy { body, shift: Vec::new() }).collect();
     (ContactSystem::new(bodies, copies, copy_pairs, 2, params), links)
 }
 

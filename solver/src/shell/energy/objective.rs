@@ -20,7 +20,7 @@ pub struct Inertia {
 }
 
 /// Total potential of a static solve or of one implicit Euler step (J).
-pub struct Objective<'a> {
+pub struct ShellObjective<'a> {
     /// The sheet model.
     pub model: &'a ShellModel,
     /// Constant external force per node (N).
@@ -29,7 +29,7 @@ pub struct Objective<'a> {
     pub inertia: Option<&'a Inertia>,
 }
 
-impl<'a> Objective<'a> {
+impl<'a> ShellObjective<'a> {
     /// The objective of `model` under `loads`, with optional inertia.
     pub fn new(model: &'a ShellModel, loads: &Loads, inertia: Option<&'a Inertia>) -> Self {
         Self { model, forces: loads.nodal_forces(&model.masses), inertia }
@@ -128,7 +128,7 @@ mod tests {
             .collect();
         let inertia =
             Inertia { time_step: 0.01, predicted: x.iter().map(|p| p + Vector3::new(1e-4, 0.0, -2e-4)).collect() };
-        let objective = Objective::new(&model, &loads, Some(&inertia));
+        let objective = ShellObjective::new(&model, &loads, Some(&inertia));
         let mut hessian = DMatrix::zeros(3 * n, 3 * n);
         let (value, gradient) = objective.value_gradient(&x, Some(&mut hessian)).unwrap();
         assert!((value - objective.value(&x)).abs() < 1e-15);

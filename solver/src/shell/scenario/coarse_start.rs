@@ -16,7 +16,7 @@ use crate::shell::energy::model::{MaterialLimits, ShellMaterial, ShellModel};
 use crate::shell::mesh::sheet::SheetMesh;
 use crate::shell::scenario::prolongation::prolongate;
 use crate::shell::scenario::{scenario_loads, ClampSpec, Scenario, SheetSpec};
-use crate::shell::solve::newton::NewtonSettings;
+use crate::shell::solve::newton::SparseNewtonSettings;
 use crate::shell::solve::statics::{solve_static, FirstStageStart, Stages};
 use crate::shell::ShellError;
 use nalgebra::Vector3;
@@ -45,7 +45,7 @@ pub fn coarse_first_stage(
     limits: &MaterialLimits,
     fine: &SheetMesh,
     clamped: &[bool],
-    settings: &NewtonSettings,
+    settings: &SparseNewtonSettings,
 ) -> Result<Option<CoarseStart>, ShellError> {
     let by_index = scenario.clamps.iter().any(|c| matches!(c, ClampSpec::Nodes { .. }));
     if fine.nodes.len() < COARSE_START_MIN_NODES || by_index {
@@ -107,7 +107,7 @@ mod tests {
         };
         let fine = SheetMesh::rectangle(0.05, 0.05, cells, cells).unwrap();
         let clamped = vec![false; fine.nodes.len()];
-        let settings = NewtonSettings { max_iterations: 50, ..NewtonSettings::default() };
+        let settings = SparseNewtonSettings { max_iterations: 50, ..SparseNewtonSettings::default() };
         let start = coarse_first_stage(
             &scenario,
             &ShellMaterial::default(),

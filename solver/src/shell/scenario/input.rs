@@ -27,7 +27,9 @@ pub const MAX_SPLINE_CELLS: usize = 96;
 /// One problem with a scenario: the field's JSON path and what is wrong with it.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct ScenarioProblem {
+    /// The field's JSON path (`sheet.rings`).
     pub field: String,
+    /// What is wrong with it.
     pub message: String,
 }
 

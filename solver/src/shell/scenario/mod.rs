@@ -16,7 +16,7 @@ use crate::shell::mesh::sheet::SheetMesh;
 use crate::shell::scenario::coarse_start::coarse_first_stage;
 use crate::shell::scenario::metrics::{violations, Violations};
 use crate::shell::solve::dynamics::simulate_dynamics;
-use crate::shell::solve::newton::NewtonSettings;
+use crate::shell::solve::newton::SparseNewtonSettings;
 use crate::shell::solve::statics::{solve_static, FirstStageStart, Stages};
 use crate::shell::ShellError;
 use nalgebra::Vector3;
@@ -61,12 +61,28 @@ pub struct Scenario {
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum SheetSpec {
     /// A disk of `radius` (m) with `rings` node rings (8 rings: 217 nodes).
-    Disk { radius: f64, rings: usize },
+    Disk {
+        /// Radius (m).
+        radius: f64,
+        /// Node rings around the centre node.
+        rings: usize,
+    },
     /// A `width × height` (m) rectangle with `nx × ny` cells.
-    Rectangle { width: f64, height: f64, nx: usize, ny: usize },
+    Rectangle {
+        /// Extent along x (m).
+        width: f64,
+        /// Extent along y (m).
+        height: f64,
+        /// Cells along x.
+        nx: usize,
+        /// Cells along y.
+        ny: usize,
+    },
     /// A flat OBJ mesh; coordinates times `scale` are metres.
     Obj {
+        /// The OBJ file, resolved by the caller.
         path: String,
+        /// Metres per OBJ unit (default 1).
         #[serde(default = "unit_scale")]
         scale: f64,
     },
@@ -81,11 +97,22 @@ fn unit_scale() -> f64 {
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum MaterialSource {
     /// A characterized material's folder holding `stretch.obj` and `bend.obj`.
-    Characterized { dir: String },
+    Characterized {
+        /// The folder, resolved by the caller.
+        dir: String,
+    },
     /// Two OBJ files: Green strain, and curvature in 1/mm.
-    Files { stretch: String, bend: String },
+    Files {
+        /// The stretch boundary (Green strain).
+        stretch: String,
+        /// The bending boundary (curvature in 1/mm).
+        bend: String,
+    },
     /// A material characterized by the service, by its id (`POST /v1/simulations`).
-    Stored { id: String },
+    Stored {
+        /// The material's id in the service.
+        id: String,
+    },
 }
 
 /// How a triangle's strain point is measured against a boundary.
@@ -99,7 +126,10 @@ pub enum LimitDistance {
     /// boundary's longest side, shifted to lie inside the mesh
     /// ([`crate::shell::limits::strain_boundary::StrainBoundary::smoothed`]): Newton then
     /// sees the boundary's curvature instead of flat facets.
-    Spline { cells: usize },
+    Spline {
+        /// Cells along the boundary's longest side.
+        cells: usize,
+    },
 }
 
 /// Regularizer and penalty parameters.
@@ -148,9 +178,17 @@ pub enum ClampSpec {
     /// Every node on the sheet's boundary.
     Boundary,
     /// Explicit node indices.
-    Nodes { indices: Vec<usize> },
+    Nodes {
+        /// Node indices of the sheet.
+        indices: Vec<usize>,
+    },
     /// Nodes with `normal · (x, y) ≤ offset` (m).
-    HalfPlane { normal: [f64; 2], offset: f64 },
+    HalfPlane {
+        /// The half-plane's outward normal in the rest xy plane.
+        normal: [f64; 2],
+        /// Its offset along `normal` (m).
+        offset: f64,
+    },
 }
 
 /// How to solve.
@@ -159,20 +197,24 @@ pub enum ClampSpec {
 pub enum SolveSpec {
     /// Static equilibrium by Newton.
     Static {
+        /// Newton iterations allowed per continuation stage.
         #[serde(default = "default_iterations")]
         max_iterations: usize,
     },
     /// Implicit Euler from rest.
     Dynamic {
+        /// Time step h (s).
         time_step: f64,
+        /// Number of steps.
         steps: usize,
+        /// Newton iterations allowed per step.
         #[serde(default = "default_iterations")]
         max_iterations: usize,
     },
 }
 
 fn default_iterations() -> usize {
-    NewtonSettings::default().max_iterations
+    SparseNewtonSettings::default().max_iterations
 }
 
 /// A scenario with its meshes read: ready to run.
@@ -306,7 +348,7 @@ pub fn run_scenario(
     let mut coarse_iterations = 0;
     let (iterations, converged, energy) = match scenario.solve {
         SolveSpec::Static { max_iterations } => {
-            let settings = NewtonSettings { max_iterations, ..NewtonSettings::default() };
+            let settings = SparseNewtonSettings { max_iterations, ..SparseNewtonSettings::default() };
             let coarse =
                 coarse_first_stage(scenario, &material, &model.limits, &model.sheet, &loads.clamped, &settings)?;
             let start = match coarse {
@@ -319,10 +361,10 @@ pub fn run_scenario(
             };
             let report = solve_static(&mut model, &loads, &mut x, &settings, start, Stages::All)?;
             frames.push(to_world(&x));
-            (report.iterations, report.converged, report.energy)
+            (report.iterations, report.converged(), report.energy)
         }
         SolveSpec::Dynamic { time_step, steps, max_iterations } => {
-            let settings = NewtonSettings { max_iterations, ..NewtonSettings::default() };
+            let settings = SparseNewtonSettings { max_iterations, ..SparseNewtonSettings::default() };
             let report =
                 simulate_dynamics(&mut model, &loads, &mut x, time_step, steps, &settings, |step, positions| {
                     let world = to_world(positions);

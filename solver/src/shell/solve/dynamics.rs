@@ -1,6 +1,6 @@
 //! Implicit Euler time stepping as a sequence of incremental-potential
 //! minimizations (Martin et al. 2011; paper §3.4): each step minimizes
-//! [`Objective`] with inertia around `x̂ = x_n + h v_n`, then `v_{n+1} = (x_{n+1} − x_n)/h`.
+//! [`ShellObjective`] with inertia around `x̂ = x_n + h v_n`, then `v_{n+1} = (x_{n+1} − x_n)/h`.
 //!
 //! Newton starts each step from x̂ or from `x_n`, whichever has the lower
 //! objective: where the sheet runs into a limit, x̂ carries strain points far
@@ -14,10 +14,10 @@
 
 use crate::shell::energy::loads::Loads;
 use crate::shell::energy::model::ShellModel;
-use crate::shell::energy::objective::{Inertia, Objective};
+use crate::shell::energy::objective::{Inertia, ShellObjective};
 use crate::shell::linalg::sparse_system::SparseSystem;
-use crate::shell::solve::newton::{minimize, NewtonReport, NewtonSettings};
-use crate::shell::solve::statics::penalty_stages;
+use crate::shell::solve::newton::{minimize_sparse, SparseNewtonReport, SparseNewtonSettings};
+use crate::shell::solve::statics::{penalty_stages, PenaltyDecades};
 use crate::shell::ShellError;
 use nalgebra::Vector3;
 
@@ -49,7 +49,7 @@ pub fn simulate_dynamics(
     x: &mut [Vector3<f64>],
     time_step: f64,
     steps: usize,
-    settings: &NewtonSettings,
+    settings: &SparseNewtonSettings,
     mut on_step: impl FnMut(usize, &[Vector3<f64>]),
 ) -> Result<DynamicsReport, ShellError> {
     if !(time_step.is_finite() && time_step > 0.0) {
@@ -67,21 +67,22 @@ pub fn simulate_dynamics(
             .map(|((p, v), clamped)| if *clamped { *p } else { p + v * time_step })
             .collect();
         let inertia = Inertia { time_step, predicted };
-        let objective = Objective::new(model, loads, Some(&inertia));
+        let objective = ShellObjective::new(model, loads, Some(&inertia));
         if objective.value(&inertia.predicted) < objective.value(&previous) {
             x.copy_from_slice(&inertia.predicted);
         }
-        let budget = NewtonSettings { max_iterations: settings.max_iterations.min(FULL_PENALTY_BUDGET), ..*settings };
-        let attempt = minimize(&objective, x, &mut system, &budget)?;
-        let newton = if attempt.converged {
+        let budget =
+            SparseNewtonSettings { max_iterations: settings.max_iterations.min(FULL_PENALTY_BUDGET), ..*settings };
+        let attempt = minimize_sparse(&objective, x, &mut system, &budget)?;
+        let newton = if attempt.converged() {
             attempt
         } else {
-            let stages =
-                penalty_stages(model, loads, Some(&inertia), x, &mut system, settings, STEP_CONTINUATION_DECADES, 0)?;
-            NewtonReport { iterations: attempt.iterations + stages.iterations, ..stages }
+            let decades = PenaltyDecades { first: STEP_CONTINUATION_DECADES, last: 0 };
+            let stages = penalty_stages(model, loads, Some(&inertia), x, &mut system, settings, decades)?;
+            SparseNewtonReport { iterations: attempt.iterations + stages.iterations, ..stages }
         };
         report.iterations += newton.iterations;
-        report.converged_steps += usize::from(newton.converged);
+        report.converged_steps += usize::from(newton.converged());
         report.energy = newton.energy;
         for ((v, p), q) in velocity.iter_mut().zip(x.iter()).zip(&previous) {
             *v = (p - q) / time_step;

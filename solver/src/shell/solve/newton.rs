@@ -1,4 +1,4 @@
-//! Newton's method on an [`Objective`] (static equilibrium, or one implicit
+//! Newton's method on a [`ShellObjective`] (static equilibrium, or one implicit
 //! Euler step): each iteration solves `(H + μI) p = −g` with the PSD sparse
 //! Hessian H by Cholesky and backtracks along p on the exact objective until
 //! the Armijo condition holds (Nocedal & Wright 2006, "Numerical
@@ -19,8 +19,13 @@
 //! Newton step can carry a strain point far across it; backtracking on the same
 //! factorization costs energy evaluations only, where raising μ and
 //! refactoring costs a factorization per try.
+//!
+//! Why a second Newton solver beside [`crate::newton`]: that one is dense, with
+//! continuous collision detection and retraction for rigid-body contact; this one
+//! works on a sheet of up to hundreds of thousands of unknowns and needs a sparse
+//! Cholesky factorization whose symbolic analysis is reused at every iteration.
 
-use crate::shell::energy::objective::Objective;
+use crate::shell::energy::objective::ShellObjective;
 use crate::shell::limits::queries::LimitQueries;
 use crate::shell::linalg::sparse_system::SparseSystem;
 use crate::shell::solve::limit_correction::corrected_step;
@@ -29,7 +34,7 @@ use nalgebra::Vector3;
 
 /// Newton controls.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct NewtonSettings {
+pub struct SparseNewtonSettings {
     /// Iteration limit (factorizations).
     pub max_iterations: usize,
     /// Converged when the largest free nodal residual force is below this
@@ -39,22 +44,54 @@ pub struct NewtonSettings {
     pub max_step: f64,
 }
 
-impl Default for NewtonSettings {
+impl Default for SparseNewtonSettings {
     fn default() -> Self {
         Self { max_iterations: 300, force_tolerance: 1e-5, max_step: 0.1 }
     }
 }
 
+/// Why a Newton solve stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SparseNewtonTermination {
+    /// The largest free residual force met the tolerance.
+    Converged,
+    /// No decrease was representable any more (the energy is flat to round-off)
+    /// with the residual within [`NEAR_TOLERANCE`] times the tolerance: as good as
+    /// the energy's precision allows, counted as converged.
+    FlatNearTolerance,
+    /// No decrease was representable any more, the residual farther from the tolerance.
+    Flat,
+    /// The iteration limit was reached.
+    IterationLimit,
+}
+
+impl SparseNewtonTermination {
+    /// Whether the solve counts as converged.
+    pub fn converged(self) -> bool {
+        matches!(self, Self::Converged | Self::FlatNearTolerance)
+    }
+}
+
 /// What a Newton solve did.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct NewtonReport {
+pub struct SparseNewtonReport {
     /// Newton iterations taken (each one factorization).
     pub iterations: usize,
-    /// Whether the force tolerance was met.
-    pub converged: bool,
+    /// Why it stopped.
+    pub termination: SparseNewtonTermination,
     /// Final objective value (J).
     pub energy: f64,
 }
+
+impl SparseNewtonReport {
+    /// Whether the solve counts as converged ([`SparseNewtonTermination::converged`]).
+    pub fn converged(&self) -> bool {
+        self.termination.converged()
+    }
+}
+
+/// A solve stopped on a flat energy counts as converged within this factor of the tolerance.
+pub const NEAR_TOLERANCE: f64 = 100.0;
 
 /// Armijo sufficient-decrease constant c₁ (Nocedal & Wright eq. 3.4).
 const ARMIJO: f64 = 1e-4;
@@ -94,35 +131,29 @@ fn largest_free(gradient: &[Vector3<f64>], system: &SparseSystem) -> f64 {
 
 /// Minimizes `objective` over the free nodes of `x` (clamped nodes, as known to
 /// `system`, keep their positions). `system` carries the reused symbolic
-/// factorization. Stops with `converged: true` only when the force tolerance
-/// is met, or when no decrease is representable any more and the residual is
-/// within 100× the tolerance.
-pub fn minimize(
-    objective: &Objective<'_>,
+/// factorization. The report's [`SparseNewtonTermination`] says why it stopped.
+pub fn minimize_sparse(
+    objective: &ShellObjective<'_>,
     x: &mut [Vector3<f64>],
     system: &mut SparseSystem,
-    settings: &NewtonSettings,
-) -> Result<NewtonReport, ShellError> {
+    settings: &SparseNewtonSettings,
+) -> Result<SparseNewtonReport, ShellError> {
     let diagonal = objective.model.sheet.diagonal();
     let external = objective.forces.iter().fold(0.0_f64, |m, f| m.max(f.abs().max()));
     let mut mu: f64 = 0.0;
     let mut reference = external;
-    let (mut trial, mut candidate) = (x.to_vec(), x.to_vec());
+    let mut search = LineSearch::new(x);
     let mut rhs = vec![0.0; system.size()];
-    // The limit queries of the last accepted trial (the current x) and of the
-    // trial being tested: the accepted one's spare the next gradient its queries.
-    let (mut accepted, mut tested, mut spare) =
-        (LimitQueries::default(), LimitQueries::default(), LimitQueries::default());
     let mut iterations = 0;
     loop {
         system.clear();
-        let (energy, gradient) = objective.value_gradient_reusing(x, Some(&accepted), Some(&mut *system))?;
+        let (energy, gradient) = objective.value_gradient_reusing(x, Some(&search.accepted), Some(&mut *system))?;
         let residual = largest_free(&gradient, system);
         if reference <= 0.0 {
             reference = residual;
         }
         if residual <= settings.force_tolerance * reference || residual == 0.0 {
-            return Ok(NewtonReport { iterations, converged: true, energy });
+            return Ok(SparseNewtonReport { iterations, termination: SparseNewtonTermination::Converged, energy });
         }
         // The shift starts at, and never drops below, round-off of the largest
         // stiffness. Any larger floor swamps the soft transverse stiffness of
@@ -140,7 +171,11 @@ pub fn minimize(
         // Factor H + μI, raising μ until it is positive definite.
         let step = loop {
             if iterations >= settings.max_iterations {
-                return Ok(NewtonReport { iterations, converged: false, energy });
+                return Ok(SparseNewtonReport {
+                    iterations,
+                    termination: SparseNewtonTermination::IterationLimit,
+                    energy,
+                });
             }
             iterations += 1;
             match system.solve(&rhs, mu)? {
@@ -156,11 +191,12 @@ pub fn minimize(
         // The energy at the full step, if it is the line search's first trial.
         let mut full_step_energy = None;
         if settings.max_step * diagonal >= largest {
-            place(&mut trial, x, &step, 1.0, system);
-            let at_full_step = objective.value_recording(&trial, &mut tested);
+            place(&mut search.trial, x, &step, 1.0, system);
+            let at_full_step = objective.value_recording(&search.trial, &mut search.tested);
             let threshold = (CORRECTION_FRACTION * residual).max(settings.force_tolerance * reference);
-            let corrected = corrected_step(objective.model, x, system, &step, &accepted, &tested, threshold)
-                .filter(|p| descent_along(p) > 0.0);
+            let corrected =
+                corrected_step(objective.model, x, system, &step, &search.accepted, &search.tested, threshold)
+                    .filter(|p| descent_along(p) > 0.0);
             match corrected {
                 Some(corrected) => {
                     step = corrected;
@@ -173,7 +209,72 @@ pub fn minimize(
         if !largest.is_finite() || !descent.is_finite() {
             return Err(ShellError::Numerical("the Newton step is not finite".into()));
         }
-        let mut alpha = (settings.max_step * diagonal / largest).min(1.0);
+        let direction = SearchDirection { step: &step, largest, descent, energy, full_step_energy };
+        let Some(backtracks) = search.run(objective, x, system, &direction, settings.max_step * diagonal, diagonal)
+        else {
+            let termination = if residual <= NEAR_TOLERANCE * settings.force_tolerance * reference {
+                SparseNewtonTermination::FlatNearTolerance
+            } else {
+                SparseNewtonTermination::Flat
+            };
+            return Ok(SparseNewtonReport { iterations, termination, energy });
+        };
+        mu = if backtracks == 0 { mu / 3.0 } else { mu * 2.0 };
+    }
+}
+
+/// One Newton step to search along.
+struct SearchDirection<'a> {
+    /// The step over the free coordinates.
+    step: &'a [f64],
+    /// Its largest coordinate.
+    largest: f64,
+    /// −gᵀp, the energy's decrease rate along it.
+    descent: f64,
+    /// The energy at the current positions.
+    energy: f64,
+    /// The energy at the full step, when already evaluated.
+    full_step_energy: Option<f64>,
+}
+
+/// The backtracking line search and its buffers, reused across iterations.
+struct LineSearch {
+    trial: Vec<Vector3<f64>>,
+    candidate: Vec<Vector3<f64>>,
+    /// The limit queries of the last accepted trial (the current x): they spare the
+    /// next gradient its queries.
+    accepted: LimitQueries,
+    /// Those of the trial being tested.
+    tested: LimitQueries,
+    spare: LimitQueries,
+}
+
+impl LineSearch {
+    fn new(x: &[Vector3<f64>]) -> Self {
+        Self {
+            trial: x.to_vec(),
+            candidate: x.to_vec(),
+            accepted: LimitQueries::default(),
+            tested: LimitQueries::default(),
+            spare: LimitQueries::default(),
+        }
+    }
+
+    /// Moves `x` along `direction` to a point of sufficient decrease, starting from
+    /// the step length that keeps the largest move within `max_move` (m); `diagonal` is
+    /// the sheet's. Returns the backtracks taken, or `None` when no decrease is
+    /// representable (`x` then unchanged).
+    fn run(
+        &mut self,
+        objective: &ShellObjective<'_>,
+        x: &mut [Vector3<f64>],
+        system: &SparseSystem,
+        direction: &SearchDirection<'_>,
+        max_move: f64,
+        diagonal: f64,
+    ) -> Option<usize> {
+        let SearchDirection { step, largest, descent, energy, mut full_step_energy } = *direction;
+        let mut alpha = (max_move / largest).min(1.0);
         let mut backtracks = 0;
         // The last step length rejected (the bracket's upper end once one is cut).
         let mut rejected = alpha;
@@ -181,8 +282,8 @@ pub fn minimize(
             let trial_energy = match full_step_energy.take() {
                 Some(known) => known,
                 None => {
-                    place(&mut trial, x, &step, alpha, system);
-                    objective.value_recording(&trial, &mut tested)
+                    place(&mut self.trial, x, step, alpha, system);
+                    objective.value_recording(&self.trial, &mut self.tested)
                 }
             };
             // Below round-off of the energy the decrease is noise: trust the model.
@@ -196,30 +297,26 @@ pub fn minimize(
                     let mut best = trial_energy;
                     for _ in 0..CUT_STEP_REFINEMENTS {
                         let middle = (alpha * rejected).sqrt();
-                        place(&mut candidate, x, &step, middle, system);
-                        let candidate_energy = objective.value_recording(&candidate, &mut spare);
+                        place(&mut self.candidate, x, step, middle, system);
+                        let candidate_energy = objective.value_recording(&self.candidate, &mut self.spare);
                         if candidate_energy < best && energy - candidate_energy >= ARMIJO * middle * descent {
                             (best, alpha) = (candidate_energy, middle);
-                            std::mem::swap(&mut trial, &mut candidate);
-                            std::mem::swap(&mut tested, &mut spare);
+                            std::mem::swap(&mut self.trial, &mut self.candidate);
+                            std::mem::swap(&mut self.tested, &mut self.spare);
                         } else {
                             rejected = middle;
                         }
                     }
                 }
-                x.copy_from_slice(&trial);
-                std::mem::swap(&mut accepted, &mut tested);
-                break;
+                x.copy_from_slice(&self.trial);
+                std::mem::swap(&mut self.accepted, &mut self.tested);
+                return Some(backtracks);
             }
             rejected = alpha;
             backtracks += 1;
             if backtracks > MAX_BACKTRACKS || alpha * largest <= 1e-14 * diagonal || descent <= 0.0 {
                 // No decrease is representable: the energy is flat to round-off.
-                return Ok(NewtonReport {
-                    iterations,
-                    converged: residual <= 100.0 * settings.force_tolerance * reference,
-                    energy,
-                });
+                return None;
             }
             // Minimizer of the quadratic through E(0), E'(0) = −descent and
             // E(α), safeguarded to [α/10, α/2] (Nocedal & Wright eq. 3.57).
@@ -231,7 +328,6 @@ pub fn minimize(
             };
             alpha = interpolated.clamp(0.1 * alpha, 0.5 * alpha);
         }
-        mu = if backtracks == 0 { mu / 3.0 } else { mu * 2.0 };
     }
 }
 
@@ -266,12 +362,12 @@ mod tests {
     #[test]
     fn converged_solutions_meet_the_force_tolerance_at_the_limit() {
         let (model, loads) = pulled_strip();
-        let objective = Objective::new(&model, &loads, None);
+        let objective = ShellObjective::new(&model, &loads, None);
         let mut system = SparseSystem::new(&model.sheet.nodes, &loads.clamped, &model.coupled_node_sets()).unwrap();
         let mut x = model.sheet.nodes.clone();
-        let settings = NewtonSettings::default();
-        let report = minimize(&objective, &mut x, &mut system, &settings).unwrap();
-        assert!(report.converged, "{report:?}");
+        let settings = SparseNewtonSettings::default();
+        let report = minimize_sparse(&objective, &mut x, &mut system, &settings).unwrap();
+        assert!(report.converged(), "{report:?}");
         assert!(report.iterations < settings.max_iterations);
         let (energy, gradient) = objective.value_gradient(&x, None).unwrap();
         assert_eq!(energy, report.energy);
@@ -289,13 +385,13 @@ mod tests {
     #[test]
     fn running_out_of_iterations_is_reported_as_not_converged() {
         let (model, loads) = pulled_strip();
-        let objective = Objective::new(&model, &loads, None);
+        let objective = ShellObjective::new(&model, &loads, None);
         let mut system = SparseSystem::new(&model.sheet.nodes, &loads.clamped, &model.coupled_node_sets()).unwrap();
         let mut x = model.sheet.nodes.clone();
-        let settings = NewtonSettings { max_iterations: 2, ..NewtonSettings::default() };
-        let report = minimize(&objective, &mut x, &mut system, &settings).unwrap();
+        let settings = SparseNewtonSettings { max_iterations: 2, ..SparseNewtonSettings::default() };
+        let report = minimize_sparse(&objective, &mut x, &mut system, &settings).unwrap();
         assert_eq!(report.iterations, 2);
-        assert!(!report.converged);
+        assert!(!report.converged());
         assert!(report.energy < objective.value(&model.sheet.nodes));
     }
 }

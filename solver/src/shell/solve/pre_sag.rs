@@ -18,7 +18,7 @@
 //! search on the objective Newton minimizes (Nocedal & Wright 2006, §3.1), so
 //! along that shape the start carries the load as well as it can.
 
-use crate::shell::energy::objective::Objective;
+use crate::shell::energy::objective::ShellObjective;
 use crate::shell::linalg::sparse_system::SparseSystem;
 use crate::shell::ShellError;
 use nalgebra::Vector3;
@@ -55,7 +55,7 @@ fn moved(x: &[Vector3<f64>], direction: &[Vector3<f64>], s: f64) -> Vec<Vector3<
 
 /// The slope `φ'(s) = ∇Π(x + s w) · w` (J); `None` where Π is undefined
 /// (a hinge degenerated or the energy overflowed).
-fn slope(objective: &Objective<'_>, x: &[Vector3<f64>], direction: &[Vector3<f64>], s: f64) -> Option<f64> {
+fn slope(objective: &ShellObjective<'_>, x: &[Vector3<f64>], direction: &[Vector3<f64>], s: f64) -> Option<f64> {
     let (value, gradient) = objective.value_gradient(&moved(x, direction, s), None).ok()?;
     value.is_finite().then(|| gradient.iter().zip(direction).map(|(g, w)| g.dot(w)).sum())
 }
@@ -67,7 +67,7 @@ fn slope(objective: &Objective<'_>, x: &[Vector3<f64>], direction: &[Vector3<f64
 /// the sheet), when `x` is already an equilibrium, or when no move lowers the
 /// objective.
 pub fn pre_sag(
-    objective: &Objective<'_>,
+    objective: &ShellObjective<'_>,
     x: &mut [Vector3<f64>],
     system: &mut SparseSystem,
 ) -> Result<PreSagReport, ShellError> {
@@ -174,7 +174,7 @@ mod tests {
     #[test]
     fn the_sag_is_out_of_plane_and_stops_where_the_objective_is_stationary() {
         let (model, loads, mut system) = loaded_disk(0.5, 9.81);
-        let objective = Objective::new(&model, &loads, None);
+        let objective = ShellObjective::new(&model, &loads, None);
         let rest = model.sheet.nodes.clone();
         let mut x = rest.clone();
         let report = pre_sag(&objective, &mut x, &mut system).unwrap();
@@ -211,7 +211,7 @@ mod tests {
     #[test]
     fn an_unloaded_sheet_stays_at_rest() {
         let (model, loads, mut system) = loaded_disk(0.0, 0.0);
-        let objective = Objective::new(&model, &loads, None);
+        let objective = ShellObjective::new(&model, &loads, None);
         let mut x = model.sheet.nodes.clone();
         let report = pre_sag(&objective, &mut x, &mut system).unwrap();
         assert_eq!(report.scale, 0.0);

@@ -11,9 +11,9 @@
 
 use crate::shell::energy::loads::Loads;
 use crate::shell::energy::model::ShellModel;
-use crate::shell::energy::objective::{Inertia, Objective};
+use crate::shell::energy::objective::{Inertia, ShellObjective};
 use crate::shell::linalg::sparse_system::SparseSystem;
-use crate::shell::solve::newton::{minimize, NewtonReport, NewtonSettings};
+use crate::shell::solve::newton::{minimize_sparse, SparseNewtonReport, SparseNewtonSettings, SparseNewtonTermination};
 use crate::shell::solve::pre_sag::pre_sag;
 use crate::shell::ShellError;
 use nalgebra::Vector3;
@@ -47,10 +47,10 @@ pub fn solve_static(
     model: &mut ShellModel,
     loads: &Loads,
     x: &mut [Vector3<f64>],
-    settings: &NewtonSettings,
+    settings: &SparseNewtonSettings,
     start: FirstStageStart,
     stages: Stages,
-) -> Result<NewtonReport, ShellError> {
+) -> Result<SparseNewtonReport, ShellError> {
     let last_decade = match stages {
         Stages::All => 0,
         Stages::First => CONTINUATION_DECADES,
@@ -59,41 +59,50 @@ pub fn solve_static(
     let mut pre_sag_factorizations = 0;
     if start == FirstStageStart::PreSag {
         model.set_penalty_scale(10f64.powi(-CONTINUATION_DECADES));
-        pre_sag_factorizations = pre_sag(&Objective::new(model, loads, None), x, &mut system)?.factorizations;
+        pre_sag_factorizations = pre_sag(&ShellObjective::new(model, loads, None), x, &mut system)?.factorizations;
     }
-    let mut report = penalty_stages(model, loads, None, x, &mut system, settings, CONTINUATION_DECADES, last_decade)?;
+    let decades = PenaltyDecades { first: CONTINUATION_DECADES, last: last_decade };
+    let mut report = penalty_stages(model, loads, None, x, &mut system, settings, decades)?;
     report.iterations += pre_sag_factorizations;
     Ok(report)
 }
 
-/// Newton on the penalty stiffnesses k·10^−`first` … k·10^−`last` in tenfold
+/// The penalty stiffnesses of a continuation: k·10^−`first` … k·10^−`last`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PenaltyDecades {
+    /// Decades below k of the first stage.
+    pub first: i32,
+    /// Decades below k of the last stage (0: the material's k).
+    pub last: i32,
+}
+
+/// Newton on the penalty stiffnesses of `decades` in tenfold
 /// steps, each stage started from the previous one's result; stages softer
 /// than the material's k stop at 100× the force tolerance (they only lead the
 /// way). `inertia` makes each stage an implicit Euler step's minimization. The
 /// report sums the stages' factorizations; `model` is left at the last stage's
 /// penalty stiffness.
-#[allow(clippy::too_many_arguments)]
 pub fn penalty_stages(
     model: &mut ShellModel,
     loads: &Loads,
     inertia: Option<&Inertia>,
     x: &mut [Vector3<f64>],
     system: &mut SparseSystem,
-    settings: &NewtonSettings,
-    first: i32,
-    last: i32,
-) -> Result<NewtonReport, ShellError> {
-    let mut total = NewtonReport { iterations: 0, converged: false, energy: 0.0 };
-    for decade in (last..=first).rev() {
+    settings: &SparseNewtonSettings,
+    decades: PenaltyDecades,
+) -> Result<SparseNewtonReport, ShellError> {
+    let mut total =
+        SparseNewtonReport { iterations: 0, termination: SparseNewtonTermination::IterationLimit, energy: 0.0 };
+    for decade in (decades.last..=decades.first).rev() {
         model.set_penalty_scale(10f64.powi(-decade));
         let stage = if decade == 0 {
             *settings
         } else {
-            NewtonSettings { force_tolerance: settings.force_tolerance * 100.0, ..*settings }
+            SparseNewtonSettings { force_tolerance: settings.force_tolerance * 100.0, ..*settings }
         };
-        let report = minimize(&Objective::new(model, loads, inertia), x, system, &stage)?;
+        let report = minimize_sparse(&ShellObjective::new(model, loads, inertia), x, system, &stage)?;
         total.iterations += report.iterations;
-        total.converged = report.converged;
+        total.termination = report.termination;
         total.energy = report.energy;
     }
     Ok(total)
