@@ -1,5 +1,5 @@
 //! Conversions between principal-frame deformations and canonical strain-space
-//! coordinates (paper §3.3, DESIGN §4).
+//! coordinates (paper §3.3).
 //!
 //! Frames: the material frame is the sheet's xy plane. A test direction θ (radians,
 //! counter-clockwise from +x) defines the principal axis `dp = (cos θ, sin θ)` and the
@@ -75,7 +75,7 @@ fn check_finite(tensor: &Vector3<f64>, names: [&'static str; 3]) -> Result<(), S
 }
 
 /// Green strain `(Exx, Eyy, Exy)` (dimensionless, material frame) of the deformation
-/// `F = λp·dp dpᵀ + λo·do doᵀ` (DESIGN §4, paper eq. 2): `E = ½(FᵀF − I)`.
+/// `F = λp·dp dpᵀ + λo·do doᵀ` (paper eq. 2): `E = ½(FᵀF − I)`.
 pub fn green_strain(theta: f64, lambda_p: f64, lambda_o: f64) -> Vector3<f64> {
     // F is symmetric with eigenvalues λp, λo, so FᵀF = R diag(λp², λo²) Rᵀ.
     rotate_diagonal(theta, 0.5 * (lambda_p * lambda_p - 1.0), 0.5 * (lambda_o * lambda_o - 1.0))

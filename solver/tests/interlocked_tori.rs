@@ -1,5 +1,5 @@
 //! Analytic oracle: two interlocked tori (R, r) can move their centres between 2r and
-//! 2R − 2r apart (DESIGN §6).
+//! 2R − 2r apart.
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use solver::geometry::torus;

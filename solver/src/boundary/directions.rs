@@ -1,5 +1,5 @@
 //! Unit directions of strain-space points after normalizing each axis by its range
-//! (DESIGN §4, paper §3.3), with duplicate directions merged.
+//! (paper §3.3), with duplicate directions merged.
 
 use super::BoundaryError;
 use nalgebra::Vector3;

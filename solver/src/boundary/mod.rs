@@ -1,4 +1,4 @@
-//! Watertight strain-space boundary meshes (paper §3.3, DESIGN §4).
+//! Watertight strain-space boundary meshes (paper §3.3).
 //!
 //! The feasible set of a material in one 3-D strain space is assumed star-shaped
 //! around the rest state (the origin). Its sampled boundary points are triangulated
@@ -149,7 +149,7 @@ fn check_origin_inside(unit: &[Vector3<f64>], hull: &[[usize; 3]]) -> Result<(),
 }
 
 /// Triangulates sampled boundary points of one strain space (coordinates in the
-/// space's units) into a checked [`BoundaryMesh`] (paper §3.3, DESIGN §4).
+/// space's units) into a checked [`BoundaryMesh`] (paper §3.3).
 pub fn build_boundary(space: StrainSpace, points: &[Vector3<f64>]) -> Result<BoundaryMesh, BoundaryError> {
     validate_points(points)?;
     let axes = space.axes();

@@ -1,6 +1,6 @@
 //! Linear-triangle membrane kinematics: Green strain in the material frame and
 //! its derivatives, and the chain rule from a strain-space energy density to a
-//! triangle's nodal gradient and PSD Hessian (paper §3.4, DESIGN §5).
+//! triangle's nodal gradient and PSD Hessian (paper §3.4).
 
 use crate::shell::mesh::rest_state::TriangleRest;
 use nalgebra::{Matrix2, Matrix3, SMatrix, SVector, Vector3};

@@ -1,4 +1,4 @@
-//! The macro-scale shell model (paper §3.4, DESIGN §5): internal energy of a
+//! The macro-scale shell model (paper §3.4): internal energy of a
 //! sheet = membrane regularizer + bending regularizer + strain-space limit
 //! penalties, with gradient and PSD-safe Hessian over the node positions.
 

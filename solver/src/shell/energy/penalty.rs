@@ -15,7 +15,7 @@ pub struct PenaltyDensity {
     /// `3k d̂² ∇d / D`.
     pub gradient: Vector3<f64>,
     /// The exact Hessian `6k d̂ ∇d∇dᵀ / D² + 3k d̂² ∇²d / D` (d̂ > 0; zero
-    /// inside): the Gauss–Newton term of DESIGN §5 plus the distance field's
+    /// inside): the Gauss–Newton term plus the distance field's
     /// own curvature (for a mesh zero near a face, PSD near an edge or vertex,
     /// so PSD; a spline's may have a negative eigenvalue, see
     /// [`StrainBoundary::smoothed`](crate::shell::limits::strain_boundary::StrainBoundary::smoothed)).

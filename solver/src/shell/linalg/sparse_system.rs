@@ -62,10 +62,8 @@ const MIXED_PRECISION_MIN_FACTOR_ENTRIES: usize = 200_000;
 /// Relative residual the refinement of a single-precision solve must reach:
 /// an inexact Newton step with a forcing term this small converges as the
 /// exact one until the residual is 10⁻⁴ of where the step started, and no
-/// Newton step here reduces it that far (Dembo, Eisenstat & Steihaug 1982).
-/// On the 10,000-node benchmark sheet 10⁻⁴, 10⁻⁶, 10⁻⁸ and 10⁻¹⁰ all took
-/// the same 64 (+33 coarse) iterations, with 1.4, 3.1, 4.5 and 6.0
-/// conjugate-gradient iterations per solve.
+/// Newton step here reduces it that far (Dembo, Eisenstat & Steihaug 1982);
+/// tighter tolerances cost conjugate-gradient iterations without saving Newton ones.
 const REFINEMENT_TOLERANCE: f64 = 1e-4;
 
 /// Conjugate-gradient iterations allowed before a solve falls back to double

@@ -2,9 +2,7 @@
 //! factor of a strongly diagonally dominant matrix (the mass term of a small
 //! time step) decays exponentially away from the diagonal and reaches f32's
 //! subnormal range, where every operation on such an entry takes a slow
-//! microcode path: the single-precision factorization of the 10,000-node
-//! sheet's Hessian shifted by its largest diagonal entry had 36,458 subnormal
-//! entries and took 0.73 s against 0.11 s in f64. As a preconditioner the
+//! microcode path (`docs/shell-convergence.md`, mixed-precision solves). As a preconditioner the
 //! factor loses nothing by those entries being zero (they are below 10⁻³⁸;
 //! the refinement works to 10⁻⁴).
 //!

@@ -19,7 +19,7 @@ pub struct TriangleRest {
     /// Maps the three edge dihedral angles (edge i opposite corner i) to the
     /// curvature point `(κxx, κyy, κxy)`: Gingold et al. 2004,
     /// `S = Σ_i θ_i/(2Ā|ē_i|) t̄_i t̄_iᵀ` with `t̄_i` the rest in-plane edge
-    /// perpendicular of length |ē_i| (DESIGN §5). Entries in 1/m.
+    /// perpendicular of length |ē_i| (paper §3.4). Entries in 1/m.
     pub curvature_weights: Matrix3<f64>,
 }
 

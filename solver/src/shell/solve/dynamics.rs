@@ -7,10 +7,8 @@
 //! past it and the penalty's `k d̂³` dwarfs every other term. A step that
 //! Newton at the material's k does not finish within a short budget (the
 //! sheet being stopped by its limits) continues with the statics' penalty
-//! continuation from where it got to ([`penalty_stages`]). Measured on
-//! `examples/scenarios/cantilever_gravity_dynamic.json`: from x̂ alone 2 of its
-//! 40 steps converged (3,822 iterations); with the choice of start 29; with
-//! the continuation all 40 (1,324 iterations).
+//! continuation from where it got to ([`penalty_stages`]); `docs/shell-convergence.md`
+//! shows what that does on the cantilever example.
 
 use crate::shell::energy::loads::Loads;
 use crate::shell::energy::model::ShellModel;

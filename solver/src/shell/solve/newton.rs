@@ -8,8 +8,7 @@
 //! badly mispredicts is first corrected with the cubic taken exactly for those
 //! triangles ([`crate::shell::solve::limit_correction`]); a cut step is refined by geometric
 //! bisection between the accepted and the last rejected length (two more
-//! energies; 7–25 % fewer factorizations on the benchmark sheets,
-//! `docs/shell-convergence.md`). The
+//! energies, fewer factorizations; `docs/shell-convergence.md`). The
 //! small shift μ keeps the system positive definite along the nearly free
 //! directions of a slack sheet; it shrinks after full steps
 //! and grows after cut ones (a Levenberg–Marquardt-style damping, Nielsen
