@@ -2,7 +2,7 @@
 //! the spec field it comes from.
 
 use super::errors::Report;
-use super::limits::{MAX_EXTENT, MAX_SEGMENTS, MAX_TRIANGLES};
+use super::limits::{MAX_EXTENT, MAX_SEGMENTS, MAX_TRIANGLES, MIN_SIZE};
 use super::placement::{checked_position, checked_rotation};
 use super::spec::{CrossSectionSpec, CurveSpec, ElementSpec};
 use crate::geometry::tube::{default_tube_segments, DEFAULT_SEGMENTS_AROUND};
@@ -25,7 +25,20 @@ pub(crate) fn build_element(spec: &ElementSpec, field: &str, report: &mut Report
     if reach > MAX_EXTENT {
         report.add(field, format!("reaches {reach:.1} mm from its origin, beyond the limit of {MAX_EXTENT} mm"));
     }
+    let size = bounding_box_diagonal(&shape);
+    if size < MIN_SIZE {
+        report.add(field, format!("is {size:e} mm across, below the smallest size of {MIN_SIZE} mm"));
+    }
     (report.0.len() == before).then_some(shape)
+}
+
+/// The diagonal of the box around the shape's vertices, thickness included (mm).
+fn bounding_box_diagonal(shape: &ElementShape) -> f64 {
+    let thickness = shape.vertex_radius.iter().fold(0.0, |a: f64, &r| a.max(r));
+    let mut points = shape.vertices.iter();
+    let Some(first) = points.next() else { return 0.0 };
+    let (low, high) = points.fold((*first, *first), |(low, high), v| (low.inf(v), high.sup(v)));
+    (high - low).norm() + 2.0 * thickness
 }
 
 fn report_shape_error(error: ShapeError, field: &str, source: &str, report: &mut Report) {
@@ -46,11 +59,17 @@ fn segment_count(value: Option<usize>, default: impl FnOnce() -> usize, field: &
     }
 }
 
-fn finite_sizes(values: &[(&str, f64)], field: &str, report: &mut Report) -> bool {
+/// Checks sizes (radii, thicknesses) against both limits and `lengths` (which may be 0, e.g. a
+/// wave's amplitude) against the upper one; the sign and finiteness are the shape
+/// constructors' to check. Whether every value is within its limits.
+fn checked_sizes(sizes: &[(&str, f64)], lengths: &[(&str, f64)], field: &str, report: &mut Report) -> bool {
     let mut ok = true;
-    for &(name, v) in values {
+    for (&(name, v), is_size) in sizes.iter().map(|s| (s, true)).chain(lengths.iter().map(|l| (l, false))) {
         if v.is_finite() && v.abs() > MAX_EXTENT {
             report.add(format!("{field}.{name}"), format!("{v} mm is beyond the limit of {MAX_EXTENT} mm"));
+            ok = false;
+        } else if is_size && v > 0.0 && v < MIN_SIZE {
+            report.add(format!("{field}.{name}"), format!("{v} mm is below the smallest size of {MIN_SIZE} mm"));
             ok = false;
         }
     }
@@ -61,7 +80,7 @@ fn build_unchecked_size(spec: &ElementSpec, field: &str, report: &mut Report) ->
     match spec {
         ElementSpec::Torus { major_radius, minor_radius, segments } => {
             let sizes_ok =
-                finite_sizes(&[("major_radius", *major_radius), ("minor_radius", *minor_radius)], field, report);
+                checked_sizes(&[("major_radius", *major_radius), ("minor_radius", *minor_radius)], &[], field, report);
             let n = segment_count(
                 *segments,
                 || default_torus_segments(*major_radius, *minor_radius),
@@ -77,16 +96,22 @@ fn build_unchecked_size(spec: &ElementSpec, field: &str, report: &mut Report) ->
         ElementSpec::Tube { curve, cross_section, segments, segments_around } => {
             let curve = closed_curve(curve);
             let section = cross_section_of(cross_section, &format!("{field}.cross_section"), report)?;
-            let sizes = match &curve {
-                ClosedCurve::Circle { radius } => vec![("curve.radius", *radius)],
+            let (sizes, lengths) = match &curve {
+                ClosedCurve::Circle { radius } => (vec![("curve.radius", *radius)], vec![]),
                 ClosedCurve::TorusKnot { radius, winding_radius, .. } => {
-                    vec![("curve.radius", *radius), ("curve.winding_radius", *winding_radius)]
+                    (vec![("curve.radius", *radius), ("curve.winding_radius", *winding_radius)], vec![])
                 }
                 ClosedCurve::WavyRing { radius, amplitude, .. } => {
-                    vec![("curve.radius", *radius), ("curve.amplitude", *amplitude)]
+                    (vec![("curve.radius", *radius)], vec![("curve.amplitude", *amplitude)])
                 }
             };
-            let sizes_ok = finite_sizes(&sizes, field, report);
+            let section_sizes = match section {
+                CrossSection::Circle { radius } => vec![("cross_section.radius", radius)],
+                CrossSection::Ellipse { semi_axes: [a, b] } => {
+                    vec![("cross_section.semi_axes[0]", a), ("cross_section.semi_axes[1]", b)]
+                }
+            };
+            let sizes_ok = checked_sizes(&[sizes, section_sizes].concat(), &lengths, field, report);
             if !sizes_ok {
                 return None;
             }
@@ -118,7 +143,8 @@ fn build_unchecked_size(spec: &ElementSpec, field: &str, report: &mut Report) ->
             tube(&curve, &section, n, m).map_err(|e| report_shape_error(e, field, "", report)).ok()
         }
         ElementSpec::HexPlate { circumradius, thickness } => {
-            let sizes_ok = finite_sizes(&[("circumradius", *circumradius), ("thickness", *thickness)], field, report);
+            let sizes_ok =
+                checked_sizes(&[("circumradius", *circumradius), ("thickness", *thickness)], &[], field, report);
             let shape =
                 hex_plate(*circumradius, *thickness).map_err(|e| report_shape_error(e, field, "", report)).ok()?;
             sizes_ok.then_some(shape)
@@ -188,12 +214,18 @@ pub(crate) fn closed_curve(spec: &CurveSpec) -> ClosedCurve {
 }
 
 fn cross_section_of(spec: &CrossSectionSpec, field: &str, report: &mut Report) -> Option<CrossSection> {
+    let section = section_of(spec);
+    if section.is_none() {
+        report.add(field, "needs exactly one of \"radius\" (round) or \"semi_axes\" (elliptical)");
+    }
+    section
+}
+
+/// The cross-section a spec describes; `None` unless it gives exactly one of its two forms.
+pub(crate) fn section_of(spec: &CrossSectionSpec) -> Option<CrossSection> {
     match (spec.radius, spec.semi_axes) {
         (Some(radius), None) => Some(CrossSection::Circle { radius }),
         (None, Some(semi_axes)) => Some(CrossSection::Ellipse { semi_axes }),
-        _ => {
-            report.add(field, "needs exactly one of \"radius\" (round) or \"semi_axes\" (elliptical)");
-            None
-        }
+        _ => None,
     }
 }

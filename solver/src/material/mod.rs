@@ -5,6 +5,7 @@
 //! instance places its element's frame: world point = rotation·x + position
 //! (+ lattice offset m·t1 + n·t2 for the image in cell (m, n)).
 
+mod budget;
 mod build;
 pub mod errors;
 mod lattice;

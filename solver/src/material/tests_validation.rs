@@ -1,6 +1,9 @@
 //! One test per validation rule: each bad input gives an error naming its field.
 
-use super::limits::{MAX_INSTANCES_PER_CELL, MAX_SEGMENTS};
+use super::limits::{
+    MAX_DESCRIPTION_CHARS, MAX_ELEMENTS, MAX_INSTANCES_PER_CELL, MAX_NAME_CHARS, MAX_PARTS_PER_ELEMENT, MAX_SEGMENTS,
+    MAX_VERTICES_PER_CELL, MAX_VERTICES_PER_ELEMENT,
+};
 use super::spec::{ElementSpec, InstanceSpec};
 use super::{MaterialSpec, ValidationErrors};
 use serde_json::{json, Value};
@@ -197,10 +200,66 @@ fn limits_on_extent_and_triangles() {
     assert_eq!(fields(&v), ["elements.flat.major_radius"]);
     let mut v = square();
     v["elements"]["flat"] = json!({"type": "tube", "curve": {"type": "circle", "radius": 2.5},
-        "cross_section": {"semi_axes": [0.5, 0.4]}, "segments": 4000, "segments_around": 40});
+        "cross_section": {"semi_axes": [0.5, 0.4]}, "segments": 2000, "segments_around": 30});
     let e = errors(&v);
     assert_eq!(e.0[0].field, "elements.flat");
     assert!(e.0[0].message.contains("triangles"), "{e}");
+}
+
+#[test]
+fn the_work_of_a_spec_is_bounded_before_it_is_built() {
+    // A composite of 1,000 finely sampled tori: too many parts and vertices for one element.
+    let torus = json!({"element": {"type": "torus", "major_radius": 2.5, "minor_radius": 0.5, "segments": 4096}});
+    let mut v = square();
+    v["elements"]["flat"] = json!({"type": "composite", "parts": vec![torus; 1000]});
+    let e = errors(&v);
+    let fields: Vec<&str> = e.0.iter().map(|e| e.field.as_str()).collect();
+    assert_eq!(fields, ["elements.flat.parts", "elements.flat", "cell.instances"], "{e}");
+    assert!(e.0[0].message.contains(&format!("1000 parts, more than the limit of {MAX_PARTS_PER_ELEMENT}")));
+    assert!(e.0[1].message.contains(&format!("4096000 vertices, more than the limit of {MAX_VERTICES_PER_ELEMENT}")));
+
+    // Each element within its limit, the cell over its own: every instance counts.
+    let mut v = square();
+    v["elements"]["flat"]["segments"] = json!(MAX_SEGMENTS);
+    v["elements"]["link"]["segments"] = json!(MAX_SEGMENTS);
+    let instances = v["cell"]["instances"].as_array().unwrap().clone();
+    let per_instance = MAX_SEGMENTS;
+    let needed = MAX_VERTICES_PER_CELL / per_instance + 1;
+    v["cell"]["instances"] = json!(instances.iter().cycle().take(needed).collect::<Vec<_>>());
+    let e = errors(&v);
+    assert_eq!(e.0.len(), 1, "{e}");
+    assert_eq!(e.0[0].field, "cell.instances");
+    assert!(e.0[0].message.contains(&format!("{} vertices in all", needed * per_instance)), "{e}");
+
+    // Tubes count segments along times around, defaults included.
+    let mut v = square();
+    v["elements"]["flat"] = json!({"type": "tube", "curve": {"type": "circle", "radius": 2.5},
+        "cross_section": {"semi_axes": [0.5, 0.4]}, "segments": 4096});
+    assert!(errors(&v).0[0].message.contains(&format!("{} vertices", 4096 * 24)));
+}
+
+#[test]
+fn sizes_have_a_lower_bound_and_texts_a_length_cap() {
+    let mut v = square();
+    v["elements"]["flat"]["minor_radius"] = json!(5e-324);
+    let e = errors(&v);
+    assert_eq!(e.0[0].field, "elements.flat.minor_radius", "{e}");
+    assert!(e.0[0].message.contains("below the smallest size"), "{e}");
+    let mut v = square();
+    v["elements"]["flat"] = json!({"type": "tube", "curve": {"type": "circle", "radius": 2.5},
+        "cross_section": {"radius": 1e-9}});
+    assert_eq!(fields(&v), ["elements.flat.cross_section.radius"]);
+
+    let mut v = square();
+    v["name"] = json!("n".repeat(MAX_NAME_CHARS + 1));
+    v["description"] = json!("d".repeat(MAX_DESCRIPTION_CHARS + 1));
+    assert_eq!(fields(&v), ["name", "description"]);
+
+    let mut v = square();
+    for k in 0..MAX_ELEMENTS {
+        v["elements"][format!("spare{k}")] = v["elements"]["flat"].clone();
+    }
+    assert_eq!(fields(&v), ["elements"]);
 }
 
 #[test]
