@@ -231,11 +231,11 @@ fn the_work_of_a_spec_is_bounded_before_it_is_built() {
     assert_eq!(e.0[0].field, "cell.instances");
     assert!(e.0[0].message.contains(&format!("{} vertices in all", needed * per_instance)), "{e}");
 
-    // Tubes count segments along times around, defaults included.
+    // Elliptical tubes count segments along times around.
     let mut v = square();
     v["elements"]["flat"] = json!({"type": "tube", "curve": {"type": "circle", "radius": 2.5},
-        "cross_section": {"semi_axes": [0.5, 0.4]}, "segments": 4096});
-    assert!(errors(&v).0[0].message.contains(&format!("{} vertices", 4096 * 24)));
+        "cross_section": {"semi_axes": [0.5, 0.4]}, "segments": 4096, "segments_around": 32});
+    assert!(errors(&v).0[0].message.contains(&format!("{} vertices", 4096 * 32)));
 }
 
 #[test]
