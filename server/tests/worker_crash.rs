@@ -1,10 +1,13 @@
-//! A real `dim worker` process killed with SIGKILL in the middle of a probe; a second worker
-//! process finishes the material, and every probe has exactly one stored result.
+//! Real `dim worker` processes killed with SIGKILL in the middle of a probe, every worker of a
+//! round and the same probe in round after round; a last worker finishes the material, which
+//! ends `done` with every probe's physics result (a lost lease is not a failed attempt) and
+//! exactly one stored result per probe, and its log warns of each reclaimed lease.
 
 mod support;
 
 use serde_json::json;
 use sqlx::Row;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 use support::fake::ScratchDb;
@@ -12,26 +15,47 @@ use worker::queue::MaterialState;
 use worker::time::now_millis;
 use worker::{Database, Queue, QueueConfig};
 
-fn spawn_worker(db: &ScratchDb) -> Child {
+/// Rounds of killing every worker: more than a job's attempts, fewer than its lost leases.
+const ROUNDS: usize = 4;
+const WORKERS_PER_ROUND: usize = 2;
+
+/// A worker whose lease owners start with `name` (pool names begin with `HOSTNAME`), logging
+/// to `log`.
+fn spawn_worker(db: &ScratchDb, name: &str, log: &Path) -> Child {
     Command::new(env!("CARGO_BIN_EXE_dim"))
         .args(["worker", "--db", &db.url(), "--threads", "2", "--lease-secs", "1"])
+        .env("HOSTNAME", name)
+        .env_remove("RUST_LOG")
         .stdout(Stdio::null())
-        .stderr(Stdio::null())
+        .stderr(std::fs::File::create(log).unwrap())
         .spawn()
         .expect("start dim worker")
 }
 
-async fn running_probes(queue: &Queue) -> i64 {
-    sqlx::query_scalar("SELECT COUNT(*) FROM jobs WHERE kind = 'probe' AND state = 'running'")
-        .fetch_one(queue.database().reader())
-        .await
-        .unwrap()
+/// The id of a running probe whose lease is held by a worker named `owner…`, `only` that job
+/// when given.
+async fn running_probe(queue: &Queue, owner: &str, only: Option<i64>) -> Option<i64> {
+    sqlx::query_scalar(
+        "SELECT id FROM jobs WHERE kind = 'probe' AND state = 'running' AND lease_owner LIKE $1 || '-%' \
+         AND ($2 IS NULL OR id = $2) ORDER BY id LIMIT 1",
+    )
+    .bind(owner)
+    .bind(only)
+    .fetch_optional(queue.database().reader())
+    .await
+    .unwrap()
+}
+
+fn log_path(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("dim-crash-{}-{name}.log", std::process::id()))
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_killed_worker_loses_nothing() {
+async fn killing_every_worker_round_after_round_fails_no_probe() {
     let db = ScratchDb::new("crash");
     let queue = Queue::new(Database::open(&db.url()).await.unwrap(), QueueConfig::default());
+    assert!(ROUNDS as u32 > QueueConfig::default().max_attempts);
+    assert!((ROUNDS as u32) < QueueConfig::default().max_lost_leases);
     let pipeline = server::pipeline_choice::default_pipeline();
     let path = format!("{}/../examples/threefold-chainmail.json", env!("CARGO_MANIFEST_DIR"));
     let raw: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
@@ -40,28 +64,43 @@ async fn a_killed_worker_loses_nothing() {
     let sampling = pipeline.validate_sampling(&json!({ "directions": 4, "levels": 1, "spaces": ["bend"] })).unwrap();
     let id = queue.submit(&spec, &sampling, now_millis()).await.unwrap().material.id;
 
-    let mut doomed = spawn_worker(&db);
-    let start = Instant::now();
-    while running_probes(&queue).await == 0 {
-        assert!(start.elapsed() < Duration::from_secs(30), "the worker never started a probe");
-        tokio::time::sleep(Duration::from_millis(10)).await;
+    // Round 1 kills its workers inside any probe; later rounds wait for that same probe to be
+    // reclaimed by one of their workers and kill them inside it again.
+    let mut target = None;
+    for round in 0..ROUNDS {
+        let name = format!("round{round}");
+        let mut workers: Vec<Child> = (0..WORKERS_PER_ROUND)
+            .map(|k| spawn_worker(&db, &format!("{name}w{k}"), &log_path(&format!("{name}w{k}"))))
+            .collect();
+        let start = Instant::now();
+        let held = loop {
+            if let Some(job) = running_probe(&queue, &name, target).await {
+                break job;
+            }
+            assert!(start.elapsed() < Duration::from_secs(30), "round {round}: probe {target:?} was not reclaimed");
+            tokio::time::sleep(Duration::from_millis(10)).await;
+        };
+        target = Some(held);
+        for worker in &mut workers {
+            worker.kill().expect("SIGKILL"); // std sends SIGKILL on Unix
+            worker.wait().unwrap();
+        }
     }
-    doomed.kill().expect("SIGKILL"); // std sends SIGKILL on Unix
-    doomed.wait().unwrap();
 
-    let mut survivor = spawn_worker(&db);
+    let survivor_log = log_path("survivor");
+    let mut survivor = spawn_worker(&db, "survivor", &survivor_log);
     let start = Instant::now();
-    let status = loop {
-        let status = queue.material(&id).await.unwrap().unwrap().status;
-        if status.is_terminal() || start.elapsed() > Duration::from_secs(300) {
-            break status;
+    let material = loop {
+        let material = queue.material(&id).await.unwrap().unwrap();
+        if material.status.is_terminal() || start.elapsed() > Duration::from_secs(300) {
+            break material;
         }
         tokio::time::sleep(Duration::from_millis(50)).await;
     };
     let terminated = Command::new("kill").args(["-TERM", &survivor.id().to_string()]).status().unwrap();
     assert!(terminated.success());
     assert!(survivor.wait().unwrap().success(), "SIGTERM gives a clean exit");
-    assert_eq!(status, MaterialState::Done);
+    assert_eq!((material.status, material.progress.failed), (MaterialState::Done, 0), "{material:?}");
 
     let row = sqlx::query(
         "SELECT COUNT(*) AS probes, \
@@ -73,13 +112,35 @@ async fn a_killed_worker_loses_nothing() {
     .fetch_one(queue.database().reader())
     .await
     .unwrap();
-    let results: i64 = sqlx::query_scalar("SELECT COUNT(*) FROM results WHERE material_id = $1")
+    let results: i64 = sqlx::query_scalar("SELECT COUNT(*) FROM results WHERE material_id = $1 AND outcome = 'ok'")
         .bind(&id)
         .fetch_one(queue.database().reader())
         .await
         .unwrap();
     // 4 directions × (2 uniaxial + 2 periodic + 1 level × 2) bending probes, each with exactly
-    // one result.
+    // one result; the lost leases took no attempt.
     assert_eq!((row.get::<i64, _>("probes"), row.get::<i64, _>("missing"), results), (24, 0, 24));
-    assert!(row.get::<i64, _>("attempts") >= 2, "the killed worker's probes were reclaimed");
+    assert_eq!(row.get::<i64, _>("attempts"), 1);
+    let lost: i64 = sqlx::query_scalar("SELECT lost_leases FROM jobs WHERE id = $1")
+        .bind(target)
+        .fetch_one(queue.database().reader())
+        .await
+        .unwrap();
+    assert_eq!(lost, ROUNDS as i64, "the probe killed in every round lost one lease per round");
+
+    // The last worker reclaimed the probe of the last round: one warning naming it, and no
+    // colour codes in a log that is not a terminal.
+    let log = std::fs::read_to_string(&survivor_log).unwrap();
+    let warning = log
+        .lines()
+        .find(|line| line.contains("WARN") && line.contains("reclaimed a job whose lease expired"))
+        .unwrap_or_else(|| panic!("no warning of the reclaimed lease in:\n{log}"));
+    assert!(warning.contains(&format!("job={}", target.unwrap())), "{warning}");
+    assert!(!log.contains('\u{1b}'), "ANSI escapes in a log file:\n{log}");
+    for round in 0..ROUNDS {
+        for k in 0..WORKERS_PER_ROUND {
+            let _ = std::fs::remove_file(log_path(&format!("round{round}w{k}")));
+        }
+    }
+    let _ = std::fs::remove_file(survivor_log);
 }

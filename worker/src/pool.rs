@@ -288,6 +288,7 @@ where
             _ = beat.tick() => match lease.renew(&context.queue, lease_ms, now_millis()).await {
                 Ok(_) => {}
                 Err(error) if is_lost(&error) => {
+                    tracing::warn!("lost the lease of {} (reclaimed elsewhere or cancelled); its result will be dropped", lease.describe());
                     // The result can no longer be stored, but the blocking thread keeps its core
                     // busy: hold the slot until it ends (or the pool stops), so that no more than
                     // `threads` solves ever run at once.
@@ -353,6 +354,16 @@ async fn run_job(context: &Arc<Context>, job: ClaimedJob, stopped: &mut watch::R
     };
     let now = now_millis();
     let failed = result.is_err();
+    if let Err(Failure::Inputs(error) | Failure::Pipeline(error)) = &result {
+        tracing::warn!(
+            job = job.id,
+            material = %job.material_id,
+            kind = job.kind.as_str(),
+            attempt = job.attempt,
+            %error,
+            "job attempt failed"
+        );
+    }
     let stored = match result {
         Ok(output) => context.queue.complete(&job, output, now).await,
         Err(Failure::Inputs(error)) => context.queue.fail(&job, &error, now).await,

@@ -67,17 +67,21 @@ fn outcomes(results: &[ProbeOutcome]) -> Vec<(Probe, Result<ProbeValue, String>)
 
 impl Pipeline for SolverPipeline {
     fn validate(&self, spec: &Value) -> Result<Value, Vec<FieldError>> {
-        let parsed =
-            MaterialSpec::from_json(&spec.to_string()).map_err(|e| vec![FieldError::new("", e.to_string())])?;
+        let parsed = MaterialSpec::from_json(&spec.to_string()).map_err(|e| vec![FieldError::new(e.field, e.message)])?;
         parsed
             .validate()
             .map_err(|errors| errors.0.into_iter().map(|e| FieldError::new(e.field, e.message)).collect::<Vec<_>>())?;
         serde_json::from_str(&parsed.to_json()).map_err(|e| vec![FieldError::new("", e.to_string())])
     }
 
+    /// Checks a sampling and returns it canonical: defaults filled in, and `spaces` without
+    /// repeats in the order stretch, bend (the same work gets the same id).
     fn validate_sampling(&self, sampling: &Value) -> Result<Value, Vec<FieldError>> {
-        let parsed: Sampling =
-            serde_json::from_value(sampling.clone()).map_err(|e| vec![FieldError::new("", e.to_string())])?;
+        let mut parsed: Sampling = serde_path_to_error::deserialize(sampling).map_err(|e| {
+            let path = e.path().to_string();
+            vec![FieldError::new(if path == "." { String::new() } else { path }, e.into_inner().to_string())]
+        })?;
+        parsed.spaces = [Space::Stretch, Space::Bend].into_iter().filter(|s| parsed.spaces.contains(s)).collect();
         let problems = parsed.problems();
         if !problems.is_empty() {
             return Err(problems.into_iter().map(|(f, m)| FieldError::new(f, m)).collect());
@@ -145,5 +149,18 @@ mod tests {
         assert_eq!(spaces(json!({})).unwrap(), ["stretch", "bend"]);
         assert_eq!(spaces(json!({ "spaces": ["bend"] })).unwrap(), ["bend"]);
         assert!(pipeline.boundary_spaces(&json!({ "spaces": ["twist"] })).is_err());
+    }
+
+    #[test]
+    fn spaces_are_canonical_and_type_errors_name_their_path() {
+        let pipeline = SolverPipeline::new(ProbeSettings::default());
+        let canonical = |spaces: Value| pipeline.validate_sampling(&json!({ "spaces": spaces })).unwrap()["spaces"].clone();
+        assert_eq!(canonical(json!(["stretch", "stretch"])), json!(["stretch"]));
+        assert_eq!(canonical(json!(["bend", "stretch", "bend"])), json!(["stretch", "bend"]));
+        let wrong = pipeline.validate_sampling(&json!({ "directions": "8" })).unwrap_err();
+        assert_eq!(wrong[0].field, "directions");
+        assert!(wrong[0].message.contains("expected usize"), "{}", wrong[0].message);
+        let spec = json!({ "name": "x", "elements": {}, "cell": { "lattice": [[1, 0], [0, "1"]], "instances": [] } });
+        assert_eq!(pipeline.validate(&spec).unwrap_err()[0].field, "cell.lattice[1][1]");
     }
 }

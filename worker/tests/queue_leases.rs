@@ -14,7 +14,7 @@ async fn queue(db: &ScratchDb, config: QueueConfig) -> Queue {
 }
 
 fn config() -> QueueConfig {
-    QueueConfig { max_attempts: 3, backoff_base_ms: 100, backoff_max_ms: 10_000 }
+    QueueConfig { max_attempts: 3, max_lost_leases: 4, backoff_base_ms: 100, backoff_max_ms: 10_000 }
 }
 
 async fn submit(queue: &Queue, jobs: u64, stages: u64) -> String {
@@ -48,7 +48,7 @@ async fn expired_lease_is_reclaimed_and_the_stale_holder_is_refused() {
     assert_eq!(first.attempt, 1);
     assert!(queue.claim("b", LEASE, 999).await.unwrap().is_none(), "lease still valid");
     let second = queue.claim("b", LEASE, 1_000).await.unwrap().unwrap();
-    assert_eq!((second.id, second.attempt), (first.id, 2));
+    assert_eq!((second.id, second.attempt, second.lost_leases), (first.id, 1, 1));
     assert_ne!(second.lease_token, first.lease_token);
     let stale = queue.complete(&first, JobOutput::Plan(vec![json!({"i": 0})]), 1_001).await;
     assert!(matches!(stale, Err(QueueError::LeaseLost { .. })));
@@ -71,7 +71,7 @@ async fn heartbeats_keep_the_lease() {
 }
 
 #[tokio::test]
-async fn failures_back_off_then_fail_with_the_error_kept() {
+async fn transient_failures_back_off_then_fail_the_material() {
     let db = ScratchDb::new("retry");
     let queue = queue(&db, config()).await;
     let id = submit(&queue, 1, 1).await;
@@ -81,7 +81,7 @@ async fn failures_back_off_then_fail_with_the_error_kept() {
     for attempt in 1..=3 {
         let probe = queue.claim("a", LEASE, now).await.unwrap().unwrap();
         assert_eq!((probe.kind, probe.attempt), (JobKind::Probe, attempt));
-        queue.fail(&probe, &format!("diverged {attempt}"), now).await.unwrap();
+        queue.fail(&probe, &format!("database unreachable {attempt}"), now).await.unwrap();
         let delay = config().backoff_ms(attempt);
         if attempt < 3 {
             assert!(queue.claim("a", LEASE, now + delay - 1).await.unwrap().is_none(), "backoff honoured");
@@ -89,15 +89,30 @@ async fn failures_back_off_then_fail_with_the_error_kept() {
         }
         now += delay;
     }
+    // A probe that never ran is no physics result: the material fails instead of finishing
+    // without it, and no result is stored.
     let material = queue.material(&id).await.unwrap().unwrap();
-    assert_eq!((material.progress.failed, material.progress.done), (1, 0));
-    assert_eq!(material.probe_errors[0].error, "diverged 3");
-    // The failed probe still ends its stage: the next plan job is queued.
-    let next = queue.claim("a", LEASE, now).await.unwrap().unwrap();
+    assert_eq!(material.status, MaterialState::Failed);
+    assert!(material.error.as_deref().unwrap().ends_with("did not run: database unreachable 3"), "{material:?}");
+    assert!(queue.outcomes(&id, None).await.unwrap().is_empty());
+    assert!(queue.claim("a", LEASE, now).await.unwrap().is_none());
+}
+
+#[tokio::test]
+async fn a_probe_failed_by_its_physics_ends_its_stage_with_the_error_kept() {
+    let db = ScratchDb::new("physics-failure");
+    let queue = queue(&db, config()).await;
+    let id = submit(&queue, 1, 1).await;
+    let planner = queue.claim("a", LEASE, 0).await.unwrap().unwrap();
+    plan(&queue, &planner, 1, 1, 0).await;
+    let probe = queue.claim("a", LEASE, 1).await.unwrap().unwrap();
+    queue.fail_finally(&probe, "diverged", 2).await.unwrap();
+    let material = queue.material(&id).await.unwrap().unwrap();
+    assert_eq!((material.status, material.progress.failed), (MaterialState::Running, 1));
+    assert_eq!(material.probe_errors[0].error, "diverged");
+    let next = queue.claim("a", LEASE, 3).await.unwrap().unwrap();
     assert_eq!((next.kind, next.stage), (JobKind::Plan, 1));
-    let outcomes = queue.outcomes(&id, None).await.unwrap();
-    assert_eq!(outcomes.len(), 1);
-    assert_eq!(outcomes[0].result, Err("diverged 3".to_string()));
+    assert_eq!(queue.outcomes(&id, None).await.unwrap()[0].result, Err("diverged".to_string()));
 }
 
 #[tokio::test]
@@ -152,17 +167,23 @@ async fn a_plan_that_keeps_failing_fails_the_material() {
 }
 
 #[tokio::test]
-async fn leases_lost_on_every_attempt_end_in_failure() {
+async fn lost_leases_are_counted_apart_from_attempts_and_their_budget_fails_the_material() {
     let db = ScratchDb::new("exhausted");
-    let queue = queue(&db, QueueConfig { max_attempts: 2, ..config() }).await;
+    // Fewer attempts than lost leases: reclaims must not use up attempts.
+    let queue = queue(&db, QueueConfig { max_attempts: 1, max_lost_leases: 4, ..config() }).await;
     let id = submit(&queue, 1, 1).await;
-    queue.claim("a", LEASE, 0).await.unwrap().unwrap();
-    queue.claim("b", LEASE, LEASE).await.unwrap().unwrap();
-    assert!(queue.claim("c", LEASE, 2 * LEASE).await.unwrap().is_none(), "no third attempt");
-    assert_eq!(queue.fail_exhausted_leases(2 * LEASE).await.unwrap(), 1);
+    let first = queue.claim("a", LEASE, 0).await.unwrap().unwrap();
+    assert_eq!((first.attempt, first.lost_leases), (1, 0));
+    for lost in 1..=4 {
+        let reclaimed = queue.claim("b", LEASE, i64::from(lost) * LEASE).await.unwrap().unwrap();
+        assert_eq!((reclaimed.id, reclaimed.attempt, reclaimed.lost_leases), (first.id, 1, lost));
+        assert_eq!(queue.fail_exhausted_leases(i64::from(lost) * LEASE).await.unwrap(), 0);
+    }
+    assert!(queue.claim("c", LEASE, 5 * LEASE).await.unwrap().is_none(), "no fifth reclaim");
+    assert_eq!(queue.fail_exhausted_leases(5 * LEASE).await.unwrap(), 1);
     let material = queue.material(&id).await.unwrap().unwrap();
     assert_eq!(material.status, MaterialState::Failed);
-    assert!(material.error.unwrap().contains("stopped responding"));
+    assert!(material.error.unwrap().contains("stopped responding (5 lost leases)"));
 }
 
 #[tokio::test]
@@ -213,7 +234,7 @@ async fn resubmitting_a_failed_material_reruns_only_what_failed() {
     let good = claim_kind(&queue, JobKind::Probe, 1).await;
     queue.complete(&good, JobOutput::Probe(json!({"kept": true})), 2).await.unwrap();
     let bad = claim_kind(&queue, JobKind::Probe, 3).await;
-    queue.fail(&bad, "did not converge", 4).await.unwrap();
+    queue.fail_finally(&bad, "did not converge", 4).await.unwrap();
     plan(&queue, &claim_kind(&queue, JobKind::Plan, 5).await, 2, 1, 5).await;
     let finish = claim_kind(&queue, JobKind::Finish, 6).await;
     queue.fail(&finish, "too few probes", 7).await.unwrap();
@@ -285,7 +306,7 @@ async fn a_material_scoped_queue_claims_and_reclaims_only_that_material() {
     let foreign = queue.claim("u", LEASE, 0).await.unwrap().unwrap();
     assert_eq!(foreign.material_id, other);
     let reclaimed = scoped.claim("s", LEASE, 2 * LEASE).await.unwrap().unwrap();
-    assert_eq!((reclaimed.material_id.as_str(), reclaimed.attempt), (mine.as_str(), 2));
+    assert_eq!((reclaimed.material_id.as_str(), reclaimed.lost_leases), (mine.as_str(), 1));
     assert!(scoped.claim("s", LEASE, 2 * LEASE).await.unwrap().is_none(), "reclaimed another material's job");
     assert_eq!(queue.claim("u", LEASE, 2 * LEASE).await.unwrap().unwrap().material_id, other);
 }
@@ -293,7 +314,7 @@ async fn a_material_scoped_queue_claims_and_reclaims_only_that_material() {
 #[tokio::test]
 async fn a_material_scoped_queue_fails_only_its_own_exhausted_leases() {
     let db = ScratchDb::new("scoped-exhausted");
-    let queue = queue(&db, QueueConfig { max_attempts: 1, ..config() }).await;
+    let queue = queue(&db, QueueConfig { max_lost_leases: 0, ..config() }).await;
     let other = submit_named(&queue, "other", 1).await;
     let mine = submit_named(&queue, "mine", 1).await;
     queue.claim("u", LEASE, 0).await.unwrap().unwrap();

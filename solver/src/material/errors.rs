@@ -7,6 +7,9 @@ use std::fmt;
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error("{message}")]
 pub struct SpecError {
+    /// The dotted path of the offending value (`elements.flat.segments`); empty for the
+    /// document as a whole.
+    pub field: String,
     pub message: String,
 }
 

@@ -59,7 +59,11 @@ impl MaterialSpec {
         serde_path_to_error::deserialize(deserializer).map_err(|e| {
             let path = e.path().to_string();
             let inner = e.into_inner();
-            SpecError { message: if path == "." { inner.to_string() } else { format!("{path}: {inner}") } }
+            if path == "." {
+                SpecError { field: String::new(), message: inner.to_string() }
+            } else {
+                SpecError { message: format!("{path}: {inner}"), field: path }
+            }
         })
     }
 

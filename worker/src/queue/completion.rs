@@ -12,11 +12,23 @@ type Tx = Transaction<'static, Sqlite>;
 /// Enqueues the plan job of the next stage once no probe of `stage` is unfinished. The unique
 /// key makes a second insert a no-op, so the transition happens once.
 const PLAN_NEXT_STAGE: &str =
-    "INSERT INTO jobs (material_id, kind, stage, seq, payload, state, max_attempts, available_at) \
-     SELECT $1, 'plan', $2, 0, '{}', 'queued', $3, $4 \
+    "INSERT INTO jobs (material_id, kind, stage, seq, payload, state, max_attempts, max_lost_leases, available_at) \
+     SELECT $1, 'plan', $2, 0, '{}', 'queued', $3, $6, $4 \
      WHERE NOT EXISTS (SELECT 1 FROM jobs WHERE material_id = $1 AND kind = 'probe' AND stage = $5 \
                        AND state IN ('queued', 'running')) \
      ON CONFLICT (material_id, kind, stage, seq) DO NOTHING";
+
+/// Why an attempt of a job failed, which decides what follows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Cause {
+    /// Something another attempt may not repeat (database trouble): retried up to
+    /// `max_attempts`, then the material fails.
+    Transient,
+    /// The pipeline's own answer, which another attempt would repeat: final at once.
+    Pipeline,
+    /// The job's workers kept dying (its lost leases are exhausted): the material fails.
+    Abandoned,
+}
 
 fn mismatch(job: &ClaimedJob, output: &JobOutput) -> QueueError {
     QueueError::Corrupt(format!("job {} is a {} job but was completed with {output:?}", job.id, job.kind.as_str()))
@@ -41,37 +53,51 @@ impl Queue {
             tx.rollback().await?;
             return Err(QueueError::LeaseLost { job_id: job.id });
         }
+        let mut done = false;
         match (job.kind, output) {
             (JobKind::Probe, JobOutput::Probe(result)) => {
                 store_result(&mut tx, job, "ok", &result.to_string(), now).await?;
                 self.plan_next_stage(&mut tx, job, now).await?;
             }
             (JobKind::Plan, JobOutput::Plan(probes)) => self.enqueue_stage(&mut tx, job, &probes, now).await?,
-            (JobKind::Finish, JobOutput::Finish(artifacts)) => store_artifacts(&mut tx, job, &artifacts, now).await?,
+            (JobKind::Finish, JobOutput::Finish(artifacts)) => {
+                done = store_artifacts(&mut tx, job, &artifacts, now).await?;
+            }
             (_, output) => {
                 tx.rollback().await?;
                 return Err(mismatch(job, &output));
             }
         }
         tx.commit().await?;
+        if done {
+            tracing::info!(material = %job.material_id, "material done");
+        }
         Ok(())
     }
 
-    /// Records a failed attempt of `job` (if the caller holds its lease): the job is queued
-    /// again after the backoff delay, or, after its last attempt, failed with `error` kept. A
-    /// finally failed probe stores its error as its result and counts as finished for the
-    /// stage; a finally failed plan or finish job fails the material.
+    /// Records a failed attempt of `job` (if the caller holds its lease) for a reason another
+    /// attempt may not repeat (its inputs could not be loaded): the job is queued again after
+    /// the backoff delay, or, after its last attempt, failed with `error` kept, and its
+    /// material fails with it (a probe that never ran is no physics result).
     pub async fn fail(&self, job: &ClaimedJob, error: &str, now: i64) -> Result<(), QueueError> {
-        self.record_failure(job, error, false, now).await
+        self.record_failure(job, error, Cause::Transient, now).await
     }
 
-    /// Fails `job` for good on this attempt (an error that another attempt would repeat), with
-    /// the same consequences as a failure after the last attempt.
+    /// Fails `job` for good on this attempt with the pipeline's answer (an error that another
+    /// attempt would repeat: a solve that does not converge). A failed probe stores its error as
+    /// its result and counts as finished for the stage; a failed plan or finish job fails the
+    /// material.
     pub async fn fail_finally(&self, job: &ClaimedJob, error: &str, now: i64) -> Result<(), QueueError> {
-        self.record_failure(job, error, true, now).await
+        self.record_failure(job, error, Cause::Pipeline, now).await
     }
 
-    async fn record_failure(&self, job: &ClaimedJob, error: &str, last: bool, now: i64) -> Result<(), QueueError> {
+    pub(super) async fn record_failure(
+        &self,
+        job: &ClaimedJob,
+        error: &str,
+        cause: Cause,
+        now: i64,
+    ) -> Result<(), QueueError> {
         let retry_at = now.saturating_add(self.config.backoff_ms(job.attempt));
         let mut tx = self.db.writer().begin_with(BEGIN_WRITE).await?;
         let state: Option<String> = sqlx::query_scalar(
@@ -83,22 +109,32 @@ impl Queue {
         .bind(error)
         .bind(job.id)
         .bind(&job.lease_token)
-        .bind(last)
+        .bind(cause != Cause::Transient)
         .fetch_optional(&mut *tx)
         .await?;
+        let mut material_failed = None;
         match state.as_deref() {
             None => {
                 tx.rollback().await?;
                 return Err(QueueError::LeaseLost { job_id: job.id });
             }
-            Some("failed") if job.kind == JobKind::Probe => {
+            Some("failed") if job.kind == JobKind::Probe && cause == Cause::Pipeline => {
                 store_result(&mut tx, job, "error", error, now).await?;
                 self.plan_next_stage(&mut tx, job, now).await?;
             }
-            Some("failed") => fail_material(&mut tx, &job.material_id, error, now).await?,
+            Some("failed") if job.kind == JobKind::Probe => {
+                let error = format!("probe job {} (stage {}) did not run: {error}", job.id, job.stage);
+                material_failed = fail_material(&mut tx, &job.material_id, &error, now).await?.then_some(error);
+            }
+            Some("failed") => {
+                material_failed = fail_material(&mut tx, &job.material_id, error, now).await?.then(|| error.to_owned());
+            }
             Some(_) => {}
         }
         tx.commit().await?;
+        if let Some(error) = material_failed {
+            tracing::info!(material = %job.material_id, %error, "material failed");
+        }
         Ok(())
     }
 
@@ -109,6 +145,7 @@ impl Queue {
             .bind(i64::from(self.config.max_attempts))
             .bind(now)
             .bind(i64::from(job.stage))
+            .bind(i64::from(self.config.max_lost_leases))
             .execute(&mut **tx)
             .await?;
         Ok(())
@@ -125,23 +162,24 @@ impl Queue {
         let stage = i64::from(job.stage);
         if probes.is_empty() {
             sqlx::query(
-                "INSERT INTO jobs (material_id, kind, stage, seq, payload, state, max_attempts, available_at) \
-                 VALUES ($1, 'finish', $2, 0, '{}', 'queued', $3, $4) \
+                "INSERT INTO jobs (material_id, kind, stage, seq, payload, state, max_attempts, max_lost_leases, available_at) \
+                 VALUES ($1, 'finish', $2, 0, '{}', 'queued', $3, $5, $4) \
                  ON CONFLICT (material_id, kind, stage, seq) DO NOTHING",
             )
             .bind(&job.material_id)
             .bind(stage)
             .bind(max_attempts)
             .bind(now)
+            .bind(i64::from(self.config.max_lost_leases))
             .execute(&mut **tx)
             .await?;
         }
         for (seq, probe) in probes.iter().enumerate() {
             sqlx::query(
-                "INSERT INTO jobs (material_id, kind, stage, seq, payload, state, max_attempts, available_at) \
-                 VALUES ($1, 'probe', $2, $3, $4, 'queued', $5, $6) \
+                "INSERT INTO jobs (material_id, kind, stage, seq, payload, state, max_attempts, max_lost_leases, available_at) \
+                 VALUES ($1, 'probe', $2, $3, $4, 'queued', $5, $7, $6) \
                  ON CONFLICT (material_id, kind, stage, seq) DO UPDATE SET payload = excluded.payload, \
-                 state = 'queued', attempts = 0, available_at = excluded.available_at, last_error = NULL, \
+                 state = 'queued', attempts = 0, lost_leases = 0, available_at = excluded.available_at, last_error = NULL, \
                  lease_owner = NULL, lease_token = NULL, lease_expires_at = NULL \
                  WHERE jobs.payload <> excluded.payload",
             )
@@ -151,6 +189,7 @@ impl Queue {
             .bind(probe.to_string())
             .bind(max_attempts)
             .bind(now)
+            .bind(i64::from(self.config.max_lost_leases))
             .execute(&mut **tx)
             .await?;
         }
@@ -200,8 +239,8 @@ async fn store_result(tx: &mut Tx, job: &ClaimedJob, outcome: &str, body: &str, 
 }
 
 /// Stores the artifacts and marks the material done (only from running: a cancelled material
-/// stays cancelled).
-async fn store_artifacts(tx: &mut Tx, job: &ClaimedJob, artifacts: &[Artifact], now: i64) -> Result<(), QueueError> {
+/// stays cancelled); whether its status changed.
+async fn store_artifacts(tx: &mut Tx, job: &ClaimedJob, artifacts: &[Artifact], now: i64) -> Result<bool, QueueError> {
     for artifact in artifacts {
         sqlx::query(
             "INSERT INTO artifacts (material_id, name, content_type, body) VALUES ($1, $2, $3, $4) \
@@ -214,19 +253,21 @@ async fn store_artifacts(tx: &mut Tx, job: &ClaimedJob, artifacts: &[Artifact], 
         .execute(&mut **tx)
         .await?;
     }
-    sqlx::query(
+    let done = sqlx::query(
         "UPDATE materials SET status = 'done', error = NULL, updated_at = $2 WHERE id = $1 AND status = 'running'",
     )
     .bind(&job.material_id)
     .bind(now)
     .execute(&mut **tx)
-    .await?;
-    Ok(())
+    .await?
+    .rows_affected()
+        == 1;
+    Ok(done)
 }
 
-/// Marks a material failed with `error` and drops its queued jobs.
-async fn fail_material(tx: &mut Tx, material_id: &str, error: &str, now: i64) -> Result<(), QueueError> {
-    sqlx::query(
+/// Marks a material failed with `error` and drops its queued jobs; whether its status changed.
+async fn fail_material(tx: &mut Tx, material_id: &str, error: &str, now: i64) -> Result<bool, QueueError> {
+    let failed = sqlx::query(
         "UPDATE materials SET status = 'failed', error = $2, updated_at = $3 \
          WHERE id = $1 AND status IN ('queued', 'running')",
     )
@@ -234,10 +275,12 @@ async fn fail_material(tx: &mut Tx, material_id: &str, error: &str, now: i64) ->
     .bind(error)
     .bind(now)
     .execute(&mut **tx)
-    .await?;
+    .await?
+    .rows_affected()
+        == 1;
     sqlx::query("DELETE FROM jobs WHERE material_id = $1 AND state = 'queued'")
         .bind(material_id)
         .execute(&mut **tx)
         .await?;
-    Ok(())
+    Ok(failed)
 }

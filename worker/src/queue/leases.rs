@@ -1,6 +1,10 @@
-//! Claiming jobs under a lease, renewing and releasing leases, and failing jobs whose workers
-//! keep dying.
+//! Claiming jobs under a lease, renewing and releasing leases, and failing the materials of
+//! jobs whose workers keep dying.
+//!
+//! A reclaimed lease is not a failed attempt: it counts in `lost_leases`, against the job's own
+//! budget (`max_lost_leases`), and each reclaim is logged as a warning.
 
+use super::completion::Cause;
 use super::model::{ClaimedJob, JobKind};
 use super::{stage_from_db, Queue, BEGIN_WRITE};
 use crate::error::QueueError;
@@ -17,16 +21,17 @@ pub(super) fn new_lease_token(owner: &str, now: i64) -> String {
     format!("{owner}/{now:x}/{claim:x}")
 }
 
-/// Reclaims the job whose lease expired first, of material `$5` only when `$5` is not NULL.
+/// Reclaims the job whose lease expired first, of material `$5` only when `$5` is not NULL,
+/// counting a lost lease (not an attempt).
 /// Postgres: add `FOR UPDATE SKIP LOCKED` to the subquery so that concurrent claimers skip
 /// each other's candidate rows; the outer conditions re-check the row either way.
 const RECLAIM_EXPIRED: &str = "UPDATE jobs SET lease_owner = $1, lease_token = $2, lease_expires_at = $3, \
-     attempts = attempts + 1 \
+     lost_leases = lost_leases + 1 \
      WHERE id = (SELECT id FROM jobs WHERE state = 'running' AND lease_expires_at <= $4 \
-                 AND attempts < max_attempts AND ($5 IS NULL OR material_id = $5) \
+                 AND lost_leases < max_lost_leases AND ($5 IS NULL OR material_id = $5) \
                  ORDER BY lease_expires_at LIMIT 1) \
        AND state = 'running' AND lease_expires_at <= $4 \
-     RETURNING id, material_id, kind, stage, payload, attempts";
+     RETURNING id, material_id, kind, stage, payload, attempts, lost_leases";
 
 /// Claims the oldest ready queued job (of material `$5` only, when `$5` is not NULL).
 /// Postgres: `FOR UPDATE SKIP LOCKED` in the subquery.
@@ -35,7 +40,7 @@ const CLAIM_QUEUED: &str = "UPDATE jobs SET state = 'running', lease_owner = $1,
      WHERE id = (SELECT id FROM jobs WHERE state = 'queued' AND available_at <= $4 \
                  AND ($5 IS NULL OR material_id = $5) ORDER BY id LIMIT 1) \
        AND state = 'queued' \
-     RETURNING id, material_id, kind, stage, payload, attempts";
+     RETURNING id, material_id, kind, stage, payload, attempts, lost_leases";
 
 /// The parameters every claim statement binds: `$1` owner, `$2` lease token, `$3` lease
 /// expiry, `$4` now, `$5` the material the claim is limited to (NULL for any).
@@ -48,13 +53,14 @@ pub(super) struct ClaimParams<'a> {
 }
 
 /// Runs claim `statements` (each binding [`ClaimParams`] and returning the claimed row) in
-/// order inside `tx`; the first row claimed, if any.
+/// order inside `tx`; the first row claimed, if any, with the index of the statement that
+/// claimed it.
 pub(super) async fn first_claimed(
     tx: &mut Transaction<'_, Sqlite>,
     statements: [&'static str; 2],
     params: &ClaimParams<'_>,
-) -> Result<Option<SqliteRow>, QueueError> {
-    for statement in statements {
+) -> Result<Option<(usize, SqliteRow)>, QueueError> {
+    for (index, statement) in statements.into_iter().enumerate() {
         let row = sqlx::query(statement)
             .bind(params.owner)
             .bind(params.token)
@@ -63,8 +69,8 @@ pub(super) async fn first_claimed(
             .bind(params.material)
             .fetch_optional(&mut **tx)
             .await?;
-        if row.is_some() {
-            return Ok(row);
+        if let Some(row) = row {
+            return Ok(Some((index, row)));
         }
     }
     Ok(None)
@@ -73,6 +79,7 @@ pub(super) async fn first_claimed(
 fn claimed_from_row(row: &SqliteRow, lease_token: String, lease_expires_at: i64) -> Result<ClaimedJob, QueueError> {
     let payload: String = row.try_get("payload")?;
     let attempts: i64 = row.try_get("attempts")?;
+    let lost_leases: i64 = row.try_get("lost_leases")?;
     Ok(ClaimedJob {
         id: row.try_get("id")?,
         material_id: row.try_get("material_id")?,
@@ -80,6 +87,7 @@ fn claimed_from_row(row: &SqliteRow, lease_token: String, lease_expires_at: i64)
         stage: stage_from_db(row.try_get("stage")?)?,
         payload: serde_json::from_str(&payload).map_err(|e| QueueError::Corrupt(format!("job payload: {e}")))?,
         attempt: u32::try_from(attempts).map_err(|_| QueueError::Corrupt(format!("attempts {attempts}")))?,
+        lost_leases: u32::try_from(lost_leases).map_err(|_| QueueError::Corrupt(format!("lost leases {lost_leases}")))?,
         lease_token,
         lease_expires_at,
     })
@@ -96,17 +104,35 @@ impl Queue {
         let params = ClaimParams { owner, token: &token, expires_at, now, material: self.material_scope.as_deref() };
         let mut tx = self.db.writer().begin_with(BEGIN_WRITE).await?;
         let row = first_claimed(&mut tx, [RECLAIM_EXPIRED, CLAIM_QUEUED], &params).await?;
-        let Some(row) = row else {
+        let Some((statement, row)) = row else {
             tx.rollback().await?;
             return Ok(None);
         };
+        let reclaimed = statement == 0;
         let job = claimed_from_row(&row, token, expires_at)?;
-        sqlx::query("UPDATE materials SET status = 'running', updated_at = $2 WHERE id = $1 AND status = 'queued'")
-            .bind(&job.material_id)
-            .bind(now)
-            .execute(&mut *tx)
-            .await?;
+        let started = sqlx::query(
+            "UPDATE materials SET status = 'running', updated_at = $2 WHERE id = $1 AND status = 'queued'",
+        )
+        .bind(&job.material_id)
+        .bind(now)
+        .execute(&mut *tx)
+        .await?
+        .rows_affected()
+            == 1;
         tx.commit().await?;
+        if started {
+            tracing::info!(material = %job.material_id, "material running");
+        }
+        if reclaimed {
+            tracing::warn!(
+                job = job.id,
+                material = %job.material_id,
+                kind = job.kind.as_str(),
+                stage = job.stage,
+                lost_leases = job.lost_leases,
+                "reclaimed a job whose lease expired (its worker died or stalled)"
+            );
+        }
         Ok(Some(job))
     }
 
@@ -148,13 +174,15 @@ impl Queue {
         }
     }
 
-    /// Fails for good every job (of the scoped material only, see [`Queue::only_material`])
-    /// whose lease expired after its last allowed attempt (its workers died every time), with
-    /// stage transitions as for any final failure. Returns how many jobs it failed.
+    /// Fails the material of every job (of the scoped material only, see
+    /// [`Queue::only_material`]) whose lease expired once more after its last allowed lost
+    /// lease: its workers kept dying, which says nothing about its physics, so no probe result is
+    /// stored and the material (resumable by resubmitting it) is never `done` without it.
+    /// Returns how many jobs it failed.
     pub async fn fail_exhausted_leases(&self, now: i64) -> Result<usize, QueueError> {
         let rows = sqlx::query(
-            "SELECT id, material_id, kind, stage, payload, attempts, lease_token FROM jobs \
-             WHERE state = 'running' AND lease_expires_at <= $1 AND attempts >= max_attempts \
+            "SELECT id, material_id, kind, stage, payload, attempts, lost_leases, lease_token FROM jobs \
+             WHERE state = 'running' AND lease_expires_at <= $1 AND lost_leases >= max_lost_leases \
                AND ($2 IS NULL OR material_id = $2)",
         )
         .bind(now)
@@ -164,8 +192,11 @@ impl Queue {
         let mut failed = 0;
         for row in &rows {
             let job = claimed_from_row(row, row.try_get("lease_token")?, now)?;
-            let error = format!("the worker running this job stopped responding ({} attempts)", job.attempt);
-            match self.fail(&job, &error, now).await {
+            let error = format!(
+                "the workers running this job stopped responding ({} lost leases)",
+                job.lost_leases.saturating_add(1)
+            );
+            match self.record_failure(&job, &error, Cause::Abandoned, now).await {
                 Ok(()) => failed += 1,
                 Err(QueueError::LeaseLost { .. }) => {}
                 Err(other) => return Err(other),

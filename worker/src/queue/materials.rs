@@ -87,12 +87,13 @@ impl Queue {
             == 1;
         if inserted {
             sqlx::query(
-                "INSERT INTO jobs (material_id, kind, stage, seq, payload, state, max_attempts, available_at) \
-                 VALUES ($1, 'plan', 0, 0, '{}', 'queued', $2, $3)",
+                "INSERT INTO jobs (material_id, kind, stage, seq, payload, state, max_attempts, max_lost_leases, available_at) \
+                 VALUES ($1, 'plan', 0, 0, '{}', 'queued', $2, $4, $3)",
             )
             .bind(&id)
             .bind(i64::from(self.config.max_attempts))
             .bind(now)
+            .bind(i64::from(self.config.max_lost_leases))
             .execute(&mut *tx)
             .await?;
         }

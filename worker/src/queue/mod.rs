@@ -35,8 +35,10 @@ const BEGIN_WRITE: &str = "BEGIN IMMEDIATE";
 /// Retry policy of the queue.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct QueueConfig {
-    /// Claims a job gets before it fails for good (counting reclaims after lost leases).
+    /// Claims a job gets before it fails for good (reclaims after lost leases not counted).
     pub max_attempts: u32,
+    /// Leases a job may lose (its worker died or stopped renewing) before its material fails.
+    pub max_lost_leases: u32,
     /// Delay before the first retry, in milliseconds; doubled for every further retry.
     pub backoff_base_ms: i64,
     /// Upper bound of the retry delay, in milliseconds.
@@ -45,7 +47,7 @@ pub struct QueueConfig {
 
 impl Default for QueueConfig {
     fn default() -> Self {
-        Self { max_attempts: 3, backoff_base_ms: 1_000, backoff_max_ms: 60_000 }
+        Self { max_attempts: 3, max_lost_leases: 10, backoff_base_ms: 1_000, backoff_max_ms: 60_000 }
     }
 }
 
@@ -98,7 +100,7 @@ mod tests {
 
     #[test]
     fn backoff_doubles_up_to_the_cap() {
-        let config = QueueConfig { max_attempts: 5, backoff_base_ms: 100, backoff_max_ms: 350 };
+        let config = QueueConfig { max_attempts: 5, backoff_base_ms: 100, backoff_max_ms: 350, ..QueueConfig::default() };
         let delays: Vec<i64> = (1..=4).map(|attempt| config.backoff_ms(attempt)).collect();
         assert_eq!(delays, [100, 200, 350, 350]);
     }

@@ -151,8 +151,11 @@ pub struct ClaimedJob {
     pub kind: JobKind,
     pub stage: u32,
     pub payload: Value,
-    /// 1 for the first claim, 2 for the first retry, …
+    /// 1 for the first claim, 2 for the first retry after a failed attempt, … (a reclaim after
+    /// a lost lease keeps the attempt's number).
     pub attempt: u32,
+    /// Leases of this job lost so far (reclaims after its worker died or stalled).
+    pub lost_leases: u32,
     /// Proves the lease: only a call carrying the current token can complete the job.
     pub lease_token: String,
     /// When the lease expires unless renewed (ms since the Unix epoch).

@@ -54,7 +54,7 @@ impl Queue {
             .execute(&mut **tx)
             .await?;
         sqlx::query(
-            "UPDATE jobs SET state = 'queued', attempts = 0, available_at = $2, last_error = NULL \
+            "UPDATE jobs SET state = 'queued', attempts = 0, lost_leases = 0, available_at = $2, last_error = NULL \
              WHERE material_id = $1 AND state = 'failed'",
         )
         .bind(id)
@@ -64,7 +64,7 @@ impl Queue {
         // Re-plan the newest stage so that jobs a cancellation removed come back; with no plan
         // job left (cancelled before planning), start from stage 0.
         let replanned = sqlx::query(
-            "UPDATE jobs SET state = 'queued', attempts = 0, available_at = $2 WHERE id = \
+            "UPDATE jobs SET state = 'queued', attempts = 0, lost_leases = 0, available_at = $2 WHERE id = \
              (SELECT id FROM jobs WHERE material_id = $1 AND kind = 'plan' ORDER BY stage DESC LIMIT 1)",
         )
         .bind(id)
@@ -74,12 +74,13 @@ impl Queue {
         .rows_affected();
         if replanned == 0 {
             sqlx::query(
-                "INSERT INTO jobs (material_id, kind, stage, seq, payload, state, max_attempts, available_at) \
-                 VALUES ($1, 'plan', 0, 0, '{}', 'queued', $2, $3)",
+                "INSERT INTO jobs (material_id, kind, stage, seq, payload, state, max_attempts, max_lost_leases, available_at) \
+                 VALUES ($1, 'plan', 0, 0, '{}', 'queued', $2, $4, $3)",
             )
             .bind(id)
             .bind(i64::from(self.config.max_attempts))
             .bind(now)
+            .bind(i64::from(self.config.max_lost_leases))
             .execute(&mut **tx)
             .await?;
         }

@@ -180,7 +180,7 @@ impl Queue {
         sqlx::query(FAIL_EXHAUSTED).bind(now).bind(material).execute(&mut *tx).await?;
         let row = first_claimed(&mut tx, [RECLAIM_EXPIRED, CLAIM_QUEUED], &params).await?;
         tx.commit().await?;
-        let Some(row) = row else { return Ok(None) };
+        let Some((_, row)) = row else { return Ok(None) };
         let scenario: String = row.try_get("scenario")?;
         let attempts: i64 = row.try_get("attempts")?;
         Ok(Some(ClaimedSimulation {
