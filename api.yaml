@@ -13,8 +13,17 @@ info:
     validation) is saturated and a retry will do, and 500 `internal` for a fault of the
     server. Each operation lists the error statuses it can answer; besides those, an unknown
     path answers 404 `not_found` and a known path with another method 405
-    `method_not_allowed`. Request bodies are limited to 8 MiB (413 `body_too_large` beyond).
-    When the server has `DIM_API_TOKEN` set, POST and DELETE need `Authorization: Bearer <token>`.
+    `method_not_allowed`. Request bodies are limited to 8 MiB (413 `body_too_large` beyond),
+    request targets to 8 KiB (414 `uri_too_long`), header sections to 100 lines and 32 KiB
+    (431 `headers_too_large`), and a whole request to 60 s (408 `request_timeout`); a client
+    that takes over 10 s to send a request's head, or stays idle that long between requests,
+    is disconnected. Error fields name at most 128 characters of a JSON path (a longer path
+    is cut and ends in `…`). When the server has `DIM_API_TOKEN` set, POST and DELETE on the
+    routes below need `Authorization: Bearer <token>` (the scheme's name in any case).
+
+    What is not HTTP/1.1 at all (a request line that does not parse, a target over 64 KiB,
+    a header section over 1,000 lines or about 400 KiB) is refused by the HTTP parser with
+    400, 414 or 431 and no body.
 servers:
   - url: http://127.0.0.1:8080
 paths:
@@ -114,16 +123,23 @@ paths:
         "500": { $ref: "#/components/responses/Internal" }
         "503": { $ref: "#/components/responses/Unavailable" }
     delete:
-      summary: Cancel a material.
-      description: Its queued jobs are removed; running ones are abandoned (their results are refused).
-      operationId: cancelMaterial
+      summary: Cancel a running material, or remove a finished one.
+      description: |
+        A queued or running material is cancelled: its queued jobs are removed and running ones
+        abandoned (their results are refused); it stays listed as `cancelled`. A done, failed or
+        cancelled material is removed with everything stored for it: probe results, boundary
+        meshes, limits, plots, and the simulations over it. Deleting a running material twice
+        thus cancels, then removes it.
+      operationId: deleteMaterial
       security: [{ bearer: [] }, {}]
       responses:
         "200":
-          description: Cancelled (now or before).
+          description: Cancelled.
           content:
             application/json:
               schema: { $ref: "#/components/schemas/Material" }
+        "204":
+          description: Removed, with its results and files.
         "401": { $ref: "#/components/responses/Unauthorized" }
         "404": { $ref: "#/components/responses/NotFound" }
         "409": { $ref: "#/components/responses/Conflict" }
@@ -153,7 +169,10 @@ paths:
         - name: Accept
           in: header
           required: false
-          schema: { type: string }
+          description: Media ranges; an Accept that admits none of the three types answers 406.
+          schema:
+            type: string
+            pattern: '^[\x20-\x7e]*$'
       responses:
         "200":
           description: The watertight, outward-oriented boundary mesh.
@@ -310,12 +329,72 @@ components:
       required: [spec]
       additionalProperties: false
       properties:
-        spec:
+        spec: { $ref: "#/components/schemas/MaterialSpec" }
+        sampling: { $ref: "#/components/schemas/Sampling" }
+    MaterialSpec:
+      type: object
+      description: |
+        The material spec, as `dim validate` takes it (see `examples/`): element shapes by name
+        and a periodic cell of instances, lengths in mm. Validation bounds its work: at most 64
+        element shapes, 64 parts and 100,000 vertices per element (polyline samples count) and
+        200,000 vertices per cell (every instance counts), 100,000 triangles and 4,096 segments,
+        sizes from 0.001 mm to 1,000 mm, names up to 200 characters and descriptions up to
+        10,000; beyond them 422 `invalid_input` names the field.
+      required: [name, elements, cell]
+      additionalProperties: false
+      properties:
+        name: { type: string, minLength: 1, maxLength: 200 }
+        units: { type: string, enum: [mm], default: mm }
+        description: { type: string, maxLength: 10000 }
+        elements:
           type: object
-          description: 'The material spec, as `dim validate` takes it.'
-        sampling:
+          minProperties: 1
+          maxProperties: 64
+          additionalProperties:
+            type: object
+            required: [type]
+            properties:
+              type: { type: string, enum: [torus, tube, hex_plate, composite, mesh] }
+        cell:
           type: object
-          description: 'The sampling resolution (e.g. `{"directions": 16, "levels": 4}`); pipeline defaults when omitted.'
+          required: [lattice, instances]
+          additionalProperties: false
+          properties:
+            lattice:
+              type: array
+              minItems: 2
+              maxItems: 2
+              items: { type: array, minItems: 2, maxItems: 2, items: { type: number } }
+            instances:
+              type: array
+              minItems: 1
+              maxItems: 64
+              items:
+                type: object
+                required: [element]
+                additionalProperties: false
+                properties:
+                  element: { type: string }
+                  position: { type: array, minItems: 3, maxItems: 3, items: { type: number } }
+                  rotation:
+                    type: object
+                    required: [axis, degrees]
+                    additionalProperties: false
+                    properties:
+                      axis: { type: array, minItems: 3, maxItems: 3, items: { type: number } }
+                      degrees: { type: number }
+    Sampling:
+      type: object
+      description: 'The sampling resolution; pipeline defaults for what is omitted. `spaces` is canonical once stored: no repeats, `stretch` before `bend`.'
+      additionalProperties: false
+      properties:
+        directions: { type: integer, minimum: 3, maximum: 180, default: 12 }
+        levels: { type: integer, minimum: 0, maximum: 20, default: 3 }
+        spaces:
+          type: array
+          minItems: 1
+          items: { type: string, enum: [stretch, bend] }
+          default: [stretch, bend]
     Progress:
       type: object
       required: [total, queued, running, done, failed]
@@ -407,6 +486,18 @@ components:
         limit_distance:
           description: '`"mesh"` (signed distance to the boundary meshes, the default) or `{"spline": {"cells"}}` (a C² spline of it, 8–96 cells; see `examples/scenarios/README.md`).'
           default: mesh
+          oneOf:
+            - { type: string, enum: [mesh] }
+            - type: object
+              required: [spline]
+              additionalProperties: false
+              properties:
+                spline:
+                  type: object
+                  required: [cells]
+                  additionalProperties: false
+                  properties:
+                    cells: { type: integer, minimum: 8, maximum: 96 }
         solve:
           description: '`{"static": {"max_iterations"}}` or `{"dynamic": {"time_step", "steps", "max_iterations"}}`; `max_iterations` bounds each Newton solve, i.e. each penalty-continuation stage of a static solve or of a time step.'
           type: object
@@ -482,7 +573,7 @@ components:
                   message: { type: string }
   responses:
     MalformedJson:
-      description: "`malformed_json`: the body is not JSON (syntax error, NaN, truncated); `unreadable_body`: it could not be read."
+      description: "`malformed_json`: the body is not JSON (syntax error, NaN, truncated, not UTF-8); `unreadable_body`: it could not be read."
       content: { application/json: { schema: { $ref: "#/components/schemas/Error" } } }
     BadParameter:
       description: "`invalid_parameter` or `unknown_parameter`: a query or path parameter is wrong."
@@ -500,7 +591,7 @@ components:
       description: "`not_acceptable`: Accept names no supported mesh format."
       content: { application/json: { schema: { $ref: "#/components/schemas/Error" } } }
     Conflict:
-      description: "`not_ready` (results exist once the material or simulation is done; a simulation needs a done material) or `finished` (cannot cancel)."
+      description: "`not_ready` (results exist once the material or simulation is done; a simulation needs a done material) or `finished` (it finished while being cancelled: delete it again to remove it)."
       content: { application/json: { schema: { $ref: "#/components/schemas/Error" } } }
     TooLarge:
       description: "`body_too_large`: the body exceeds 8 MiB."

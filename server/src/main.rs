@@ -1,7 +1,9 @@
 //! The `dim` command line: parses arguments and dispatches to [`server::cli`].
 
 use clap::Parser;
+use std::io::IsTerminal;
 use std::process::ExitCode;
+use tracing_subscriber::EnvFilter;
 
 #[derive(Debug, Parser)]
 #[command(name = "dim", about = "Characterize discrete interlocking materials")]
@@ -11,7 +13,13 @@ struct Cli {
 }
 
 fn main() -> ExitCode {
-    tracing_subscriber::fmt().with_writer(std::io::stderr).init();
+    // `RUST_LOG` chooses what is logged (default: info); colours only on a terminal.
+    let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("info"));
+    tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_ansi(std::io::stderr().is_terminal())
+        .with_writer(std::io::stderr)
+        .init();
     match server::cli::run(Cli::parse().command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(message) => {

@@ -62,9 +62,20 @@ async fn submit_poll_and_fetch_every_format() {
     let listed = get(addr, "/v1/materials").await.json();
     assert_eq!(listed["materials"].as_array().unwrap().len(), 1);
 
-    // Done materials cannot be cancelled; unknown ones are 404.
-    let cancel = send(addr, "DELETE", &location, &[], None).await;
-    assert_eq!((cancel.status, cancel.error().0.as_str()), (409, "finished"));
+    // A done material is removed with its results and files; unknown ones are 404.
+    let removed = send(addr, "DELETE", &location, &[], None).await;
+    assert_eq!((removed.status, removed.body.len()), (204, 0));
+    assert_eq!(get(addr, &location).await.error().0, "not_found");
+    assert_eq!(get(addr, &format!("{location}/limits")).await.status, 404);
+    let stored: i64 = sqlx::query_scalar(
+        "SELECT (SELECT COUNT(*) FROM artifacts WHERE material_id = $1) +                 (SELECT COUNT(*) FROM results WHERE material_id = $1) +                 (SELECT COUNT(*) FROM jobs WHERE material_id = $1)",
+    )
+    .bind(&id)
+    .fetch_one(server.queue.database().reader())
+    .await
+    .unwrap();
+    assert_eq!(stored, 0, "the material's jobs, results and files are gone");
+    assert_eq!(send(addr, "DELETE", &location, &[], None).await.status, 404);
     let unknown = get(addr, "/v1/materials/feedface/boundaries/bend").await;
     assert_eq!((unknown.status, unknown.error()), (404, ("not_found".into(), Some("id".into()))));
     server.stop().await.unwrap();

@@ -197,7 +197,6 @@ async fn every_error_a_route_answers_is_documented_for_it() {
     answered.push(("GET", material, authorized(addr, "GET", "/v1/materials/feedface", None).await));
     answered.push(("DELETE", material, send(addr, "DELETE", &format!("/v1/materials/{queued}"), &[], None).await));
     answered.push(("DELETE", material, authorized(addr, "DELETE", "/v1/materials/feedface", None).await));
-    answered.push(("DELETE", material, authorized(addr, "DELETE", &format!("/v1/materials/{done}"), None).await));
     for url in [
         "/v1/materials/feedface/boundaries/bend".to_owned(),
         format!("/v1/materials/{done}/boundaries/twist"),
@@ -219,7 +218,11 @@ async fn every_error_a_route_answers_is_documented_for_it() {
     {
         answered.push(("GET", files, authorized(addr, "GET", &url, None).await));
     }
+    // Last, since it removes the done material the requests above use.
+    let removed = authorized(addr, "DELETE", &format!("/v1/materials/{done}"), None).await;
     server.stop().await.unwrap();
+    assert_eq!(removed.status, 204, "{}", removed.text());
+    assert!(documented_operations(&api_yaml())[&("DELETE".to_owned(), material.to_owned())].contains_key(&204));
 
     let documented = documented_operations(&api_yaml());
     let mut seen = BTreeSet::new();

@@ -20,7 +20,10 @@ pub struct ServeArgs {
 
 /// Runs `dim serve` until SIGTERM or ctrl-c.
 pub fn run(args: ServeArgs) -> Result<(), String> {
-    let token = std::env::var("DIM_API_TOKEN").ok().filter(|t| !t.is_empty());
+    let token = std::env::var("DIM_API_TOKEN").ok();
+    if token.as_deref().is_some_and(|t| t.trim().is_empty()) {
+        return Err("DIM_API_TOKEN is set but empty: give it a secret, or unset it to serve without a token".into());
+    }
     if !args.addr.ip().is_loopback() && token.is_none() {
         tracing::warn!("listening on {} without DIM_API_TOKEN: anyone who can reach it may submit", args.addr);
     }

@@ -12,8 +12,15 @@ fn same_secret(given: &[u8], expected: &[u8]) -> bool {
     given.len() == expected.len() && given.iter().zip(expected).fold(0u8, |acc, (a, b)| acc | (a ^ b)) == 0
 }
 
-/// When the server has a token (`DIM_API_TOKEN`), every request other than GET/HEAD/OPTIONS
-/// must carry `Authorization: Bearer <token>`; otherwise 401 `unauthorized`.
+/// The credentials of an `Authorization: Bearer <token>` value; the scheme's name is
+/// case-insensitive (RFC 7235).
+fn bearer_token(value: &str) -> Option<&str> {
+    let (scheme, token) = value.trim_start().split_once(' ')?;
+    scheme.eq_ignore_ascii_case("bearer").then(|| token.trim())
+}
+
+/// When the server has a token (`DIM_API_TOKEN`), every request to a route other than
+/// GET/HEAD/OPTIONS must carry `Authorization: Bearer <token>`; otherwise 401 `unauthorized`.
 pub async fn require_token(State(state): State<AppState>, request: Request, next: Next) -> Result<Response, ApiError> {
     let Some(expected) = state.token.as_deref() else {
         return Ok(next.run(request).await);
@@ -25,7 +32,7 @@ pub async fn require_token(State(state): State<AppState>, request: Request, next
         .headers()
         .get(header::AUTHORIZATION)
         .and_then(|value| value.to_str().ok())
-        .and_then(|value| value.strip_prefix("Bearer "));
+        .and_then(bearer_token);
     match given {
         Some(token) if same_secret(token.as_bytes(), expected.as_bytes()) => Ok(next.run(request).await),
         Some(_) => {
@@ -43,7 +50,16 @@ pub async fn require_token(State(state): State<AppState>, request: Request, next
 
 #[cfg(test)]
 mod tests {
-    use super::same_secret;
+    use super::{bearer_token, same_secret};
+
+    #[test]
+    fn the_bearer_scheme_is_case_insensitive() {
+        assert_eq!(bearer_token("Bearer abc"), Some("abc"));
+        assert_eq!(bearer_token("bearer abc"), Some("abc"));
+        assert_eq!(bearer_token("BEARER  abc "), Some("abc"));
+        assert_eq!(bearer_token("Basic abc"), None);
+        assert_eq!(bearer_token("Bearerabc"), None);
+    }
 
     #[test]
     fn compares_whole_secrets() {

@@ -24,9 +24,9 @@ impl ApiError {
         Self { status, code, message: message.into(), field: None, details: Vec::new() }
     }
 
-    /// Names the offending field.
+    /// Names the offending field (at most [`MAX_FIELD_CHARS`] of its path).
     pub fn with_field(mut self, field: impl Into<String>) -> Self {
-        self.field = Some(field.into());
+        self.field = Some(capped(field.into()));
         self
     }
 
@@ -37,6 +37,8 @@ impl ApiError {
 
     /// 422 listing every problem the pipeline found; `field` is the first one's.
     pub fn invalid(details: Vec<FieldError>) -> Self {
+        let details: Vec<FieldError> =
+            details.into_iter().map(|d| FieldError::new(capped(d.field), d.message)).collect();
         let first = details.first().cloned().unwrap_or_else(|| FieldError::new("", "is invalid"));
         Self {
             status: StatusCode::UNPROCESSABLE_ENTITY,
@@ -48,14 +50,27 @@ impl ApiError {
     }
 }
 
-/// Database trouble is the server's fault: 503 when the database is busy or unreachable,
-/// 500 otherwise; the message stays generic and the cause goes to the log.
+/// Longest field path an error names; a longer one (deeply nested input) is cut there and
+/// ends in `…`.
+pub const MAX_FIELD_CHARS: usize = 128;
+
+fn capped(field: String) -> String {
+    match field.char_indices().nth(MAX_FIELD_CHARS) {
+        Some((end, _)) => format!("{}…", &field[..end]),
+        None => field,
+    }
+}
+
+/// Database trouble is the server's fault: 503 when the database is busy or unreachable
+/// (a warning: load, not a fault), 500 otherwise (an error); the message stays generic and
+/// the cause goes to the log.
 impl From<QueueError> for ApiError {
     fn from(error: QueueError) -> Self {
-        tracing::error!("queue error: {error}");
         if is_busy(&error) {
+            tracing::warn!("database busy: {error}");
             Self::new(StatusCode::SERVICE_UNAVAILABLE, "busy", "the database is busy; retry shortly")
         } else {
+            tracing::error!("queue error: {error}");
             Self::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", "internal error; see the server log")
         }
     }

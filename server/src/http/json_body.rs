@@ -10,7 +10,7 @@ use serde::de::DeserializeOwned;
 ///
 /// * missing or non-JSON `Content-Type` → 415 `unsupported_media_type`
 /// * body over the limit → 413 `body_too_large`
-/// * not JSON (syntax, `NaN`, truncated) → 400 `malformed_json`
+/// * not JSON (syntax, `NaN`, truncated, not UTF-8) → 400 `malformed_json`
 /// * JSON of the wrong shape (types, missing or unknown fields) → 422 `wrong_type`, with
 ///   `field` the path of the offending value
 #[derive(Debug, Clone)]
@@ -51,6 +51,10 @@ where
 
 /// Parses `bytes`, telling syntax errors (400) from shape errors (422).
 pub fn parse<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
+    // Checked first: skipping over a string (as `IgnoredAny` does) does not validate it.
+    if let Err(error) = std::str::from_utf8(bytes) {
+        return Err(ApiError::new(StatusCode::BAD_REQUEST, "malformed_json", format!("the body is not UTF-8: {error}")));
+    }
     if let Err(error) = serde_json::from_slice::<serde::de::IgnoredAny>(bytes) {
         return Err(ApiError::new(StatusCode::BAD_REQUEST, "malformed_json", format!("the body is not JSON: {error}")));
     }
@@ -101,5 +105,7 @@ mod tests {
         assert_eq!(parse::<Body>(b"{}").unwrap_err().field.as_deref(), Some("spec"));
         assert_eq!(parse::<Body>(b"{\"spec\": {\"size\": 1}}").unwrap().spec.size, 1.0);
         assert!(is_json("application/json; charset=utf-8") && !is_json("text/plain"));
+        let not_utf8 = parse::<Body>(b"{\"spec\": {\"size\": \"\xff\"}}").unwrap_err();
+        assert_eq!((not_utf8.status, not_utf8.code), (StatusCode::BAD_REQUEST, "malformed_json"));
     }
 }

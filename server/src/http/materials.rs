@@ -148,14 +148,18 @@ pub async fn show(State(state): State<AppState>, Path(id): Path<String>) -> Resu
     Ok(Json(view(&material, state.pipeline.as_ref())?))
 }
 
-/// `DELETE /v1/materials/{id}`: cancels; 409 when it is done or failed already.
-pub async fn cancel(State(state): State<AppState>, Path(id): Path<String>) -> Result<Json<Value>, ApiError> {
+/// `DELETE /v1/materials/{id}`: removes a done, failed or cancelled material with its results
+/// and files (204); cancels a queued or running one (200 with it, cancelled).
+pub async fn delete(State(state): State<AppState>, Path(id): Path<String>) -> Result<Response, ApiError> {
+    if state.queue.delete_finished(&id).await? {
+        return Ok(StatusCode::NO_CONTENT.into_response());
+    }
     match state.queue.cancel(&id, now_millis()).await? {
-        CancelOutcome::Cancelled(material) => Ok(Json(view(&material, state.pipeline.as_ref())?)),
+        CancelOutcome::Cancelled(material) => Ok(Json(view(&material, state.pipeline.as_ref())?).into_response()),
         CancelOutcome::Finished(material) => Err(ApiError::new(
             StatusCode::CONFLICT,
             "finished",
-            format!("material {id} is {} and cannot be cancelled", material.status.as_str()),
+            format!("material {id} became {} while being cancelled; delete it again to remove it", material.status.as_str()),
         )
         .with_field("id")),
         CancelOutcome::NotFound => Err(ApiError::unknown_material(&id)),

@@ -4,10 +4,12 @@
 
 pub mod artifacts;
 pub mod auth;
+pub mod connections;
 pub mod error;
 pub mod health;
 pub mod json_body;
 pub mod materials;
+pub mod request_limits;
 pub mod routes;
 pub mod server;
 pub mod simulations;
@@ -18,6 +20,9 @@ use axum::http::StatusCode;
 use axum::Router;
 use error::ApiError;
 use std::sync::Arc;
+use tower_http::trace::{DefaultMakeSpan, DefaultOnResponse, TraceLayer};
+use tower_http::LatencyUnit;
+use tracing::Level;
 use validation_gate::ValidationGate;
 use worker::{Pipeline, Queue};
 
@@ -45,14 +50,21 @@ async fn wrong_method() -> ApiError {
     ApiError::new(StatusCode::METHOD_NOT_ALLOWED, "method_not_allowed", "this route does not take that method")
 }
 
-/// The API router over `state`, built from [`routes::route_table`].
+/// The API router over `state`, built from [`routes::route_table`]: the token is checked on
+/// known routes only (an unknown one is 404 either way), every request is bounded
+/// ([`request_limits`]) and logged once answered (method, path, status, latency).
 pub fn router(state: AppState) -> Router {
     let router =
         routes::route_table().into_iter().fold(Router::new(), |router, route| router.route(route.path, route.handler));
+    let access_log = TraceLayer::new_for_http()
+        .make_span_with(DefaultMakeSpan::new().level(Level::INFO))
+        .on_response(DefaultOnResponse::new().level(Level::INFO).latency_unit(LatencyUnit::Micros));
     router
+        .route_layer(axum::middleware::from_fn_with_state(state.clone(), auth::require_token))
         .fallback(unknown_route)
         .method_not_allowed_fallback(wrong_method)
-        .layer(axum::middleware::from_fn_with_state(state.clone(), auth::require_token))
         .layer(DefaultBodyLimit::max(BODY_LIMIT_BYTES))
+        .layer(axum::middleware::from_fn(request_limits::bound_request))
+        .layer(access_log)
         .with_state(state)
 }

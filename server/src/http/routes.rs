@@ -55,7 +55,7 @@ pub fn route_table() -> Vec<Route> {
         route(Verb::Post, "/v1/materials", materials::submit),
         route(Verb::Get, "/v1/materials", materials::list),
         route(Verb::Get, "/v1/materials/{id}", materials::show),
-        route(Verb::Delete, "/v1/materials/{id}", materials::cancel),
+        route(Verb::Delete, "/v1/materials/{id}", materials::delete),
         route(Verb::Get, "/v1/materials/{id}/boundaries/{space}", artifacts::boundary),
         route(Verb::Get, "/v1/materials/{id}/limits", artifacts::limits),
         route(Verb::Get, "/v1/materials/{id}/limits.svg", artifacts::limits_svg),

@@ -1,6 +1,7 @@
 //! Starting and stopping the HTTP server: binds, serves the [router](super::router) in the
 //! background with, unless its pool has no threads, a worker pool in the same process.
 
+use super::connections::{serve, ConnectionLimits};
 use super::validation_gate::{ValidationGate, DEFAULT_VALIDATION_WAIT};
 use super::{router, AppState};
 use std::net::SocketAddr;
@@ -24,21 +25,25 @@ pub struct ServerConfig {
     pub validation_slots: usize,
     /// How long a submission waits for a validation slot before 503 `busy`.
     pub validation_wait: Duration,
+    /// Open connections, request-head deadline, shutdown deadline.
+    pub connections: ConnectionLimits,
 }
 
 impl ServerConfig {
     /// A server on `addr` over `db_url` with a pool of `threads` (0 for none), default queue
-    /// policy, no token, and as many validation slots as pool threads (at least 2), each
-    /// waited for up to [`DEFAULT_VALIDATION_WAIT`].
+    /// policy, no token, as many validation slots as pool threads (at least 2), each waited
+    /// for up to [`DEFAULT_VALIDATION_WAIT`], and the default connection limits; the pool's
+    /// shutdown grace is the HTTP shutdown deadline.
     pub fn new(addr: SocketAddr, db_url: impl Into<String>, threads: usize) -> Self {
         Self {
             addr,
             db_url: db_url.into(),
             queue: QueueConfig::default(),
-            pool: PoolConfig::new(threads),
+            pool: PoolConfig { shutdown_grace: ConnectionLimits::default().shutdown_deadline, ..PoolConfig::new(threads) },
             token: None,
             validation_slots: threads.max(2),
             validation_wait: DEFAULT_VALIDATION_WAIT,
+            connections: ConnectionLimits::default(),
         }
     }
 }
@@ -49,7 +54,7 @@ pub struct RunningServer {
     pub addr: SocketAddr,
     pub queue: Queue,
     stop: oneshot::Sender<()>,
-    http: JoinHandle<std::io::Result<()>>,
+    http: JoinHandle<()>,
     pool: Option<WorkerPool>,
 }
 
@@ -68,29 +73,27 @@ pub async fn start(config: ServerConfig, pipeline: Arc<dyn Pipeline>) -> Result<
         validation: ValidationGate::new(config.validation_slots, config.validation_wait),
     };
     let (stop, stopped) = oneshot::channel::<()>();
-    let http = tokio::spawn(async move {
-        axum::serve(listener, router(state))
-            .with_graceful_shutdown(async {
-                let _ = stopped.await;
-            })
-            .await
-    });
+    let http = tokio::spawn(serve(listener, router(state), config.connections, async {
+        let _ = stopped.await;
+    }));
     let pool = (config.pool.threads > 0).then(|| WorkerPool::start(queue.clone(), pipeline, config.pool.clone()));
     Ok(RunningServer { addr, queue, stop, http, pool })
 }
 
 impl RunningServer {
-    /// Stops accepting connections, finishes open requests, then stops the pool.
+    /// Stops accepting connections and, at the same time, stops the pool claiming work; open
+    /// requests and running jobs get their deadlines (the connection limits' and the pool's
+    /// grace), after which connections are dropped and leases released.
     pub async fn stop(self) -> Result<PoolReport, String> {
         let _ = self.stop.send(());
-        self.http
-            .await
-            .map_err(|e| format!("the HTTP task failed: {e}"))?
-            .map_err(|e| format!("HTTP server error: {e}"))?;
-        let report = match self.pool {
-            Some(pool) => pool.shutdown().await,
-            None => PoolReport::default(),
+        let pool = async {
+            match self.pool {
+                Some(pool) => pool.shutdown().await,
+                None => PoolReport::default(),
+            }
         };
+        let (http, report) = tokio::join!(self.http, pool);
+        http.map_err(|e| format!("the HTTP task failed: {e}"))?;
         self.queue.database().close().await;
         Ok(report)
     }

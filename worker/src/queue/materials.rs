@@ -99,6 +99,9 @@ impl Queue {
         }
         let resumed = !inserted && self.resume(&mut tx, &id, now).await?;
         tx.commit().await?;
+        if inserted || resumed {
+            tracing::info!(material = %id, resumed, "material queued");
+        }
         let material = self
             .material(&id)
             .await?
@@ -219,11 +222,30 @@ impl Queue {
                 .await?;
         }
         tx.commit().await?;
+        if cancelled {
+            tracing::info!(material = %id, "material cancelled");
+        }
         Ok(match self.material(id).await? {
             None => CancelOutcome::NotFound,
             Some(material) if material.status == MaterialState::Cancelled => CancelOutcome::Cancelled(material),
             Some(material) => CancelOutcome::Finished(material),
         })
+    }
+
+    /// Removes material `id` if it is done, failed or cancelled, with everything stored for it
+    /// (jobs, results, artifacts, simulations over it); whether it did. A material still
+    /// queued or running is left alone (cancel it first).
+    pub async fn delete_finished(&self, id: &str) -> Result<bool, QueueError> {
+        let deleted = sqlx::query("DELETE FROM materials WHERE id = $1 AND status IN ('done', 'failed', 'cancelled')")
+            .bind(id)
+            .execute(self.db.writer())
+            .await?
+            .rows_affected()
+            == 1;
+        if deleted {
+            tracing::info!(material = %id, "material deleted");
+        }
+        Ok(deleted)
     }
 
     /// The canonical spec and sampling of material `id`.

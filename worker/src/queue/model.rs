@@ -138,7 +138,7 @@ pub struct Submitted {
 pub enum CancelOutcome {
     /// Cancelled now, or cancelled before.
     Cancelled(MaterialStatus),
-    /// Done or failed already: nothing to cancel.
+    /// Done or failed already: nothing to cancel (see [`crate::Queue::delete_finished`]).
     Finished(MaterialStatus),
     NotFound,
 }
