@@ -32,11 +32,11 @@ fn spawn_worker(db: &ScratchDb, name: &str, log: &Path) -> Child {
         .expect("start dim worker")
 }
 
-/// The id of a running probe whose lease is held by a worker named `owner…`, `only` that job
+/// The id of a running probe whose lease is held by a worker of round `owner` (`{owner}w{k}`), `only` that job
 /// when given.
 async fn running_probe(queue: &Queue, owner: &str, only: Option<i64>) -> Option<i64> {
     sqlx::query_scalar(
-        "SELECT id FROM jobs WHERE kind = 'probe' AND state = 'running' AND lease_owner LIKE $1 || '-%' \
+        "SELECT id FROM jobs WHERE kind = 'probe' AND state = 'running' AND lease_owner LIKE $1 || 'w%' \
          AND ($2 IS NULL OR id = $2) ORDER BY id LIMIT 1",
     )
     .bind(owner)
@@ -128,14 +128,15 @@ async fn killing_every_worker_round_after_round_fails_no_probe() {
         .unwrap();
     assert_eq!(lost, ROUNDS as i64, "the probe killed in every round lost one lease per round");
 
-    // The last worker reclaimed the probe of the last round: one warning naming it, and no
+    // The last worker reclaimed the probe of the last round: a warning naming it, and no
     // colour codes in a log that is not a terminal.
     let log = std::fs::read_to_string(&survivor_log).unwrap();
+    let job = format!("job={} ", target.unwrap());
     let warning = log
         .lines()
-        .find(|line| line.contains("WARN") && line.contains("reclaimed a job whose lease expired"))
-        .unwrap_or_else(|| panic!("no warning of the reclaimed lease in:\n{log}"));
-    assert!(warning.contains(&format!("job={}", target.unwrap())), "{warning}");
+        .find(|line| line.contains("reclaimed a job whose lease expired") && line.contains(&job))
+        .unwrap_or_else(|| panic!("no warning of the reclaimed lease of {job}in:\n{log}"));
+    assert!(warning.contains("WARN") && warning.contains(&format!("lost_leases={ROUNDS}")), "{warning}");
     assert!(!log.contains('\u{1b}'), "ANSI escapes in a log file:\n{log}");
     for round in 0..ROUNDS {
         for k in 0..WORKERS_PER_ROUND {
