@@ -169,10 +169,10 @@ paths:
         - name: Accept
           in: header
           required: false
-          description: Media ranges; an Accept that admits none of the three types answers 406.
+          description: Media ranges; an Accept that admits none of the three types (nor a wildcard) answers 406.
           schema:
             type: string
-            pattern: '^[\x20-\x7e]*$'
+            pattern: '(^|,) *(model/obj|text/plain|application/ply|model/ply|text/x-ply|application/json|application/\*|\*/\*) *(;|,|$)'
       responses:
         "200":
           description: The watertight, outward-oriented boundary mesh.
@@ -447,6 +447,12 @@ components:
         sheet:
           description: '`{"disk": {"radius", "rings"}}` or `{"rectangle": {"width", "height", "nx", "ny"}}`.'
           type: object
+          minProperties: 1
+          maxProperties: 1
+          additionalProperties: false
+          properties:
+            disk: { type: object }
+            rectangle: { type: object }
         material:
           type: object
           required: [stored]
@@ -501,6 +507,12 @@ components:
         solve:
           description: '`{"static": {"max_iterations"}}` or `{"dynamic": {"time_step", "steps", "max_iterations"}}`; `max_iterations` bounds each Newton solve, i.e. each penalty-continuation stage of a static solve or of a time step.'
           type: object
+          minProperties: 1
+          maxProperties: 1
+          additionalProperties: false
+          properties:
+            static: { type: object }
+            dynamic: { type: object }
     Simulation:
       type: object
       required: [id, material_id, status, attempts, error, scenario, report, files, created_at, updated_at, links]
