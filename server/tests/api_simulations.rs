@@ -70,7 +70,7 @@ async fn a_scenario_runs_on_a_characterized_material_and_matches_a_local_run() {
     assert_eq!(report["converged"], true, "{report}");
     assert_eq!(report["nodes"], 37);
     assert!(report["max_stretch_violation"].as_f64().unwrap() < 1e-4, "{report}");
-    assert_eq!(done["files"], json!(["final.obj"]));
+    assert_eq!(done["files"], json!(["final.obj", "limit_closeness.json"]));
 
     // The service ran the same physics as a local run over the same boundary meshes.
     let served = get(addr, &format!("{location}/files/final.obj")).await;
@@ -87,6 +87,16 @@ async fn a_scenario_runs_on_a_characterized_material_and_matches_a_local_run() {
     assert_eq!(sheet.vertices.len(), 37);
     assert!(sheet.vertices[0].z < -1e-4, "the loaded centre node sags: z = {}", sheet.vertices[0].z);
 
+    // Every triangle's closeness to its limits: 0 at rest, 1 on the boundary. The converged
+    // sheet lies inside both boundaries (violations below 1e-4), and the load bends it.
+    let closeness = get(addr, &format!("{location}/files/limit_closeness.json")).await.json();
+    for space in ["stretch", "bend"] {
+        let values: Vec<f64> = closeness[space].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+        assert_eq!(values.len(), report["triangles"].as_u64().unwrap() as usize, "{space}");
+        assert!(values.iter().all(|&c| (0.0..=1.001).contains(&c)), "{space}: {values:?}");
+        assert!(values.iter().any(|&c| c > 0.01), "{space}: the loaded sheet is not at rest: {values:?}");
+    }
+
     // Identical resubmission: the same simulation, 200.
     let again = post_json(addr, "/v1/simulations", &scenario, None).await;
     assert_eq!((again.status, again.json()["id"].as_str().unwrap()), (200, id.as_str()));
@@ -97,7 +107,7 @@ async fn a_scenario_runs_on_a_characterized_material_and_matches_a_local_run() {
     let reply = post_json(addr, "/v1/simulations", &dynamic, None).await;
     assert_eq!(reply.status, 202, "{}", reply.text());
     let done = wait_for(addr, &reply.headers["location"]).await;
-    assert_eq!(done["files"], json!(["final.obj", "frame_0000.obj", "frame_0001.obj", "frame_0002.obj"]), "{done}");
+    assert_eq!(done["files"], json!(["final.obj", "frame_0000.obj", "frame_0001.obj", "frame_0002.obj", "limit_closeness.json"]), "{done}");
     assert_eq!(done["report"]["frames"], 3);
     server.stop().await.unwrap();
 }

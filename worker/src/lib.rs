@@ -4,10 +4,12 @@
 //! `queue`); worker pools (`pool`) claim them under leases and run them through a
 //! [`Pipeline`], the queue's only view of the physics. `trivial` is a physics-free pipeline
 //! for benchmarks, `solver_pipeline` the physics. Shell simulations of characterized
-//! materials (`simulation`) are single leased jobs the same pools run.
+//! materials (`simulation`) are single leased jobs the same pools run; `limit_closeness` says how
+//! close each triangle of a simulated sheet came to the limits.
 
 pub mod db;
 pub mod error;
+pub mod limit_closeness;
 pub mod pipeline;
 pub mod pool;
 pub mod queue;

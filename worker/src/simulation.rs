@@ -2,6 +2,7 @@
 //! stored, characterized material (`{"stored": {"id": …}}`), checked at submission and run
 //! by a worker over that material's boundary meshes.
 
+use crate::limit_closeness::limit_closeness;
 use crate::pipeline::{Artifact, FieldError};
 use serde_json::Value;
 use solver::mesh_io::{parse_obj, write_obj, TriangleMesh};
@@ -65,12 +66,17 @@ pub fn check_scenario(document: &Value) -> Result<CheckedScenario, Vec<FieldErro
     }
 }
 
+/// The stored per-triangle closeness of the final state to the limits
+/// ([`crate::limit_closeness::LimitCloseness`]).
+pub const CLOSENESS_FILE: &str = "limit_closeness.json";
+
 /// What a finished simulation stores.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimulationOutput {
     /// The run's figures (`solver::shell::RunReport`, plus `frames`).
     pub report: Value,
-    /// `final.obj` and, for dynamics, `frame_NNNN.obj` per step (metres, world frame).
+    /// `final.obj` and, for dynamics, `frame_NNNN.obj` per step (metres, world frame), and
+    /// [`CLOSENESS_FILE`] for the final state.
     pub files: Vec<Artifact>,
 }
 
@@ -99,6 +105,9 @@ pub fn run_simulation(scenario: &Value, stretch_obj: &[u8], bend_obj: &[u8]) -> 
     .map_err(|e| e.to_string())?;
     let last = outcome.frames.last().ok_or("the run produced no state")?;
     files.push(obj_file("final.obj".into(), &triangles, last));
+    let closeness = limit_closeness(&prepared, last)?;
+    let body = serde_json::to_vec(&closeness).map_err(|e| e.to_string())?;
+    files.push(Artifact { name: CLOSENESS_FILE.into(), content_type: "application/json".into(), body });
     let mut report = serde_json::to_value(outcome.report).map_err(|e| e.to_string())?;
     report["frames"] = Value::from(outcome.frames.len());
     Ok(SimulationOutput { report, files })

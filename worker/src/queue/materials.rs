@@ -39,9 +39,19 @@ fn parse_json(text: &str, what: &str) -> Result<Value, QueueError> {
     serde_json::from_str(text).map_err(|e| QueueError::Corrupt(format!("{what}: {e}")))
 }
 
+/// The columns [`material_from_row`] reads (a macro, so queries stay literals); `name` is the
+/// spec's `name` when it is a string (specs of other pipelines may have none).
+macro_rules! select_materials {
+    () => {
+        "SELECT id, status, stage, error, sampling, created_at, updated_at, \
+         CASE json_type(spec, '$.name') WHEN 'text' THEN json_extract(spec, '$.name') END AS name FROM materials"
+    };
+}
+
 fn material_from_row(row: &SqliteRow, progress: Progress) -> Result<MaterialStatus, QueueError> {
     Ok(MaterialStatus {
         id: row.try_get("id")?,
+        name: row.try_get("name")?,
         status: MaterialState::parse(row.try_get("status")?)?,
         stage: stage_from_db(row.try_get("stage")?)?,
         progress,
@@ -112,9 +122,7 @@ impl Queue {
     /// The status of material `id`, with its first failed probes; `None` if unknown.
     pub async fn material(&self, id: &str) -> Result<Option<MaterialStatus>, QueueError> {
         let reader = self.db.reader();
-        let Some(row) = sqlx::query(
-            "SELECT id, status, stage, error, sampling, created_at, updated_at FROM materials WHERE id = $1",
-        )
+        let Some(row) = sqlx::query(concat!(select_materials!(), " WHERE id = $1"))
         .bind(id)
         .fetch_optional(reader)
         .await?
@@ -174,10 +182,7 @@ impl Queue {
     /// The newest `limit` materials, newest first, without their probe errors.
     pub async fn materials(&self, limit: u32) -> Result<Vec<MaterialStatus>, QueueError> {
         let reader = self.db.reader();
-        let rows = sqlx::query(
-            "SELECT id, status, stage, error, sampling, created_at, updated_at FROM materials \
-             ORDER BY created_at DESC, id LIMIT $1",
-        )
+        let rows = sqlx::query(concat!(select_materials!(), " ORDER BY created_at DESC, id LIMIT $1"))
         .bind(i64::from(limit))
         .fetch_all(reader)
         .await?;

@@ -106,6 +106,8 @@ pub struct ProbeError {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct MaterialStatus {
     pub id: String,
+    /// The spec's `name`, when it has one.
+    pub name: Option<String>,
     pub status: MaterialState,
     pub stage: u32,
     pub progress: Progress,

@@ -14,6 +14,7 @@ use crate::simulation::BOUNDARY_FILES;
 use serde_json::Value;
 use sqlx::sqlite::SqliteRow;
 use sqlx::Row;
+use std::collections::HashMap;
 
 /// Fails the simulations whose workers died on their last attempt (over material `$2` only,
 /// when `$2` is not NULL).
@@ -143,6 +144,35 @@ impl Queue {
             .fetch_all(reader)
             .await?;
         status_from_row(&row, files).map(Some)
+    }
+
+    /// The newest `limit` simulations, newest first, with the names of their stored files.
+    pub async fn simulations(&self, limit: u32) -> Result<Vec<SimulationStatus>, QueueError> {
+        let reader = self.db.reader();
+        let rows = sqlx::query(
+            "SELECT id, material_id, scenario, state, attempts, last_error, report, created_at, updated_at \
+             FROM simulations ORDER BY created_at DESC, id LIMIT $1",
+        )
+        .bind(i64::from(limit))
+        .fetch_all(reader)
+        .await?;
+        let names = sqlx::query(
+            "SELECT simulation_id, name FROM simulation_files WHERE simulation_id IN \
+             (SELECT id FROM simulations ORDER BY created_at DESC, id LIMIT $1) ORDER BY name",
+        )
+        .bind(i64::from(limit))
+        .fetch_all(reader)
+        .await?;
+        let mut files: HashMap<String, Vec<String>> = HashMap::new();
+        for row in &names {
+            files.entry(row.try_get("simulation_id")?).or_default().push(row.try_get("name")?);
+        }
+        rows.iter()
+            .map(|row| {
+                let id: String = row.try_get("id")?;
+                status_from_row(row, files.remove(&id).unwrap_or_default())
+            })
+            .collect()
     }
 
     /// The stored file `name` of simulation `id`.
