@@ -24,6 +24,10 @@ info:
     What is not HTTP/1.1 at all (a request line that does not parse, a target over 64 KiB,
     a header section over 1,000 lines or about 400 KiB) is refused by the HTTP parser with
     400, 414 or 431 and no body.
+
+    Not part of this API: the HTML pages the same server answers for people (`GET /`,
+    `/submit`, `/materials/{id}`, `/simulations/{id}` and their scripts under `/assets/`),
+    which read the routes below.
 servers:
   - url: http://127.0.0.1:8080
 paths:
@@ -145,6 +149,21 @@ paths:
         "409": { $ref: "#/components/responses/Conflict" }
         "500": { $ref: "#/components/responses/Internal" }
         "503": { $ref: "#/components/responses/Unavailable" }
+  /v1/materials/{id}/spec:
+    parameters:
+      - $ref: "#/components/parameters/Id"
+    get:
+      summary: The canonical material spec the material was submitted with.
+      operationId: getMaterialSpec
+      responses:
+        "200":
+          description: The spec (defaults filled in), as `dim validate` takes it.
+          content:
+            application/json:
+              schema: { type: object }
+        "404": { $ref: "#/components/responses/NotFound" }
+        "500": { $ref: "#/components/responses/Internal" }
+        "503": { $ref: "#/components/responses/Unavailable" }
   /v1/materials/{id}/boundaries/{space}:
     parameters:
       - $ref: "#/components/parameters/Id"
@@ -261,6 +280,29 @@ paths:
         "422": { $ref: "#/components/responses/Invalid" }
         "500": { $ref: "#/components/responses/Internal" }
         "503": { $ref: "#/components/responses/Unavailable" }
+    get:
+      summary: List simulations, newest first.
+      operationId: listSimulations
+      parameters:
+        - name: limit
+          in: query
+          required: false
+          schema: { type: integer, minimum: 1, maximum: 1000, default: 100 }
+      responses:
+        "200":
+          description: The simulations.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [simulations]
+                properties:
+                  simulations:
+                    type: array
+                    items: { $ref: "#/components/schemas/Simulation" }
+        "400": { $ref: "#/components/responses/BadParameter" }
+        "500": { $ref: "#/components/responses/Internal" }
+        "503": { $ref: "#/components/responses/Unavailable" }
   /v1/simulations/{id}:
     parameters:
       - $ref: "#/components/parameters/SimulationId"
@@ -282,17 +324,30 @@ paths:
       - name: name
         in: path
         required: true
-        description: "`final.obj` (the equilibrium or last frame), or `frame_NNNN.obj` of a dynamic run."
+        description: "`final.obj` (the equilibrium or last frame), `frame_NNNN.obj` of a dynamic run, or `limit_closeness.json`."
         schema: { type: string }
     get:
-      summary: A deformed sheet as OBJ (metres, world frame).
+      summary: A deformed sheet as OBJ (metres, world frame), or its closeness to the limits.
+      description: |
+        `limit_closeness.json` is `{"stretch": [...], "bend": [...]}`, one number per triangle of
+        the final state: `1 − d / d_rest`, where `d` is the normalized signed distance of the
+        triangle's strain (curvature) point to the material's boundary mesh (negative inside)
+        and `d_rest` that of the rest state. 0 at rest, 1 on the boundary, above 1 outside;
+        `null` where the rest state is not strictly inside.
       operationId: getSimulationFile
       responses:
         "200":
-          description: The mesh.
+          description: The mesh, or the closeness.
           content:
             model/obj:
               schema: { type: string }
+            application/json:
+              schema:
+                type: object
+                required: [stretch, bend]
+                properties:
+                  stretch: { type: array, items: { type: [number, "null"] } }
+                  bend: { type: array, items: { type: [number, "null"] } }
         "404": { $ref: "#/components/responses/NotFound" }
         "409": { $ref: "#/components/responses/Conflict" }
         "500": { $ref: "#/components/responses/Internal" }
@@ -407,9 +462,10 @@ components:
         failed: { type: integer, minimum: 0, description: "Probes that failed after their last retry." }
     Material:
       type: object
-      required: [id, status, stage, progress, error, sampling, probe_errors, created_at, updated_at, links]
+      required: [id, name, status, stage, progress, error, sampling, probe_errors, created_at, updated_at, links]
       properties:
         id: { type: string }
+        name: { type: [string, "null"], description: "The spec's `name`, when it has one." }
         status: { type: string, enum: [queued, running, done, failed, cancelled] }
         stage: { type: integer, minimum: 0 }
         progress: { $ref: "#/components/schemas/Progress" }

@@ -1,6 +1,6 @@
-//! The `dim` service and command line: the HTTP API with its start-up and shutdown ([`http`]),
-//! and the `serve`, `worker`, `probe`, `validate`, `characterize`, `simulate`, `compare` and
-//! `bench` commands ([`cli`]). `main.rs` only parses the command line and dispatches to `cli`.
+//! The `dim` service and command line: the HTTP API and the web pages beside it, with their
+//! start-up and shutdown ([`http`]), and the `serve`, `view`, `worker`, `probe`, `validate`,
+//! `characterize`, `simulate`, `compare` and `bench` commands ([`cli`]). `main.rs` only parses the command line and dispatches to `cli`.
 
 pub mod cli;
 pub mod http;

@@ -97,6 +97,14 @@ async fn a_scenario_runs_on_a_characterized_material_and_matches_a_local_run() {
         assert!(values.iter().any(|&c| c > 0.01), "{space}: the loaded sheet is not at rest: {values:?}");
     }
 
+    // The material's canonical spec, and the simulation in the listing.
+    let spec = get(addr, &format!("{material_location}/spec")).await;
+    assert_eq!((spec.status, spec.json()), (200, json!({"size": 1.0, "name": null})));
+    let listed = get(addr, "/v1/simulations").await.json();
+    assert_eq!(listed["simulations"].as_array().unwrap().len(), 1);
+    assert_eq!(listed["simulations"][0]["id"], id.as_str());
+    assert_eq!(listed["simulations"][0]["links"]["files"]["final.obj"], format!("{location}/files/final.obj"));
+
     // Identical resubmission: the same simulation, 200.
     let again = post_json(addr, "/v1/simulations", &scenario, None).await;
     assert_eq!((again.status, again.json()["id"].as_str().unwrap()), (200, id.as_str()));
@@ -109,6 +117,9 @@ async fn a_scenario_runs_on_a_characterized_material_and_matches_a_local_run() {
     let done = wait_for(addr, &reply.headers["location"]).await;
     assert_eq!(done["files"], json!(["final.obj", "frame_0000.obj", "frame_0001.obj", "frame_0002.obj", "limit_closeness.json"]), "{done}");
     assert_eq!(done["report"]["frames"], 3);
+    let listed = get(addr, "/v1/simulations?limit=1").await.json();
+    assert_eq!(listed["simulations"].as_array().unwrap().len(), 1);
+    assert_eq!(listed["simulations"][0]["id"], done["id"], "newest first");
     server.stop().await.unwrap();
 }
 

@@ -195,6 +195,9 @@ async fn every_error_a_route_answers_is_documented_for_it() {
     answered.push(("POST", simulations, authorized(addr, "POST", simulations, Some(not_done.as_bytes())).await));
     answered.push(("GET", materials, authorized(addr, "GET", "/v1/materials?limit=0", None).await));
     answered.push(("GET", material, authorized(addr, "GET", "/v1/materials/feedface", None).await));
+    let spec = "/v1/materials/{id}/spec";
+    answered.push(("GET", spec, authorized(addr, "GET", "/v1/materials/feedface/spec", None).await));
+    answered.push(("GET", simulations, authorized(addr, "GET", "/v1/simulations?limit=0", None).await));
     answered.push(("DELETE", material, send(addr, "DELETE", &format!("/v1/materials/{queued}"), &[], None).await));
     answered.push(("DELETE", material, authorized(addr, "DELETE", "/v1/materials/feedface", None).await));
     for url in [

@@ -20,12 +20,16 @@ async function getText(url) {
   return reply.text();
 }
 
+// How far past a boundary counts as beyond it: the limit penalty holds triangles on the
+// boundary to within a small violation, which should read as "on the boundary".
+const BEYOND = 1.01;
+
 // Blue at rest, through yellow, to red on the boundary; magenta beyond it; grey when unknown.
 function ramp(c) {
   if (c === null || c === undefined) return [0.7, 0.7, 0.7];
-  if (c > 1) return [0.85, 0.1, 0.75];
+  if (c > BEYOND) return [0.85, 0.1, 0.75];
   const stops = [[0.23, 0.4, 0.8], [0.95, 0.85, 0.25], [0.85, 0.15, 0.1]];
-  const t = Math.max(0, c) * 2, i = Math.min(1, Math.floor(t)), f = t - i;
+  const t = Math.min(Math.max(0, c), 1) * 2, i = Math.min(1, Math.floor(t)), f = t - i;
   return stops[i].map((x, k) => x + f * (stops[i + 1][k] - x));
 }
 
@@ -77,7 +81,7 @@ async function showResults(simulation) {
   document.getElementById("legend").replaceChildren(closeness
     ? element("span", {}, "closeness: ", ...[0, 0.5, 1].map((c) => element("span", {},
         element("span", { class: "swatch", style: `background: rgb(${ramp(c).map((x) => Math.round(255 * x))})` }), `${c}`)),
-        element("span", { class: "swatch", style: "background: rgb(217, 26, 191)" }), "beyond a limit",
+        element("span", { class: "swatch", style: "background: rgb(217, 26, 191)" }), `beyond a limit by over ${Math.round(100 * (BEYOND - 1))} %`,
         " (0: rest state, 1: on the boundary)")
     : "no closeness stored for this simulation");
   select.addEventListener("change", draw);

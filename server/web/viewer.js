@@ -193,7 +193,7 @@ const Viewer = (() => {
       const { min, max } = this.bounds || { min: [-1, -1, -1], max: [1, 1, 1] };
       const centre = min.map((m, i) => (m + max[i]) / 2);
       const radius = Math.hypot(...max.map((m, i) => m - min[i])) / 2 || 1;
-      this.camera = { yaw: -0.6, pitch: 0.55, distance: 2.6 * radius, radius, target: centre };
+      this.camera = { yaw: -0.6, pitch: 0.55, distance: 2.1 * radius, radius, target: centre };
       this.redraw();
     }
 

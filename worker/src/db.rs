@@ -63,6 +63,18 @@ impl Database {
         Ok(Self { writer, reader })
     }
 
+    /// Opens the existing database file at `path` read only: no migrations, nothing created,
+    /// every write through it fails. For commands that only look (`dim view`).
+    pub async fn open_read_only(path: &std::path::Path) -> Result<Self, QueueError> {
+        let options = SqliteConnectOptions::new().filename(path).read_only(true).busy_timeout(BUSY_TIMEOUT);
+        let reader = SqlitePoolOptions::new()
+            .max_connections(READ_CONNECTIONS)
+            .acquire_timeout(Duration::from_secs(60))
+            .connect_with(options)
+            .await?;
+        Ok(Self { writer: reader.clone(), reader })
+    }
+
     /// The single write connection.
     pub(crate) fn writer(&self) -> &SqlitePool {
         &self.writer

@@ -1,5 +1,6 @@
 //! The `dim` commands: each module parses one command's arguments and runs it; [`run`]
-//! dispatches. `serve` starts the [HTTP server](crate::http::server); the others work on files
+//! dispatches. `serve` starts the [HTTP server](crate::http::server), `view` the material page
+//! over a folder; the others work on files
 //! and, for `characterize` and `worker`, on a queue database.
 
 pub mod bench;
@@ -12,6 +13,7 @@ pub mod serve;
 pub mod signal;
 pub mod simulate;
 pub mod validate;
+pub mod view;
 pub mod worker;
 
 use clap::Subcommand;
@@ -31,6 +33,8 @@ pub enum Command {
     Compare(compare::CompareArgs),
     /// Serve the HTTP API (and run a worker pool unless --workers 0).
     Serve(serve::ServeArgs),
+    /// Serve the material page over a `dim characterize` output folder (read only).
+    View(view::ViewArgs),
     /// Run a worker process on a shared queue database.
     Worker(worker::WorkerArgs),
     /// Benchmarks.
@@ -47,6 +51,7 @@ pub fn run(command: Command) -> Result<(), String> {
         Command::Simulate(args) => simulate::run(&args),
         Command::Compare(args) => compare::run(&args),
         Command::Serve(args) => serve::run(args),
+        Command::View(args) => view::run(args),
         Command::Worker(args) => worker::run(args),
         Command::Bench(command) => bench::run(command),
     }

@@ -14,7 +14,7 @@ use worker::queue::{CancelOutcome, MaterialStatus};
 use worker::time::now_millis;
 use worker::Pipeline;
 
-/// Default and largest page of `GET /v1/materials`.
+/// Default and largest page of `GET /v1/materials` and `GET /v1/simulations`.
 pub const DEFAULT_LIST_LIMIT: u32 = 100;
 pub const MAX_LIST_LIMIT: u32 = 1_000;
 
@@ -113,11 +113,9 @@ pub async fn submit(
     Ok((status, [(header::LOCATION, location)], Json(body)).into_response())
 }
 
-/// `GET /v1/materials?limit=N`: the newest materials first.
-pub async fn list(
-    State(state): State<AppState>,
-    Query(params): Query<HashMap<String, String>>,
-) -> Result<Json<Value>, ApiError> {
+/// The `limit` of a listing (`?limit=N`, 1 to [`MAX_LIST_LIMIT`], default
+/// [`DEFAULT_LIST_LIMIT`]); 400 for any other parameter or a bad number.
+pub fn list_limit(params: &HashMap<String, String>) -> Result<u32, ApiError> {
     if let Some(unknown) = params.keys().find(|key| key.as_str() != "limit") {
         return Err(ApiError::new(
             StatusCode::BAD_REQUEST,
@@ -126,8 +124,8 @@ pub async fn list(
         )
         .with_field(unknown.clone()));
     }
-    let limit = match params.get("limit") {
-        None => DEFAULT_LIST_LIMIT,
+    match params.get("limit") {
+        None => Ok(DEFAULT_LIST_LIMIT),
         Some(text) => text.parse::<u32>().ok().filter(|n| (1..=MAX_LIST_LIMIT).contains(n)).ok_or_else(|| {
             ApiError::new(
                 StatusCode::BAD_REQUEST,
@@ -135,8 +133,16 @@ pub async fn list(
                 format!("limit must be an integer from 1 to {MAX_LIST_LIMIT}"),
             )
             .with_field("limit")
-        })?,
-    };
+        }),
+    }
+}
+
+/// `GET /v1/materials?limit=N`: the newest materials first.
+pub async fn list(
+    State(state): State<AppState>,
+    Query(params): Query<HashMap<String, String>>,
+) -> Result<Json<Value>, ApiError> {
+    let limit = list_limit(&params)?;
     let materials = state.queue.materials(limit).await?;
     let views = materials.iter().map(|m| view(m, state.pipeline.as_ref())).collect::<Result<Vec<_>, _>>()?;
     Ok(Json(json!({ "materials": views })))
@@ -146,6 +152,12 @@ pub async fn list(
 pub async fn show(State(state): State<AppState>, Path(id): Path<String>) -> Result<Json<Value>, ApiError> {
     let material = state.queue.material(&id).await?.ok_or_else(|| ApiError::unknown_material(&id))?;
     Ok(Json(view(&material, state.pipeline.as_ref())?))
+}
+
+/// `GET /v1/materials/{id}/spec`: the canonical spec it was submitted with.
+pub async fn spec(State(state): State<AppState>, Path(id): Path<String>) -> Result<Json<Value>, ApiError> {
+    let (spec, _) = state.queue.inputs(&id).await?.ok_or_else(|| ApiError::unknown_material(&id))?;
+    Ok(Json(spec))
 }
 
 /// `DELETE /v1/materials/{id}`: removes a done, failed or cancelled material with its results

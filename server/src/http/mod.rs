@@ -1,6 +1,7 @@
 //! The HTTP API: a thin edge over the queue. Handlers parse, call the queue or the pipeline's
 //! validation, and map the result; every failure is an [`error::ApiError`]. [`server`] binds
-//! it, serves it beside a worker pool and stops both.
+//! it, serves it beside a worker pool and stops both. [`pages`] are the HTML pages served
+//! beside the API (not part of it).
 
 pub mod artifacts;
 pub mod auth;
@@ -9,6 +10,7 @@ pub mod error;
 pub mod health;
 pub mod json_body;
 pub mod materials;
+pub mod pages;
 pub mod request_limits;
 pub mod routes;
 pub mod server;
@@ -61,6 +63,7 @@ pub fn router(state: AppState) -> Router {
         .on_response(DefaultOnResponse::new().level(Level::INFO).latency_unit(LatencyUnit::Micros));
     router
         .route_layer(axum::middleware::from_fn_with_state(state.clone(), auth::require_token))
+        .merge(pages::router())
         .fallback(unknown_route)
         .method_not_allowed_fallback(wrong_method)
         .layer(DefaultBodyLimit::max(BODY_LIMIT_BYTES))

@@ -56,10 +56,12 @@ pub fn route_table() -> Vec<Route> {
         route(Verb::Get, "/v1/materials", materials::list),
         route(Verb::Get, "/v1/materials/{id}", materials::show),
         route(Verb::Delete, "/v1/materials/{id}", materials::delete),
+        route(Verb::Get, "/v1/materials/{id}/spec", materials::spec),
         route(Verb::Get, "/v1/materials/{id}/boundaries/{space}", artifacts::boundary),
         route(Verb::Get, "/v1/materials/{id}/limits", artifacts::limits),
         route(Verb::Get, "/v1/materials/{id}/limits.svg", artifacts::limits_svg),
         route(Verb::Post, "/v1/simulations", simulations::submit),
+        route(Verb::Get, "/v1/simulations", simulations::list),
         route(Verb::Get, "/v1/simulations/{id}", simulations::show),
         route(Verb::Get, "/v1/simulations/{id}/files/{name}", simulations::file),
     ]

@@ -2,12 +2,14 @@
 
 use super::error::ApiError;
 use super::json_body::JsonBody;
+use super::materials::list_limit;
 use super::AppState;
-use axum::extract::{Path, State};
+use axum::extract::{Path, Query, State};
 use axum::http::{header, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
 use serde_json::{json, Value};
+use std::collections::HashMap;
 use worker::queue::{SimulationStatus, SimulationSubmission};
 use worker::simulation::check_scenario;
 use worker::time::now_millis;
@@ -77,6 +79,15 @@ pub async fn submit(State(state): State<AppState>, JsonBody(document): JsonBody<
 
 fn unknown_simulation(id: &str) -> ApiError {
     ApiError::new(StatusCode::NOT_FOUND, "not_found", format!("no simulation with id {id:?}")).with_field("id")
+}
+
+/// `GET /v1/simulations?limit=N`: the newest simulations first.
+pub async fn list(
+    State(state): State<AppState>,
+    Query(params): Query<HashMap<String, String>>,
+) -> Result<Json<Value>, ApiError> {
+    let simulations = state.queue.simulations(list_limit(&params)?).await?;
+    Ok(Json(json!({ "simulations": simulations.iter().map(view).collect::<Vec<_>>() })))
 }
 
 /// `GET /v1/simulations/{id}`.

@@ -4,6 +4,7 @@
 
 #[path = "../../../worker/tests/common/mod.rs"]
 pub mod fake;
+pub mod webdriver;
 
 use serde_json::Value;
 pub use server::http::server::ServerConfig;
