@@ -108,15 +108,22 @@ const Viewer = (() => {
 
     // A triangle mesh; `colours` is one [r, g, b] per triangle (0..1), or one colour for all.
     addMesh(vertices, triangles, colours, alpha = 1) {
-      const position = [], normal = [], colour = [];
+      const count = triangles.length * 3;
+      const position = new Float32Array(3 * count), normal = new Float32Array(3 * count);
+      const colour = new Float32Array(3 * count);
+      const perTriangle = Array.isArray(colours[0]);
       triangles.forEach((triangle, t) => {
         const corners = triangle.map((i) => vertices[i]);
         const n = faceNormal(...corners);
-        const c = Array.isArray(colours[0]) ? colours[t] : colours;
-        for (const p of corners) { position.push(...p); normal.push(...n); colour.push(...c); }
+        const c = perTriangle ? colours[t] : colours;
+        corners.forEach((p, k) => {
+          const at = 9 * t + 3 * k;
+          position.set(p, at);
+          normal.set(n, at);
+          colour.set(c, at);
+        });
       });
-      this.layers.push({ kind: "mesh", alpha, count: triangles.length * 3,
-        buffers: this.upload({ position, normal, colour }) });
+      this.layers.push({ kind: "mesh", alpha, count, buffers: this.upload({ position, normal, colour }) });
       this.grow(vertices);
     }
 
@@ -172,7 +179,7 @@ const Viewer = (() => {
       for (const [name, data] of Object.entries(arrays)) {
         const buffer = gl.createBuffer();
         gl.bindBuffer(gl.ARRAY_BUFFER, buffer);
-        gl.bufferData(gl.ARRAY_BUFFER, new Float32Array(data), gl.STATIC_DRAW);
+        gl.bufferData(gl.ARRAY_BUFFER, data instanceof Float32Array ? data : new Float32Array(data), gl.STATIC_DRAW);
         buffers[name] = buffer;
       }
       return buffers;
