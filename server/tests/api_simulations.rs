@@ -115,7 +115,11 @@ async fn a_scenario_runs_on_a_characterized_material_and_matches_a_local_run() {
     let reply = post_json(addr, "/v1/simulations", &dynamic, None).await;
     assert_eq!(reply.status, 202, "{}", reply.text());
     let done = wait_for(addr, &reply.headers["location"]).await;
-    assert_eq!(done["files"], json!(["final.obj", "frame_0000.obj", "frame_0001.obj", "frame_0002.obj", "limit_closeness.json"]), "{done}");
+    assert_eq!(
+        done["files"],
+        json!(["final.obj", "frame_0000.obj", "frame_0001.obj", "frame_0002.obj", "limit_closeness.json"]),
+        "{done}"
+    );
     assert_eq!(done["report"]["frames"], 3);
     let listed = get(addr, "/v1/simulations?limit=1").await.json();
     assert_eq!(listed["simulations"].as_array().unwrap().len(), 1);

@@ -114,11 +114,7 @@ async fn write_output_folder(server: &server::http::server::RunningServer, mater
         std::fs::write(folder.join(name), get(server.addr, &path).await.body).unwrap();
     }
     let copy = folder.join("queue.db");
-    sqlx::query("VACUUM INTO $1")
-        .bind(copy.to_str().unwrap())
-        .execute(server.queue.database().reader())
-        .await
-        .unwrap();
+    sqlx::query("VACUUM INTO $1").bind(copy.to_str().unwrap()).execute(server.queue.database().reader()).await.unwrap();
     folder
 }
 
@@ -153,7 +149,11 @@ async fn the_pages_show_materials_and_simulations_in_chromium() {
         (text_of(&browser, &format!("{row} .status")).await == "done").then_some(())
     })
     .await;
-    assert!(text_of(&browser, &row).await.contains("40 of 40 probes done, 0 failed"), "{}", text_of(&browser, &row).await);
+    assert!(
+        text_of(&browser, &row).await.contains("40 of 40 probes done, 0 failed"),
+        "{}",
+        text_of(&browser, &row).await
+    );
     console.extend(browser.console_log().await);
 
     // The material page: both boundaries drawn, labelled, turned by a drag.
@@ -169,7 +169,8 @@ async fn the_pages_show_materials_and_simulations_in_chromium() {
     let limits = browser.script("return document.querySelectorAll('#limits tbody tr').length;", vec![]).await;
     assert_eq!(limits, json!(8), "4 in-plane and 4 bending directions");
     assert!(text_of(&browser, "#failed").await.starts_with("None"));
-    let downloads = browser.script("return [...document.querySelectorAll('#downloads a')].map(a => a.href);", vec![]).await;
+    let downloads =
+        browser.script("return [...document.querySelectorAll('#downloads a')].map(a => a.href);", vec![]).await;
     for link in downloads.as_array().unwrap() {
         let path = link.as_str().unwrap().strip_prefix(&base).unwrap().to_owned();
         assert_eq!(get(addr, &path).await.status, 200, "{path}");
@@ -246,7 +247,10 @@ async fn the_pages_show_materials_and_simulations_in_chromium() {
     })
     .await;
     let stored = get(addr, &format!("/v1/materials/{submitted}")).await.json();
-    assert_eq!((stored["name"].as_str(), &stored["sampling"]), (Some("square-4in1"), &json!({"directions": 4, "levels": 1, "spaces": ["stretch"]})));
+    assert_eq!(
+        (stored["name"].as_str(), &stored["sampling"]),
+        (Some("square-4in1"), &json!({"directions": 4, "levels": 1, "spaces": ["stretch"]}))
+    );
     browser.goto(&base).await;
     let submitted_row = format!("#materials tr[data-id='{submitted}']");
     browser.find(&submitted_row, Duration::from_secs(10)).await;

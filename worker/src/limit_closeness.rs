@@ -26,7 +26,8 @@ pub fn limit_closeness(prepared: &PreparedScenario, positions: &[Vector3<f64>]) 
     // remaining parameters (stiffness, density) do not change them.
     let material =
         ShellMaterial { frame_angle: prepared.scenario.frame_angle_deg.to_radians(), ..ShellMaterial::default() };
-    let model = ShellModel::new(prepared.sheet.clone(), material, prepared.limits.clone()).map_err(|e| e.to_string())?;
+    let model =
+        ShellModel::new(prepared.sheet.clone(), material, prepared.limits.clone()).map_err(|e| e.to_string())?;
     let rest = model.triangle_states(&model.sheet.nodes);
     let now = model.triangle_states(positions);
     let ratio = |d: &[f64], d_rest: &[f64]| -> Vec<Option<f64>> {

@@ -143,7 +143,9 @@ impl Browser {
             let (status, found) = request(self.addr, "POST", &format!("{}/element", self.base), Some(&query)).await;
             if status == 200 {
                 let id = found["value"][ELEMENT_KEY].as_str();
-                return Element(id.unwrap_or_else(|| panic!("{selector:?}: no element reference in {found}")).to_owned());
+                return Element(
+                    id.unwrap_or_else(|| panic!("{selector:?}: no element reference in {found}")).to_owned(),
+                );
             }
             assert!(start.elapsed() < timeout, "no element {selector:?} after {timeout:?}");
             tokio::time::sleep(Duration::from_millis(100)).await;

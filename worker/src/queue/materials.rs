@@ -122,10 +122,8 @@ impl Queue {
     /// The status of material `id`, with its first failed probes; `None` if unknown.
     pub async fn material(&self, id: &str) -> Result<Option<MaterialStatus>, QueueError> {
         let reader = self.db.reader();
-        let Some(row) = sqlx::query(concat!(select_materials!(), " WHERE id = $1"))
-        .bind(id)
-        .fetch_optional(reader)
-        .await?
+        let Some(row) =
+            sqlx::query(concat!(select_materials!(), " WHERE id = $1")).bind(id).fetch_optional(reader).await?
         else {
             return Ok(None);
         };
@@ -183,9 +181,9 @@ impl Queue {
     pub async fn materials(&self, limit: u32) -> Result<Vec<MaterialStatus>, QueueError> {
         let reader = self.db.reader();
         let rows = sqlx::query(concat!(select_materials!(), " ORDER BY created_at DESC, id LIMIT $1"))
-        .bind(i64::from(limit))
-        .fetch_all(reader)
-        .await?;
+            .bind(i64::from(limit))
+            .fetch_all(reader)
+            .await?;
         let counts = sqlx::query(
             "SELECT material_id, state, COUNT(*) AS n FROM jobs WHERE kind = 'probe' AND material_id IN \
              (SELECT id FROM materials ORDER BY created_at DESC, id LIMIT $1) GROUP BY material_id, state",

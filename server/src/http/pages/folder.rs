@@ -64,7 +64,8 @@ async fn page() -> Response {
 }
 
 fn missing(what: &str) -> Response {
-    (StatusCode::NOT_FOUND, Json(json!({"error": {"code": "not_found", "message": what, "field": null}}))).into_response()
+    (StatusCode::NOT_FOUND, Json(json!({"error": {"code": "not_found", "message": what, "field": null}})))
+        .into_response()
 }
 
 /// The material's status as the API shows it, with links to the folder's files.

@@ -61,5 +61,8 @@ async fn simulation(State(state): State<AppState>, Path(id): Path<String>) -> Re
 
 fn unavailable(error: worker::QueueError) -> Response {
     tracing::error!("queue error: {error}");
-    html::page(StatusCode::SERVICE_UNAVAILABLE, "<!doctype html><p>the database is unavailable; retry shortly</p>".into())
+    html::page(
+        StatusCode::SERVICE_UNAVAILABLE,
+        "<!doctype html><p>the database is unavailable; retry shortly</p>".into(),
+    )
 }
