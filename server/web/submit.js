@@ -63,9 +63,12 @@ form.addEventListener("submit", async (event) => {
     showFieldError("spec", `not JSON: ${error.message}`);
     return;
   }
+  const headers = { "Content-Type": "application/json", Accept: "application/json" };
+  const token = document.getElementById("token").value.trim();
+  if (token) headers.Authorization = `Bearer ${token}`;
   const reply = await fetch("/v1/materials", {
     method: "POST",
-    headers: { "Content-Type": "application/json", Accept: "application/json" },
+    headers,
     body: JSON.stringify({ spec, sampling: sampling() }),
   });
   const body = await reply.json().catch(() => null);
