@@ -332,8 +332,8 @@ paths:
         `limit_closeness.json` is `{"stretch": [...], "bend": [...]}`, one number per triangle of
         the final state: `1 − d / d_rest`, where `d` is the normalized signed distance of the
         triangle's strain (curvature) point to the material's boundary mesh (negative inside)
-        and `d_rest` that of the rest state. 0 at rest, 1 on the boundary, above 1 outside;
-        `null` where the rest state is not strictly inside.
+        and `d_rest` that of the rest state. 0 at rest, 1 on the boundary, above 1 outside,
+        below 0 deeper inside than at rest; `null` where the rest state is not strictly inside.
       operationId: getSimulationFile
       responses:
         "200":

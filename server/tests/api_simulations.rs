@@ -87,13 +87,14 @@ async fn a_scenario_runs_on_a_characterized_material_and_matches_a_local_run() {
     assert_eq!(sheet.vertices.len(), 37);
     assert!(sheet.vertices[0].z < -1e-4, "the loaded centre node sags: z = {}", sheet.vertices[0].z);
 
-    // Every triangle's closeness to its limits: 0 at rest, 1 on the boundary. The converged
-    // sheet lies inside both boundaries (violations below 1e-4), and the load bends it.
+    // Every triangle's closeness to its limits: 0 at rest, 1 on the boundary (below 0 deeper
+    // inside than at rest). The converged sheet lies inside both boundaries (violations below
+    // 1e-4), and the load bends it.
     let closeness = get(addr, &format!("{location}/files/limit_closeness.json")).await.json();
     for space in ["stretch", "bend"] {
         let values: Vec<f64> = closeness[space].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
         assert_eq!(values.len(), report["triangles"].as_u64().unwrap() as usize, "{space}");
-        assert!(values.iter().all(|&c| (0.0..=1.001).contains(&c)), "{space}: {values:?}");
+        assert!(values.iter().all(|&c| c.is_finite() && c <= 1.001), "{space}: {values:?}");
         assert!(values.iter().any(|&c| c > 0.01), "{space}: the loaded sheet is not at rest: {values:?}");
     }
 

@@ -4,7 +4,8 @@
 //! A triangle's closeness to a boundary is `1 − d / d_rest`, where `d` is the normalized
 //! signed distance of its strain (or curvature) point to the boundary mesh (the paper's
 //! violation metric, §4.3, negative inside) and `d_rest` that of its rest state: 0 at rest,
-//! 1 on the boundary, above 1 outside.
+//! 1 on the boundary, above 1 outside, below 0 deeper inside than the rest state (the origin is
+//! not the boundary's centre).
 
 use nalgebra::Vector3;
 use serde::Serialize;
