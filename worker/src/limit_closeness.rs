@@ -9,8 +9,7 @@
 
 use nalgebra::Vector3;
 use serde::Serialize;
-use solver::shell::model::{ShellMaterial, ShellModel};
-use solver::shell::scenario::PreparedScenario;
+use solver::shell::{PreparedScenario, ShellMaterial, ShellModel};
 
 /// Per-triangle closeness to both limits (`None` where the rest state is not strictly inside,
 /// so the ratio means nothing).

@@ -32,7 +32,7 @@ pub mod bench;
 #[cfg(test)]
 mod behaviour_tests;
 
-pub use energy::model::{MaterialLimits, SplineDeparture};
+pub use energy::model::{MaterialLimits, ShellMaterial, ShellModel, SplineDeparture};
 pub use mesh::sheet::SheetMesh;
 pub use scenario::input::{
     generated_nodes, material_limits, prepare_scenario, scenario_problems, ScenarioProblem, MAX_NEWTON_ITERATIONS,
