@@ -93,13 +93,13 @@ impl CylinderWrap {
 }
 
 #[cfg(test)]
-pub(crate) mod tests {
+mod tests {
     use super::*;
     use crate::material::{Material, MaterialSpec};
     use crate::scenarios::paraboloid_patch::bend_patch_system;
     use crate::system::ContactParams;
 
-    pub(crate) fn threefold() -> Material {
+    fn threefold() -> Material {
         let spec = MaterialSpec::from_json(include_str!("../../../examples/threefold-chainmail.json")).unwrap();
         spec.validate().unwrap()
     }
@@ -138,7 +138,9 @@ pub(crate) mod tests {
             let u = wrap.dp.dot(&(p0.xy() - wrap.apex));
             let (along, up) = (wrap.dp.dot(&(p1.xy() - wrap.apex)), p1.z - p0.z);
             let arc = (kappa * along).atan2(1.0 - kappa * up) / kappa;
-            assert!((arc - u).abs() < 1e-12 && ((along * kappa).powi(2) + (1.0 - kappa * up).powi(2) - 1.0).abs() < 1e-12);
+            assert!(
+                (arc - u).abs() < 1e-12 && ((along * kappa).powi(2) + (1.0 - kappa * up).powi(2) - 1.0).abs() < 1e-12
+            );
             assert!((wrap.dor.dot(&(p1.xy() - p0.xy()))).abs() < 1e-12);
         }
         // The wrap of κ = 0 is the flat sheet itself.

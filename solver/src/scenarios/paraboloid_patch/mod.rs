@@ -149,26 +149,8 @@ fn solve_bend_probe(
     let count = system.bodies.len();
     let center = material.instances[0].position.xy();
     let kappa_dof = system.first_extra_dof();
-    let (theta_cos, theta_sin) = (probe.theta.cos(), probe.theta.sin());
-    let (dp, dor) = (Vector2::new(theta_cos, theta_sin), Vector2::new(-theta_sin, theta_cos));
-    let project_hessians = system.params.project_hessians;
     let rest_offsets: Vec<f64> = system.bodies.iter().map(|b| (b.rest_center.xy() - center).norm()).collect();
-    let frame = PatchFrame {
-        dp,
-        dor,
-        center,
-        rest_heights: system.bodies.iter().map(|b| b.rest_center.z).collect(),
-        kappa_dof,
-        surface: probe.surface,
-    };
-    let rest_along = |direction: Vector2<f64>| -> Vec<f64> {
-        system.bodies.iter().map(|b| direction.dot(&(b.rest_center.xy() - center))).collect()
-    };
-    let ties = PatchTies {
-        surface: SurfaceTie { stiffness: probe.tie_stiffness, project_hessians },
-        stretch: StretchTie::new([rest_along(dp), rest_along(dor)], probe.stretch_tie_stiffness, project_hessians),
-        frame,
-    };
+    let ties = patch_ties(&system, center, probe);
     // Near the torus's sweep axis a body has no well-defined arc length along do: a state
     // measured there is not trusted, and a solve that gets there does not come back.
     let abandon_below = ABANDON_AXIS_FRACTION * probe.patch_radius;
@@ -218,34 +200,54 @@ fn solve_bend_probe(
     }
 }
 
+/// The ties of `probe` on the patch `system` whose target's apex is over `center`.
+fn patch_ties(system: &ContactSystem, center: Vector2<f64>, probe: &BendProbe) -> PatchTies {
+    let (theta_cos, theta_sin) = (probe.theta.cos(), probe.theta.sin());
+    let (dp, dor) = (Vector2::new(theta_cos, theta_sin), Vector2::new(-theta_sin, theta_cos));
+    let project_hessians = system.params.project_hessians;
+    let frame = PatchFrame {
+        dp,
+        dor,
+        center,
+        rest_heights: system.bodies.iter().map(|b| b.rest_center.z).collect(),
+        kappa_dof: system.first_extra_dof(),
+        surface: probe.surface,
+    };
+    let rest_along = |direction: Vector2<f64>| -> Vec<f64> {
+        system.bodies.iter().map(|b| direction.dot(&(b.rest_center.xy() - center))).collect()
+    };
+    PatchTies {
+        surface: SurfaceTie { stiffness: probe.tie_stiffness, project_hessians },
+        stretch: StretchTie::new([rest_along(dp), rest_along(dor)], probe.stretch_tie_stiffness, project_hessians),
+        frame,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::material::MaterialSpec;
+    use crate::sampling::{Probe, ProbeKind, ProbeSettings, Sign, Space};
 
     #[test]
     fn a_patch_wrapped_onto_the_cylinder_sits_on_its_target_at_rest_stretch() {
         let spec = MaterialSpec::from_json(include_str!("../../../../examples/scale-mail.json")).unwrap();
         let material = spec.validate().unwrap();
-        let radius = 1.6 * material.lattice[0].norm().min(material.lattice[1].norm());
-        let system = bend_patch_system(&material, radius, ContactParams::default());
-        let theta: f64 = 0.7;
-        let frame = PatchFrame {
-            dp: Vector2::new(theta.cos(), theta.sin()),
-            dor: Vector2::new(-theta.sin(), theta.cos()),
-            center: material.instances[0].position.xy(),
-            rest_heights: system.bodies.iter().map(|b| b.rest_center.z).collect(),
-            kappa_dof: system.first_extra_dof(),
-            surface: TargetSurface::Torus,
+        let probe = Probe {
+            space: Space::Bend,
+            direction_index: 0,
+            theta: 0.7,
+            kind: ProbeKind::Uniaxial { direction: Sign::Positive },
         };
-        let along = |d: Vector2<f64>| system.bodies.iter().map(|b| d.dot(&(b.rest_center.xy() - frame.center))).collect();
-        let stretch = StretchTie::new([along(frame.dp), along(frame.dor)], 1.0, false);
-        let surface = SurfaceTie { stiffness: 1.0, project_hessians: false };
+        let bend = ProbeSettings::default().bend_probe(&material, &probe);
+        let system = bend_patch_system(&material, bend.patch_radius, ContactParams::default());
+        let ties = patch_ties(&system, material.instances[0].position.xy(), &bend);
+        let frame = &ties.frame;
         for kappa in [0.1, -0.25] {
             let q = frame.wrap().wrapped(&system, &system.rest_dofs(), kappa);
-            let off_target = surface.energy(&frame, &q, None);
+            let off_target = ties.surface.energy(frame, &q, None) / ties.surface.stiffness;
             assert!(off_target < 1e-24, "κ = {kappa}: ½Σ Q² = {off_target}");
-            let (lambda_p, lambda_o) = stretch.stretches(&frame, &q);
+            let (lambda_p, lambda_o) = ties.stretch.stretches(frame, &q);
             assert!((lambda_p - 1.0).abs() < 1e-12 && (lambda_o - 1.0).abs() < 1e-12, "{lambda_p} {lambda_o}");
         }
     }

@@ -64,7 +64,13 @@ impl PatchFrame {
 
     /// The cylinder of curvature κp this frame's target is under uniaxial bending.
     pub fn wrap(&self) -> CylinderWrap {
-        CylinderWrap { dp: self.dp, dor: self.dor, apex: self.center, kappa_dof: self.kappa_dof, heights: WrapHeights::Vertical }
+        CylinderWrap {
+            dp: self.dp,
+            dor: self.dor,
+            apex: self.center,
+            kappa_dof: self.kappa_dof,
+            heights: WrapHeights::Vertical,
+        }
     }
 
     /// Number of bodies.
