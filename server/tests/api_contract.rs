@@ -59,7 +59,8 @@ async fn problems_name_a_capped_json_path_and_equal_samplings_are_one_material()
     let server = serve(&db.url(), 0, server::pipeline_choice::default_pipeline(), None).await;
     let addr = server.addr;
 
-    let reply = post_json(addr, "/v1/materials", &json!({ "spec": square(), "sampling": { "directions": "8" } }), None).await;
+    let reply =
+        post_json(addr, "/v1/materials", &json!({ "spec": square(), "sampling": { "directions": "8" } }), None).await;
     let (code, field) = reply.error();
     assert_eq!((reply.status, code.as_str(), field.as_deref()), (422, "invalid_input", Some("sampling.directions")));
     assert!(reply.json()["error"]["message"].as_str().unwrap().contains("expected usize"), "{}", reply.text());

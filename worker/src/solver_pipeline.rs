@@ -67,7 +67,8 @@ fn outcomes(results: &[ProbeOutcome]) -> Vec<(Probe, Result<ProbeValue, String>)
 
 impl Pipeline for SolverPipeline {
     fn validate(&self, spec: &Value) -> Result<Value, Vec<FieldError>> {
-        let parsed = MaterialSpec::from_json(&spec.to_string()).map_err(|e| vec![FieldError::new(e.field, e.message)])?;
+        let parsed =
+            MaterialSpec::from_json(&spec.to_string()).map_err(|e| vec![FieldError::new(e.field, e.message)])?;
         parsed
             .validate()
             .map_err(|errors| errors.0.into_iter().map(|e| FieldError::new(e.field, e.message)).collect::<Vec<_>>())?;
@@ -154,7 +155,8 @@ mod tests {
     #[test]
     fn spaces_are_canonical_and_type_errors_name_their_path() {
         let pipeline = SolverPipeline::new(ProbeSettings::default());
-        let canonical = |spaces: Value| pipeline.validate_sampling(&json!({ "spaces": spaces })).unwrap()["spaces"].clone();
+        let canonical =
+            |spaces: Value| pipeline.validate_sampling(&json!({ "spaces": spaces })).unwrap()["spaces"].clone();
         assert_eq!(canonical(json!(["stretch", "stretch"])), json!(["stretch"]));
         assert_eq!(canonical(json!(["bend", "stretch", "bend"])), json!(["stretch", "bend"]));
         let wrong = pipeline.validate_sampling(&json!({ "directions": "8" })).unwrap_err();

@@ -18,7 +18,8 @@ async fn queue_with_done_material(db: &ScratchDb) -> (Queue, String) {
 
 /// As [`queue_with_done_material`], storing only the finished files that `keep` accepts.
 async fn queue_with_done_material_storing(db: &ScratchDb, keep: impl Fn(&Artifact) -> bool) -> (Queue, String) {
-    let config = QueueConfig { max_attempts: 2, backoff_base_ms: 100, backoff_max_ms: 10_000, ..QueueConfig::default() };
+    let config =
+        QueueConfig { max_attempts: 2, backoff_base_ms: 100, backoff_max_ms: 10_000, ..QueueConfig::default() };
     let queue = Queue::new(Database::open(&db.url()).await.unwrap(), config);
     let pipeline = FakePipeline::default();
     let spec = pipeline.validate(&json!({ "size": 2.0, "name": "a" })).unwrap();

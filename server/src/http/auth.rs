@@ -28,11 +28,8 @@ pub async fn require_token(State(state): State<AppState>, request: Request, next
     if matches!(*request.method(), Method::GET | Method::HEAD | Method::OPTIONS) {
         return Ok(next.run(request).await);
     }
-    let given = request
-        .headers()
-        .get(header::AUTHORIZATION)
-        .and_then(|value| value.to_str().ok())
-        .and_then(bearer_token);
+    let given =
+        request.headers().get(header::AUTHORIZATION).and_then(|value| value.to_str().ok()).and_then(bearer_token);
     match given {
         Some(token) if same_secret(token.as_bytes(), expected.as_bytes()) => Ok(next.run(request).await),
         Some(_) => {

@@ -89,10 +89,9 @@ pub async fn serve(listener: TcpListener, app: Router, limits: ConnectionLimits,
     }
     drop(listener);
     let _ = drain.send(true);
-    let drained = tokio::time::timeout(limits.shutdown_deadline, async {
-        while connections.join_next().await.is_some() {}
-    })
-    .await;
+    let drained =
+        tokio::time::timeout(limits.shutdown_deadline, async { while connections.join_next().await.is_some() {} })
+            .await;
     if drained.is_err() {
         tracing::warn!(
             "{} connections still open {:.1} s after shutdown began; closing them",

@@ -53,7 +53,11 @@ where
 pub fn parse<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
     // Checked first: skipping over a string (as `IgnoredAny` does) does not validate it.
     if let Err(error) = std::str::from_utf8(bytes) {
-        return Err(ApiError::new(StatusCode::BAD_REQUEST, "malformed_json", format!("the body is not UTF-8: {error}")));
+        return Err(ApiError::new(
+            StatusCode::BAD_REQUEST,
+            "malformed_json",
+            format!("the body is not UTF-8: {error}"),
+        ));
     }
     if let Err(error) = serde_json::from_slice::<serde::de::IgnoredAny>(bytes) {
         return Err(ApiError::new(StatusCode::BAD_REQUEST, "malformed_json", format!("the body is not JSON: {error}")));

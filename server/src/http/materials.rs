@@ -171,7 +171,10 @@ pub async fn delete(State(state): State<AppState>, Path(id): Path<String>) -> Re
         CancelOutcome::Finished(material) => Err(ApiError::new(
             StatusCode::CONFLICT,
             "finished",
-            format!("material {id} became {} while being cancelled; delete it again to remove it", material.status.as_str()),
+            format!(
+                "material {id} became {} while being cancelled; delete it again to remove it",
+                material.status.as_str()
+            ),
         )
         .with_field("id")),
         CancelOutcome::NotFound => Err(ApiError::unknown_material(&id)),

@@ -39,7 +39,10 @@ impl ServerConfig {
             addr,
             db_url: db_url.into(),
             queue: QueueConfig::default(),
-            pool: PoolConfig { shutdown_grace: ConnectionLimits::default().shutdown_deadline, ..PoolConfig::new(threads) },
+            pool: PoolConfig {
+                shutdown_grace: ConnectionLimits::default().shutdown_deadline,
+                ..PoolConfig::new(threads)
+            },
             token: None,
             validation_slots: threads.max(2),
             validation_wait: DEFAULT_VALIDATION_WAIT,

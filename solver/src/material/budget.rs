@@ -45,13 +45,14 @@ pub(crate) fn element_budget(spec: &ElementSpec) -> ElementBudget {
         }
         ElementSpec::HexPlate { .. } => ElementBudget { vertices: 12, parts: 1 },
         ElementSpec::Mesh { .. } => ElementBudget { vertices: 0, parts: 1 },
-        ElementSpec::Composite { parts } => parts.iter().map(|part| element_budget(&part.element)).fold(
-            ElementBudget::default(),
-            |sum, part| ElementBudget {
-                vertices: sum.vertices.saturating_add(part.vertices),
-                parts: sum.parts.saturating_add(part.parts),
-            },
-        ),
+        ElementSpec::Composite { parts } => {
+            parts.iter().map(|part| element_budget(&part.element)).fold(ElementBudget::default(), |sum, part| {
+                ElementBudget {
+                    vertices: sum.vertices.saturating_add(part.vertices),
+                    parts: sum.parts.saturating_add(part.parts),
+                }
+            })
+        }
     }
 }
 

@@ -4,7 +4,8 @@ use super::budget::{check_cell_vertices, check_element_budget, element_budget};
 use super::build::build_element;
 use super::errors::{Report, ValidationErrors};
 use super::limits::{
-    MAX_DESCRIPTION_CHARS, MAX_ELEMENTS, MAX_EXTENT, MAX_INSTANCES_PER_CELL, MAX_NAME_CHARS, MAX_NEIGHBOUR_RANGE, MIN_LATTICE_SINE,
+    MAX_DESCRIPTION_CHARS, MAX_ELEMENTS, MAX_EXTENT, MAX_INSTANCES_PER_CELL, MAX_NAME_CHARS, MAX_NEIGHBOUR_RANGE,
+    MIN_LATTICE_SINE,
 };
 use super::placement::{checked_position, checked_rotation};
 use super::rest_check::report_rest_interpenetrations;
@@ -91,7 +92,10 @@ impl MaterialSpec {
         }
         if let Some(longest) = self.elements.keys().map(|name| name.chars().count()).max() {
             if longest > MAX_NAME_CHARS {
-                report.add("elements", format!("an element name is {longest} characters long, more than {MAX_NAME_CHARS}"));
+                report.add(
+                    "elements",
+                    format!("an element name is {longest} characters long, more than {MAX_NAME_CHARS}"),
+                );
             }
         }
         let description = self.description.as_deref().map_or(0, |d| d.chars().count());

@@ -87,7 +87,8 @@ fn claimed_from_row(row: &SqliteRow, lease_token: String, lease_expires_at: i64)
         stage: stage_from_db(row.try_get("stage")?)?,
         payload: serde_json::from_str(&payload).map_err(|e| QueueError::Corrupt(format!("job payload: {e}")))?,
         attempt: u32::try_from(attempts).map_err(|_| QueueError::Corrupt(format!("attempts {attempts}")))?,
-        lost_leases: u32::try_from(lost_leases).map_err(|_| QueueError::Corrupt(format!("lost leases {lost_leases}")))?,
+        lost_leases: u32::try_from(lost_leases)
+            .map_err(|_| QueueError::Corrupt(format!("lost leases {lost_leases}")))?,
         lease_token,
         lease_expires_at,
     })
@@ -110,15 +111,14 @@ impl Queue {
         };
         let reclaimed = statement == 0;
         let job = claimed_from_row(&row, token, expires_at)?;
-        let started = sqlx::query(
-            "UPDATE materials SET status = 'running', updated_at = $2 WHERE id = $1 AND status = 'queued'",
-        )
-        .bind(&job.material_id)
-        .bind(now)
-        .execute(&mut *tx)
-        .await?
-        .rows_affected()
-            == 1;
+        let started =
+            sqlx::query("UPDATE materials SET status = 'running', updated_at = $2 WHERE id = $1 AND status = 'queued'")
+                .bind(&job.material_id)
+                .bind(now)
+                .execute(&mut *tx)
+                .await?
+                .rows_affected()
+                == 1;
         tx.commit().await?;
         if started {
             tracing::info!(material = %job.material_id, "material running");

@@ -100,7 +100,8 @@ mod tests {
 
     #[test]
     fn backoff_doubles_up_to_the_cap() {
-        let config = QueueConfig { max_attempts: 5, backoff_base_ms: 100, backoff_max_ms: 350, ..QueueConfig::default() };
+        let config =
+            QueueConfig { max_attempts: 5, backoff_base_ms: 100, backoff_max_ms: 350, ..QueueConfig::default() };
         let delays: Vec<i64> = (1..=4).map(|attempt| config.backoff_ms(attempt)).collect();
         assert_eq!(delays, [100, 200, 350, 350]);
     }
