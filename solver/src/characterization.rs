@@ -23,6 +23,9 @@ pub struct Characterization {
     /// Probes whose far target could not be reached in equilibrium and whose point was
     /// bisected ([`ProbeValue::bracket`]).
     pub bisected: Vec<BisectedProbe>,
+    /// Bending probes whose patch ended folded or wrapped onto itself
+    /// ([`ProbeValue::remote_contact`]).
+    pub remote_contact: Vec<String>,
     /// The periodic cylinder's uniaxial bending limits per direction (both signs succeeded).
     pub periodic: Vec<PeriodicLimit>,
 }
@@ -104,8 +107,10 @@ pub fn characterize(
             Some(BisectedProbe { probe: p.key(), verified, not_reached })
         })
         .collect();
+    let remote_contact =
+        outcomes.iter().filter(|(_, r)| r.as_ref().is_ok_and(|v| v.remote_contact)).map(|(p, _)| p.key()).collect();
     let periodic = periodic_limits(sampling, outcomes);
-    Ok(Characterization { stretch, bend, limits, failed, unbounded, bisected, periodic })
+    Ok(Characterization { stretch, bend, limits, failed, unbounded, bisected, remote_contact, periodic })
 }
 
 /// The value of the stage-0 probe `kind` of `space`, direction `i`: (principal, orthogonal).
@@ -199,6 +204,7 @@ impl Characterization {
             "failed_probes": &self.failed,
             "probes_that_reached_their_far_target": &self.unbounded,
             "probes_bounded_by_bisection": &self.bisected,
+            "probes_limited_by_remote_contact": &self.remote_contact,
             "periodic_cylinder": { "units": "1/mm", "limits": &self.periodic },
         });
         files.push(file(

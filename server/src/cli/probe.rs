@@ -183,6 +183,7 @@ fn run_bend(args: &ProbeArgs, material: &Material, settings: &ProbeSettings, sig
             "mean_stretch": [result.mean_stretch.0, result.mean_stretch.1],
             "residual": result.residual,
             "bodies": result.bodies,
+            "remote_contact_pairs": result.remote_pairs,
         });
         println!("{}", with_solve_fields(value, stats));
     } else {
@@ -209,6 +210,13 @@ fn run_bend(args: &ProbeArgs, material: &Material, settings: &ProbeSettings, sig
             stats.intersecting_pairs,
             stats.seconds
         );
+        if result.remote_pairs > 0 {
+            println!(
+                "{} pairs of elements that are not neighbours at rest are in contact: the patch folded or \
+                 wrapped onto itself, so this limit depends on the patch size",
+                result.remote_pairs
+            );
+        }
     }
     check_bend_equilibrium(&probe.key(), result.residual, stats.newton_iterations, result.axis_clearance)?;
     check_solve(stats)

@@ -151,6 +151,11 @@ pub struct ProbeValue {
     /// the nearest target the solver did not reach.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bracket: Option<[f64; 2]>,
+    /// A bending patch ended with elements in contact that are not neighbours at rest: it
+    /// folded or wrapped onto itself, so the point measures the patch's size as much as the
+    /// material ([`crate::scenarios::remote_contact`]).
+    #[serde(default)]
+    pub remote_contact: bool,
     pub newton_iterations: usize,
     pub converged: bool,
     pub min_distance: f64,
@@ -256,6 +261,7 @@ pub fn run_probe(material: &Material, probe: &Probe, settings: &ProbeSettings) -
     let newton = settings.newton();
     let (principal_reach, _) = settings.reach_and_center(material, probe.space);
     let mut bracket = None;
+    let mut remote_contact = false;
     let (point, principal_value, orthogonal_value, stats): (Vector3<f64>, f64, f64, SolveStats) =
         match (probe.space, probe.kind) {
             (Space::Stretch, ProbeKind::Periodic { .. }) => {
@@ -282,6 +288,7 @@ pub fn run_probe(material: &Material, probe: &Probe, settings: &ProbeSettings) -
                 let outcome = solve_bend(material, probe, settings)?;
                 bracket = outcome.bracket;
                 let r = outcome.result;
+                remote_contact = r.remote_pairs > 0;
                 let mut stats = r.stats;
                 // Every solve the probe ran, bisection trials included.
                 (stats.newton_iterations, stats.seconds) = (outcome.newton_iterations, outcome.seconds);
@@ -304,6 +311,7 @@ pub fn run_probe(material: &Material, probe: &Probe, settings: &ProbeSettings) -
         orthogonal: orthogonal_value,
         reached_target,
         bracket,
+        remote_contact,
         newton_iterations: stats.newton_iterations,
         converged: stats.converged,
         min_distance: stats.min_distance,

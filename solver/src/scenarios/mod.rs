@@ -13,6 +13,7 @@ pub mod patch_objective;
 pub mod periodic_cell;
 pub mod periodic_cylinder;
 pub mod point_loaded_disk;
+pub mod remote_contact;
 pub mod rigid_motion;
 pub mod tiling;
 

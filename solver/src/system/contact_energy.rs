@@ -149,6 +149,27 @@ impl ContactSystem {
 }
 
 impl ContactSystem {
+    /// The copy pairs `(a, b)`, `a < b`, with some primitive pair closer than `reach` (mm,
+    /// surface gap) at `q`, each once, in ascending order.
+    pub fn touching_pairs(&self, q: &DVector<f64>, reach: f64) -> Vec<(usize, usize)> {
+        let positions = self.all_copy_vertices(q);
+        let mut pairs: Vec<(usize, usize)> = self
+            .candidates(Configuration { q, positions: &positions }, None, reach)
+            .iter()
+            .filter(|c| {
+                let x = Self::pair_positions(c, self, &positions);
+                pair_distance_squared(&self.pair_kind(c), &x) < (c.min_distance(self) + reach).powi(2)
+            })
+            .map(|c| {
+                let (a, b) = c.copies();
+                (a.min(b), a.max(b))
+            })
+            .collect();
+        pairs.sort_unstable();
+        pairs.dedup();
+        pairs
+    }
+
     /// Number of primitive pairs within the barrier's reach at `q`.
     pub fn active_pairs(&self, q: &DVector<f64>) -> usize {
         let positions = self.all_copy_vertices(q);

@@ -26,6 +26,7 @@ mod surface_tie;
 pub use bent_surface::TargetSurface;
 
 use super::objective::{ExtraEnergy, ScenarioObjective, Target};
+use super::remote_contact::remote_pairs;
 use super::tiling::{all_pairs, disk_patch_bodies};
 use super::SolveStats;
 use crate::material::Material;
@@ -83,6 +84,10 @@ pub struct BendResult {
     /// Smallest distance of a body centre from the target torus's sweep axis (mm; infinite
     /// for κo = 0): near zero, the patch wrapped a dome tighter than it can follow.
     pub axis_clearance: f64,
+    /// Body pairs within the barrier's reach at the end that are not neighbours at rest
+    /// ([`crate::scenarios::remote_contact`]): when any, the patch folded or wrapped onto
+    /// itself and its limit depends on its size.
+    pub remote_pairs: usize,
     pub stats: SolveStats,
     #[serde(skip)]
     pub dofs: DVector<f64>,
@@ -186,6 +191,7 @@ fn solve_bend_probe(
     let residual = objective.residual(&q).unwrap_or(f64::NAN);
     let (kappa_p, kappa_o) = (q[kappa_dof], q[kappa_dof + 1]);
     let axis_clearance = ties.frame.axis_clearance(&q);
+    let remote_pairs = remote_pairs(&system, &q).len();
     BendResult {
         theta: probe.theta,
         kappa_p,
@@ -195,6 +201,7 @@ fn solve_bend_probe(
         bodies: count,
         residual,
         axis_clearance,
+        remote_pairs,
         stats: SolveStats::finish(stages, &system, &q, start),
         dofs: q,
     }
