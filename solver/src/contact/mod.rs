@@ -13,7 +13,8 @@
 //! - [`psd`]: projection of per-pair Hessians to positive semi-definite;
 //! - [`pair_potential`]: the barrier potential of one primitive pair;
 //! - [`ccd`]: continuous collision detection with a minimum separation;
-//! - [`broad_phase`]: bounding boxes and a refittable bounding volume hierarchy.
+//! - [`broad_phase`]: candidate pairs from a bounding volume hierarchy per body,
+//!   built at rest and traversed through the body's motion.
 //!
 //! All functions take plain `nalgebra` vectors in world space (mm) and return plain
 //! data; nothing here allocates per pair.

@@ -1,220 +1,74 @@
-//! Axis-aligned bounding boxes and a bounding-volume hierarchy over primitives,
-//! used to prune the exact pair tests of `intersect`.
+//! Axis-aligned bounding boxes (mm), shared by the exact proximity queries of
+//! posed shapes and the contact broad phase.
 
 use nalgebra::Vector3;
 
-/// An axis-aligned box (mm), closed: boxes that touch overlap.
+/// A closed axis-aligned box `[min, max]` (mm): boxes that touch overlap. The
+/// empty box has `min = +∞`, `max = −∞` and overlaps nothing.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Aabb {
+    /// The corner with the least coordinates (mm).
     pub min: Vector3<f64>,
+    /// The corner with the greatest coordinates (mm).
     pub max: Vector3<f64>,
 }
 
 impl Aabb {
-    /// The box of a set of points, grown by `margin` on every side.
-    pub fn around<'a>(points: impl IntoIterator<Item = &'a Vector3<f64>>, margin: f64) -> Aabb {
-        let mut b = Aabb { min: Vector3::repeat(f64::INFINITY), max: Vector3::repeat(f64::NEG_INFINITY) };
-        for p in points {
-            b.min = b.min.inf(p);
-            b.max = b.max.sup(p);
+    /// The box containing no point.
+    pub fn empty() -> Self {
+        Self { min: Vector3::repeat(f64::INFINITY), max: Vector3::repeat(f64::NEG_INFINITY) }
+    }
+
+    /// The smallest box containing the points, e.g. a primitive's vertices at the
+    /// start and end of a step (`Aabb::from_points(start.iter().chain(&end))`).
+    pub fn from_points<'a>(points: impl IntoIterator<Item = &'a Vector3<f64>>) -> Self {
+        let mut aabb = Self::empty();
+        for point in points {
+            // Per coordinate rather than `Vector3::inf`/`sup`, which the broad phase's
+            // leaf boxes spent a fifth of a bending probe in.
+            for axis in 0..3 {
+                aabb.min[axis] = aabb.min[axis].min(point[axis]);
+                aabb.max[axis] = aabb.max[axis].max(point[axis]);
+            }
         }
-        b.min -= Vector3::repeat(margin);
-        b.max += Vector3::repeat(margin);
-        b
+        aabb
     }
 
-    /// The smallest box holding both.
-    pub fn union(&self, other: &Aabb) -> Aabb {
-        Aabb { min: self.min.inf(&other.min), max: self.max.sup(&other.max) }
+    /// The box grown by `margin` (mm) on every side, e.g. by a primitive's radius.
+    pub fn inflated(&self, margin: f64) -> Self {
+        Self { min: self.min.add_scalar(-margin), max: self.max.add_scalar(margin) }
     }
 
-    /// The two boxes share a point.
+    /// The box moved by `shift` (mm), e.g. to a periodic image.
+    pub fn translated(&self, shift: &Vector3<f64>) -> Self {
+        Self { min: self.min + shift, max: self.max + shift }
+    }
+
+    /// The smallest box containing both boxes.
+    pub fn merged(&self, other: &Aabb) -> Self {
+        Self { min: self.min.inf(&other.min), max: self.max.sup(&other.max) }
+    }
+
+    /// Whether the closed boxes share a point (touching counts).
     pub fn overlaps(&self, other: &Aabb) -> bool {
-        (0..3).all(|k| self.min[k] <= other.max[k] && other.min[k] <= self.max[k])
+        (0..3).all(|axis| self.min[axis] <= other.max[axis] && other.min[axis] <= self.max[axis])
     }
 
-    /// Euclidean distance between the boxes (0 if they overlap): a lower bound on
-    /// the distance between anything inside them.
+    /// Euclidean distance between the boxes (mm; 0 if they overlap): a lower bound
+    /// on the distance between anything inside them.
     pub fn distance(&self, other: &Aabb) -> f64 {
         let gap = (self.min - other.max).sup(&(other.min - self.max)).sup(&Vector3::zeros());
         gap.norm()
     }
 
-    fn center(&self) -> Vector3<f64> {
+    /// Sum of the side lengths (mm), a size for choosing which box to split.
+    pub fn extent_sum(&self) -> f64 {
+        (self.max - self.min).sum()
+    }
+
+    /// The centre (mm); meaningless for the empty box.
+    pub fn center(&self) -> Vector3<f64> {
         (self.min + self.max) / 2.0
-    }
-}
-
-#[derive(Clone, Debug)]
-enum Node {
-    Leaf { aabb: Aabb, start: usize, end: usize },
-    Inner { aabb: Aabb, left: usize, right: usize },
-}
-
-impl Node {
-    fn aabb(&self) -> &Aabb {
-        match self {
-            Node::Leaf { aabb, .. } | Node::Inner { aabb, .. } => aabb,
-        }
-    }
-}
-
-/// A binary BVH over primitive boxes (median split along the widest axis of the
-/// box centres; leaves of at most `LEAF_SIZE` primitives). Primitive indices are
-/// those of the slice the tree was built from.
-#[derive(Clone, Debug)]
-pub struct Bvh {
-    nodes: Vec<Node>,
-    order: Vec<usize>,
-    boxes: Vec<Aabb>,
-    centres: Vec<Vector3<f64>>,
-}
-
-const LEAF_SIZE: usize = 4;
-
-impl Bvh {
-    /// Builds the tree over `boxes` (one per primitive).
-    pub fn build(boxes: Vec<Aabb>) -> Bvh {
-        let centres = boxes.iter().map(Aabb::center).collect();
-        let mut bvh = Bvh { nodes: Vec::new(), order: (0..boxes.len()).collect(), boxes, centres };
-        if !bvh.boxes.is_empty() {
-            bvh.build_node(0, bvh.order.len());
-        }
-        bvh
-    }
-
-    /// The box of everything in the tree (`None` when empty).
-    pub fn root_box(&self) -> Option<Aabb> {
-        self.nodes.first().map(|n| *n.aabb())
-    }
-
-    fn build_node(&mut self, start: usize, end: usize) -> usize {
-        let aabb = self.order[start..end]
-            .iter()
-            .map(|&i| self.boxes[i])
-            .reduce(|a, b| a.union(&b))
-            .expect("a node holds at least one primitive");
-        let index = self.nodes.len();
-        self.nodes.push(Node::Leaf { aabb, start, end });
-        if end - start > LEAF_SIZE {
-            let spread = Aabb::around(self.order[start..end].iter().map(|&i| &self.centres[i]), 0.0);
-            let axis = (spread.max - spread.min).imax();
-            let mid = (start + end) / 2;
-            let centres = &self.centres;
-            self.order[start..end]
-                .select_nth_unstable_by(mid - start, |&a, &b| centres[a][axis].total_cmp(&centres[b][axis]));
-            let left = self.build_node(start, mid);
-            let right = self.build_node(mid, end);
-            self.nodes[index] = Node::Inner { aabb, left, right };
-        }
-        index
-    }
-
-    /// Calls `visit(i, j)` for every pair of primitives of `self` and `other` whose
-    /// boxes overlap, stopping as soon as `visit` returns true; returns whether it did.
-    pub fn any_overlapping_pair(&self, other: &Bvh, visit: &mut impl FnMut(usize, usize) -> bool) -> bool {
-        if self.nodes.is_empty() || other.nodes.is_empty() {
-            return false;
-        }
-        self.any_pair_below(0, other, 0, visit)
-    }
-
-    fn any_pair_below(&self, a: usize, other: &Bvh, b: usize, visit: &mut impl FnMut(usize, usize) -> bool) -> bool {
-        let (na, nb) = (&self.nodes[a], &other.nodes[b]);
-        if !na.aabb().overlaps(nb.aabb()) {
-            return false;
-        }
-        match split(na, nb) {
-            Split::Leaves(ra, rb) => {
-                for &i in &self.order[ra.0..ra.1] {
-                    for &j in &other.order[rb.0..rb.1] {
-                        if self.boxes[i].overlaps(&other.boxes[j]) && visit(i, j) {
-                            return true;
-                        }
-                    }
-                }
-                false
-            }
-            Split::First(l, r) => self.any_pair_below(l, other, b, visit) || self.any_pair_below(r, other, b, visit),
-            Split::Second(l, r) => self.any_pair_below(a, other, l, visit) || self.any_pair_below(a, other, r, visit),
-        }
-    }
-
-    /// The least of `value(i, j)` over all primitive pairs, by branch and bound:
-    /// `value` must be bounded below by the distance of the two primitive boxes
-    /// whenever that distance is positive (true for clearances when the boxes are
-    /// inflated by the primitives' radii). `f64::INFINITY` when either tree is empty.
-    pub fn min_over_pairs(&self, other: &Bvh, value: &mut impl FnMut(usize, usize) -> f64) -> f64 {
-        let mut best = f64::INFINITY;
-        if !self.nodes.is_empty() && !other.nodes.is_empty() {
-            self.min_below(0, other, 0, value, &mut best);
-        }
-        best
-    }
-
-    fn min_below(&self, a: usize, other: &Bvh, b: usize, value: &mut impl FnMut(usize, usize) -> f64, best: &mut f64) {
-        let (na, nb) = (&self.nodes[a], &other.nodes[b]);
-        let gap = na.aabb().distance(nb.aabb());
-        if gap > 0.0 && gap >= *best {
-            return;
-        }
-        match split(na, nb) {
-            Split::Leaves(ra, rb) => {
-                for &i in &self.order[ra.0..ra.1] {
-                    for &j in &other.order[rb.0..rb.1] {
-                        *best = best.min(value(i, j));
-                    }
-                }
-            }
-            // Nearer child first, so that a good bound prunes the farther one.
-            Split::First(l, r) => {
-                let (near, far) = nearer_first(&self.nodes, l, r, nb.aabb());
-                self.min_below(near, other, b, value, best);
-                self.min_below(far, other, b, value, best);
-            }
-            Split::Second(l, r) => {
-                let (near, far) = nearer_first(&other.nodes, l, r, na.aabb());
-                self.min_below(a, other, near, value, best);
-                self.min_below(a, other, far, value, best);
-            }
-        }
-    }
-}
-
-/// The two child nodes `l`, `r` ordered by box distance to `target`.
-fn nearer_first(nodes: &[Node], l: usize, r: usize, target: &Aabb) -> (usize, usize) {
-    if nodes[l].aabb().distance(target) <= nodes[r].aabb().distance(target) {
-        (l, r)
-    } else {
-        (r, l)
-    }
-}
-
-/// The next step of a dual traversal of two nodes.
-enum Split {
-    /// Both are leaves: test their primitive ranges (start, end) against each other.
-    Leaves((usize, usize), (usize, usize)),
-    /// Descend into the children of the first node.
-    First(usize, usize),
-    /// Descend into the children of the second node.
-    Second(usize, usize),
-}
-
-/// Splits the inner node of an inner–leaf pair, or the larger of two inner nodes.
-fn split(a: &Node, b: &Node) -> Split {
-    match (a, b) {
-        (Node::Leaf { start: sa, end: ea, .. }, Node::Leaf { start: sb, end: eb, .. }) => {
-            Split::Leaves((*sa, *ea), (*sb, *eb))
-        }
-        (Node::Inner { left, right, .. }, Node::Leaf { .. }) => Split::First(*left, *right),
-        (Node::Leaf { .. }, Node::Inner { left, right, .. }) => Split::Second(*left, *right),
-        (Node::Inner { aabb: x, left, right }, Node::Inner { aabb: y, left: l2, right: r2 }) => {
-            if (x.max - x.min).norm() >= (y.max - y.min).norm() {
-                Split::First(*left, *right)
-            } else {
-                Split::Second(*l2, *r2)
-            }
-        }
     }
 }
 
@@ -223,7 +77,7 @@ mod tests {
     use super::*;
 
     fn unit_box_at(x: f64) -> Aabb {
-        Aabb::around([Vector3::new(x, 0., 0.), Vector3::new(x + 1., 1., 1.)].iter(), 0.0)
+        Aabb::from_points(&[Vector3::new(x, 0., 0.), Vector3::new(x + 1., 1., 1.)])
     }
 
     #[test]
@@ -236,28 +90,16 @@ mod tests {
     }
 
     #[test]
-    fn tree_queries_match_brute_force() {
-        let xs: Vec<f64> = (0..40).map(|i| (i as f64 * 0.7).sin() * 20.0).collect();
-        let ys: Vec<f64> = (0..30).map(|i| (i as f64 * 1.3).cos() * 20.0 + 5.0).collect();
-        let a = Bvh::build(xs.iter().map(|&x| unit_box_at(x)).collect());
-        let b = Bvh::build(ys.iter().map(|&y| unit_box_at(y)).collect());
-        let dist = |i: usize, j: usize| unit_box_at(xs[i]).distance(&unit_box_at(ys[j])) + (xs[i] - ys[j]).abs();
-        let brute = (0..xs.len())
-            .flat_map(|i| (0..ys.len()).map(move |j| (i, j)))
-            .map(|(i, j)| dist(i, j))
-            .fold(f64::INFINITY, f64::min);
-        assert_eq!(a.min_over_pairs(&b, &mut |i, j| dist(i, j)), brute);
-        let mut overlapping = 0;
-        a.any_overlapping_pair(&b, &mut |_, _| {
-            overlapping += 1;
-            false
-        });
-        let brute_overlapping = xs
-            .iter()
-            .flat_map(|&x| ys.iter().map(move |&y| (x, y)))
-            .filter(|&(x, y)| unit_box_at(x).overlaps(&unit_box_at(y)))
-            .count();
-        assert_eq!(overlapping, brute_overlapping);
-        assert!(brute_overlapping > 0);
+    fn boxes_bound_points_inflate_and_overlap() {
+        let points = [Vector3::new(1.0, -2.0, 0.5), Vector3::new(-1.0, 3.0, 0.0)];
+        let aabb = Aabb::from_points(&points);
+        assert_eq!(aabb.min, Vector3::new(-1.0, -2.0, 0.0));
+        assert_eq!(aabb.max, Vector3::new(1.0, 3.0, 0.5));
+        let far = Aabb::from_points(&[Vector3::new(1.5, 0.0, 0.0)]);
+        assert!(!aabb.overlaps(&far));
+        assert!(aabb.inflated(0.5).overlaps(&far), "touching after inflation counts");
+        assert!(!aabb.inflated(0.49).overlaps(&far));
+        assert!(!Aabb::empty().overlaps(&aabb));
+        assert_eq!(aabb.merged(&far).max.x, 1.5);
     }
 }

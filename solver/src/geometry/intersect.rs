@@ -5,9 +5,10 @@
 //! affine image of its rest vertices, index for index). Its primitives are its
 //! edges (thick segments of radius `edge_radius`) and its faces (radius 0).
 
-use super::aabb::{Aabb, Bvh};
+use super::aabb::Aabb;
 use super::distance::{segment_segment_distance, segment_triangle_distance};
 use super::exact::triangles_intersect;
+use super::proximity_bvh::ProximityBvh;
 use super::ElementShape;
 use nalgebra::Vector3;
 
@@ -19,7 +20,7 @@ type V = Vector3<f64>;
 pub struct PosedShape<'a> {
     shape: &'a ElementShape,
     world: &'a [V],
-    bvh: Bvh,
+    bvh: ProximityBvh,
     /// One vertex of each connected component (of the edge graph).
     component_seeds: Vec<usize>,
 }
@@ -41,10 +42,10 @@ impl<'a> PosedShape<'a> {
             .edges
             .iter()
             .zip(&shape.edge_radius)
-            .map(|(e, &r)| Aabb::around([&world[e[0]], &world[e[1]]], r))
+            .map(|(e, &r)| Aabb::from_points([&world[e[0]], &world[e[1]]]).inflated(r))
             .collect();
-        boxes.extend(shape.faces.iter().map(|f| Aabb::around(f.iter().map(|&i| &world[i]), 0.0)));
-        PosedShape { shape, world, bvh: Bvh::build(boxes), component_seeds: component_seeds(shape) }
+        boxes.extend(shape.faces.iter().map(|f| Aabb::from_points(f.iter().map(|&i| &world[i]))));
+        PosedShape { shape, world, bvh: ProximityBvh::build(boxes), component_seeds: component_seeds(shape) }
     }
 
     /// The box around the whole posed shape including radii (`None` if it has no primitives).
@@ -113,7 +114,7 @@ impl<'a> PosedShape<'a> {
         let Some(bounds) = other.aabb() else { return false };
         self.component_seeds.iter().any(|&i| {
             let p = &self.world[i];
-            bounds.overlaps(&Aabb::around([p], 0.0)) && other.winding_number(p) > 0.5
+            bounds.overlaps(&Aabb::from_points([p])) && other.winding_number(p) > 0.5
         })
     }
 

@@ -20,6 +20,7 @@ mod loops;
 pub mod mass;
 pub mod mesh_element;
 pub mod polyline;
+mod proximity_bvh;
 mod surface;
 pub mod torus;
 pub mod tube;

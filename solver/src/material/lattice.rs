@@ -43,9 +43,9 @@ impl Material {
         (0..self.instances.len())
             .map(|i| {
                 let radius = self.shapes[self.instances[i].shape].vertex_radius.iter().copied().fold(0.0, f64::max);
-                Aabb::around(self.instance_world_vertices(i, [0, 0]).iter(), radius)
+                Aabb::from_points(&self.instance_world_vertices(i, [0, 0])).inflated(radius)
             })
-            .reduce(|a, b| a.union(&b))
+            .reduce(|a, b| a.merged(&b))
             .unwrap_or(Aabb { min: Vector3::zeros(), max: Vector3::zeros() })
     }
 
@@ -71,7 +71,7 @@ impl Material {
         for m in -range..=range {
             for n in -range..=range {
                 let shift = self.lattice_shift([m, n]);
-                let image = Aabb { min: b.min + shift, max: b.max + shift };
+                let image = b.translated(&shift);
                 if (m, n) != (0, 0) && image.overlaps(&b) {
                     offsets.push([m, n]);
                 }

@@ -28,7 +28,7 @@ pub(crate) fn report_rest_interpenetrations(material: &Material, report: &mut Re
         let shift = material.lattice_shift(offset);
         for j in 0..posed.len() {
             let Some(b) = boxes[j] else { continue };
-            let image_box = Aabb { min: b.min + shift, max: b.max + shift };
+            let image_box = b.translated(&shift);
             if !boxes.iter().any(|a| a.is_some_and(|a| a.overlaps(&image_box))) {
                 continue;
             }

@@ -2,7 +2,8 @@
 //! reach (or, for CCD, may meet along a step).
 
 use super::{AffineMap, ContactSystem};
-use crate::contact::broad_phase::{for_each_overlapping_pair, Aabb, Bvh, PlacedBvh};
+use crate::contact::broad_phase::{for_each_overlapping_pair, CandidateBvh, PlacedCandidateBvh};
+use crate::geometry::aabb::Aabb;
 use crate::geometry::ElementShape;
 use nalgebra::{DVector, Vector3};
 
@@ -63,9 +64,9 @@ impl Candidate {
 /// offsets x̄ (unthickened) and traversed through the copy's current affine map.
 #[derive(Clone, Debug)]
 pub struct PrimitiveTrees {
-    vertices: Bvh,
-    edges: Bvh,
-    faces: Bvh,
+    vertices: CandidateBvh,
+    edges: CandidateBvh,
+    faces: CandidateBvh,
     /// Largest thickness radius of any primitive (mm): internal boxes grow by it.
     max_radius: f64,
     /// Largest distance of a vertex from the centre of mass at rest, max |x̄| (mm).
@@ -81,9 +82,9 @@ impl PrimitiveTrees {
         let vertex_indices: Vec<[usize; 1]> = (0..rest.len()).map(|v| [v]).collect();
         let max_radius = shape.vertex_radius.iter().chain(&shape.edge_radius).fold(0.0, |m: f64, &r| m.max(r));
         Self {
-            vertices: Bvh::build(&boxes(&mut vertex_indices.iter().map(|v| &v[..]))),
-            edges: Bvh::build(&boxes(&mut shape.edges.iter().map(|e| &e[..]))),
-            faces: Bvh::build(&boxes(&mut shape.faces.iter().map(|f| &f[..]))),
+            vertices: CandidateBvh::build(&boxes(&mut vertex_indices.iter().map(|v| &v[..]))),
+            edges: CandidateBvh::build(&boxes(&mut shape.edges.iter().map(|e| &e[..]))),
+            faces: CandidateBvh::build(&boxes(&mut shape.faces.iter().map(|f| &f[..]))),
             max_radius,
             largest_offset: rest.iter().map(|x| x.norm()).fold(0.0, f64::max),
         }
@@ -177,21 +178,25 @@ impl<'a> CopyView<'a> {
     /// A tree of this copy with its internal boxes mapped and its leaves' exact boxes.
     fn placed<'s>(
         &'s self,
-        tree: &'s Bvh,
+        tree: &'s CandidateBvh,
         leaf_box: fn(&CopyView<'_>, usize) -> Aabb,
-    ) -> PlacedBvh<'s, impl Fn(&Aabb) -> Aabb + 's, impl Fn(usize) -> Aabb + 's> {
-        PlacedBvh { tree, node_box: |rest: &Aabb| self.node_box(rest), leaf_box: move |i: usize| leaf_box(self, i) }
+    ) -> PlacedCandidateBvh<'s, impl Fn(&Aabb) -> Aabb + 's, impl Fn(usize) -> Aabb + 's> {
+        PlacedCandidateBvh {
+            tree,
+            node_box: |rest: &Aabb| self.node_box(rest),
+            leaf_box: move |i: usize| leaf_box(self, i),
+        }
     }
 
-    fn vertices(&self) -> PlacedBvh<'_, impl Fn(&Aabb) -> Aabb + '_, impl Fn(usize) -> Aabb + '_> {
+    fn vertices(&self) -> PlacedCandidateBvh<'_, impl Fn(&Aabb) -> Aabb + '_, impl Fn(usize) -> Aabb + '_> {
         self.placed(&self.trees.vertices, |view, v| view.vertex_box(v))
     }
 
-    fn edges(&self) -> PlacedBvh<'_, impl Fn(&Aabb) -> Aabb + '_, impl Fn(usize) -> Aabb + '_> {
+    fn edges(&self) -> PlacedCandidateBvh<'_, impl Fn(&Aabb) -> Aabb + '_, impl Fn(usize) -> Aabb + '_> {
         self.placed(&self.trees.edges, |view, e| view.edge_box(e))
     }
 
-    fn faces(&self) -> PlacedBvh<'_, impl Fn(&Aabb) -> Aabb + '_, impl Fn(usize) -> Aabb + '_> {
+    fn faces(&self) -> PlacedCandidateBvh<'_, impl Fn(&Aabb) -> Aabb + '_, impl Fn(usize) -> Aabb + '_> {
         self.placed(&self.trees.faces, |view, f| view.face_box(f))
     }
 }

@@ -64,8 +64,9 @@ pub struct Body {
     pub rest_center: Vector3<f64>,
     /// Rotation of the element frame at rest (world from element).
     pub rest_rotation: Matrix3<f64>,
-    /// Hierarchies over the shape's edges and faces, built at rest and refitted at
-    /// every evaluation: a quasi-rigid body keeps its primitives' neighbourhoods.
+    /// Hierarchies over the shape's primitives, built at rest and traversed through
+    /// the body's motion at every evaluation: a quasi-rigid body keeps its
+    /// primitives' neighbourhoods.
     pub primitive_trees: Arc<PrimitiveTrees>,
 }
 

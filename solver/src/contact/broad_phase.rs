@@ -1,11 +1,13 @@
-//! A bounding volume hierarchy over primitive boxes, built once at rest (median
+//! Broad phase: the candidate primitive pairs of two bodies, from a bounding
+//! volume hierarchy over each body's primitive boxes, built once at rest (median
 //! split on the longest axis of the box centres) and traversed in the current
 //! placement: internal boxes are the rest boxes mapped through the body's affine
 //! motion (conservative, no per-evaluation rebuild or refit), leaves the exact
-//! boxes of the primitives where they are now (the faer lesson: symbolic work
-//! once, numeric work per iteration, and only where it is needed).
+//! boxes of the primitives where they are now (inflated by the barrier
+//! activation distance and a step's motion), so the symbolic work is done once
+//! and the numeric work per iteration only where it is needed.
 
-use super::aabb::Aabb;
+use crate::geometry::aabb::Aabb;
 
 #[derive(Clone, Copy, Debug)]
 enum Children {
@@ -21,12 +23,12 @@ struct Node {
 
 /// A binary BVH with one primitive per leaf, root first.
 #[derive(Clone, Debug)]
-pub struct Bvh {
+pub struct CandidateBvh {
     nodes: Vec<Node>,
     primitive_count: usize,
 }
 
-impl Bvh {
+impl CandidateBvh {
     /// Builds the hierarchy over `boxes` (primitive `i` has box `boxes[i]`).
     pub fn build(boxes: &[Aabb]) -> Self {
         let mut nodes = Vec::with_capacity(2 * boxes.len());
@@ -74,13 +76,13 @@ fn build_node(nodes: &mut Vec<Node>, boxes: &[Aabb], primitives: &mut [usize]) -
 /// A hierarchy seen in a placement: `node_box` maps an internal node's build-time
 /// box to a box containing every leaf box below it, `leaf_box(i)` is primitive
 /// `i`'s box now.
-pub struct PlacedBvh<'a, N, L> {
-    pub tree: &'a Bvh,
+pub struct PlacedCandidateBvh<'a, N, L> {
+    pub tree: &'a CandidateBvh,
     pub node_box: N,
     pub leaf_box: L,
 }
 
-impl<N: Fn(&Aabb) -> Aabb, L: Fn(usize) -> Aabb> PlacedBvh<'_, N, L> {
+impl<N: Fn(&Aabb) -> Aabb, L: Fn(usize) -> Aabb> PlacedCandidateBvh<'_, N, L> {
     /// The current box of node `index`.
     fn node_box(&self, index: usize) -> Aabb {
         let node = &self.tree.nodes[index];
@@ -96,8 +98,8 @@ impl<N: Fn(&Aabb) -> Aabb, L: Fn(usize) -> Aabb> PlacedBvh<'_, N, L> {
 /// the larger of two overlapping internal boxes. Each stacked pair carries both
 /// boxes, so a visit maps one new box, not two.
 pub fn for_each_overlapping_pair<NA, LA, NB, LB>(
-    a: &PlacedBvh<'_, NA, LA>,
-    b: &PlacedBvh<'_, NB, LB>,
+    a: &PlacedCandidateBvh<'_, NA, LA>,
+    b: &PlacedCandidateBvh<'_, NB, LB>,
     margin: f64,
     mut visit: impl FnMut(usize, usize),
 ) where
@@ -170,10 +172,10 @@ mod tests {
     /// Mapped pairs of a tree built over `a` at rest, with internal boxes mapped as
     /// the contact system maps them (`A·c + t ± |A|·h`) and exact leaf boxes.
     fn placed_pairs(
-        tree_a: &Bvh,
+        tree_a: &CandidateBvh,
         leaves_a: &[Aabb],
         (linear, translation): (Matrix3<f64>, Vector3<f64>),
-        tree_b: &Bvh,
+        tree_b: &CandidateBvh,
         leaves_b: &[Aabb],
         margin: f64,
     ) -> Vec<(usize, usize)> {
@@ -181,8 +183,8 @@ mod tests {
             let (center, reach) = (linear * rest.center() + translation, linear.abs() * ((rest.max - rest.min) / 2.0));
             Aabb { min: center - reach, max: center + reach }.inflated(1e-9)
         };
-        let a = PlacedBvh { tree: tree_a, node_box: image, leaf_box: |i: usize| leaves_a[i] };
-        let b = PlacedBvh { tree: tree_b, node_box: |rest: &Aabb| *rest, leaf_box: |j: usize| leaves_b[j] };
+        let a = PlacedCandidateBvh { tree: tree_a, node_box: image, leaf_box: |i: usize| leaves_a[i] };
+        let b = PlacedCandidateBvh { tree: tree_b, node_box: |rest: &Aabb| *rest, leaf_box: |j: usize| leaves_b[j] };
         let mut pairs = Vec::new();
         for_each_overlapping_pair(&a, &b, margin, |i, j| pairs.push((i, j)));
         pairs.sort_unstable();
@@ -197,7 +199,7 @@ mod tests {
                 (random_primitives(&mut rng, count_a), random_primitives(&mut rng, count_b));
             let rest_a = boxes_of(&primitives_a, &|x| *x);
             let boxes_b = boxes_of(&primitives_b, &|x| *x);
-            let (tree_a, tree_b) = (Bvh::build(&rest_a), Bvh::build(&boxes_b));
+            let (tree_a, tree_b) = (CandidateBvh::build(&rest_a), CandidateBvh::build(&boxes_b));
             // At rest and moved by a rotation with a stretch (the boxes of the moved
             // primitives are not the moved boxes: the tree must still find them all).
             let rotation = nalgebra::Rotation3::from_euler_angles(0.7, -0.4, 1.9).into_inner();
@@ -218,10 +220,10 @@ mod tests {
 
     #[test]
     fn empty_hierarchies_have_no_pairs() {
-        let empty = Bvh::build(&[]);
+        let empty = CandidateBvh::build(&[]);
         assert!(empty.is_empty());
         let boxes = [Aabb::from_points(&[Vector3::zeros()])];
-        let one = Bvh::build(&boxes);
+        let one = CandidateBvh::build(&boxes);
         assert_eq!(one.len(), 1);
         let identity = (Matrix3::identity(), Vector3::zeros());
         assert!(placed_pairs(&empty, &[], identity, &one, &boxes, 1e9).is_empty());
@@ -233,10 +235,16 @@ mod tests {
     fn identical_boxes_build_a_balanced_tree() {
         // Median splits keep the depth logarithmic even for coincident centres.
         let boxes = vec![Aabb::from_points(&[Vector3::zeros()]); 10_000];
-        let bvh = Bvh::build(&boxes);
+        let bvh = CandidateBvh::build(&boxes);
         let single = [boxes[0]];
-        let found =
-            placed_pairs(&bvh, &boxes, (Matrix3::identity(), Vector3::zeros()), &Bvh::build(&single), &single, 0.0);
+        let found = placed_pairs(
+            &bvh,
+            &boxes,
+            (Matrix3::identity(), Vector3::zeros()),
+            &CandidateBvh::build(&single),
+            &single,
+            0.0,
+        );
         assert_eq!(found.len(), 10_000);
     }
 }
