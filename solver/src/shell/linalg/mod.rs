@@ -1,5 +1,5 @@
-//! The sparse linear algebra of the Newton system: the system itself ([`sparse_system`]: a fixed
-//! pattern, its reused symbolic Cholesky factorization, numeric factorization and solves), the
+//! The sparse linear algebra of the Newton system: the system itself ([`sparse_system`]: its fixed
+//! pattern and assembly, its factorization and solve, and the split triangular solves), the
 //! replayed [`assembly_plan`], the fill-reducing [`ordering`], [`conjugate_gradients`] for the
 //! mixed-precision refinement, [`subnormal_flush`] and the [`hessian_sink`] element Hessians go to.
 
