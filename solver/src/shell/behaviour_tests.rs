@@ -3,8 +3,9 @@
 //! from its limits, asymmetric bending limits give asymmetric sag).
 
 use super::bench::synthetic_limits;
-use crate::shell::energy::model::{MaterialLimits, ShellMaterial, ShellModel};
+use crate::shell::energy::model::{ShellMaterial, ShellModel};
 use crate::shell::limits::boundary_shapes::{box_mesh, ellipsoid_mesh};
+use crate::shell::limits::material_limits::MaterialLimits;
 use crate::shell::limits::strain_boundary::StrainBoundary;
 use crate::shell::mesh::sheet::SheetMesh;
 use crate::shell::scenario::{

@@ -3,8 +3,9 @@
 //! under a 0.5 N point load (Fig. 9), 2,500- and 10,000-node sheets, and one
 //! Newton solve of a large sheet in double against mixed precision.
 
-use crate::shell::energy::model::{MaterialLimits, ShellMaterial, ShellModel};
+use crate::shell::energy::model::{ShellMaterial, ShellModel};
 use crate::shell::limits::boundary_shapes::ellipsoid_mesh;
+use crate::shell::limits::material_limits::MaterialLimits;
 use crate::shell::limits::strain_boundary::StrainBoundary;
 use crate::shell::linalg::sparse_system::SparseSystem;
 use crate::shell::mesh::sheet::SheetMesh;

@@ -32,7 +32,8 @@ pub mod bench;
 #[cfg(test)]
 mod behaviour_tests;
 
-pub use energy::model::{MaterialLimits, ShellMaterial, ShellModel, SplineDeparture};
+pub use energy::model::{ShellMaterial, ShellModel};
+pub use limits::material_limits::{MaterialLimits, SplineDeparture};
 pub use mesh::sheet::SheetMesh;
 pub use scenario::input::{
     generated_nodes, material_limits, prepare_scenario, scenario_problems, ScenarioProblem, MAX_NEWTON_ITERATIONS,

@@ -8,8 +8,8 @@ use crate::shell::energy::membrane::membrane_strain;
 use crate::shell::energy::penalty::penalty_from_distance;
 use crate::shell::energy::regularizer::{QuadraticDensity, Regularizer};
 use crate::shell::energy::shape_operator::curvature_point;
+use crate::shell::limits::material_limits::MaterialLimits;
 use crate::shell::limits::queries::LimitQueries;
-use crate::shell::limits::strain_boundary::StrainBoundary;
 use crate::shell::limits::units::penalty_stiffness_si;
 use crate::shell::linalg::hessian_sink::HessianSink;
 use crate::shell::mesh::rest_state::{triangle_rest_states, TriangleRest};
@@ -17,7 +17,6 @@ use crate::shell::mesh::sheet::SheetMesh;
 use crate::shell::mesh::topology::SheetTopology;
 use crate::shell::ShellError;
 use nalgebra::{SMatrix, Vector3};
-use serde::Serialize;
 
 /// Material parameters of the macro-scale model. Defaults are the paper's (§3.4, §4.3).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -40,37 +39,6 @@ impl Default for ShellMaterial {
     fn default() -> Self {
         Self { young: 1250.0, poisson: 0.4, density: 250.0, thickness: 0.002, penalty_stiffness: 1e7, frame_angle: 0.0 }
     }
-}
-
-/// The two strain-space boundaries of a characterized material, in shell units.
-#[derive(Clone, Debug)]
-pub struct MaterialLimits {
-    /// In-plane limit on `(Exx, Eyy, Exy)`.
-    pub stretch: StrainBoundary,
-    /// Bending limit on `(κxx, κyy, κxy)` in 1/m.
-    pub bend: StrainBoundary,
-}
-
-impl MaterialLimits {
-    /// Both boundaries with their splines ([`StrainBoundary::smoothed`], `cells`
-    /// cells), and how far each departs from its mesh's distance.
-    pub fn smoothed(&self, cells: usize) -> (Self, SplineDeparture) {
-        let (stretch, stretch_departure) = self.stretch.clone().smoothed(cells);
-        let (bend, bend_departure) = self.bend.clone().smoothed(cells);
-        let departure =
-            SplineDeparture { stretch: stretch_departure / stretch.diagonal(), bend: bend_departure / bend.diagonal() };
-        (Self { stretch, bend }, departure)
-    }
-}
-
-/// How far the splines of [`MaterialLimits::smoothed`] depart from the boundary
-/// meshes' distances, as fractions of the boundaries' diagonals.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct SplineDeparture {
-    /// Stretch boundary.
-    pub stretch: f64,
-    /// Bending boundary.
-    pub bend: f64,
 }
 
 /// Strain and curvature points of every triangle with their limit distances.

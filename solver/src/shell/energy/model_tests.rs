@@ -1,8 +1,9 @@
 //! Finite-difference checks of the whole model's gradient and Hessian.
 
 use crate::shell::energy::dihedral::dihedral_angle_gradient;
-use crate::shell::energy::model::{MaterialLimits, ShellMaterial, ShellModel};
+use crate::shell::energy::model::{ShellMaterial, ShellModel};
 use crate::shell::limits::boundary_shapes::box_mesh;
+use crate::shell::limits::material_limits::MaterialLimits;
 use crate::shell::limits::strain_boundary::StrainBoundary;
 use crate::shell::mesh::sheet::SheetMesh;
 use nalgebra::{DMatrix, Vector3};

@@ -98,8 +98,9 @@ impl<'a> ShellObjective<'a> {
 mod tests {
     use super::*;
     use crate::shell::energy::loads::PointForce;
-    use crate::shell::energy::model::{MaterialLimits, ShellMaterial};
+    use crate::shell::energy::model::ShellMaterial;
     use crate::shell::limits::boundary_shapes::box_mesh;
+    use crate::shell::limits::material_limits::MaterialLimits;
     use crate::shell::limits::strain_boundary::StrainBoundary;
     use crate::shell::mesh::sheet::SheetMesh;
     use nalgebra::DMatrix;

@@ -12,7 +12,8 @@
 //! its strain errors (10⁻² of a boundary's diagonal) are far deeper than a
 //! stage's violations (10⁻⁵), and the cubic penalty's forces there are huge.
 
-use crate::shell::energy::model::{MaterialLimits, ShellMaterial, ShellModel};
+use crate::shell::energy::model::{ShellMaterial, ShellModel};
+use crate::shell::limits::material_limits::MaterialLimits;
 use crate::shell::mesh::sheet::SheetMesh;
 use crate::shell::scenario::prolongation::prolongate;
 use crate::shell::scenario::{scenario_loads, ClampSpec, Scenario, SheetSpec};

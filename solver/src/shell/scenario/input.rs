@@ -5,7 +5,7 @@
 //! `solve.dynamic.time_step`, …) so that a user can find what to fix.
 
 use crate::mesh_io::TriangleMesh;
-use crate::shell::energy::model::MaterialLimits;
+use crate::shell::limits::material_limits::MaterialLimits;
 use crate::shell::limits::strain_boundary::StrainBoundary;
 use crate::shell::mesh::sheet::SheetMesh;
 use crate::shell::scenario::{ClampSpec, LimitDistance, PreparedScenario, Scenario, SheetSpec, SolveSpec};

@@ -11,7 +11,8 @@ pub mod metrics;
 pub mod prolongation;
 
 use crate::shell::energy::loads::{Loads, PointForce};
-use crate::shell::energy::model::{MaterialLimits, ShellMaterial, ShellModel, SplineDeparture};
+use crate::shell::energy::model::{ShellMaterial, ShellModel};
+use crate::shell::limits::material_limits::{MaterialLimits, SplineDeparture};
 use crate::shell::mesh::sheet::SheetMesh;
 use crate::shell::scenario::coarse_start::coarse_first_stage;
 use crate::shell::scenario::metrics::{violations, Violations};

@@ -334,8 +334,9 @@ impl LineSearch {
 mod tests {
     use super::*;
     use crate::shell::energy::loads::{Loads, PointForce};
-    use crate::shell::energy::model::{MaterialLimits, ShellMaterial, ShellModel};
+    use crate::shell::energy::model::{ShellMaterial, ShellModel};
     use crate::shell::limits::boundary_shapes::box_mesh;
+    use crate::shell::limits::material_limits::MaterialLimits;
     use crate::shell::limits::strain_boundary::StrainBoundary;
     use crate::shell::mesh::sheet::SheetMesh;
 
