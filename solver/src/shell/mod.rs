@@ -29,20 +29,21 @@ mod solve;
 
 pub mod bench;
 
-#[cfg(test)]
-mod behaviour_tests;
-
 pub use energy::model::{ShellMaterial, ShellModel};
+pub use limits::boundary_shapes::{box_mesh, ellipsoid_mesh};
 pub use limits::material_limits::{MaterialLimits, SplineDeparture};
+pub use limits::strain_boundary::StrainBoundary;
 pub use mesh::sheet::SheetMesh;
 pub use scenario::input::{
     generated_nodes, material_limits, prepare_scenario, scenario_problems, ScenarioProblem, MAX_NEWTON_ITERATIONS,
     MAX_SHEET_NODES, MAX_SPLINE_CELLS, MAX_TIME_STEPS, MIN_SPLINE_CELLS,
 };
 pub use scenario::{
-    run_scenario, ClampSpec, LimitDistance, MaterialSource, PointLoadSpec, PreparedScenario, RegularizerSpec,
-    RunOutcome, RunReport, Scenario, SheetSpec, SolveSpec,
+    run_scenario, scenario_loads, ClampSpec, LimitDistance, MaterialSource, PointLoadSpec, PreparedScenario,
+    RegularizerSpec, RunOutcome, RunReport, Scenario, SheetSpec, SolveSpec,
 };
+pub use solve::newton::SparseNewtonSettings;
+pub use solve::statics::{solve_static, FirstStageStart, Stages};
 
 /// Why a shell simulation could not be set up or run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

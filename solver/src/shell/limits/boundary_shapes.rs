@@ -5,7 +5,6 @@ use crate::mesh_io::TriangleMesh;
 use nalgebra::Vector3;
 use std::collections::HashMap;
 
-#[cfg(test)]
 /// An axis-aligned box `[lo, hi]` as a closed outward triangle mesh (12 triangles).
 pub fn box_mesh(lo: Vector3<f64>, hi: Vector3<f64>) -> TriangleMesh {
     let vertices = (0..8)

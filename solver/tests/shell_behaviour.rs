@@ -2,19 +2,14 @@
 //! (§4.3: limits hold, refinement converges, a stiff regularizer keeps the sheet
 //! from its limits, asymmetric bending limits give asymmetric sag).
 
-use super::bench::synthetic_limits;
-use crate::shell::energy::model::{ShellMaterial, ShellModel};
-use crate::shell::limits::boundary_shapes::{box_mesh, ellipsoid_mesh};
-use crate::shell::limits::material_limits::MaterialLimits;
-use crate::shell::limits::strain_boundary::StrainBoundary;
-use crate::shell::mesh::sheet::SheetMesh;
-use crate::shell::scenario::{
-    run_scenario, scenario_loads, ClampSpec, LimitDistance, MaterialSource, PointLoadSpec, PreparedScenario,
-    RegularizerSpec, RunOutcome, Scenario, SheetSpec, SolveSpec,
-};
-use crate::shell::solve::newton::SparseNewtonSettings;
-use crate::shell::solve::statics::{solve_static, FirstStageStart, Stages};
 use nalgebra::Vector3;
+use solver::mesh_io::TriangleMesh;
+use solver::shell::bench::synthetic_limits;
+use solver::shell::{
+    box_mesh, ellipsoid_mesh, run_scenario, scenario_loads, solve_static, ClampSpec, FirstStageStart, LimitDistance,
+    MaterialLimits, MaterialSource, PointLoadSpec, PreparedScenario, RegularizerSpec, RunOutcome, Scenario, SheetMesh,
+    SheetSpec, ShellMaterial, ShellModel, SolveSpec, SparseNewtonSettings, Stages, StrainBoundary,
+};
 
 fn scenario(sheet: SheetSpec) -> Scenario {
     Scenario {
@@ -167,7 +162,7 @@ fn a_stiffer_regularizer_holds_the_sheet_back_from_its_limits() {
 
 #[test]
 fn asymmetric_bending_limits_give_asymmetric_sag_upside_down() {
-    let sag = |bend: &crate::mesh_io::TriangleMesh, upside_down: bool| {
+    let sag = |bend: &TriangleMesh, upside_down: bool| {
         let mut s = scenario(SheetSpec::Rectangle { width: 0.05, height: 0.02, nx: 10, ny: 4 });
         s.gravity = Some([0.0, 0.0, -9.81]);
         s.clamps = vec![ClampSpec::HalfPlane { normal: [1.0, 0.0], offset: -0.0199 }];
