@@ -13,8 +13,11 @@ pub const MIN_SUCCESS_FRACTION: f64 = 0.75;
 /// Everything a characterization produces.
 #[derive(Clone, Debug)]
 pub struct Characterization {
+    /// Boundary mesh of the in-plane (stretch) probes, if enough of them succeeded.
     pub stretch: Option<BoundaryMesh>,
+    /// Boundary mesh of the bending probes, if enough of them succeeded.
     pub bend: Option<BoundaryMesh>,
+    /// Directional limits of both spaces.
     pub limits: LimitsReport,
     /// Probes that failed, with their reasons (their points are not used).
     pub failed: Vec<(String, String)>,
@@ -34,14 +37,18 @@ pub struct Characterization {
 /// cylinder (1/mm).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct PeriodicLimit {
+    /// Bending direction in degrees from the material's x axis.
     pub theta_degrees: f64,
+    /// Limit curvature in positive bending (1/mm).
     pub positive: f64,
+    /// Limit curvature in negative bending (1/mm).
     pub negative: f64,
 }
 
 /// A probe whose boundary point came from bisecting its target.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct BisectedProbe {
+    /// Name of the probe.
     pub probe: String,
     /// The extremized curvature of the point, a verified equilibrium (1/mm): the boundary
     /// lies at or beyond it.
@@ -53,8 +60,11 @@ pub struct BisectedProbe {
 /// One output file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct OutputFile {
+    /// File name, without directory.
     pub name: String,
+    /// MIME type of the contents.
     pub content_type: &'static str,
+    /// File contents.
     pub body: String,
 }
 

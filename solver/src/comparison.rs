@@ -41,13 +41,19 @@ impl Default for ComparisonSettings {
 /// The native-scale side.
 #[derive(Clone, Debug, Serialize)]
 pub struct NativeSide {
+    /// Elements in the native patch.
     pub elements: usize,
+    /// Clamped elements (beyond [`CLAMPED_BEYOND`] of the radius).
     pub clamped: usize,
+    /// Wall-clock seconds of the native solve.
     pub seconds: f64,
+    /// Newton iterations over all stages.
     pub newton_iterations: usize,
+    /// Whether every Newton stage converged.
     pub converged: bool,
     /// Largest net force (torque) on a free element over what it carries.
     pub residual: f64,
+    /// Element pairs interpenetrating at the end (0 for a valid state).
     pub intersecting_pairs: usize,
     /// Downward displacement of the loaded element (mm).
     pub center_deflection_mm: f64,
@@ -56,11 +62,17 @@ pub struct NativeSide {
 /// The macro-scale side.
 #[derive(Clone, Debug, Serialize)]
 pub struct ShellSide {
+    /// Nodes of the shell disk.
     pub nodes: usize,
+    /// Wall-clock seconds of the shell solve.
     pub seconds: f64,
+    /// Newton iterations of the shell solve.
     pub iterations: usize,
+    /// Whether every shell Newton solve met its tolerance.
     pub converged: bool,
+    /// Largest normalized stretch violation of the shell's end state.
     pub max_stretch_violation: f64,
+    /// Largest normalized bending violation of the shell's end state.
     pub max_bend_violation: f64,
     /// Downward displacement of the centre node (mm).
     pub center_deflection_mm: f64,
@@ -69,25 +81,35 @@ pub struct ShellSide {
 /// Both displacements (mm) of one free element, at its rest position relative to the centre.
 #[derive(Clone, Debug, Serialize)]
 pub struct ElementDeflection {
+    /// Rest position relative to the patch centre, in the plane (mm).
     pub rest_mm: [f64; 2],
+    /// Displacement of the native element (mm).
     pub native_mm: [f64; 3],
+    /// Displacement of the shell at the same rest position (mm).
     pub shell_mm: [f64; 3],
 }
 
 /// What the comparison found.
 #[derive(Clone, Debug, Serialize)]
 pub struct ComparisonReport {
+    /// Name of the material.
     pub material: String,
+    /// Radius of the native patch and the shell disk (mm).
     pub patch_radius_mm: f64,
+    /// Downward point load (N).
     pub load_newtons: f64,
+    /// The native-scale solve.
     pub native: NativeSide,
+    /// The macro-scale solve.
     pub shell: ShellSide,
     /// Root mean square and largest distance between the two displacements over the free
     /// elements (mm).
     pub rms_distance_mm: f64,
+    /// Largest distance between the two displacements over the free elements (mm).
     pub max_distance_mm: f64,
     /// Native seconds over shell seconds, both measured in this run.
     pub speedup: f64,
+    /// Both displacements of every free element.
     pub deflections: Vec<ElementDeflection>,
     /// The shell scenario as run (metres), for `dim simulate`.
     pub shell_scenario: Scenario,

@@ -9,6 +9,8 @@
 //! Units: lengths in millimetres, forces in newtons, energies in N·mm, unless a
 //! module says otherwise (the macro-scale shell works in SI units).
 
+#![warn(missing_docs)]
+
 pub mod bodies;
 pub mod boundary;
 pub mod characterization;

@@ -9,15 +9,24 @@ use std::fmt::Write as _;
 /// A plain triangle mesh.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct TriangleMesh {
+    /// Vertex positions, in the file's units.
     pub vertices: Vec<Vector3<f64>>,
+    /// Triangles as zero-based vertex indices.
     pub triangles: Vec<[usize; 3]>,
 }
 
 /// Why a mesh file could not be read.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum MeshReadError {
+    /// A line of a text file could not be read.
     #[error("line {line}: {message}")]
-    Line { line: usize, message: String },
+    Line {
+        /// One-based line number.
+        line: usize,
+        /// What is wrong with the line.
+        message: String,
+    },
+    /// The file as a whole is malformed; the message says how.
     #[error("{0}")]
     Format(String),
 }

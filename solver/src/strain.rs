@@ -17,8 +17,10 @@ use nalgebra::{Matrix2, Vector3};
 /// Why a strain-space point has no principal-frame representation.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum StrainError {
+    /// A component is NaN or infinite; names the component.
     #[error("strain component {0} is not finite")]
     NotFinite(&'static str),
+    /// A principal Green strain is ≤ −1/2, so no real stretch gives it.
     #[error("principal Green strain {0} is ≤ −1/2, which no real stretch produces (λ² = 1 + 2E)")]
     NoRealStretch(f64),
 }
@@ -27,8 +29,11 @@ pub enum StrainError {
 /// `lambda_o` along `do(theta)`, zero shear in that frame. `theta` in radians in [0, π).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PrincipalStretches {
+    /// Principal direction θ (radians in [0, π)).
     pub theta: f64,
+    /// Stretch along `dp(theta)`.
     pub lambda_p: f64,
+    /// Stretch along `do(theta)`.
     pub lambda_o: f64,
 }
 
@@ -36,8 +41,11 @@ pub struct PrincipalStretches {
 /// `theta` in radians in [0, π).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PrincipalCurvatures {
+    /// Principal direction θ (radians in [0, π)).
     pub theta: f64,
+    /// Curvature along `dp(theta)` (1/mm).
     pub kappa_p: f64,
+    /// Curvature along `do(theta)` (1/mm).
     pub kappa_o: f64,
 }
 

@@ -62,10 +62,15 @@ impl StrainSpace {
 /// zero-based vertex indices, counter-clockwise seen from outside.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BoundaryMesh {
+    /// The strain space the mesh lives in.
     pub space: StrainSpace,
+    /// Axis names in coordinate order (see [`StrainSpace::axes`]).
     pub axes: [String; 3],
+    /// Units of every coordinate: "1" (dimensionless) or "1/mm".
     pub units: String,
+    /// Mesh vertices, one per distinct sampled direction.
     pub vertices: Vec<Vector3<f64>>,
+    /// Triangles as zero-based vertex indices, counter-clockwise seen from outside.
     pub triangles: Vec<[usize; 3]>,
     /// All sampled points the mesh was built from, as given.
     pub points: Vec<Vector3<f64>>,
@@ -83,23 +88,43 @@ pub struct BoundaryMesh {
 /// Why a point set gives no boundary mesh, or a mesh is not a valid boundary.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum BoundaryError {
+    /// Fewer than 4 points with distinct directions from the origin.
     #[error("a boundary needs at least 4 points with distinct directions from the origin, got {found}")]
-    TooFewPoints { found: usize },
+    TooFewPoints {
+        /// Points with distinct directions that were given.
+        found: usize,
+    },
+    /// A point has a NaN or infinite coordinate.
     #[error("point {index} has a non-finite coordinate")]
-    NotFinite { index: usize },
+    NotFinite {
+        /// Zero-based index of the point.
+        index: usize,
+    },
+    /// A point is the origin.
     #[error("point {index} is the origin (the rest state); boundary points must lie away from it")]
-    AtOrigin { index: usize },
+    AtOrigin {
+        /// Zero-based index of the point.
+        index: usize,
+    },
+    /// Every point has the same coordinate on one axis.
     #[error("axis {axis} has zero range: every point has the same {axis}, so the points enclose no volume")]
-    ZeroRange { axis: String },
+    ZeroRange {
+        /// Name of the axis.
+        axis: String,
+    },
+    /// All point directions lie on one plane.
     #[error("the point directions all lie on one plane, so the points enclose no volume")]
     Flat,
+    /// The origin is not strictly inside the points.
     #[error(
         "the origin (rest state) is not strictly inside the points: they all lie in a closed half-space \
          through it, so the set is not star-shaped around the rest state"
     )]
     OriginOutside,
+    /// A mesh fails a validity check; the message says which.
     #[error("invalid boundary mesh: {0}")]
     InvalidMesh(String),
+    /// A boundary's JSON could not be read; the message is the parser's.
     #[error("invalid boundary JSON: {0}")]
     Json(String),
 }

@@ -77,8 +77,11 @@ fn build_node(nodes: &mut Vec<Node>, boxes: &[Aabb], primitives: &mut [usize]) -
 /// box to a box containing every leaf box below it, `leaf_box(i)` is primitive
 /// `i`'s box now.
 pub struct PlacedCandidateBvh<'a, N, L> {
+    /// The hierarchy, built once.
     pub tree: &'a CandidateBvh,
+    /// Maps a node's build-time box to a box containing every current leaf box below it.
     pub node_box: N,
+    /// Current box of primitive `i`.
     pub leaf_box: L,
 }
 

@@ -24,7 +24,10 @@ pub enum PairKind {
     /// `x = [ea0, ea1, eb0, eb1]`: two edges, with the mollifier threshold ε (mm⁴)
     /// from [`super::mollifier::edge_edge_mollifier_threshold`] on rest positions;
     /// ε ≤ 0 disables the mollifier.
-    EdgeEdge { mollifier_eps: f64 },
+    EdgeEdge {
+        /// Mollifier threshold ε (mm⁴); ε ≤ 0 disables the mollifier.
+        mollifier_eps: f64,
+    },
 }
 
 /// Energy (N·mm), gradient (N) and Hessian (N/mm) of one pair with respect to its
@@ -43,10 +46,13 @@ pub struct PairEvaluation {
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum BarrierParameterError {
     #[error("minimum distance d_min must be finite and ≥ 0 mm, got {0}")]
+    /// `d_min` (mm) is negative or not finite.
     MinimumDistance(f64),
     #[error("activation distance d_hat must be finite and > 0 mm, got {0}")]
+    /// `d_hat` (mm) is not positive or not finite.
     ActivationDistance(f64),
     #[error("barrier stiffness kappa must be finite and > 0, got {0}")]
+    /// `kappa` is not positive or not finite.
     Stiffness(f64),
 }
 

@@ -7,8 +7,11 @@ use nalgebra::{Matrix3, Vector3};
 /// x ↦ `rotation`·x + `position` (rotation a proper orthogonal matrix, mm).
 #[derive(Clone, Debug)]
 pub struct Part {
+    /// The part's shape in its own frame.
     pub shape: ElementShape,
+    /// Rotation from the part's frame to the composite's.
     pub rotation: Matrix3<f64>,
+    /// Position of the part's origin in the composite's frame (mm).
     pub position: Vector3<f64>,
 }
 

@@ -10,15 +10,34 @@ use std::f64::consts::TAU;
 #[derive(Clone, Debug, PartialEq)]
 pub enum ClosedCurve {
     /// The circle of `radius` in the xy plane.
-    Circle { radius: f64 },
+    Circle {
+        /// Radius (mm).
+        radius: f64,
+    },
     /// The (p, q) torus knot on the torus of major `radius` and minor
     /// `winding_radius`: (x, y, z) = ((R + ρ cos qt) cos pt, (R + ρ cos qt) sin pt, ρ sin qt)
     /// (the standard parameterization, e.g. Livingston, "Knot Theory", 1993);
     /// p turns around the z axis, q turns around the core circle.
-    TorusKnot { p: u32, q: u32, radius: f64, winding_radius: f64 },
+    TorusKnot {
+        /// Turns around the z axis.
+        p: u32,
+        /// Turns around the core circle.
+        q: u32,
+        /// Major radius R of the torus (mm).
+        radius: f64,
+        /// Minor radius ρ of the torus (mm).
+        winding_radius: f64,
+    },
     /// A ring of `radius` in the xy plane with `waves` height oscillations:
     /// z = h sin(k t) with h = `amplitude`, k = `waves`.
-    WavyRing { radius: f64, amplitude: f64, waves: u32 },
+    WavyRing {
+        /// Radius in the xy plane (mm).
+        radius: f64,
+        /// Height h of the oscillation (mm).
+        amplitude: f64,
+        /// Number k of oscillations per turn.
+        waves: u32,
+    },
 }
 
 fn gcd(a: u32, b: u32) -> u32 {

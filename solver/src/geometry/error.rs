@@ -17,6 +17,7 @@ pub struct ParameterProblem {
 /// Why a shape could not be built: every problem found, not just the first.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub struct ShapeError {
+    /// Every problem found, in the order checked.
     pub problems: Vec<ParameterProblem>,
 }
 

@@ -6,8 +6,11 @@ use nalgebra::{Rotation3, Unit, Vector3};
 /// `binormal` spanning the cross-section plane (right-handed: normal × binormal = tangent).
 #[derive(Clone, Copy, Debug)]
 pub struct Frame {
+    /// Unit tangent of the polyline.
     pub tangent: Vector3<f64>,
+    /// Unit normal, in the cross-section plane.
     pub normal: Vector3<f64>,
+    /// Unit binormal, in the cross-section plane.
     pub binormal: Vector3<f64>,
 }
 

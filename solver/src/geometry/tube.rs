@@ -13,11 +13,17 @@ use std::f64::consts::TAU;
 #[derive(Clone, Debug, PartialEq)]
 pub enum CrossSection {
     /// Round, of this radius: the tube is a thick centreline polyline.
-    Circle { radius: f64 },
+    Circle {
+        /// Radius (mm).
+        radius: f64,
+    },
     /// Elliptical, with semi-axis `semi_axes[0]` along the frame normal (for a
     /// ring in the xy plane: radial) and `semi_axes[1]` along the binormal (±z):
     /// the tube is a closed triangle mesh.
-    Ellipse { semi_axes: [f64; 2] },
+    Ellipse {
+        /// Semi-axes along the normal and the binormal (mm).
+        semi_axes: [f64; 2],
+    },
 }
 
 impl CrossSection {

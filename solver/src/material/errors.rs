@@ -10,6 +10,7 @@ pub struct SpecError {
     /// The dotted path of the offending value (`elements.flat.segments`); empty for the
     /// document as a whole.
     pub field: String,
+    /// What is wrong, naming the field path and the line and column of the JSON text.
     pub message: String,
 }
 
@@ -17,7 +18,9 @@ pub struct SpecError {
 /// dotted path (e.g. `elements.flat.minor_radius`, `cell.instances[2].element`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ValidationError {
+    /// The dotted path of the offending field.
     pub field: String,
+    /// What is wrong, in words a user can act on.
     pub message: String,
 }
 

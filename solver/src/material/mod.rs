@@ -29,6 +29,7 @@ use nalgebra::{Matrix3, Vector2, Vector3};
 /// A validated material, ready for simulation.
 #[derive(Clone, Debug)]
 pub struct Material {
+    /// Name of the material, from its specification.
     pub name: String,
     /// Distinct element shapes, in the order of `shape_names`.
     pub shapes: Vec<ElementShape>,

@@ -9,6 +9,7 @@ use std::collections::BTreeMap;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialSpec {
+    /// Name of the material.
     pub name: String,
     /// Length unit; only `"mm"` is accepted. Default `"mm"`.
     #[serde(default = "default_units")]
@@ -18,6 +19,7 @@ pub struct MaterialSpec {
     pub description: Option<String>,
     /// Element shapes by name.
     pub elements: BTreeMap<String, ElementSpec>,
+    /// The periodic cell of element instances.
     pub cell: CellSpec,
 }
 
@@ -31,7 +33,9 @@ fn default_units() -> String {
 pub enum ElementSpec {
     /// A ring in the frame's xy plane, centred at the origin.
     Torus {
+        /// Radius of the centreline circle (mm).
         major_radius: f64,
+        /// Radius of the tube's round section (mm).
         minor_radius: f64,
         /// Centreline segments; default `geometry::default_torus_segments`
         /// (centre-distance limits of interlocked tori within 1 %).
@@ -40,7 +44,9 @@ pub enum ElementSpec {
     },
     /// A cross-section swept along a closed curve.
     Tube {
+        /// The closed centre curve.
         curve: CurveSpec,
+        /// The section swept along the curve.
         cross_section: CrossSectionSpec,
         /// Centreline segments; default `geometry::tube::default_tube_segments`
         /// (sagitta within 0.5 % of the section radius).
@@ -51,14 +57,24 @@ pub enum ElementSpec {
         segments_around: Option<usize>,
     },
     /// A hexagonal prism centred at the origin, in the xy plane, a corner on +x.
-    HexPlate { circumradius: f64, thickness: f64 },
+    HexPlate {
+        /// Distance from the centre to a corner (mm).
+        circumradius: f64,
+        /// Extent along z (mm).
+        thickness: f64,
+    },
     /// Parts rigidly joined into one element.
-    Composite { parts: Vec<PartSpec> },
+    Composite {
+        /// The parts, each placed in the element's frame.
+        parts: Vec<PartSpec>,
+    },
     /// An uploaded closed mesh, inline: exactly one of OBJ text or base64 STL.
     Mesh {
         #[serde(default, skip_serializing_if = "Option::is_none")]
+        /// Wavefront OBJ text of the mesh (mm).
         obj: Option<String>,
         #[serde(default, skip_serializing_if = "Option::is_none")]
+        /// Binary or ASCII STL of the mesh (mm), base64-encoded.
         stl_base64: Option<String>,
     },
 }
@@ -67,9 +83,31 @@ pub enum ElementSpec {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum CurveSpec {
-    Circle { radius: f64 },
-    TorusKnot { p: u32, q: u32, radius: f64, winding_radius: f64 },
-    WavyRing { radius: f64, amplitude: f64, waves: u32 },
+    /// A circle in the xy plane.
+    Circle {
+        /// Radius (mm).
+        radius: f64,
+    },
+    /// The (p, q) torus knot (see `geometry::ClosedCurve::TorusKnot`).
+    TorusKnot {
+        /// Turns around the z axis.
+        p: u32,
+        /// Turns around the core circle.
+        q: u32,
+        /// Major radius of the torus (mm).
+        radius: f64,
+        /// Minor radius of the torus (mm).
+        winding_radius: f64,
+    },
+    /// A ring in the xy plane with height oscillations.
+    WavyRing {
+        /// Radius in the xy plane (mm).
+        radius: f64,
+        /// Height of the oscillation (mm).
+        amplitude: f64,
+        /// Number of oscillations per turn.
+        waves: u32,
+    },
 }
 
 /// A cross-section: exactly one of `radius` (round) or `semi_axes` (elliptical:
@@ -78,8 +116,10 @@ pub enum CurveSpec {
 #[serde(deny_unknown_fields)]
 pub struct CrossSectionSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Radius of a round section (mm).
     pub radius: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Semi-axes of an elliptical section (mm).
     pub semi_axes: Option<[f64; 2]>,
 }
 
@@ -87,10 +127,13 @@ pub struct CrossSectionSpec {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PartSpec {
+    /// The part's shape.
     pub element: ElementSpec,
     #[serde(default)]
+    /// Position of the part's origin in the element's frame (mm); default the origin.
     pub position: [f64; 3],
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Rotation of the part; default none.
     pub rotation: Option<RotationSpec>,
 }
 
@@ -98,7 +141,9 @@ pub struct PartSpec {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RotationSpec {
+    /// Rotation axis.
     pub axis: [f64; 3],
+    /// Rotation angle (degrees).
     pub degrees: f64,
 }
 
@@ -106,7 +151,9 @@ pub struct RotationSpec {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CellSpec {
+    /// The two lattice vectors (mm).
     pub lattice: [[f64; 2]; 2],
+    /// The elements placed in the cell.
     pub instances: Vec<InstanceSpec>,
 }
 
@@ -115,9 +162,12 @@ pub struct CellSpec {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InstanceSpec {
+    /// Name of the element shape, a key of `elements`.
     pub element: String,
     #[serde(default)]
+    /// Position of the element's origin in the cell (mm); default the origin.
     pub position: [f64; 3],
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Rotation of the element; default none.
     pub rotation: Option<RotationSpec>,
 }

@@ -27,6 +27,7 @@ pub struct Coupling {
     pub mean_ratio: f64,
     /// Fraction of directions whose orthogonal curvature has the opposite sign.
     pub opposite_sign_fraction: f64,
+    /// Saddle, cylindrical or dome, from the mean ratio.
     pub kind: CouplingKind,
 }
 

@@ -13,6 +13,7 @@ use std::f64::consts::PI;
 /// variation) has order 6.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Harmonic {
+    /// How often the pattern repeats over [0, π).
     pub order: usize,
     /// Amplitude of the harmonic, in the data's units.
     pub amplitude: f64,

@@ -23,8 +23,11 @@ use serde::{Deserialize, Serialize};
 /// and at the compression limit (`compress`, ≤ 0, > −1).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct InPlaneLimit {
+    /// Direction θ (radians in [0, π)).
     pub theta: f64,
+    /// Principal strain λ − 1 at the stretch limit (≥ 0).
     pub stretch: f64,
+    /// Principal strain λ − 1 at the compression limit (≤ 0, > −1).
     pub compress: f64,
 }
 
@@ -34,24 +37,63 @@ pub struct InPlaneLimit {
 /// negative limit (principal ≤ 0).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BendingLimit {
+    /// Direction θ (radians in [0, π)).
     pub theta: f64,
+    /// Principal curvature at the positive limit (1/mm, ≥ 0).
     pub positive_principal: f64,
+    /// Orthogonal curvature at the positive limit (1/mm).
     pub positive_orthogonal: f64,
+    /// Principal curvature at the negative limit (1/mm, ≤ 0).
     pub negative_principal: f64,
+    /// Orthogonal curvature at the negative limit (1/mm).
     pub negative_orthogonal: f64,
 }
 
 /// Why limits cannot be summarized; names the offending row.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum MetricsError {
+    /// A value of a row is NaN or infinite.
     #[error("{kind} row {row}: {field} is not finite")]
-    NotFinite { kind: &'static str, row: usize, field: &'static str },
+    NotFinite {
+        /// "in-plane" or "bending".
+        kind: &'static str,
+        /// Zero-based row index.
+        row: usize,
+        /// Name of the value.
+        field: &'static str,
+    },
+    /// A row's direction is outside [0, π).
     #[error("{kind} row {row}: theta {theta} is outside [0, π) radians")]
-    ThetaOutOfRange { kind: &'static str, row: usize, theta: f64 },
+    ThetaOutOfRange {
+        /// "in-plane" or "bending".
+        kind: &'static str,
+        /// Zero-based row index.
+        row: usize,
+        /// The direction given (radians).
+        theta: f64,
+    },
+    /// Two rows sample the same direction.
     #[error("{kind} rows {first} and {second} both sample theta {theta}")]
-    RepeatedTheta { kind: &'static str, first: usize, second: usize, theta: f64 },
+    RepeatedTheta {
+        /// "in-plane" or "bending".
+        kind: &'static str,
+        /// Zero-based index of the first row.
+        first: usize,
+        /// Zero-based index of the second row.
+        second: usize,
+        /// The repeated direction (radians).
+        theta: f64,
+    },
+    /// A row's values contradict each other (e.g. a stretch limit below 0).
     #[error("{kind} row {row}: {message}")]
-    Inconsistent { kind: &'static str, row: usize, message: String },
+    Inconsistent {
+        /// "in-plane" or "bending".
+        kind: &'static str,
+        /// Zero-based row index.
+        row: usize,
+        /// What is inconsistent.
+        message: String,
+    },
 }
 
 /// Directional Cauchy-strain-like range of motion `c = (εs − εc) / (1 + εc)`

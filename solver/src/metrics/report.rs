@@ -10,50 +10,69 @@ use std::f64::consts::PI;
 /// One in-plane direction: the limits (dimensionless) and their range `c` (eq. 6).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct InPlaneRow {
+    /// Direction θ (radians in [0, π)).
     pub theta: f64,
+    /// Direction θ in degrees.
     pub theta_degrees: f64,
+    /// Principal strain at the stretch limit.
     pub stretch: f64,
+    /// Principal strain at the compression limit.
     pub compress: f64,
+    /// Range of motion `c` (eq. 6).
     pub cauchy_range: f64,
 }
 
 /// One bending direction: the limits (1/mm) as given.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct BendingRow {
+    /// Direction θ (radians in [0, π)).
     pub theta: f64,
+    /// Direction θ in degrees.
     pub theta_degrees: f64,
+    /// Principal curvature at the positive limit.
     pub positive_principal: f64,
+    /// Orthogonal curvature at the positive limit.
     pub positive_orthogonal: f64,
+    /// Principal curvature at the negative limit.
     pub negative_principal: f64,
+    /// Orthogonal curvature at the negative limit.
     pub negative_orthogonal: f64,
 }
 
 /// Summary of the in-plane limits.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct InPlaneSummary {
+    /// Statistics of the stretch limit.
     pub stretch: Statistics,
+    /// Statistics of the compression limit.
     pub compress: Statistics,
+    /// Statistics of the range of motion `c`.
     pub cauchy_range: Statistics,
     /// max c / min c: 1 for an isotropic material; `None` if some c is 0.
     pub anisotropy: Option<f64>,
     /// The strongest angular harmonic of the stretch limit (`None` for fewer than
     /// three directions or a constant limit).
     pub stretch_harmonic: Option<Harmonic>,
+    /// The strongest angular harmonic of `c` (`None` as for `stretch_harmonic`).
     pub cauchy_range_harmonic: Option<Harmonic>,
 }
 
 /// Summary of the bending limits (1/mm).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct BendingSummary {
+    /// Statistics of the positive principal curvature limit.
     pub positive_principal: Statistics,
+    /// Statistics of the negative principal curvature limit.
     pub negative_principal: Statistics,
     /// Orthogonal versus principal curvature at the positive and negative limits:
     /// saddle (opposite signs), cylindrical or dome coupling.
     pub positive_coupling: Option<Coupling>,
+    /// Coupling at the negative limit (`None` if every negative principal limit is 0).
     pub negative_coupling: Option<Coupling>,
     /// |negative limit| / positive limit, averaged over directions: 1 for a material
     /// symmetric through its thickness (`None` if a positive limit is 0).
     pub asymmetry: Option<f64>,
+    /// The strongest angular harmonic of the positive limit (`None` for fewer than three directions or a constant limit).
     pub positive_principal_harmonic: Option<Harmonic>,
 }
 
@@ -61,11 +80,17 @@ pub struct BendingSummary {
 /// when that kind of data is absent). Serializes to `limits.json`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct LimitsReport {
+    /// Units of the in-plane values: "1" (dimensionless).
     pub in_plane_units: &'static str,
+    /// Units of the bending values: "1/mm".
     pub bending_units: &'static str,
+    /// In-plane rows, sorted by θ.
     pub in_plane: Vec<InPlaneRow>,
+    /// Bending rows, sorted by θ.
     pub bending: Vec<BendingRow>,
+    /// Summary of the in-plane rows.
     pub in_plane_summary: Option<InPlaneSummary>,
+    /// Summary of the bending rows.
     pub bending_summary: Option<BendingSummary>,
 }
 

@@ -6,9 +6,13 @@ use serde::Serialize;
 /// (radians in [0, π)) where the extremes occur. Units are the quantity's own.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Statistics {
+    /// Smallest value.
     pub min: f64,
+    /// Direction of the smallest value (radians).
     pub min_theta: f64,
+    /// Largest value.
     pub max: f64,
+    /// Direction of the largest value (radians).
     pub max_theta: f64,
     /// Plain mean over the sampled directions.
     pub mean: f64,

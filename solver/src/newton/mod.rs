@@ -58,6 +58,7 @@ pub trait Objective {
 /// Newton settings.
 #[derive(Clone, Debug)]
 pub struct NewtonSettings {
+    /// Iteration cap; reaching it ends the solve with [`Termination::MaxIterations`].
     pub max_iterations: usize,
     /// Stop when the scaled Newton step is below this (mm).
     pub step_tolerance: f64,
@@ -90,7 +91,9 @@ impl Default for NewtonSettings {
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Termination {
+    /// A stopping tolerance of [`NewtonSettings`] was met.
     Converged,
+    /// The iteration cap was reached first.
     MaxIterations,
     /// The line search found no decrease along the Newton direction.
     Stalled,
@@ -101,8 +104,11 @@ pub enum Termination {
 /// What a minimization did.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct NewtonReport {
+    /// How the minimization ended.
     pub termination: Termination,
+    /// Accepted Newton iterations.
     pub iterations: usize,
+    /// Final energy (N·mm).
     pub energy: f64,
     /// Energy after each accepted iteration (non-increasing), starting with the initial energy.
     pub energy_history: Vec<f64>,
@@ -110,6 +116,7 @@ pub struct NewtonReport {
     pub last_step: f64,
     /// Final equilibrium residual ([`Objective::force_residual`]), NaN without one.
     pub residual: f64,
+    /// Wall-clock seconds of the minimization.
     pub seconds: f64,
     /// What each accepted or rejected iteration did, in order (for diagnosis).
     #[serde(skip)]

@@ -16,11 +16,14 @@ pub enum Space {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Sign {
+    /// Toward larger values.
     Positive,
+    /// Toward smaller values.
     Negative,
 }
 
 impl Sign {
+    /// +1 for [`Sign::Positive`], −1 for [`Sign::Negative`].
     pub fn factor(self) -> f64 {
         match self {
             Sign::Positive => 1.0,
@@ -34,25 +37,42 @@ impl Sign {
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum ProbeKind {
     /// The principal value toward `direction`, the orthogonal one free.
-    Uniaxial { direction: Sign },
+    Uniaxial {
+        /// Which way the principal value is driven.
+        direction: Sign,
+    },
     /// The principal value held at `level` (principal strain λp − 1, or κp in 1/mm), the
     /// orthogonal one toward `direction`.
-    Level { level_index: usize, level: f64, direction: Sign },
+    Level {
+        /// Zero-based index of the level: level `i` lies at fraction (i + 1) / (levels + 1) from the
+        /// negative to the positive uniaxial limit.
+        level_index: usize,
+        /// The held principal value.
+        level: f64,
+        /// Which way the orthogonal value is driven.
+        direction: Sign,
+    },
     /// Bending only: the uniaxial curvature limit toward `direction` on the periodic cylinder
     /// ([`crate::scenarios::periodic_cylinder`]), the size-independent reference reported
     /// beside the patch's limits (not a point of the patch-measured boundary).
-    Periodic { direction: Sign },
+    Periodic {
+        /// Which way the curvature is driven.
+        direction: Sign,
+    },
 }
 
 /// One probe job: `(space, θ, kind)` of a material; it can be serialized, run anywhere,
 /// and retried.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Probe {
+    /// The strain space probed.
     pub space: Space,
+    /// Zero-based index of the direction θ in the plan.
     pub direction_index: usize,
     /// Principal direction in the material frame (radians, in [0, π)).
     pub theta: f64,
     #[serde(flatten)]
+    /// What the probe extremizes.
     pub kind: ProbeKind,
 }
 

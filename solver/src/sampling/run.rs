@@ -64,6 +64,7 @@ pub(super) fn check_solve(key: &str, stats: &SolveStats) -> Result<(), String> {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(default)]
 pub struct ProbeSettings {
+    /// Contact parameters of every scenario.
     pub contact: ContactParams,
     /// Weight w of the far stretch targets `½w(λ − λ̂)²` (N·mm).
     pub target_weight: f64,
@@ -98,6 +99,7 @@ pub struct ProbeSettings {
     pub cylinder_image_stiffness: f64,
     /// Stiffness of the periodic cylinder's mean-radius tie (N/mm).
     pub cylinder_radius_stiffness: f64,
+    /// Newton iteration cap of each in-plane and periodic-cylinder stage.
     pub newton_max_iterations: usize,
     /// Newton iteration cap of each bending stage: a patch curling to a limit past half a
     /// turn slides its interlocked elements along each other the whole way (400–1000
@@ -156,9 +158,13 @@ pub struct ProbeValue {
     /// material ([`crate::scenarios::remote_contact`]).
     #[serde(default)]
     pub remote_contact: bool,
+    /// Newton iterations of the solve.
     pub newton_iterations: usize,
+    /// Whether every Newton stage converged.
     pub converged: bool,
+    /// Smallest surface gap between two bodies at the end (mm).
     pub min_distance: f64,
+    /// Wall-clock seconds of the solve.
     pub seconds: f64,
 }
 

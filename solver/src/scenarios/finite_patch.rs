@@ -45,11 +45,13 @@ pub struct PatchResult {
     /// Body centres of mass at equilibrium (mm).
     pub centers: Vec<Vector3<f64>>,
     #[serde(skip)]
+    /// Final generalized coordinates of the contact system (not serialized).
     pub dofs: DVector<f64>,
     /// Rigid-body equilibrium residual at the end ([`rigid_residual`]): the largest net force
     /// (torque) on a free body over the force (moment) it carries; `converged` means ≤ the
     /// Newton settings' `force_tolerance`. NaN when nothing is loaded.
     pub residual: f64,
+    /// How the solve went.
     pub stats: SolveStats,
 }
 

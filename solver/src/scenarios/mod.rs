@@ -35,7 +35,9 @@ pub struct SolveStats {
     pub min_distance: f64,
     /// Body pairs the exact intersection test finds interpenetrating (0 for a valid state).
     pub intersecting_pairs: usize,
+    /// Wall-clock seconds of the solve.
     pub seconds: f64,
+    /// Report of each Newton stage, in order.
     pub stages: Vec<NewtonReport>,
 }
 

@@ -7,8 +7,15 @@ use nalgebra::{DMatrix, DVector};
 /// A target on one scalar dof: `½·w·(q − q̂)²` pulls it toward `q̂`; a free dof has none.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Target {
+    /// No target: the dof moves freely.
     Free,
-    Toward { value: f64, weight: f64 },
+    /// Pulled toward `value` with weight `weight`.
+    Toward {
+        /// The target value q̂, in the dof's units.
+        value: f64,
+        /// The weight w, in energy (N·mm) per squared dof unit.
+        weight: f64,
+    },
 }
 
 impl Target {
@@ -39,10 +46,15 @@ pub trait ExtraEnergy {
 
 /// A contact system plus targets on extra dofs plus scenario terms, as a Newton objective.
 pub struct ScenarioObjective<'a> {
+    /// The contact system whose dofs are minimized over.
     pub system: &'a ContactSystem,
+    /// Targets on extra dofs, by dof index.
     pub targets: Vec<(usize, Target)>,
+    /// Scenario-specific energy terms.
     pub extra: &'a dyn ExtraEnergy,
+    /// Dofs held fixed (clamps), one flag per dof.
     pub fixed: Vec<bool>,
+    /// Length scale of each extra dof, for stopping rules (see [`ContactSystem::dof_scales`]).
     pub extra_scales: Vec<f64>,
 }
 

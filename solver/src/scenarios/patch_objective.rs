@@ -23,13 +23,16 @@ pub trait PatchRule {
 
 /// [`ScenarioObjective`] with the steps and stopping rule of `R`.
 pub struct PatchObjective<'a, R> {
+    /// The scenario's energy.
     pub inner: ScenarioObjective<'a>,
+    /// The steps and stopping rule.
     pub rule: R,
     /// The iterate of the current Newton iteration (where the line search starts).
     iterate: DVector<f64>,
 }
 
 impl<'a, R: PatchRule> PatchObjective<'a, R> {
+    /// Wraps `inner` with `rule`, the first Newton iteration starting at `start`.
     pub fn new(inner: ScenarioObjective<'a>, rule: R, start: &DVector<f64>) -> Self {
         Self { inner, rule, iterate: start.clone() }
     }

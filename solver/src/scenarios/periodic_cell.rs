@@ -19,7 +19,9 @@ use std::time::Instant;
 pub struct CellProbe {
     /// Principal direction (radians, material frame).
     pub theta: f64,
+    /// Target on the principal stretch λp.
     pub principal: Target,
+    /// Target on the orthogonal stretch λo.
     pub orthogonal: Target,
     /// Hold the principal stretch where the first stage left it while the orthogonal
     /// target acts (the level probes of the sampling plan).
@@ -32,13 +34,18 @@ pub struct CellProbe {
 /// The state a probe reached.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct CellResult {
+    /// Principal direction θ (radians, material frame).
     pub theta: f64,
+    /// Principal stretch λp reached.
     pub lambda_p: f64,
+    /// Orthogonal stretch λo reached.
     pub lambda_o: f64,
     /// Green strain (Exx, Eyy, Exy) in the material frame.
     pub green_strain: Vector3<f64>,
+    /// How the solve went.
     pub stats: SolveStats,
     #[serde(skip)]
+    /// Final generalized coordinates of the contact system (not serialized).
     pub dofs: DVector<f64>,
 }
 

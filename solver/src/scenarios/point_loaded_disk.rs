@@ -15,6 +15,7 @@ pub const CLAMPED_BEYOND: f64 = 0.75;
 /// A disk patch ready to solve.
 #[derive(Clone)]
 pub struct PointLoadedDisk {
+    /// The patch's elements.
     pub bodies: Vec<Body>,
     /// Patch radius (mm): element frame origins within it were taken.
     pub radius: f64,
@@ -22,6 +23,7 @@ pub struct PointLoadedDisk {
     pub center: Vector2<f64>,
     /// The element carrying the point load.
     pub loaded: usize,
+    /// Clamps, point load and gravity of the patch.
     pub loads: PatchLoads,
 }
 

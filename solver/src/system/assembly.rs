@@ -7,8 +7,11 @@ use nalgebra::{DMatrix, DVector, Matrix3, SMatrix, SVector, Vector3};
 /// `∂x/∂q` of one vertex: `x = Σ_k c_k·q[12b + 3k .. 12b + 3k + 3] + Σ_t q_t·s_t`.
 #[derive(Clone, Copy, Debug)]
 pub struct VertexJacobian<'a> {
+    /// Index of the vertex's body.
     pub body: usize,
+    /// The coefficients `c_k` of the body's four dof blocks.
     pub coefficients: [f64; 4],
+    /// The shifts `(t, s_t)` by extra dofs.
     pub shift: &'a [(usize, Vector3<f64>)],
 }
 

@@ -10,8 +10,28 @@ use nalgebra::{DVector, Vector3};
 /// A primitive pair: point–triangle (the point from `copies.0`) or edge–edge.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Candidate {
-    PointTriangle { point_copy: usize, vertex: usize, triangle_copy: usize, face: usize },
-    EdgeEdge { copy_a: usize, edge_a: usize, copy_b: usize, edge_b: usize },
+    /// A vertex of one copy against a triangle of another.
+    PointTriangle {
+        /// Copy of the vertex.
+        point_copy: usize,
+        /// Vertex index in its shape.
+        vertex: usize,
+        /// Copy of the triangle.
+        triangle_copy: usize,
+        /// Face index in its shape.
+        face: usize,
+    },
+    /// An edge of one copy against an edge of another.
+    EdgeEdge {
+        /// Copy of the first edge.
+        copy_a: usize,
+        /// First edge's index in its shape.
+        edge_a: usize,
+        /// Copy of the second edge.
+        copy_b: usize,
+        /// Second edge's index in its shape.
+        edge_b: usize,
+    },
 }
 
 impl Candidate {
@@ -101,7 +121,9 @@ impl PrimitiveTrees {
 /// (as [`ContactSystem::all_copy_vertices`] gives them).
 #[derive(Clone, Copy)]
 pub struct Configuration<'a> {
+    /// The system's dofs.
     pub q: &'a DVector<f64>,
+    /// Vertex positions of every copy (mm), by copy.
     pub positions: &'a [Vec<Vector3<f64>>],
 }
 

@@ -57,6 +57,7 @@ impl Default for ContactParams {
 /// One body: a shape placed at rest.
 #[derive(Clone, Debug)]
 pub struct Body {
+    /// The body's element shape.
     pub shape: Arc<ElementShape>,
     /// Rest offsets x̄ of the shape's vertices from the centre of mass, in world axes.
     pub rest_offsets: Vec<Vector3<f64>>,
@@ -91,6 +92,7 @@ pub type AffineMap = (Matrix3<f64>, Vector3<f64>);
 /// A placement of a body whose points move with extra scalar dofs.
 #[derive(Clone, Debug)]
 pub struct BodyCopy {
+    /// Index of the placed body in [`ContactSystem::bodies`].
     pub body: usize,
     /// `(dof, c)`: the copy's points are shifted by `q[dof]·c`.
     pub shift: Vec<(usize, Vector3<f64>)>,
@@ -100,10 +102,15 @@ pub struct BodyCopy {
 /// `[body 0 (12), body 1 (12), …, extra scalar dofs]`.
 #[derive(Clone, Debug)]
 pub struct ContactSystem {
+    /// The bodies, each with 12 dofs.
     pub bodies: Vec<Body>,
+    /// Placements of the bodies; contacts are between copies.
     pub copies: Vec<BodyCopy>,
+    /// Pairs of copy indices whose primitives may touch.
     pub copy_pairs: Vec<(usize, usize)>,
+    /// Number of extra scalar dofs after the bodies' dofs.
     pub extra_dofs: usize,
+    /// Barrier, orthogonality and CCD parameters.
     pub params: ContactParams,
     candidate_cache: candidate_cache::CandidateCache,
 }

@@ -46,6 +46,7 @@ const ABANDON_AXIS_FRACTION: f64 = 0.01;
 /// One bending probe: targets on the principal curvatures (1/mm) at angle θ.
 #[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
 pub struct BendProbe {
+    /// Principal direction θ (radians, material frame).
     pub theta: f64,
     /// Target on κp (1/mm).
     pub principal: Target,
@@ -66,14 +67,18 @@ pub struct BendProbe {
 /// The state a bending probe reached.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct BendResult {
+    /// Principal direction θ (radians, material frame).
     pub theta: f64,
+    /// Principal curvature κp reached (1/mm).
     pub kappa_p: f64,
+    /// Orthogonal curvature κo reached (1/mm).
     pub kappa_o: f64,
     /// Curvature tensor (κxx, κyy, κxy) in the material frame (1/mm).
     pub curvature: Vector3<f64>,
     /// Mean in-plane stretches (λp, λo) of the patch along the surface (1 = no global
     /// in-plane strain).
     pub mean_stretch: (f64, f64),
+    /// Bodies in the patch.
     pub bodies: usize,
     /// Equilibrium residual of the final stage (dimensionless; see `bend_objective`): the
     /// largest net force (torque) on a body, or net generalized force on a free curvature,
@@ -88,8 +93,10 @@ pub struct BendResult {
     /// ([`crate::scenarios::remote_contact`]): when any, the patch folded or wrapped onto
     /// itself and its limit depends on its size.
     pub remote_pairs: usize,
+    /// How the solve went.
     pub stats: SolveStats,
     #[serde(skip)]
+    /// Final generalized coordinates of the contact system (not serialized).
     pub dofs: DVector<f64>,
 }
 

@@ -29,7 +29,9 @@ use std::time::Instant;
 /// One periodic-cylinder probe: a target on the curvature κ (1/mm) along θ.
 #[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
 pub struct CylinderProbe {
+    /// Principal direction θ (radians, material frame).
     pub theta: f64,
+    /// Target on the curvature κ along θ (1/mm).
     pub curvature: Target,
     /// Stiffness k of the image tie (N/mm).
     pub image_tie_stiffness: f64,
@@ -40,6 +42,7 @@ pub struct CylinderProbe {
 /// The state a periodic-cylinder probe reached.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct CylinderResult {
+    /// Principal direction θ (radians, material frame).
     pub theta: f64,
     /// Curvature along dp (1/mm).
     pub kappa: f64,
@@ -53,9 +56,12 @@ pub struct CylinderResult {
     /// Largest pose mismatch of an image against its turned source (mm; the image tie holds
     /// it near 0).
     pub image_mismatch: f64,
+    /// Bodies of the periodic cell.
     pub cell_bodies: usize,
+    /// How the solve went.
     pub stats: SolveStats,
     #[serde(skip)]
+    /// Final generalized coordinates of the contact system (not serialized).
     pub dofs: DVector<f64>,
 }
 
