@@ -148,7 +148,7 @@ pub struct ProbeValue {
     #[serde(default)]
     pub reached_target: bool,
     /// Set when the far target could not be reached in equilibrium and the point came from
-    /// bisecting the target ([`super::bend_bisection`]): the extremized curvature (1/mm) of
+    /// bisecting the target (`bend_bisection`): the extremized curvature (1/mm) of
     /// the highest verified equilibrium (the point; the boundary lies at or beyond it) and of
     /// the nearest target the solver did not reach.
     #[serde(default, skip_serializing_if = "Option::is_none")]

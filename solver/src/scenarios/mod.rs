@@ -1,5 +1,5 @@
 //! Macroscopic deformation tests of the native-scale model (paper §3.2) and a finite
-//! patch under loads: each builds a [`ContactSystem`](crate::system::ContactSystem),
+//! patch under loads: each builds a [`ContactSystem`],
 //! adds its own energy terms, and minimizes.
 
 pub(crate) mod cylinder_wrap;

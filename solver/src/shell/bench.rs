@@ -98,7 +98,7 @@ pub struct SolveTimes {
 pub struct DomeSystems {
     /// The system with mixed precision disabled.
     pub double: SparseSystem,
-    /// The same system as [`SparseSystem::new`] makes it.
+    /// The same system as `SparseSystem::new` makes it.
     pub mixed: SparseSystem,
     /// `−∇E` at the dome, in the systems' coordinates.
     pub rhs: Vec<f64>,
@@ -181,7 +181,7 @@ pub struct AssemblyTimes {
     pub replayed: f64,
 }
 
-/// Gradient and Hessian of the [`dome_sheet`] of an `n × n`-node sheet,
+/// Gradient and Hessian of the `dome_sheet` of an `n × n`-node sheet,
 /// `alternations` times each way.
 pub fn bench_assembly(n: usize, alternations: usize) -> Result<AssemblyTimes, ShellError> {
     let (model, dome) = dome_sheet(n)?;

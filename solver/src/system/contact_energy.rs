@@ -83,7 +83,7 @@ impl ContactSystem {
 
     /// Largest step fraction `α ≤ 1` along `dq` that CCD certifies keeps every pair above its
     /// minimum distance, times the safety fraction. Candidates are gathered piece by piece
-    /// along the step (the first piece as long as [`SWEEP_PER_BODY_SIZE`] of the smallest
+    /// along the step (the first piece as long as `SWEEP_PER_BODY_SIZE` of the smallest
     /// body's size allows, each next one twice as long), each pair's CCD runs over the whole
     /// step, and pieces after the earliest impact found are not gathered: their pairs cannot
     /// meet before it.

@@ -45,7 +45,7 @@ impl TargetSurface {
     /// The arc lengths `(s_p, s_o)` (mm) of the point `(u, v, z)` along the surface's two
     /// principal directions through the apex. Paraboloid: along the parabolas
     /// `z = ½κ u²` of its two principal sections, at the point's coordinates u and v
-    /// ([`parabola_arc_length`]; exact on its cylinders). Torus: [`torus_arc_lengths`], whose
+    /// (`parabola_arc_length`; exact on its cylinders). Torus: `torus_arc_lengths`, whose
     /// `reference` angles pick the branch.
     pub fn arc_lengths<const N: usize>(
         self,
@@ -63,7 +63,7 @@ impl TargetSurface {
     }
 
     /// Distance (mm) of the point `(v, z)` from the surface's singular set: the torus's
-    /// sweep axis ([`sweep_axis_distance`]); infinite for the paraboloid, which has none.
+    /// sweep axis (`sweep_axis_distance`); infinite for the paraboloid, which has none.
     pub fn singular_clearance(self, v: f64, z: f64, kappa_o: f64) -> f64 {
         match self {
             TargetSurface::Paraboloid => f64::INFINITY,

@@ -3,16 +3,16 @@
 //! A disk patch of the tiled material is drawn toward a target surface with principal
 //! curvatures (κp, κo) along `dp`, `do` at angle θ (`C' = 0`), apex at the patch centre.
 //! The curvatures are the two extra dofs. The paper's target is the paraboloid
-//! `z = A'u² + B'v²` (κ = 2A'); here it is the torus of [`bent_surface`], with the same
+//! `z = A'u² + B'v²` (κ = 2A'); here it is the torus of `bent_surface`, with the same
 //! curvatures at the apex but exactly cylindrical under uniaxial bending, so the curvature
 //! along dp stays uniform over the patch however far it wraps (on the paraboloid it is
 //! concentrated at the apex and a large patch folds there like a hinge). Two ties make the
 //! patch follow the surface:
 //! - each body's centre is tied to the surface along its normal by a stiff quadratic
 //!   penalty (the paper "encourages" the curvature rather than enforcing it), so element
-//!   points stay linear in the body dofs ([`surface_tie`]);
+//!   points stay linear in the body dofs (`surface_tie`);
 //! - the patch's mean in-plane stretch, measured along the surface, is held at 1
-//!   ([`stretch_tie`]). Without it a patch "bends" by shrinking in-plane and reaches
+//!   (`stretch_tie`). Without it a patch "bends" by shrinking in-plane and reaches
 //!   curvatures tighter than one element; with it the probe measures the curvature at
 //!   which contact stops the patch from following the surface without global in-plane
 //!   strain, while bodies stay free to rotate and to rearrange locally.

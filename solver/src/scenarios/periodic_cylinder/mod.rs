@@ -3,11 +3,11 @@
 //! 2020).
 //!
 //! The cell's images are placed by turning the cell about an axis parallel to do at height
-//! 1/κ ([`cylinder_frame`]), so the tiled sheet is a cylinder of curvature κ along dp of any
+//! 1/κ (`cylinder_frame`), so the tiled sheet is a cylinder of curvature κ along dp of any
 //! extent, with no rim: the size-independent reference a finite bending patch approaches as
 //! it grows. The unknowns are κ and the axial stretch λo; a far target on κ (eq. 4) pulls the
 //! sheet until contact stops it. Images are affine bodies tied to their sources' turned poses
-//! ([`image_tie`]) and the cell is held at mean radius 1/κ ([`radius_tie`]).
+//! (`image_tie`) and the cell is held at mean radius 1/κ (`radius_tie`).
 
 mod cylinder_frame;
 mod image_tie;

@@ -29,7 +29,7 @@ pub struct ShellMaterial {
     pub density: f64,
     /// Sheet thickness (m).
     pub thickness: f64,
-    /// Limit penalty stiffness k in N/mm (see [`crate::shell::limits::units`]); paper: 1e7.
+    /// Limit penalty stiffness k in N/mm (see `shell::limits::units`); paper: 1e7.
     pub penalty_stiffness: f64,
     /// Angle of the material frame's x axis from the sheet's x axis (rad, CCW about +z).
     pub frame_angle: f64,

@@ -135,7 +135,7 @@ impl StrainBoundary {
     /// This boundary with its signed distance, over the candidate grid's box,
     /// replaced by the C² tricubic spline interpolating the mesh distance on a
     /// grid of `cells` cubic cells along the box's longest side
-    /// ([`SmoothDistance`]), plus the largest departure δ of the spline from
+    /// (`SmoothDistance`), plus the largest departure δ of the spline from
     /// the mesh distance found near the surface (within 5 % of the diagonal).
     /// The shift makes the smooth boundary lie inside the mesh wherever the
     /// departure was measured, so a strain point held by it is held inside the
@@ -170,7 +170,7 @@ impl StrainBoundary {
     /// [`Self::signed_distance`] where it is positive; for points inside the
     /// inner ball it returns the upper bound `|p| − r_in` (< 0, zero gradient)
     /// without a search, and likewise for points certified inside by the
-    /// distance grid ([`DistanceGrid::inside_bound`]) or by the signed distance
+    /// distance grid (`DistanceGrid::inside_bound`) or by the signed distance
     /// at the centre of their candidate cell (`d(c) + |p − c| < 0`). Enough for
     /// the penalty, which only needs `max(d, 0)`.
     pub fn signed_distance_bound(&self, point: &Vector3<f64>) -> SignedDistance {

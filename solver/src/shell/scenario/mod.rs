@@ -235,7 +235,7 @@ pub struct RunReport {
     /// Newton iterations (summed over steps for dynamics).
     pub iterations: usize,
     /// Factorizations on coarser sheets for the first stage's start
-    /// ([`crate::shell::scenario::coarse_start`]), not counted in `iterations`.
+    /// (`shell::scenario::coarse_start`), not counted in `iterations`.
     pub coarse_iterations: usize,
     /// Whether every Newton solve met its tolerance.
     pub converged: bool,
