@@ -78,11 +78,11 @@ fn build_node(nodes: &mut Vec<Node>, boxes: &[Aabb], primitives: &mut [usize]) -
 /// `i`'s box now.
 pub struct PlacedCandidateBvh<'a, N, L> {
     /// The hierarchy, built once.
-    pub tree: &'a CandidateBvh,
+    pub(crate) tree: &'a CandidateBvh,
     /// Maps a node's build-time box to a box containing every current leaf box below it.
-    pub node_box: N,
+    pub(crate) node_box: N,
     /// Current box of primitive `i`.
-    pub leaf_box: L,
+    pub(crate) leaf_box: L,
 }
 
 impl<N: Fn(&Aabb) -> Aabb, L: Fn(usize) -> Aabb> PlacedCandidateBvh<'_, N, L> {

@@ -8,11 +8,11 @@ use nalgebra::{DMatrix, DVector, Matrix3, SMatrix, SVector, Vector3};
 #[derive(Clone, Copy, Debug)]
 pub struct VertexJacobian<'a> {
     /// Index of the vertex's body.
-    pub body: usize,
+    pub(crate) body: usize,
     /// The coefficients `c_k` of the body's four dof blocks.
-    pub coefficients: [f64; 4],
+    pub(crate) coefficients: [f64; 4],
     /// The shifts `(t, s_t)` by extra dofs.
-    pub shift: &'a [(usize, Vector3<f64>)],
+    pub(crate) shift: &'a [(usize, Vector3<f64>)],
 }
 
 impl VertexJacobian<'_> {

@@ -122,9 +122,9 @@ impl PrimitiveTrees {
 #[derive(Clone, Copy)]
 pub struct Configuration<'a> {
     /// The system's dofs.
-    pub q: &'a DVector<f64>,
+    pub(crate) q: &'a DVector<f64>,
     /// Vertex positions of every copy (mm), by copy.
-    pub positions: &'a [Vec<Vector3<f64>>],
+    pub(crate) positions: &'a [Vec<Vector3<f64>>],
 }
 
 /// Slack (mm) on mapped internal boxes for the rounding of `A·x̄ + t` against
