@@ -13,9 +13,9 @@ pub const MIN_SUCCESS_FRACTION: f64 = 0.75;
 /// Everything a characterization produces.
 #[derive(Clone, Debug)]
 pub struct Characterization {
-    /// Boundary mesh of the in-plane (stretch) probes, if enough of them succeeded.
+    /// Boundary mesh of the in-plane (stretch) probes; `None` when the plan has no stretch space.
     pub stretch: Option<BoundaryMesh>,
-    /// Boundary mesh of the bending probes, if enough of them succeeded.
+    /// Boundary mesh of the bending probes; `None` when the plan has no bend space.
     pub bend: Option<BoundaryMesh>,
     /// Directional limits of both spaces.
     pub limits: LimitsReport,

@@ -106,7 +106,7 @@ pub enum Termination {
 pub struct NewtonReport {
     /// How the minimization ended.
     pub termination: Termination,
-    /// Accepted Newton iterations.
+    /// Newton iterations run.
     pub iterations: usize,
     /// Final energy (N·mm).
     pub energy: f64,
