@@ -5,8 +5,9 @@ mod support;
 use serde_json::json;
 use sqlx::Row;
 use std::sync::Arc;
-use support::fake::{FakePipeline, ScratchDb};
+use support::fake::{FakePipeline, TestDb};
 use support::{get, post_json, send, serve};
+use worker::Backend;
 
 const TOKEN: &str = "s3cret";
 
@@ -18,9 +19,8 @@ async fn stored(server: &server::http::server::RunningServer) -> (i64, i64) {
     (row.get("m"), row.get("j"))
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn bad_requests_are_refused_without_side_effects() {
-    let db = ScratchDb::new("badinput");
+async fn bad_requests_are_refused_without_side_effects(backend: Backend) {
+    let db = TestDb::new(backend, "badinput");
     let server = serve(&db.url(), 0, Arc::new(FakePipeline::default()), Some(TOKEN)).await;
     let addr = server.addr;
     let auth = format!("Bearer {TOKEN}");
@@ -146,4 +146,9 @@ async fn bad_requests_are_refused_without_side_effects() {
     assert_eq!(accepted.status, 202);
     assert_eq!(stored(&server).await, (1, 1));
     server.stop().await.unwrap();
+}
+
+on_both_backends! {
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    bad_requests_are_refused_without_side_effects,
 }

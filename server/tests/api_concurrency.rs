@@ -8,16 +8,17 @@ mod support;
 use serde_json::{json, Value};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-use support::fake::{FakePipeline, ScratchDb};
+use support::fake::{FakePipeline, TestDb};
 use support::{get, post_json, serve, test_config};
-use worker::{Artifact, Database, FieldError, Pipeline, PoolConfig, ProbeOutcome, Queue, QueueConfig, WorkerPool};
+use worker::{
+    Artifact, Backend, Database, FieldError, Pipeline, PoolConfig, ProbeOutcome, Queue, QueueConfig, WorkerPool,
+};
 
 const CLIENTS: usize = 24;
 const MATERIALS_PER_CLIENT: usize = 3;
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
-async fn many_clients_and_two_worker_pools() {
-    let db = ScratchDb::new("concurrency");
+async fn many_clients_and_two_worker_pools(backend: Backend) {
+    let db = TestDb::new(backend, "concurrency");
     let pipeline = Arc::new(FakePipeline { sleep: Duration::from_millis(1), ..Default::default() });
     let server = serve(&db.url(), 0, pipeline.clone(), None).await;
     let mut pools = Vec::new();
@@ -113,9 +114,8 @@ fn submission(name: &str) -> Value {
 }
 
 /// One async thread: were validation run on it, nothing else could be answered meanwhile.
-#[tokio::test(flavor = "current_thread")]
-async fn slow_validations_are_bounded_and_leave_other_requests_alone() {
-    let db = ScratchDb::new("validation-gate");
+async fn slow_validations_are_bounded_and_leave_other_requests_alone(backend: Backend) {
+    let db = TestDb::new(backend, "validation-gate");
     let pipeline = Arc::new(SlowValidation { inner: FakePipeline::default(), delay: Duration::from_millis(1500) });
     let config = support::ServerConfig {
         validation_slots: 1,
@@ -138,4 +138,11 @@ async fn slow_validations_are_bounded_and_leave_other_requests_alone() {
     let retried = post_json(addr, "/v1/materials", &submission("second"), None).await;
     assert_eq!(retried.status, 202, "{}", retried.text());
     server.stop().await.unwrap();
+}
+
+on_both_backends! {
+    #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+    many_clients_and_two_worker_pools,
+    #[tokio::test(flavor = "current_thread")]
+    slow_validations_are_bounded_and_leave_other_requests_alone,
 }

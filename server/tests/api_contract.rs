@@ -9,7 +9,7 @@ mod support;
 use serde_json::{json, Value};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-use support::fake::{FakePipeline, ScratchDb};
+use support::fake::{FakePipeline, TestDb};
 use support::{get, post_json, send, serve, test_config};
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
 
@@ -22,7 +22,7 @@ fn square() -> Value {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn limits_and_body_errors_answer_the_documented_json() {
-    let db = ScratchDb::new("contract-limits");
+    let db = TestDb::sqlite("contract-limits");
     let server = serve(&db.url(), 0, Arc::new(FakePipeline::default()), Some(TOKEN)).await;
     let addr = server.addr;
 
@@ -55,7 +55,7 @@ async fn limits_and_body_errors_answer_the_documented_json() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn problems_name_a_capped_json_path_and_equal_samplings_are_one_material() {
-    let db = ScratchDb::new("contract-paths");
+    let db = TestDb::sqlite("contract-paths");
     let server = serve(&db.url(), 0, server::pipeline_choice::default_pipeline(), None).await;
     let addr = server.addr;
 
@@ -109,7 +109,7 @@ async fn closed_after(stream: &mut tokio::net::TcpStream, limit: Duration) -> Du
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn silent_and_half_sent_requests_are_disconnected() {
-    let db = ScratchDb::new("contract-timeouts");
+    let db = TestDb::sqlite("contract-timeouts");
     let mut config = test_config(&db.url(), 0, None);
     config.connections.header_timeout = Duration::from_millis(300);
     let server = server::http::server::start(config, Arc::new(FakePipeline::default())).await.unwrap();

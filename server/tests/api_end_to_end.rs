@@ -5,12 +5,12 @@ mod support;
 use serde_json::json;
 use std::sync::Arc;
 use std::time::Duration;
-use support::fake::{FakePipeline, ScratchDb};
+use support::fake::{FakePipeline, TestDb};
 use support::{get, parse_ply, poll_until_terminal, post_json, send, serve};
+use worker::Backend;
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
-async fn submit_poll_and_fetch_every_format() {
-    let db = ScratchDb::new("e2e");
+async fn submit_poll_and_fetch_every_format(backend: Backend) {
+    let db = TestDb::new(backend, "e2e");
     let pipeline = Arc::new(FakePipeline { sleep: Duration::from_millis(15), ..Default::default() });
     let server = serve(&db.url(), 2, pipeline, None).await;
     let addr = server.addr;
@@ -81,9 +81,8 @@ async fn submit_poll_and_fetch_every_format() {
     server.stop().await.unwrap();
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn cancelling_a_running_material() {
-    let db = ScratchDb::new("cancel-http");
+async fn cancelling_a_running_material(backend: Backend) {
+    let db = TestDb::new(backend, "cancel-http");
     let pipeline = Arc::new(FakePipeline { sleep: Duration::from_millis(50), ..Default::default() });
     let server = serve(&db.url(), 1, pipeline, None).await;
     let submission = json!({ "spec": { "size": 1.0 }, "sampling": { "jobs": 50, "stages": 1 } });
@@ -97,9 +96,8 @@ async fn cancelling_a_running_material() {
     server.stop().await.unwrap();
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn only_the_sampled_spaces_boundaries_are_linked_and_served() {
-    let db = ScratchDb::new("one-space");
+async fn only_the_sampled_spaces_boundaries_are_linked_and_served(backend: Backend) {
+    let db = TestDb::new(backend, "one-space");
     let server = serve(&db.url(), 1, Arc::new(FakePipeline::default()), None).await;
     let addr = server.addr;
     let submission = json!({ "spec": { "size": 1.0 }, "sampling": { "jobs": 2, "stages": 1, "spaces": ["stretch"] } });
@@ -127,4 +125,13 @@ async fn only_the_sampled_spaces_boundaries_are_linked_and_served() {
     let bend = get(addr, &format!("{location}/boundaries/bend")).await;
     assert_eq!((bend.status, bend.error().0.as_str()), (404, "not_sampled"));
     server.stop().await.unwrap();
+}
+
+on_both_backends! {
+    #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+    submit_poll_and_fetch_every_format,
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    cancelling_a_running_material,
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    only_the_sampled_spaces_boundaries_are_linked_and_served,
 }

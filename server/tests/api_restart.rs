@@ -6,12 +6,12 @@ mod support;
 use serde_json::json;
 use std::sync::Arc;
 use std::time::Duration;
-use support::fake::{FakePipeline, ScratchDb};
+use support::fake::{FakePipeline, TestDb};
 use support::{get, poll_until_terminal, post_json, serve};
+use worker::Backend;
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
-async fn restart_resumes_and_keeps_serving() {
-    let db = ScratchDb::new("restart-http");
+async fn restart_resumes_and_keeps_serving(backend: Backend) {
+    let db = TestDb::new(backend, "restart-http");
     let pipeline = Arc::new(FakePipeline { sleep: Duration::from_millis(20), ..Default::default() });
     let server = serve(&db.url(), 2, pipeline.clone(), None).await;
     let small = json!({ "spec": { "size": 1.0, "name": "small" }, "sampling": { "jobs": 2, "stages": 1 } });
@@ -38,4 +38,9 @@ async fn restart_resumes_and_keeps_serving() {
     assert_eq!(resumed["progress"]["done"], 80);
     assert_eq!(get(server.addr, &format!("{large_url}/limits")).await.json(), json!({"ok": 80, "total": 80}));
     server.stop().await.unwrap();
+}
+
+on_both_backends! {
+    #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+    restart_resumes_and_keeps_serving,
 }

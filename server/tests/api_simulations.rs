@@ -7,8 +7,9 @@ mod support;
 use serde_json::{json, Value};
 use std::sync::Arc;
 use std::time::Duration;
-use support::fake::{FakePipeline, ScratchDb};
+use support::fake::{FakePipeline, TestDb};
 use support::{get, post_json, send, serve};
+use worker::Backend;
 
 async fn simulation_rows(server: &server::http::server::RunningServer) -> i64 {
     sqlx::query_scalar("SELECT COUNT(*) FROM simulations").fetch_one(server.queue.database().reader()).await.unwrap()
@@ -38,9 +39,8 @@ fn disk_scenario(material: &str) -> Value {
     })
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
-async fn a_scenario_runs_on_a_characterized_material_and_matches_a_local_run() {
-    let db = ScratchDb::new("simulations");
+async fn a_scenario_runs_on_a_characterized_material_and_matches_a_local_run(backend: Backend) {
+    let db = TestDb::new(backend, "simulations");
     let slow = FakePipeline { sleep: Duration::from_millis(200), ..Default::default() };
     let server = serve(&db.url(), 2, Arc::new(slow), None).await;
     let addr = server.addr;
@@ -128,9 +128,8 @@ async fn a_scenario_runs_on_a_characterized_material_and_matches_a_local_run() {
     server.stop().await.unwrap();
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn bad_scenarios_are_refused_and_store_nothing() {
-    let db = ScratchDb::new("simulations-bad");
+async fn bad_scenarios_are_refused_and_store_nothing(backend: Backend) {
+    let db = TestDb::new(backend, "simulations-bad");
     let server = serve(&db.url(), 0, Arc::new(FakePipeline::default()), None).await;
     let addr = server.addr;
     let json_header = [("Content-Type", "application/json")];
@@ -164,4 +163,11 @@ async fn bad_scenarios_are_refused_and_store_nothing() {
     }
     assert_eq!(simulation_rows(&server).await, 0);
     server.stop().await.unwrap();
+}
+
+on_both_backends! {
+    #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+    a_scenario_runs_on_a_characterized_material_and_matches_a_local_run,
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    bad_scenarios_are_refused_and_store_nothing,
 }

@@ -6,7 +6,7 @@ mod support;
 use serde_json::{json, Value};
 use solver::boundary::BoundaryMesh;
 use std::time::Duration;
-use support::fake::ScratchDb;
+use support::fake::TestDb;
 use support::{get, parse_ply, poll_until_terminal, post_json, serve};
 
 fn example(name: &str) -> Value {
@@ -16,7 +16,7 @@ fn example(name: &str) -> Value {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
 async fn a_real_material_is_characterized_over_http() {
-    let db = ScratchDb::new("solver-e2e");
+    let db = TestDb::sqlite("solver-e2e");
     let server = serve(&db.url(), 2, server::pipeline_choice::default_pipeline(), None).await;
     let addr = server.addr;
     // The threefold chainmail: its bending probes (7 rings) take 1–3 s, the torus knot's 5–15 s.
@@ -54,7 +54,7 @@ async fn a_real_material_is_characterized_over_http() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn physically_invalid_specs_are_refused_and_nothing_is_stored() {
-    let db = ScratchDb::new("solver-bad");
+    let db = TestDb::sqlite("solver-bad");
     let server = serve(&db.url(), 0, server::pipeline_choice::default_pipeline(), None).await;
     let addr = server.addr;
     let mut interpenetrating = example("square-4in1.json");

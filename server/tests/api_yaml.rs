@@ -9,7 +9,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::Duration;
-use support::fake::{FakePipeline, ScratchDb};
+use support::fake::{FakePipeline, TestDb};
 use support::{post_json, send, serve, Reply};
 use worker::{PoolConfig, WorkerPool};
 
@@ -138,7 +138,7 @@ async fn authorized(addr: SocketAddr, method: &str, path: &str, body: Option<&[u
 /// each status answered for that route.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn every_error_a_route_answers_is_documented_for_it() {
-    let db = ScratchDb::new("api-yaml-errors");
+    let db = TestDb::sqlite("api-yaml-errors");
     let pipeline = Arc::new(FakePipeline::default());
     let server = serve(&db.url(), 0, pipeline.clone(), Some(TOKEN)).await;
     let addr = server.addr;

@@ -11,7 +11,7 @@ mod support;
 use serde_json::{json, Value};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
-use support::fake::ScratchDb;
+use support::fake::TestDb;
 use support::webdriver::{chromedriver_path, Browser, Driver, Element};
 use support::{get, post_json, send, serve};
 
@@ -125,7 +125,7 @@ async fn the_pages_show_materials_and_simulations_in_chromium() {
         eprintln!("skipped: no chromedriver on the PATH (apt-get install chromium chromium-driver)");
         return;
     };
-    let db = ScratchDb::new("pages-browser");
+    let db = TestDb::sqlite("pages-browser");
     let server = serve(&db.url(), 2, server::pipeline_choice::default_pipeline(), None).await;
     let addr = server.addr;
     let base = format!("http://{addr}");

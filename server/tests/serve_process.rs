@@ -10,7 +10,7 @@ use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
-use support::fake::ScratchDb;
+use support::fake::TestDb;
 use support::{get, post_json};
 use tokio::io::AsyncWriteExt;
 
@@ -24,7 +24,7 @@ fn log_path(name: &str) -> PathBuf {
 }
 
 /// `dim serve --workers 0` on `addr`, logging to `log`, with `env` set.
-fn spawn_serve(db: &ScratchDb, addr: SocketAddr, log: &PathBuf, env: &[(&str, &str)]) -> Child {
+fn spawn_serve(db: &TestDb, addr: SocketAddr, log: &PathBuf, env: &[(&str, &str)]) -> Child {
     let mut command = Command::new(env!("CARGO_BIN_EXE_dim"));
     command
         .args(["serve", "--workers", "0", "--addr", &addr.to_string(), "--db", &db.url()])
@@ -75,7 +75,7 @@ fn peak_memory_kib(pid: u32) -> u64 {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_stalled_client_does_not_hold_shutdown_past_its_deadline() {
-    let db = ScratchDb::new("serve-stall");
+    let db = TestDb::sqlite("serve-stall");
     let (addr, log) = (free_addr(), log_path("stall"));
     let mut server = spawn_serve(&db, addr, &log, &[]);
     wait_until_up(addr).await;
@@ -106,7 +106,7 @@ async fn a_stalled_client_does_not_hold_shutdown_past_its_deadline() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_spec_over_the_work_limits_is_refused_fast_in_bounded_memory() {
-    let db = ScratchDb::new("serve-bounded");
+    let db = TestDb::sqlite("serve-bounded");
     let (addr, log) = (free_addr(), log_path("bounded"));
     let mut server = spawn_serve(&db, addr, &log, &[("RUST_LOG", "warn")]);
     wait_until_up(addr).await;
@@ -133,7 +133,7 @@ async fn a_spec_over_the_work_limits_is_refused_fast_in_bounded_memory() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn an_empty_token_is_refused() {
-    let db = ScratchDb::new("serve-empty-token");
+    let db = TestDb::sqlite("serve-empty-token");
     let (addr, log) = (free_addr(), log_path("empty-token"));
     let mut server = spawn_serve(&db, addr, &log, &[("DIM_API_TOKEN", "")]);
     let (status, _) = wait_for_exit(&mut server, Duration::from_secs(20)).await.expect("dim serve exits");

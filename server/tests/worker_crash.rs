@@ -10,10 +10,10 @@ use sqlx::Row;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
-use support::fake::ScratchDb;
+use support::fake::TestDb;
 use worker::queue::MaterialState;
 use worker::time::now_millis;
-use worker::{Database, Queue, QueueConfig};
+use worker::{Backend, Database, Queue, QueueConfig};
 
 /// Rounds of killing every worker: more than a job's attempts, fewer than its lost leases.
 const ROUNDS: usize = 4;
@@ -21,7 +21,7 @@ const WORKERS_PER_ROUND: usize = 2;
 
 /// A worker whose lease owners start with `name` (pool names begin with `HOSTNAME`), logging
 /// to `log`.
-fn spawn_worker(db: &ScratchDb, name: &str, log: &Path) -> Child {
+fn spawn_worker(db: &TestDb, name: &str, log: &Path) -> Child {
     Command::new(env!("CARGO_BIN_EXE_dim"))
         .args(["worker", "--db", &db.url(), "--threads", "2", "--lease-secs", "1"])
         .env("HOSTNAME", name)
@@ -50,9 +50,8 @@ fn log_path(name: &str) -> PathBuf {
     std::env::temp_dir().join(format!("dim-crash-{}-{name}.log", std::process::id()))
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn killing_every_worker_round_after_round_fails_no_probe() {
-    let db = ScratchDb::new("crash");
+async fn killing_every_worker_round_after_round_fails_no_probe(backend: Backend) {
+    let db = TestDb::new(backend, "crash");
     let queue = Queue::new(Database::open(&db.url()).await.unwrap(), QueueConfig::default());
     assert!(ROUNDS as u32 > QueueConfig::default().max_attempts);
     assert!((ROUNDS as u32) < QueueConfig::default().max_lost_leases);
@@ -144,4 +143,9 @@ async fn killing_every_worker_round_after_round_fails_no_probe() {
         }
     }
     let _ = std::fs::remove_file(survivor_log);
+}
+
+on_both_backends! {
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    killing_every_worker_round_after_round_fails_no_probe,
 }

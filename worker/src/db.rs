@@ -1,87 +1,170 @@
-//! Opening the queue database: SQLite in WAL mode, one writer connection, a read pool.
+//! Opening the queue database, chosen by its URL: an embedded SQLite file (WAL mode, one
+//! writer connection, a read pool) or a shared PostgreSQL server (one pool). Both are reached
+//! through sqlx's `Any` driver, so the queue's statements are one code path; what differs is
+//! in [`crate::dialect`].
 
+use crate::dialect::{Backend, Dialect};
 use crate::error::QueueError;
-use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePool, SqlitePoolOptions, SqliteSynchronous};
+use sqlx::any::{AnyConnectOptions, AnyPoolOptions};
+use sqlx::pool::PoolOptions;
+use sqlx::sqlite::SqliteConnectOptions;
+use sqlx::{Any, AnyPool, ConnectOptions, Executor, Transaction};
 use std::str::FromStr;
 use std::time::Duration;
 
-/// How long a connection waits for another process's write lock before giving up.
+/// How long a connection waits for another process's write lock before giving up (SQLite).
 pub const BUSY_TIMEOUT: Duration = Duration::from_secs(30);
-/// Connections in the read pool.
+/// Connections in the SQLite read pool.
 pub const READ_CONNECTIONS: u32 = 8;
+/// Connections a process keeps to a PostgreSQL server: enough for a pool's slots and the
+/// HTTP handlers, few enough that dozens of worker processes fit the server's limit (100 by
+/// default).
+pub const POSTGRES_CONNECTIONS: u32 = 10;
+/// How long a caller waits for a free connection of a pool.
+const ACQUIRE_TIMEOUT: Duration = Duration::from_secs(60);
 
-/// The queue's connections: every write goes through the single `writer` connection (SQLite
-/// allows one writer at a time; queueing writers in the pool instead of in SQLite's lock keeps
-/// "database is locked" away), reads use a separate pool that WAL lets run beside the writer.
+/// The queue's connections. On SQLite every write goes through the single `writer`
+/// connection (SQLite allows one writer at a time; queueing writers in the pool instead of in
+/// SQLite's lock keeps "database is locked" away) and reads use a separate pool that WAL lets
+/// run beside the writer. On Postgres both are the same pool.
 #[derive(Clone, Debug)]
 pub struct Database {
-    writer: SqlitePool,
-    reader: SqlitePool,
+    backend: Backend,
+    url: String,
+    writer: AnyPool,
+    reader: AnyPool,
 }
 
-/// Parses `url`: `sqlite://path`, `sqlite:path` or a plain file path. In-memory databases
-/// are refused because the writer and the readers must see the same file.
-fn connect_options(url: &str) -> Result<SqliteConnectOptions, QueueError> {
-    let invalid = |message: &str| QueueError::InvalidUrl { url: url.into(), message: message.into() };
-    if url.contains(":memory:") || url.contains("mode=memory") {
-        return Err(invalid("in-memory databases are not supported; give a file"));
+/// `url` as it may be shown in logs and messages: a password in it replaced by `***`.
+pub fn redacted(url: &str) -> String {
+    let Some((scheme, rest)) = url.split_once("://") else { return url.to_owned() };
+    let Some((user_info, host)) = rest.rsplit_once('@') else { return url.to_owned() };
+    match user_info.split_once(':') {
+        Some((user, _)) => format!("{scheme}://{user}:***@{host}"),
+        None => url.to_owned(),
     }
+}
+
+/// Where a URL points.
+#[derive(Debug)]
+enum Target {
+    Sqlite(SqliteConnectOptions),
+    Postgres(AnyConnectOptions),
+}
+
+/// Parses `url`: `postgres://…` / `postgresql://…`, or `sqlite://path`, `sqlite:path` or a
+/// plain file path. In-memory SQLite databases are refused because the writer and the readers
+/// must see the same file.
+fn target(url: &str) -> Result<Target, QueueError> {
+    let invalid = |message: &str| QueueError::InvalidUrl { url: redacted(url), message: message.into() };
     if url.is_empty() {
         return Err(invalid("the URL is empty"));
+    }
+    if url.starts_with("postgres://") || url.starts_with("postgresql://") {
+        let options = AnyConnectOptions::from_str(url).map_err(|e| invalid(&e.to_string()))?;
+        return Ok(Target::Postgres(options));
+    }
+    if url.contains(":memory:") || url.contains("mode=memory") {
+        return Err(invalid("in-memory databases are not supported; give a file"));
     }
     let options = if url.starts_with("sqlite:") {
         SqliteConnectOptions::from_str(url).map_err(|e| invalid(&e.to_string()))?
     } else if url.contains("://") {
-        return Err(invalid("only sqlite: URLs and file paths are supported"));
+        return Err(invalid("only postgres:// and sqlite: URLs and file paths are supported"));
     } else {
         SqliteConnectOptions::new().filename(url)
     };
-    Ok(options
-        .create_if_missing(true)
-        .journal_mode(SqliteJournalMode::Wal)
-        .synchronous(SqliteSynchronous::Normal)
-        .busy_timeout(BUSY_TIMEOUT)
-        .foreign_keys(true))
+    Ok(Target::Sqlite(options))
+}
+
+/// The connection settings SQLite keeps per connection (the `Any` driver connects from a URL,
+/// which carries none of them). The busy timeout comes first: the others may wait for a lock.
+const SQLITE_SETTINGS: &str = "PRAGMA busy_timeout = 30000; PRAGMA foreign_keys = ON; \
+     PRAGMA synchronous = NORMAL; PRAGMA journal_mode = WAL;";
+const _: () = assert!(BUSY_TIMEOUT.as_millis() == 30_000, "SQLITE_SETTINGS repeats BUSY_TIMEOUT");
+
+/// A pool of SQLite connections with [`SQLITE_SETTINGS`] (`settings`: which of them).
+fn sqlite_pool(settings: &'static str) -> PoolOptions<Any> {
+    AnyPoolOptions::new().acquire_timeout(ACQUIRE_TIMEOUT).after_connect(move |connection, _| {
+        Box::pin(async move {
+            connection.execute(settings).await?;
+            Ok(())
+        })
+    })
+}
+
+/// The `Any` options of SQLite `options` (the driver connects from a URL).
+fn any_options(options: &SqliteConnectOptions) -> Result<AnyConnectOptions, QueueError> {
+    Ok(AnyConnectOptions::from_url(&options.to_url_lossy())?)
 }
 
 impl Database {
-    /// Opens (creating if needed) the database at `url` and applies the embedded migrations.
+    /// Opens (creating if needed) the database at `url` and applies the embedded migrations
+    /// of its backend.
     pub async fn open(url: &str) -> Result<Self, QueueError> {
-        let options = connect_options(url)?;
-        let writer = SqlitePoolOptions::new()
-            .max_connections(1)
-            .min_connections(1)
-            .acquire_timeout(Duration::from_secs(60))
-            .connect_with(options.clone())
-            .await?;
-        migrate(&writer).await?;
-        let reader = SqlitePoolOptions::new()
-            .max_connections(READ_CONNECTIONS)
-            .acquire_timeout(Duration::from_secs(60))
-            .connect_with(options)
-            .await?;
-        Ok(Self { writer, reader })
+        sqlx::any::install_default_drivers();
+        match target(url)? {
+            Target::Postgres(options) => {
+                let pool = AnyPoolOptions::new()
+                    .max_connections(POSTGRES_CONNECTIONS)
+                    .acquire_timeout(ACQUIRE_TIMEOUT)
+                    .connect_with(options)
+                    .await?;
+                migrate(Backend::Postgres, &pool).await?;
+                Ok(Self { backend: Backend::Postgres, url: url.to_owned(), writer: pool.clone(), reader: pool })
+            }
+            Target::Sqlite(options) => {
+                let options = any_options(&options.create_if_missing(true))?;
+                let writer = sqlite_pool(SQLITE_SETTINGS)
+                    .max_connections(1)
+                    .min_connections(1)
+                    .connect_with(options.clone())
+                    .await?;
+                migrate(Backend::Sqlite, &writer).await?;
+                let reader =
+                    sqlite_pool(SQLITE_SETTINGS).max_connections(READ_CONNECTIONS).connect_with(options).await?;
+                Ok(Self { backend: Backend::Sqlite, url: url.to_owned(), writer, reader })
+            }
+        }
     }
 
-    /// Opens the existing database file at `path` read only: no migrations, nothing created,
+    /// Opens the existing SQLite file at `path` read only: no migrations, nothing created,
     /// every write through it fails. For commands that only look (`dim view`).
     pub async fn open_read_only(path: &std::path::Path) -> Result<Self, QueueError> {
-        let options = SqliteConnectOptions::new().filename(path).read_only(true).busy_timeout(BUSY_TIMEOUT);
-        let reader = SqlitePoolOptions::new()
-            .max_connections(READ_CONNECTIONS)
-            .acquire_timeout(Duration::from_secs(60))
-            .connect_with(options)
-            .await?;
-        Ok(Self { writer: reader.clone(), reader })
+        sqlx::any::install_default_drivers();
+        let options = any_options(&SqliteConnectOptions::new().filename(path).read_only(true))?;
+        let reader =
+            sqlite_pool("PRAGMA busy_timeout = 30000;").max_connections(READ_CONNECTIONS).connect_with(options).await?;
+        let url = path.display().to_string();
+        Ok(Self { backend: Backend::Sqlite, url, writer: reader.clone(), reader })
     }
 
-    /// The single write connection.
-    pub(crate) fn writer(&self) -> &SqlitePool {
+    /// Which database this is.
+    pub fn backend(&self) -> Backend {
+        self.backend
+    }
+
+    /// The URL it was opened with.
+    pub fn url(&self) -> &str {
+        &self.url
+    }
+
+    pub(crate) fn dialect(&self) -> &'static Dialect {
+        self.backend.dialect()
+    }
+
+    /// The write connection(s).
+    pub(crate) fn writer(&self) -> &AnyPool {
         &self.writer
     }
 
+    /// Begins a write transaction the backend's way ([`Dialect::begin_write`]).
+    pub(crate) async fn begin_write(&self) -> Result<Transaction<'static, Any>, QueueError> {
+        Ok(self.writer.begin_with(self.dialect().begin_write).await?)
+    }
+
     /// The read pool, also for read-only inspection by tools and tests.
-    pub fn reader(&self) -> &SqlitePool {
+    pub fn reader(&self) -> &AnyPool {
         &self.reader
     }
 
@@ -92,14 +175,19 @@ impl Database {
     }
 }
 
-/// Runs the migrations in `migrations/`. Several processes starting at once on a new file can
-/// race to apply the same migration (SQLite has no migration lock); the loser's attempt fails
-/// and a second run finds it applied, so this tries a few times.
-async fn migrate(writer: &SqlitePool) -> Result<(), QueueError> {
-    let migrator = sqlx::migrate!("../migrations");
+/// Runs the backend's migrations (`migrations/sqlite`, `migrations/postgres`). On Postgres
+/// sqlx holds an advisory lock while migrating, so processes starting at once take turns.
+/// SQLite has no migration lock: several processes starting at once on a new file can race to
+/// apply the same migration; the loser's attempt fails and a second run finds it applied, so
+/// this tries a few times.
+async fn migrate(backend: Backend, pool: &AnyPool) -> Result<(), QueueError> {
+    let migrator = match backend {
+        Backend::Sqlite => sqlx::migrate!("../migrations/sqlite"),
+        Backend::Postgres => sqlx::migrate!("../migrations/postgres"),
+    };
     let mut attempt = 0;
     loop {
-        match migrator.run(writer).await {
+        match migrator.run(pool).await {
             Ok(()) => return Ok(()),
             Err(error) if attempt < 3 => {
                 tracing::debug!("migration attempt {attempt} failed ({error}); retrying");
@@ -116,11 +204,17 @@ mod tests {
     use super::*;
 
     #[test]
-    fn refuses_memory_and_foreign_urls() {
-        assert!(matches!(connect_options("sqlite::memory:"), Err(QueueError::InvalidUrl { .. })));
-        assert!(matches!(connect_options("postgres://x/y"), Err(QueueError::InvalidUrl { .. })));
-        assert!(matches!(connect_options(""), Err(QueueError::InvalidUrl { .. })));
-        assert!(connect_options("sqlite://some/file.db").is_ok());
-        assert!(connect_options("some/file.db").is_ok());
+    fn urls_choose_the_backend_and_memory_and_foreign_urls_are_refused() {
+        assert!(matches!(target("sqlite::memory:"), Err(QueueError::InvalidUrl { .. })));
+        assert!(matches!(target("mysql://x/y"), Err(QueueError::InvalidUrl { .. })));
+        assert!(matches!(target(""), Err(QueueError::InvalidUrl { .. })));
+        assert!(matches!(target("sqlite://some/file.db"), Ok(Target::Sqlite(_))));
+        assert!(matches!(target("some/file.db"), Ok(Target::Sqlite(_))));
+        assert!(matches!(target("postgres://dim:secret@db.example:5432/dim"), Ok(Target::Postgres(_))));
+        assert!(matches!(target("postgresql://db.example/dim"), Ok(Target::Postgres(_))));
+        assert_eq!(redacted("postgres://dim:secret@db:5432/dim"), "postgres://dim:***@db:5432/dim");
+        assert_eq!(redacted("sqlite://some/file.db"), "sqlite://some/file.db");
+        let bad_port = target("postgres://db.example:port/dim").unwrap_err().to_string();
+        assert!(bad_port.contains("invalid database URL"), "{bad_port}");
     }
 }

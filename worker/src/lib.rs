@@ -1,13 +1,14 @@
 //! Job queue and worker pool of the characterization service.
 //!
-//! A submitted material becomes plan, probe and finish jobs in a SQLite database (`db`,
-//! `queue`); worker pools (`pool`) claim them under leases and run them through a
+//! A submitted material becomes plan, probe and finish jobs in a SQLite or PostgreSQL
+//! database (`db`, `dialect`, `queue`); worker pools (`pool`) claim them under leases and run them through a
 //! [`Pipeline`], the queue's only view of the physics. `trivial` is a physics-free pipeline
 //! for benchmarks, `solver_pipeline` the physics. Shell simulations of characterized
 //! materials (`simulation`) are single leased jobs the same pools run; `limit_closeness` says how
 //! close each triangle of a simulated sheet came to the limits.
 
 pub mod db;
+pub mod dialect;
 pub mod error;
 pub mod limit_closeness;
 pub mod pipeline;
@@ -19,6 +20,7 @@ pub mod time;
 pub mod trivial;
 
 pub use db::Database;
+pub use dialect::Backend;
 pub use error::QueueError;
 pub use pipeline::{Artifact, FieldError, Pipeline, ProbeOutcome};
 pub use pool::{PoolConfig, PoolReport, WorkerPool};

@@ -3,16 +3,16 @@
 
 mod common;
 
-use common::{FakePipeline, ScratchDb};
+use common::{FakePipeline, TestDb};
 use serde_json::json;
 use sqlx::Row;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 use worker::queue::MaterialState;
 use worker::time::now_millis;
-use worker::{Database, Pipeline, PoolConfig, Queue, QueueConfig, WorkerPool};
+use worker::{Backend, Database, Pipeline, PoolConfig, Queue, QueueConfig, WorkerPool};
 
-async fn open(db: &ScratchDb) -> Queue {
+async fn open(db: &TestDb) -> Queue {
     Queue::new(Database::open(&db.url()).await.unwrap(), QueueConfig { backoff_base_ms: 10, ..QueueConfig::default() })
 }
 
@@ -52,9 +52,8 @@ async fn counts(queue: &Queue, id: &str) -> (i64, i64, i64) {
     (row.get("probes"), row.get("results"), row.get("attempts"))
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
-async fn two_pools_transition_every_stage_exactly_once() {
-    let db = ScratchDb::new("pools");
+async fn two_pools_transition_every_stage_exactly_once(backend: Backend) {
+    let db = TestDb::new(backend, "pools");
     let pipeline = Arc::new(FakePipeline { failing: vec![3], sleep: Duration::from_millis(1), ..Default::default() });
     let (first, second) = (open(&db).await, open(&db).await);
     let names = ["a", "b", "c", "d"];
@@ -90,9 +89,8 @@ async fn two_pools_transition_every_stage_exactly_once() {
     assert_eq!(completed, 4 * 38);
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn heartbeats_keep_a_long_job_leased() {
-    let db = ScratchDb::new("longjob");
+async fn heartbeats_keep_a_long_job_leased(backend: Backend) {
+    let db = TestDb::new(backend, "longjob");
     let queue = open(&db).await;
     let pipeline = Arc::new(FakePipeline { sleep: Duration::from_millis(700), ..Default::default() });
     let id = submit(&queue, "long", 1, 1).await;
@@ -108,9 +106,8 @@ async fn heartbeats_keep_a_long_job_leased() {
     }
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn shutdown_releases_jobs_that_outlast_the_grace_period() {
-    let db = ScratchDb::new("release");
+async fn shutdown_releases_jobs_that_outlast_the_grace_period(backend: Backend) {
+    let db = TestDb::new(backend, "release");
     let queue = open(&db).await;
     let pipeline = Arc::new(FakePipeline { sleep: Duration::from_secs(2), ..Default::default() });
     let id = submit(&queue, "slow", 2, 1).await;
@@ -128,9 +125,8 @@ async fn shutdown_releases_jobs_that_outlast_the_grace_period() {
     assert_eq!(counts(&queue, &id).await.2, 1, "a released claim is given back (only the plan's claim counts)");
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn shutdown_waits_for_jobs_within_the_grace_period() {
-    let db = ScratchDb::new("graceful");
+async fn shutdown_waits_for_jobs_within_the_grace_period(backend: Backend) {
+    let db = TestDb::new(backend, "graceful");
     let queue = open(&db).await;
     let pipeline = Arc::new(FakePipeline { sleep: Duration::from_millis(300), ..Default::default() });
     let id = submit(&queue, "short", 1, 1).await;
@@ -143,9 +139,8 @@ async fn shutdown_waits_for_jobs_within_the_grace_period() {
     assert_eq!(queue.material(&id).await.unwrap().unwrap().progress.done, 1);
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_restarted_pool_resumes_on_the_same_database() {
-    let db = ScratchDb::new("restart");
+async fn a_restarted_pool_resumes_on_the_same_database(backend: Backend) {
+    let db = TestDb::new(backend, "restart");
     let pipeline = Arc::new(FakePipeline { sleep: Duration::from_millis(20), ..Default::default() });
     let id = {
         let queue = open(&db).await;
@@ -168,9 +163,8 @@ async fn a_restarted_pool_resumes_on_the_same_database() {
     pool.shutdown().await;
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_material_scoped_pool_leaves_other_materials_untouched() {
-    let db = ScratchDb::new("scoped-pool");
+async fn a_material_scoped_pool_leaves_other_materials_untouched(backend: Backend) {
+    let db = TestDb::new(backend, "scoped-pool");
     let queue = open(&db).await;
     let pipeline = Arc::new(FakePipeline::default());
     let other = submit(&queue, "other", 4, 2).await;
@@ -183,4 +177,19 @@ async fn a_material_scoped_pool_leaves_other_materials_untouched() {
     assert_eq!(counts(&queue, &other).await, (0, 0, 0), "the other material's job was claimed");
     assert_eq!(queue.status(&other).await.unwrap(), Some(MaterialState::Queued));
     assert_eq!(pipeline.calls("plan0:\"other\""), 0);
+}
+
+on_both_backends! {
+    #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+    two_pools_transition_every_stage_exactly_once,
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    heartbeats_keep_a_long_job_leased,
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    shutdown_releases_jobs_that_outlast_the_grace_period,
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    shutdown_waits_for_jobs_within_the_grace_period,
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    a_restarted_pool_resumes_on_the_same_database,
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    a_material_scoped_pool_leaves_other_materials_untouched,
 }

@@ -2,14 +2,14 @@
 
 mod common;
 
-use common::{FakePipeline, ScratchDb};
+use common::{FakePipeline, TestDb};
 use serde_json::{json, Value};
 use worker::queue::{CancelOutcome, ClaimedJob, JobKind, JobOutput, MaterialState, Submitted};
-use worker::{Database, Pipeline, Queue, QueueConfig, QueueError};
+use worker::{Backend, Database, Pipeline, Queue, QueueConfig, QueueError};
 
 const LEASE: i64 = 1_000;
 
-async fn queue(db: &ScratchDb, config: QueueConfig) -> Queue {
+async fn queue(db: &TestDb, config: QueueConfig) -> Queue {
     Queue::new(Database::open(&db.url()).await.unwrap(), config)
 }
 
@@ -39,9 +39,8 @@ async fn plan(queue: &Queue, job: &ClaimedJob, jobs: u64, stages: u64, now: i64)
     queue.complete(job, JobOutput::Plan(probes), now).await.unwrap();
 }
 
-#[tokio::test]
-async fn expired_lease_is_reclaimed_and_the_stale_holder_is_refused() {
-    let db = ScratchDb::new("reclaim");
+async fn expired_lease_is_reclaimed_and_the_stale_holder_is_refused(backend: Backend) {
+    let db = TestDb::new(backend, "reclaim");
     let queue = queue(&db, config()).await;
     submit(&queue, 2, 1).await;
     let first = queue.claim("a", LEASE, 0).await.unwrap().unwrap();
@@ -59,9 +58,8 @@ async fn expired_lease_is_reclaimed_and_the_stale_holder_is_refused() {
     assert_eq!(queue.claim("c", LEASE, 1_004).await.unwrap().unwrap().kind, JobKind::Probe);
 }
 
-#[tokio::test]
-async fn heartbeats_keep_the_lease() {
-    let db = ScratchDb::new("heartbeat");
+async fn heartbeats_keep_the_lease(backend: Backend) {
+    let db = TestDb::new(backend, "heartbeat");
     let queue = queue(&db, config()).await;
     submit(&queue, 1, 1).await;
     let job = queue.claim("a", LEASE, 0).await.unwrap().unwrap();
@@ -70,9 +68,8 @@ async fn heartbeats_keep_the_lease() {
     assert!(queue.claim("b", LEASE, 1_900).await.unwrap().is_some());
 }
 
-#[tokio::test]
-async fn transient_failures_back_off_then_fail_the_material() {
-    let db = ScratchDb::new("retry");
+async fn transient_failures_back_off_then_fail_the_material(backend: Backend) {
+    let db = TestDb::new(backend, "retry");
     let queue = queue(&db, config()).await;
     let id = submit(&queue, 1, 1).await;
     let planner = queue.claim("a", LEASE, 0).await.unwrap().unwrap();
@@ -98,9 +95,8 @@ async fn transient_failures_back_off_then_fail_the_material() {
     assert!(queue.claim("a", LEASE, now).await.unwrap().is_none());
 }
 
-#[tokio::test]
-async fn a_probe_failed_by_its_physics_ends_its_stage_with_the_error_kept() {
-    let db = ScratchDb::new("physics-failure");
+async fn a_probe_failed_by_its_physics_ends_its_stage_with_the_error_kept(backend: Backend) {
+    let db = TestDb::new(backend, "physics-failure");
     let queue = queue(&db, config()).await;
     let id = submit(&queue, 1, 1).await;
     let planner = queue.claim("a", LEASE, 0).await.unwrap().unwrap();
@@ -115,9 +111,8 @@ async fn a_probe_failed_by_its_physics_ends_its_stage_with_the_error_kept() {
     assert_eq!(queue.outcomes(&id, None).await.unwrap()[0].result, Err("diverged".to_string()));
 }
 
-#[tokio::test]
-async fn stages_run_in_order_and_finish_stores_artifacts() {
-    let db = ScratchDb::new("stages");
+async fn stages_run_in_order_and_finish_stores_artifacts(backend: Backend) {
+    let db = TestDb::new(backend, "stages");
     let queue = queue(&db, config()).await;
     let id = submit(&queue, 2, 2).await;
     let pipeline = FakePipeline::default();
@@ -153,9 +148,8 @@ async fn stages_run_in_order_and_finish_stores_artifacts() {
     assert!(queue.artifact(&id, "nope.obj").await.unwrap().is_none());
 }
 
-#[tokio::test]
-async fn a_plan_that_keeps_failing_fails_the_material() {
-    let db = ScratchDb::new("planfail");
+async fn a_plan_that_keeps_failing_fails_the_material(backend: Backend) {
+    let db = TestDb::new(backend, "planfail");
     let queue = queue(&db, QueueConfig { max_attempts: 1, ..config() }).await;
     let id = submit(&queue, 1, 1).await;
     let job = queue.claim("a", LEASE, 0).await.unwrap().unwrap();
@@ -166,9 +160,8 @@ async fn a_plan_that_keeps_failing_fails_the_material() {
     assert!(queue.claim("a", LEASE, 1_000_000).await.unwrap().is_none());
 }
 
-#[tokio::test]
-async fn lost_leases_are_counted_apart_from_attempts_and_their_budget_fails_the_material() {
-    let db = ScratchDb::new("exhausted");
+async fn lost_leases_are_counted_apart_from_attempts_and_their_budget_fails_the_material(backend: Backend) {
+    let db = TestDb::new(backend, "exhausted");
     // Fewer attempts than lost leases: reclaims must not use up attempts.
     let queue = queue(&db, QueueConfig { max_attempts: 1, max_lost_leases: 4, ..config() }).await;
     let id = submit(&queue, 1, 1).await;
@@ -186,9 +179,8 @@ async fn lost_leases_are_counted_apart_from_attempts_and_their_budget_fails_the_
     assert!(material.error.unwrap().contains("stopped responding (5 lost leases)"));
 }
 
-#[tokio::test]
-async fn cancel_removes_queued_jobs_and_refuses_running_ones() {
-    let db = ScratchDb::new("cancel");
+async fn cancel_removes_queued_jobs_and_refuses_running_ones(backend: Backend) {
+    let db = TestDb::new(backend, "cancel");
     let queue = queue(&db, config()).await;
     let id = submit(&queue, 3, 1).await;
     let planner = queue.claim("a", LEASE, 0).await.unwrap().unwrap();
@@ -204,9 +196,8 @@ async fn cancel_removes_queued_jobs_and_refuses_running_ones() {
     assert_eq!(queue.cancel("0123", 4).await.unwrap(), CancelOutcome::NotFound);
 }
 
-#[tokio::test]
-async fn identical_submissions_return_the_same_material() {
-    let db = ScratchDb::new("dedupe");
+async fn identical_submissions_return_the_same_material(backend: Backend) {
+    let db = TestDb::new(backend, "dedupe");
     let queue = queue(&db, config()).await;
     let spec = json!({ "size": 1.0 });
     let first = queue.submit(&spec, &json!({"jobs": 1}), 0).await.unwrap();
@@ -225,9 +216,8 @@ async fn claim_kind(queue: &Queue, kind: JobKind, now: i64) -> ClaimedJob {
     job
 }
 
-#[tokio::test]
-async fn resubmitting_a_failed_material_reruns_only_what_failed() {
-    let db = ScratchDb::new("resume-failed");
+async fn resubmitting_a_failed_material_reruns_only_what_failed(backend: Backend) {
+    let db = TestDb::new(backend, "resume-failed");
     let queue = queue(&db, QueueConfig { max_attempts: 1, ..config() }).await;
     let id = submit(&queue, 2, 1).await;
     plan(&queue, &claim_kind(&queue, JobKind::Plan, 0).await, 2, 1, 0).await;
@@ -261,9 +251,8 @@ async fn resubmitting_a_failed_material_reruns_only_what_failed() {
     assert!(!submit_full(&queue, 2, 1, 17).await.resumed);
 }
 
-#[tokio::test]
-async fn resubmitting_a_cancelled_material_restores_the_removed_probes() {
-    let db = ScratchDb::new("resume-cancelled");
+async fn resubmitting_a_cancelled_material_restores_the_removed_probes(backend: Backend) {
+    let db = TestDb::new(backend, "resume-cancelled");
     let queue = queue(&db, config()).await;
     let id = submit(&queue, 3, 1).await;
     plan(&queue, &claim_kind(&queue, JobKind::Plan, 0).await, 3, 1, 0).await;
@@ -291,9 +280,8 @@ async fn submit_named(queue: &Queue, name: &str, jobs: u64) -> String {
     queue.submit(&spec, &sampling, 0).await.unwrap().material.id
 }
 
-#[tokio::test]
-async fn a_material_scoped_queue_claims_and_reclaims_only_that_material() {
-    let db = ScratchDb::new("scoped-claim");
+async fn a_material_scoped_queue_claims_and_reclaims_only_that_material(backend: Backend) {
+    let db = TestDb::new(backend, "scoped-claim");
     let queue = queue(&db, config()).await;
     let other = submit_named(&queue, "other", 1).await;
     let mine = submit_named(&queue, "mine", 1).await;
@@ -311,9 +299,8 @@ async fn a_material_scoped_queue_claims_and_reclaims_only_that_material() {
     assert_eq!(queue.claim("u", LEASE, 2 * LEASE).await.unwrap().unwrap().material_id, other);
 }
 
-#[tokio::test]
-async fn a_material_scoped_queue_fails_only_its_own_exhausted_leases() {
-    let db = ScratchDb::new("scoped-exhausted");
+async fn a_material_scoped_queue_fails_only_its_own_exhausted_leases(backend: Backend) {
+    let db = TestDb::new(backend, "scoped-exhausted");
     let queue = queue(&db, QueueConfig { max_lost_leases: 0, ..config() }).await;
     let other = submit_named(&queue, "other", 1).await;
     let mine = submit_named(&queue, "mine", 1).await;
@@ -324,4 +311,33 @@ async fn a_material_scoped_queue_fails_only_its_own_exhausted_leases() {
     assert_eq!(queue.status(&other).await.unwrap(), Some(MaterialState::Running));
     assert_eq!(queue.fail_exhausted_leases(LEASE).await.unwrap(), 1);
     assert_eq!(queue.status(&other).await.unwrap(), Some(MaterialState::Failed));
+}
+
+on_both_backends! {
+    #[tokio::test]
+    expired_lease_is_reclaimed_and_the_stale_holder_is_refused,
+    #[tokio::test]
+    heartbeats_keep_the_lease,
+    #[tokio::test]
+    transient_failures_back_off_then_fail_the_material,
+    #[tokio::test]
+    a_probe_failed_by_its_physics_ends_its_stage_with_the_error_kept,
+    #[tokio::test]
+    stages_run_in_order_and_finish_stores_artifacts,
+    #[tokio::test]
+    a_plan_that_keeps_failing_fails_the_material,
+    #[tokio::test]
+    lost_leases_are_counted_apart_from_attempts_and_their_budget_fails_the_material,
+    #[tokio::test]
+    cancel_removes_queued_jobs_and_refuses_running_ones,
+    #[tokio::test]
+    identical_submissions_return_the_same_material,
+    #[tokio::test]
+    resubmitting_a_failed_material_reruns_only_what_failed,
+    #[tokio::test]
+    resubmitting_a_cancelled_material_restores_the_removed_probes,
+    #[tokio::test]
+    a_material_scoped_queue_claims_and_reclaims_only_that_material,
+    #[tokio::test]
+    a_material_scoped_queue_fails_only_its_own_exhausted_leases,
 }

@@ -4,20 +4,20 @@
 
 mod common;
 
-use common::{FakePipeline, ScratchDb};
+use common::{FakePipeline, TestDb};
 use serde_json::json;
 use worker::queue::{JobKind, JobOutput, MaterialState, SimulationState, SimulationSubmission};
-use worker::{Artifact, Database, Pipeline, Queue, QueueConfig, QueueError};
+use worker::{Artifact, Backend, Database, Pipeline, Queue, QueueConfig, QueueError};
 
 const LEASE: i64 = 1_000;
 
 /// A queue with one material, done (no probes; the fake pipeline's boundaries stored).
-async fn queue_with_done_material(db: &ScratchDb) -> (Queue, String) {
+async fn queue_with_done_material(db: &TestDb) -> (Queue, String) {
     queue_with_done_material_storing(db, |_| true).await
 }
 
 /// As [`queue_with_done_material`], storing only the finished files that `keep` accepts.
-async fn queue_with_done_material_storing(db: &ScratchDb, keep: impl Fn(&Artifact) -> bool) -> (Queue, String) {
+async fn queue_with_done_material_storing(db: &TestDb, keep: impl Fn(&Artifact) -> bool) -> (Queue, String) {
     let config =
         QueueConfig { max_attempts: 2, backoff_base_ms: 100, backoff_max_ms: 10_000, ..QueueConfig::default() };
     let queue = Queue::new(Database::open(&db.url()).await.unwrap(), config);
@@ -36,9 +36,8 @@ async fn queue_with_done_material_storing(db: &ScratchDb, keep: impl Fn(&Artifac
     (queue, id)
 }
 
-#[tokio::test]
-async fn simulations_are_leased_reclaimed_and_failed_like_jobs() {
-    let db = ScratchDb::new("simulation-leases");
+async fn simulations_are_leased_reclaimed_and_failed_like_jobs(backend: Backend) {
+    let db = TestDb::new(backend, "simulation-leases");
     let (queue, material) = queue_with_done_material(&db).await;
     assert_eq!(
         queue.submit_simulation(&json!({"s": 1}), "nope", 10).await.unwrap(),
@@ -92,9 +91,8 @@ async fn simulations_are_leased_reclaimed_and_failed_like_jobs() {
     assert_eq!(queue.simulation_file(&status.id, "final.obj").await.unwrap(), Some(file));
 }
 
-#[tokio::test]
-async fn a_material_without_a_bending_boundary_cannot_be_simulated() {
-    let db = ScratchDb::new("simulation-no-bend");
+async fn a_material_without_a_bending_boundary_cannot_be_simulated(backend: Backend) {
+    let db = TestDb::new(backend, "simulation-no-bend");
     let (queue, material) = queue_with_done_material_storing(&db, |artifact| !artifact.name.starts_with("bend")).await;
     assert_eq!(
         queue.submit_simulation(&json!({"s": 1}), &material, 10).await.unwrap(),
@@ -103,9 +101,8 @@ async fn a_material_without_a_bending_boundary_cannot_be_simulated() {
     assert!(queue.claim_simulation("a", LEASE, 20).await.unwrap().is_none(), "nothing was stored");
 }
 
-#[tokio::test]
-async fn a_material_scoped_queue_claims_only_simulations_over_its_material() {
-    let db = ScratchDb::new("simulation-scope");
+async fn a_material_scoped_queue_claims_only_simulations_over_its_material(backend: Backend) {
+    let db = TestDb::new(backend, "simulation-scope");
     let (queue, material) = queue_with_done_material(&db).await;
     let SimulationSubmission::Stored { status, .. } =
         queue.submit_simulation(&json!({"s": 1}), &material, 10).await.unwrap()
@@ -115,4 +112,13 @@ async fn a_material_scoped_queue_claims_only_simulations_over_its_material() {
     assert!(queue.only_material("another").claim_simulation("a", LEASE, 20).await.unwrap().is_none());
     let claimed = queue.only_material(&material).claim_simulation("a", LEASE, 20).await.unwrap().unwrap();
     assert_eq!(claimed.id, status.id);
+}
+
+on_both_backends! {
+    #[tokio::test]
+    simulations_are_leased_reclaimed_and_failed_like_jobs,
+    #[tokio::test]
+    a_material_without_a_bending_boundary_cannot_be_simulated,
+    #[tokio::test]
+    a_material_scoped_queue_claims_only_simulations_over_its_material,
 }

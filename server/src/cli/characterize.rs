@@ -1,7 +1,8 @@
 //! `dim characterize`: a full characterization on a local worker pool, through the same
-//! queue as the server, with an embedded SQLite file in the output folder. Interrupted
-//! and rerun with the same folder, it continues: finished probes are kept in the queue.
-//! The local pool claims only this material's jobs, whatever else `queue.db` holds.
+//! queue as the server: an embedded SQLite file in the output folder, or (`--db`) a shared
+//! queue whose remote `dim worker`s serve the probes too. Interrupted and rerun with the same
+//! queue, it continues: finished probes are kept in the queue. The local pool claims only this
+//! material's jobs, whatever else the queue holds.
 
 use crate::cli::input_files::read_material_json;
 use crate::pipeline_choice::default_pipeline;
@@ -11,6 +12,7 @@ use solver::sampling::Space;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
+use worker::db::redacted;
 use worker::queue::MaterialState;
 use worker::time::now_millis;
 use worker::{Database, PoolConfig, Queue, QueueConfig, WorkerPool};
@@ -34,6 +36,10 @@ pub struct CharacterizeArgs {
     /// Solver threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Queue database (default: `queue.db` in the output folder): a SQLite file or
+    /// postgres://user:password@host:port/db URL, which `dim worker`s elsewhere may serve too.
+    #[arg(long)]
+    pub db: Option<String>,
 }
 
 pub fn run(args: &CharacterizeArgs) -> Result<(), String> {
@@ -53,11 +59,10 @@ pub fn run(args: &CharacterizeArgs) -> Result<(), String> {
             errors.iter().map(|e| format!("{}: {}", e.field, e.message)).collect::<Vec<_>>().join("; ")
         })?;
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
-    let db_path = args.out.join("queue.db");
+    let db_url = args.db.clone().unwrap_or_else(|| args.out.join("queue.db").display().to_string());
     let threads = args.threads.unwrap_or_else(crate::cli::runtime::cores).max(1);
     crate::cli::runtime::block_on(async {
-        let db =
-            Database::open(&db_path.display().to_string()).await.map_err(|e| format!("{}: {e}", db_path.display()))?;
+        let db = Database::open(&db_url).await.map_err(|e| format!("{}: {e}", redacted(&db_url)))?;
         let queue = Queue::new(db, QueueConfig::default());
         let submitted = queue.submit(&spec, &sampling, now_millis()).await.map_err(|e| e.to_string())?;
         let id = submitted.material.id.clone();
@@ -66,12 +71,12 @@ pub fn run(args: &CharacterizeArgs) -> Result<(), String> {
                 "{}: already {} in {}",
                 args.material.display(),
                 submitted.material.status.as_str(),
-                db_path.display()
+                redacted(&db_url)
             );
             submitted.material.status
         } else {
-            // Only this material's jobs: `queue.db` may hold other materials' work (another
-            // material characterized into the same folder, or a server using the file).
+            // Only this material's jobs: the queue may hold other materials' work (another
+            // material characterized into the same folder, or a server using the queue).
             let pool = WorkerPool::start(queue.only_material(&id), pipeline, PoolConfig::new(threads));
             let state = watch(&queue, &id).await;
             pool.shutdown().await;

@@ -10,7 +10,8 @@ pub struct ServeArgs {
     /// Address to listen on (loopback by default; give 0.0.0.0:8080 to expose it).
     #[arg(long, default_value = "127.0.0.1:8080")]
     pub addr: SocketAddr,
-    /// Queue database: a file path or sqlite:// URL (created if missing).
+    /// Queue database: a SQLite file path or sqlite:// URL (created if missing), or a
+    /// postgres://user:password@host:port/db URL shared with `dim worker` on other machines.
     #[arg(long, default_value = "dim.db")]
     pub db: String,
     /// Solver threads of the built-in worker pool; 0 serves the API only. Default: all cores.

@@ -2,12 +2,14 @@
 
 use crate::pipeline_choice::default_pipeline;
 use std::time::Duration;
+use worker::db::redacted;
 use worker::{Database, PoolConfig, Queue, QueueConfig, WorkerPool};
 
 /// Arguments of `dim worker`.
 #[derive(Debug, clap::Args)]
 pub struct WorkerArgs {
-    /// Queue database: a file path or sqlite:// URL shared with the server.
+    /// Queue database shared with the server: a SQLite file path or sqlite:// URL (this
+    /// machine only), or a postgres://user:password@host:port/db URL.
     #[arg(long)]
     pub db: String,
     /// Solver threads. Default: all cores.
@@ -29,11 +31,11 @@ pub fn run(args: WorkerArgs) -> Result<(), String> {
         return Err("--threads must be at least 1".into());
     }
     crate::cli::runtime::block_on(async move {
-        let db = Database::open(&args.db).await.map_err(|e| format!("cannot open {}: {e}", args.db))?;
+        let db = Database::open(&args.db).await.map_err(|e| format!("cannot open {}: {e}", redacted(&args.db)))?;
         let queue = Queue::new(db, QueueConfig::default());
         let config = PoolConfig { lease: Duration::from_secs(args.lease_secs), ..PoolConfig::new(threads) };
         let pool = WorkerPool::start(queue.clone(), default_pipeline(), config);
-        tracing::info!("worker running {threads} threads on {}", args.db);
+        tracing::info!("worker running {threads} threads on {}", redacted(&args.db));
         crate::cli::signal::wait().await;
         let report = pool.shutdown().await;
         queue.database().close().await;

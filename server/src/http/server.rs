@@ -63,7 +63,9 @@ pub struct RunningServer {
 
 /// Opens the database, binds, and serves in the background on the current runtime.
 pub async fn start(config: ServerConfig, pipeline: Arc<dyn Pipeline>) -> Result<RunningServer, String> {
-    let db = Database::open(&config.db_url).await.map_err(|e| format!("cannot open {}: {e}", config.db_url))?;
+    let db = Database::open(&config.db_url)
+        .await
+        .map_err(|e| format!("cannot open {}: {e}", worker::db::redacted(&config.db_url)))?;
     let queue = Queue::new(db, config.queue);
     let listener = tokio::net::TcpListener::bind(config.addr)
         .await

@@ -1,13 +1,13 @@
 //! Completing and failing leased jobs, and the stage transitions they trigger.
 
 use super::model::{ClaimedJob, JobKind, JobOutput};
-use super::{Queue, BEGIN_WRITE};
+use super::Queue;
 use crate::error::QueueError;
 use crate::pipeline::Artifact;
 use serde_json::Value;
-use sqlx::{Sqlite, Transaction};
+use sqlx::{Any, Transaction};
 
-type Tx = Transaction<'static, Sqlite>;
+type Tx = Transaction<'static, Any>;
 
 /// Enqueues the plan job of the next stage once no probe of `stage` is unfinished. The unique
 /// key makes a second insert a no-op, so the transition happens once.
@@ -39,7 +39,7 @@ impl Queue {
     /// transition this completion triggers, all in one transaction. A stale lease gives
     /// [`QueueError::LeaseLost`] and changes nothing.
     pub async fn complete(&self, job: &ClaimedJob, output: JobOutput, now: i64) -> Result<(), QueueError> {
-        let mut tx = self.db.writer().begin_with(BEGIN_WRITE).await?;
+        let mut tx = self.begin_ending(&job.material_id).await?;
         let taken = sqlx::query(
             "UPDATE jobs SET state = 'done', lease_owner = NULL, lease_token = NULL, lease_expires_at = NULL, \
              last_error = NULL WHERE id = $1 AND lease_token = $2 AND state = 'running'",
@@ -99,7 +99,7 @@ impl Queue {
         now: i64,
     ) -> Result<(), QueueError> {
         let retry_at = now.saturating_add(self.config.backoff_ms(job.attempt));
-        let mut tx = self.db.writer().begin_with(BEGIN_WRITE).await?;
+        let mut tx = self.begin_ending(&job.material_id).await?;
         let state: Option<String> = sqlx::query_scalar(
             "UPDATE jobs SET state = CASE WHEN $5 OR attempts >= max_attempts THEN 'failed' ELSE 'queued' END, \
              available_at = $1, last_error = $2, lease_owner = NULL, lease_token = NULL, lease_expires_at = NULL \
@@ -136,6 +136,16 @@ impl Queue {
             tracing::info!(material = %job.material_id, %error, "material failed");
         }
         Ok(())
+    }
+
+    /// Begins the transaction that ends a job of material `material_id`, holding the
+    /// material's lock ([`crate::dialect::Dialect::lock_material`]).
+    async fn begin_ending(&self, material_id: &str) -> Result<Tx, QueueError> {
+        let mut tx = self.db.begin_write().await?;
+        if let Some(lock) = self.db.dialect().lock_material {
+            sqlx::query(lock).bind(material_id).execute(&mut *tx).await?;
+        }
+        Ok(tx)
     }
 
     async fn plan_next_stage(&self, tx: &mut Tx, job: &ClaimedJob, now: i64) -> Result<(), QueueError> {

@@ -6,11 +6,11 @@
 
 use super::completion::Cause;
 use super::model::{ClaimedJob, JobKind};
-use super::{stage_from_db, Queue, BEGIN_WRITE};
+use super::{stage_from_db, Queue};
 use crate::error::QueueError;
-use sqlx::sqlite::SqliteRow;
+use sqlx::any::AnyRow;
 use sqlx::Row;
-use sqlx::{Sqlite, Transaction};
+use sqlx::{Any, Transaction};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Claims made by this process, to make lease tokens unique.
@@ -20,27 +20,6 @@ pub(super) fn new_lease_token(owner: &str, now: i64) -> String {
     let claim = CLAIMS.fetch_add(1, Ordering::Relaxed);
     format!("{owner}/{now:x}/{claim:x}")
 }
-
-/// Reclaims the job whose lease expired first, of material `$5` only when `$5` is not NULL,
-/// counting a lost lease (not an attempt).
-/// Postgres: add `FOR UPDATE SKIP LOCKED` to the subquery so that concurrent claimers skip
-/// each other's candidate rows; the outer conditions re-check the row either way.
-const RECLAIM_EXPIRED: &str = "UPDATE jobs SET lease_owner = $1, lease_token = $2, lease_expires_at = $3, \
-     lost_leases = lost_leases + 1 \
-     WHERE id = (SELECT id FROM jobs WHERE state = 'running' AND lease_expires_at <= $4 \
-                 AND lost_leases < max_lost_leases AND ($5 IS NULL OR material_id = $5) \
-                 ORDER BY lease_expires_at LIMIT 1) \
-       AND state = 'running' AND lease_expires_at <= $4 \
-     RETURNING id, material_id, kind, stage, payload, attempts, lost_leases";
-
-/// Claims the oldest ready queued job (of material `$5` only, when `$5` is not NULL).
-/// Postgres: `FOR UPDATE SKIP LOCKED` in the subquery.
-const CLAIM_QUEUED: &str = "UPDATE jobs SET state = 'running', lease_owner = $1, lease_token = $2, \
-     lease_expires_at = $3, attempts = attempts + 1 \
-     WHERE id = (SELECT id FROM jobs WHERE state = 'queued' AND available_at <= $4 \
-                 AND ($5 IS NULL OR material_id = $5) ORDER BY id LIMIT 1) \
-       AND state = 'queued' \
-     RETURNING id, material_id, kind, stage, payload, attempts, lost_leases";
 
 /// The parameters every claim statement binds: `$1` owner, `$2` lease token, `$3` lease
 /// expiry, `$4` now, `$5` the material the claim is limited to (NULL for any).
@@ -56,10 +35,10 @@ pub(super) struct ClaimParams<'a> {
 /// order inside `tx`; the first row claimed, if any, with the index of the statement that
 /// claimed it.
 pub(super) async fn first_claimed(
-    tx: &mut Transaction<'_, Sqlite>,
+    tx: &mut Transaction<'_, Any>,
     statements: [&'static str; 2],
     params: &ClaimParams<'_>,
-) -> Result<Option<(usize, SqliteRow)>, QueueError> {
+) -> Result<Option<(usize, AnyRow)>, QueueError> {
     for (index, statement) in statements.into_iter().enumerate() {
         let row = sqlx::query(statement)
             .bind(params.owner)
@@ -76,7 +55,7 @@ pub(super) async fn first_claimed(
     Ok(None)
 }
 
-fn claimed_from_row(row: &SqliteRow, lease_token: String, lease_expires_at: i64) -> Result<ClaimedJob, QueueError> {
+fn claimed_from_row(row: &AnyRow, lease_token: String, lease_expires_at: i64) -> Result<ClaimedJob, QueueError> {
     let payload: String = row.try_get("payload")?;
     let attempts: i64 = row.try_get("attempts")?;
     let lost_leases: i64 = row.try_get("lost_leases")?;
@@ -103,8 +82,9 @@ impl Queue {
         let token = new_lease_token(owner, now);
         let expires_at = now.saturating_add(lease_ms);
         let params = ClaimParams { owner, token: &token, expires_at, now, material: self.material_scope.as_deref() };
-        let mut tx = self.db.writer().begin_with(BEGIN_WRITE).await?;
-        let row = first_claimed(&mut tx, [RECLAIM_EXPIRED, CLAIM_QUEUED], &params).await?;
+        let mut tx = self.db.begin_write().await?;
+        let dialect = self.db.dialect();
+        let row = first_claimed(&mut tx, [dialect.reclaim_expired, dialect.claim_queued], &params).await?;
         let Some((statement, row)) = row else {
             tx.rollback().await?;
             return Ok(None);

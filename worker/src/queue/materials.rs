@@ -3,11 +3,11 @@
 use super::model::{
     CancelOutcome, MaterialState, MaterialStatus, ProbeError, Progress, StoredArtifact, Submitted, PROBE_ERRORS_SHOWN,
 };
-use super::{stage_from_db, Queue, BEGIN_WRITE};
+use super::{stage_from_db, Queue};
 use crate::error::QueueError;
 use serde_json::Value;
 use sha2::{Digest, Sha256};
-use sqlx::sqlite::SqliteRow;
+use sqlx::any::AnyRow;
 use sqlx::Row;
 use std::collections::HashMap;
 use std::fmt::Write as _;
@@ -39,16 +39,7 @@ fn parse_json(text: &str, what: &str) -> Result<Value, QueueError> {
     serde_json::from_str(text).map_err(|e| QueueError::Corrupt(format!("{what}: {e}")))
 }
 
-/// The columns [`material_from_row`] reads (a macro, so queries stay literals); `name` is the
-/// spec's `name` when it is a string (specs of other pipelines may have none).
-macro_rules! select_materials {
-    () => {
-        "SELECT id, status, stage, error, sampling, created_at, updated_at, \
-         CASE json_type(spec, '$.name') WHEN 'text' THEN json_extract(spec, '$.name') END AS name FROM materials"
-    };
-}
-
-fn material_from_row(row: &SqliteRow, progress: Progress) -> Result<MaterialStatus, QueueError> {
+fn material_from_row(row: &AnyRow, progress: Progress) -> Result<MaterialStatus, QueueError> {
     Ok(MaterialStatus {
         id: row.try_get("id")?,
         name: row.try_get("name")?,
@@ -82,7 +73,7 @@ impl Queue {
     /// if it had failed or was cancelled (see [`super::resume`]).
     pub async fn submit(&self, spec: &Value, sampling: &Value, now: i64) -> Result<Submitted, QueueError> {
         let id = material_id(spec, sampling);
-        let mut tx = self.db.writer().begin_with(BEGIN_WRITE).await?;
+        let mut tx = self.db.begin_write().await?;
         let inserted = sqlx::query(
             "INSERT INTO materials (id, spec, sampling, status, stage, created_at, updated_at) \
              VALUES ($1, $2, $3, 'queued', 0, $4, $4) ON CONFLICT (id) DO NOTHING",
@@ -122,9 +113,7 @@ impl Queue {
     /// The status of material `id`, with its first failed probes; `None` if unknown.
     pub async fn material(&self, id: &str) -> Result<Option<MaterialStatus>, QueueError> {
         let reader = self.db.reader();
-        let Some(row) =
-            sqlx::query(concat!(select_materials!(), " WHERE id = $1")).bind(id).fetch_optional(reader).await?
-        else {
+        let Some(row) = sqlx::query(self.db.dialect().material_by_id).bind(id).fetch_optional(reader).await? else {
             return Ok(None);
         };
         let mut progress = Progress::default();
@@ -180,10 +169,7 @@ impl Queue {
     /// The newest `limit` materials, newest first, without their probe errors.
     pub async fn materials(&self, limit: u32) -> Result<Vec<MaterialStatus>, QueueError> {
         let reader = self.db.reader();
-        let rows = sqlx::query(concat!(select_materials!(), " ORDER BY created_at DESC, id LIMIT $1"))
-            .bind(i64::from(limit))
-            .fetch_all(reader)
-            .await?;
+        let rows = sqlx::query(self.db.dialect().newest_materials).bind(i64::from(limit)).fetch_all(reader).await?;
         let counts = sqlx::query(
             "SELECT material_id, state, COUNT(*) AS n FROM jobs WHERE kind = 'probe' AND material_id IN \
              (SELECT id FROM materials ORDER BY created_at DESC, id LIMIT $1) GROUP BY material_id, state",
@@ -207,7 +193,7 @@ impl Queue {
     /// Cancels material `id`: its queued jobs are removed, its running ones abandoned (their
     /// completion will be refused). Cancelling twice is harmless.
     pub async fn cancel(&self, id: &str, now: i64) -> Result<CancelOutcome, QueueError> {
-        let mut tx = self.db.writer().begin_with(BEGIN_WRITE).await?;
+        let mut tx = self.db.begin_write().await?;
         let cancelled = sqlx::query(
             "UPDATE materials SET status = 'cancelled', updated_at = $2 \
              WHERE id = $1 AND status IN ('queued', 'running')",

@@ -10,9 +10,8 @@
 //! happen exactly once however many workers race. Jobs are executed at least once; their
 //! effects are stored once (completion needs the current lease token; results are unique per job).
 //!
-//! Every write transaction starts with `BEGIN IMMEDIATE` so that SQLite takes the write lock
-//! up front (and waits for it with the busy timeout) instead of failing a lock upgrade half
-//! way. On Postgres a plain `BEGIN` does, plus `FOR UPDATE SKIP LOCKED` in the claim.
+//! The statements are the same on SQLite and Postgres but for the few in [`crate::dialect`]:
+//! how a write transaction begins and how a claim keeps concurrent claimers apart.
 
 mod completion;
 mod leases;
@@ -28,9 +27,6 @@ pub use model::{
 };
 
 use crate::db::Database;
-
-/// SQLite's way to open a write transaction holding the write lock (Postgres: `BEGIN`).
-const BEGIN_WRITE: &str = "BEGIN IMMEDIATE";
 
 /// Retry policy of the queue.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

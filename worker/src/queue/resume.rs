@@ -10,17 +10,12 @@
 
 use super::Queue;
 use crate::error::QueueError;
-use sqlx::{Sqlite, Transaction};
+use sqlx::{Any, Transaction};
 
 impl Queue {
     /// Re-enqueues the unfinished work of material `id` if it is failed or cancelled, inside the
     /// submission's transaction; whether it did.
-    pub(super) async fn resume(
-        &self,
-        tx: &mut Transaction<'_, Sqlite>,
-        id: &str,
-        now: i64,
-    ) -> Result<bool, QueueError> {
+    pub(super) async fn resume(&self, tx: &mut Transaction<'_, Any>, id: &str, now: i64) -> Result<bool, QueueError> {
         let resumed = sqlx::query(
             "UPDATE materials SET status = 'queued', error = NULL, updated_at = $2 \
              WHERE id = $1 AND status IN ('failed', 'cancelled')",

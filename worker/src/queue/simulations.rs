@@ -7,12 +7,12 @@
 use super::leases::{first_claimed, new_lease_token, ClaimParams};
 use super::materials::content_id;
 use super::model::{ClaimedSimulation, MaterialState, SimulationState, SimulationStatus, SimulationSubmission};
-use super::{Queue, BEGIN_WRITE};
+use super::Queue;
 use crate::error::QueueError;
 use crate::pipeline::Artifact;
 use crate::simulation::BOUNDARY_FILES;
 use serde_json::Value;
-use sqlx::sqlite::SqliteRow;
+use sqlx::any::AnyRow;
 use sqlx::Row;
 use std::collections::HashMap;
 
@@ -24,30 +24,11 @@ const FAIL_EXHAUSTED: &str = "UPDATE simulations SET state = 'failed', updated_a
      WHERE state = 'running' AND lease_expires_at <= $1 AND attempts >= max_attempts \
        AND ($2 IS NULL OR material_id = $2)";
 
-/// Reclaims the simulation whose lease expired first (over material `$5` only, when `$5` is
-/// not NULL). Postgres: `FOR UPDATE SKIP LOCKED`.
-const RECLAIM_EXPIRED: &str = "UPDATE simulations SET lease_owner = $1, lease_token = $2, lease_expires_at = $3, \
-     attempts = attempts + 1, updated_at = $4 \
-     WHERE id = (SELECT id FROM simulations WHERE state = 'running' AND lease_expires_at <= $4 \
-                 AND attempts < max_attempts AND ($5 IS NULL OR material_id = $5) \
-                 ORDER BY lease_expires_at LIMIT 1) \
-       AND state = 'running' AND lease_expires_at <= $4 \
-     RETURNING id, material_id, scenario, attempts";
-
-/// Claims the oldest ready queued simulation (over material `$5` only, when `$5` is not
-/// NULL). Postgres: `FOR UPDATE SKIP LOCKED`.
-const CLAIM_QUEUED: &str = "UPDATE simulations SET state = 'running', lease_owner = $1, lease_token = $2, \
-     lease_expires_at = $3, attempts = attempts + 1, updated_at = $4 \
-     WHERE id = (SELECT id FROM simulations WHERE state = 'queued' AND available_at <= $4 \
-                 AND ($5 IS NULL OR material_id = $5) ORDER BY created_at, id LIMIT 1) \
-       AND state = 'queued' \
-     RETURNING id, material_id, scenario, attempts";
-
 fn lost(simulation: &ClaimedSimulation) -> QueueError {
     QueueError::SimulationLeaseLost { simulation_id: simulation.id.clone() }
 }
 
-fn status_from_row(row: &SqliteRow, files: Vec<String>) -> Result<SimulationStatus, QueueError> {
+fn status_from_row(row: &AnyRow, files: Vec<String>) -> Result<SimulationStatus, QueueError> {
     let report: Option<String> = row.try_get("report")?;
     let scenario: String = row.try_get("scenario")?;
     Ok(SimulationStatus {
@@ -77,7 +58,7 @@ impl Queue {
         now: i64,
     ) -> Result<SimulationSubmission, QueueError> {
         let id = content_id(&[scenario]);
-        let mut tx = self.db.writer().begin_with(BEGIN_WRITE).await?;
+        let mut tx = self.db.begin_write().await?;
         let material: Option<String> = sqlx::query_scalar("SELECT status FROM materials WHERE id = $1")
             .bind(material_id)
             .fetch_optional(&mut *tx)
@@ -94,13 +75,13 @@ impl Queue {
             Some(_) => {}
         }
         for name in BOUNDARY_FILES {
-            let stored: bool =
-                sqlx::query_scalar("SELECT EXISTS (SELECT 1 FROM artifacts WHERE material_id = $1 AND name = $2)")
-                    .bind(material_id)
-                    .bind(name)
-                    .fetch_one(&mut *tx)
-                    .await?;
-            if !stored {
+            // A count, not EXISTS: SQLite answers EXISTS with an integer, Postgres with a boolean.
+            let stored: i64 = sqlx::query_scalar("SELECT COUNT(*) FROM artifacts WHERE material_id = $1 AND name = $2")
+                .bind(material_id)
+                .bind(name)
+                .fetch_one(&mut *tx)
+                .await?;
+            if stored == 0 {
                 tx.rollback().await?;
                 return Ok(SimulationSubmission::MaterialLacksBoundary(name));
             }
@@ -206,9 +187,11 @@ impl Queue {
         let expires_at = now.saturating_add(lease_ms);
         let material = self.material_scope.as_deref();
         let params = ClaimParams { owner, token: &token, expires_at, now, material };
-        let mut tx = self.db.writer().begin_with(BEGIN_WRITE).await?;
+        let mut tx = self.db.begin_write().await?;
         sqlx::query(FAIL_EXHAUSTED).bind(now).bind(material).execute(&mut *tx).await?;
-        let row = first_claimed(&mut tx, [RECLAIM_EXPIRED, CLAIM_QUEUED], &params).await?;
+        let dialect = self.db.dialect();
+        let statements = [dialect.reclaim_expired_simulation, dialect.claim_queued_simulation];
+        let row = first_claimed(&mut tx, statements, &params).await?;
         tx.commit().await?;
         let Some((_, row)) = row else { return Ok(None) };
         let scenario: String = row.try_get("scenario")?;
@@ -274,7 +257,7 @@ impl Queue {
         files: &[Artifact],
         now: i64,
     ) -> Result<(), QueueError> {
-        let mut tx = self.db.writer().begin_with(BEGIN_WRITE).await?;
+        let mut tx = self.db.begin_write().await?;
         let taken = sqlx::query(
             "UPDATE simulations SET state = 'done', report = $1, last_error = NULL, lease_owner = NULL, \
              lease_token = NULL, lease_expires_at = NULL, updated_at = $2 \

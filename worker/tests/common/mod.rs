@@ -4,38 +4,131 @@
 use serde_json::{json, Value};
 use solver::boundary::StrainSpace;
 use std::collections::HashMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Duration;
 use worker::{Artifact, FieldError, Pipeline, ProbeOutcome};
 
-/// A database file removed (with its WAL files) when dropped.
-pub struct ScratchDb {
-    pub path: PathBuf,
+/// The variable naming the PostgreSQL server (a URL whose user may create databases) that the
+/// Postgres variants of the suites run on. Unset, those variants say so and pass; set, they fail
+/// when the server cannot be reached.
+pub const POSTGRES_URL: &str = "DIM_TEST_POSTGRES_URL";
+
+/// Runs each listed test, an `async fn(Backend)`, once per backend: as `sqlite::name` and as
+/// `postgres::name`, each under the given test attribute.
+#[macro_export]
+macro_rules! on_both_backends {
+    ($(#[$test:meta] $name:ident),* $(,)?) => {
+        mod sqlite {
+            $(#[$test] async fn $name() { super::$name(worker::Backend::Sqlite).await })*
+        }
+        mod postgres {
+            $(#[$test] async fn $name() {
+                if std::env::var_os("DIM_TEST_POSTGRES_URL").is_none() {
+                    eprintln!("DIM_TEST_POSTGRES_URL is not set: the PostgreSQL variant did not run");
+                    return;
+                }
+                super::$name(worker::Backend::Postgres).await
+            })*
+        }
+    };
 }
 
-impl ScratchDb {
-    pub fn new(name: &str) -> Self {
-        static NEXT: AtomicUsize = AtomicUsize::new(0);
-        let path = std::env::temp_dir().join(format!(
-            "dim-{name}-{}-{}-{}.db",
-            std::process::id(),
-            worker::time::now_millis(),
-            NEXT.fetch_add(1, Ordering::Relaxed)
-        ));
-        Self { path }
+static NEXT: AtomicUsize = AtomicUsize::new(0);
+
+/// A name no other scratch database of any test process has.
+fn unique(name: &str) -> String {
+    let next = NEXT.fetch_add(1, Ordering::Relaxed);
+    format!("dim-{name}-{}-{}-{next}", std::process::id(), worker::time::now_millis())
+}
+
+/// An empty database for one test, removed when dropped: a SQLite file (with its WAL files) in
+/// the temporary directory, or a new database on the server of [`POSTGRES_URL`].
+pub struct TestDb {
+    url: String,
+    scratch: Scratch,
+}
+
+enum Scratch {
+    Sqlite(PathBuf),
+    Postgres { server: String, name: String },
+}
+
+/// `url` with its database name replaced by `name`.
+fn with_database(url: &str, name: &str) -> String {
+    let (base, query) = url.split_once('?').map_or((url, None), |(base, query)| (base, Some(query)));
+    let (server, _) = base.rsplit_once('/').filter(|(server, _)| server.contains("//")).unwrap_or((base, ""));
+    match query {
+        Some(query) => format!("{server}/{name}?{query}"),
+        None => format!("{server}/{name}"),
+    }
+}
+
+/// Runs `statement` on the server of `url` (a fresh connection, so that any runtime can call it).
+fn on_server(url: &str, statement: String) -> Result<(), String> {
+    let url = url.to_owned();
+    std::thread::spawn(move || {
+        let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build().map_err(|e| e.to_string())?;
+        runtime.block_on(async {
+            use sqlx::{Connection, Executor};
+            let mut connection = sqlx::postgres::PgConnection::connect(&url).await.map_err(|e| e.to_string())?;
+            connection.execute(sqlx::AssertSqlSafe(statement)).await.map_err(|e| e.to_string())?;
+            connection.close().await.map_err(|e| e.to_string())
+        })
+    })
+    .join()
+    .map_err(|_| "the database thread panicked".to_owned())?
+}
+
+impl TestDb {
+    /// A new SQLite file.
+    pub fn sqlite(name: &str) -> Self {
+        let path = std::env::temp_dir().join(format!("{}.db", unique(name)));
+        Self { url: format!("sqlite://{}", path.display()), scratch: Scratch::Sqlite(path) }
+    }
+
+    /// A new database on `backend`. Panics (failing the test) when the Postgres server of
+    /// [`POSTGRES_URL`] is unset or cannot be reached.
+    pub fn new(backend: worker::Backend, name: &str) -> Self {
+        match backend {
+            worker::Backend::Sqlite => Self::sqlite(name),
+            worker::Backend::Postgres => {
+                let server = std::env::var(POSTGRES_URL).unwrap_or_else(|_| panic!("{POSTGRES_URL} is not set"));
+                let name = unique(name).replace('-', "_");
+                on_server(&server, format!("CREATE DATABASE {name}"))
+                    .unwrap_or_else(|error| panic!("cannot create a test database on {POSTGRES_URL}: {error}"));
+                Self { url: with_database(&server, &name), scratch: Scratch::Postgres { server, name } }
+            }
+        }
     }
 
     pub fn url(&self) -> String {
-        format!("sqlite://{}", self.path.display())
+        self.url.clone()
+    }
+
+    /// The SQLite file (tests that copy or inspect it as a file).
+    pub fn path(&self) -> &Path {
+        match &self.scratch {
+            Scratch::Sqlite(path) => path,
+            Scratch::Postgres { .. } => panic!("a PostgreSQL database has no file"),
+        }
     }
 }
 
-impl Drop for ScratchDb {
+impl Drop for TestDb {
     fn drop(&mut self) {
-        for suffix in ["", "-wal", "-shm"] {
-            let _ = std::fs::remove_file(format!("{}{suffix}", self.path.display()));
+        match &self.scratch {
+            Scratch::Sqlite(path) => {
+                for suffix in ["", "-wal", "-shm"] {
+                    let _ = std::fs::remove_file(format!("{}{suffix}", path.display()));
+                }
+            }
+            Scratch::Postgres { server, name } => {
+                if let Err(error) = on_server(server, format!("DROP DATABASE IF EXISTS {name} WITH (FORCE)")) {
+                    eprintln!("could not drop test database {name}: {error}");
+                }
+            }
         }
     }
 }
