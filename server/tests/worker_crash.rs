@@ -46,8 +46,8 @@ async fn running_probe(queue: &Queue, owner: &str, only: Option<i64>) -> Option<
     .unwrap()
 }
 
-fn log_path(name: &str) -> PathBuf {
-    std::env::temp_dir().join(format!("dim-crash-{}-{name}.log", std::process::id()))
+fn log_path(backend: Backend, name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("dim-crash-{}-{backend:?}-{name}.log", std::process::id()))
 }
 
 async fn killing_every_worker_round_after_round_fails_no_probe(backend: Backend) {
@@ -69,7 +69,7 @@ async fn killing_every_worker_round_after_round_fails_no_probe(backend: Backend)
     for round in 0..ROUNDS {
         let name = format!("round{round}");
         let mut workers: Vec<Child> = (0..WORKERS_PER_ROUND)
-            .map(|k| spawn_worker(&db, &format!("{name}w{k}"), &log_path(&format!("{name}w{k}"))))
+            .map(|k| spawn_worker(&db, &format!("{name}w{k}"), &log_path(backend, &format!("{name}w{k}"))))
             .collect();
         let start = Instant::now();
         let held = loop {
@@ -86,7 +86,7 @@ async fn killing_every_worker_round_after_round_fails_no_probe(backend: Backend)
         }
     }
 
-    let survivor_log = log_path("survivor");
+    let survivor_log = log_path(backend, "survivor");
     let mut survivor = spawn_worker(&db, "survivor", &survivor_log);
     let start = Instant::now();
     let material = loop {
@@ -139,7 +139,7 @@ async fn killing_every_worker_round_after_round_fails_no_probe(backend: Backend)
     assert!(!log.contains('\u{1b}'), "ANSI escapes in a log file:\n{log}");
     for round in 0..ROUNDS {
         for k in 0..WORKERS_PER_ROUND {
-            let _ = std::fs::remove_file(log_path(&format!("round{round}w{k}")));
+            let _ = std::fs::remove_file(log_path(backend, &format!("round{round}w{k}")));
         }
     }
     let _ = std::fs::remove_file(survivor_log);

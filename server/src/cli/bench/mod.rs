@@ -7,7 +7,8 @@ mod shell;
 /// `dim bench …`.
 #[derive(Debug, clap::Subcommand)]
 pub enum BenchCommand {
-    /// Jobs per second through claim + heartbeat + store on a fresh SQLite file.
+    /// Jobs per second and p99 claim latency through claim + heartbeat + store, for 1, 2 and 4
+    /// claimers, on a fresh SQLite file or a given database.
     Queue(QueueBenchArgs),
     /// Native-scale solver: contact evaluation, a stretch and a bending probe, a 61-element patch.
     Native(NativeBenchArgs),
@@ -45,13 +46,17 @@ pub struct NativeBenchArgs {
 /// Arguments of `dim bench queue`.
 #[derive(Debug, clap::Args)]
 pub struct QueueBenchArgs {
-    /// Probe jobs to push through.
+    /// Probe jobs to push through per run.
     #[arg(long, default_value_t = 5_000)]
     pub jobs: u64,
-    /// Concurrent claimers.
-    #[arg(long, default_value_t = 4)]
-    pub threads: usize,
-    /// Database file to use (default: a new file in the temporary directory, removed after).
+    /// Concurrent claimers, one run each (comma-separated).
+    #[arg(long, value_delimiter = ',', default_value = "1,2,4")]
+    pub claimers: Vec<usize>,
+    /// Runs per claimer count (the medians are reported).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=100))]
+    pub repeats: u64,
+    /// Queue database: a SQLite file or postgres:// URL (default: a new SQLite file in the
+    /// temporary directory, removed after). Each run adds a material of its own.
     #[arg(long)]
     pub db: Option<String>,
 }
