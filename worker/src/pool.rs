@@ -142,24 +142,42 @@ async fn claim_next(
     Ok(None)
 }
 
+/// Longest pause between claims while they keep failing (the database is down or unreachable).
+const MAX_CLAIM_RETRY_PAUSE: Duration = Duration::from_secs(5);
+
+/// The pause after `failures` claims in a row failed: the poll interval, doubled per further
+/// failure up to [`MAX_CLAIM_RETRY_PAUSE`], so that a database coming back is not hammered by
+/// every slot of every worker.
+fn claim_retry_pause(poll_interval: Duration, failures: u32) -> Duration {
+    poll_interval.saturating_mul(1 << failures.saturating_sub(1).min(16)).min(MAX_CLAIM_RETRY_PAUSE)
+}
+
 async fn run_slot(context: Arc<Context>, index: usize, mut stopped: watch::Receiver<bool>) -> PoolReport {
     let owner = format!("{}#{index}", context.config.name);
     let lease_ms = i64::try_from(context.config.lease.as_millis()).unwrap_or(i64::MAX);
     let mut report = PoolReport::default();
+    let mut failed_claims = 0;
     while !*stopped.borrow() {
         // A job whose workers all died holds up its stage: fail it before claiming more work.
         if let Err(error) = context.queue.fail_exhausted_leases(now_millis()).await {
             tracing::warn!("could not fail exhausted leases: {error}");
         }
-        match claim_next(&context, &owner, lease_ms, index).await {
+        let claimed = claim_next(&context, &owner, lease_ms, index).await;
+        if claimed.is_ok() && failed_claims > 0 {
+            tracing::info!("claiming again after {failed_claims} failed claims");
+            failed_claims = 0;
+        }
+        match claimed {
             Ok(Some(Claimed::Job(job))) => report.add(run_job(&context, job, &mut stopped).await),
             Ok(Some(Claimed::Simulation(simulation))) => {
                 report.add(run_simulation_job(&context, simulation, &mut stopped).await)
             }
             Ok(None) => idle(&mut stopped, context.config.poll_interval).await,
             Err(error) => {
-                tracing::warn!("claim failed: {error}");
-                idle(&mut stopped, context.config.poll_interval).await;
+                failed_claims += 1;
+                let pause = claim_retry_pause(context.config.poll_interval, failed_claims);
+                tracing::warn!("claim failed ({failed_claims} in a row; retrying in {pause:?}): {error}");
+                idle(&mut stopped, pause).await;
             }
         }
     }
@@ -411,4 +429,16 @@ async fn run_simulation_job(
         Err(Failure::Pipeline(error)) => context.queue.fail_simulation_finally(&simulation, &error, now).await,
     };
     stored_report(stored, failed, &simulation)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn failing_claims_back_off_up_to_the_cap() {
+        let pauses: Vec<u128> =
+            [1, 2, 3, 10, 100].map(|n| claim_retry_pause(Duration::from_millis(100), n).as_millis()).to_vec();
+        assert_eq!(pauses, [100, 200, 400, 5_000, 5_000]);
+    }
 }
