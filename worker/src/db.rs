@@ -48,7 +48,7 @@ pub fn redacted(url: &str) -> String {
 /// Where a URL points.
 #[derive(Debug)]
 enum Target {
-    Sqlite(SqliteConnectOptions),
+    Sqlite(Box<SqliteConnectOptions>),
     Postgres(AnyConnectOptions),
 }
 
@@ -74,7 +74,7 @@ fn target(url: &str) -> Result<Target, QueueError> {
     } else {
         SqliteConnectOptions::new().filename(url)
     };
-    Ok(Target::Sqlite(options))
+    Ok(Target::Sqlite(Box::new(options)))
 }
 
 /// The connection settings SQLite keeps per connection (the `Any` driver connects from a URL,
