@@ -10,10 +10,10 @@ use sqlx::Row;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
-use support::fake::ScratchDb;
+use support::fake::TestDb;
 use worker::queue::MaterialState;
 use worker::time::now_millis;
-use worker::{Database, Queue, QueueConfig};
+use worker::{Backend, Database, Queue, QueueConfig};
 
 /// Rounds of killing every worker: more than a job's attempts, fewer than its lost leases.
 const ROUNDS: usize = 4;
@@ -21,7 +21,7 @@ const WORKERS_PER_ROUND: usize = 2;
 
 /// A worker whose lease owners start with `name` (pool names begin with `HOSTNAME`), logging
 /// to `log`.
-fn spawn_worker(db: &ScratchDb, name: &str, log: &Path) -> Child {
+fn spawn_worker(db: &TestDb, name: &str, log: &Path) -> Child {
     Command::new(env!("CARGO_BIN_EXE_dim"))
         .args(["worker", "--db", &db.url(), "--threads", "2", "--lease-secs", "1"])
         .env("HOSTNAME", name)
@@ -46,13 +46,12 @@ async fn running_probe(queue: &Queue, owner: &str, only: Option<i64>) -> Option<
     .unwrap()
 }
 
-fn log_path(name: &str) -> PathBuf {
-    std::env::temp_dir().join(format!("dim-crash-{}-{name}.log", std::process::id()))
+fn log_path(backend: Backend, name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("dim-crash-{}-{backend:?}-{name}.log", std::process::id()))
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn killing_every_worker_round_after_round_fails_no_probe() {
-    let db = ScratchDb::new("crash");
+async fn killing_every_worker_round_after_round_fails_no_probe(backend: Backend) {
+    let db = TestDb::new(backend, "crash");
     let queue = Queue::new(Database::open(&db.url()).await.unwrap(), QueueConfig::default());
     assert!(ROUNDS as u32 > QueueConfig::default().max_attempts);
     assert!((ROUNDS as u32) < QueueConfig::default().max_lost_leases);
@@ -70,7 +69,7 @@ async fn killing_every_worker_round_after_round_fails_no_probe() {
     for round in 0..ROUNDS {
         let name = format!("round{round}");
         let mut workers: Vec<Child> = (0..WORKERS_PER_ROUND)
-            .map(|k| spawn_worker(&db, &format!("{name}w{k}"), &log_path(&format!("{name}w{k}"))))
+            .map(|k| spawn_worker(&db, &format!("{name}w{k}"), &log_path(backend, &format!("{name}w{k}"))))
             .collect();
         let start = Instant::now();
         let held = loop {
@@ -87,7 +86,7 @@ async fn killing_every_worker_round_after_round_fails_no_probe() {
         }
     }
 
-    let survivor_log = log_path("survivor");
+    let survivor_log = log_path(backend, "survivor");
     let mut survivor = spawn_worker(&db, "survivor", &survivor_log);
     let start = Instant::now();
     let material = loop {
@@ -140,8 +139,13 @@ async fn killing_every_worker_round_after_round_fails_no_probe() {
     assert!(!log.contains('\u{1b}'), "ANSI escapes in a log file:\n{log}");
     for round in 0..ROUNDS {
         for k in 0..WORKERS_PER_ROUND {
-            let _ = std::fs::remove_file(log_path(&format!("round{round}w{k}")));
+            let _ = std::fs::remove_file(log_path(backend, &format!("round{round}w{k}")));
         }
     }
     let _ = std::fs::remove_file(survivor_log);
+}
+
+on_both_backends! {
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    killing_every_worker_round_after_round_fails_no_probe,
 }
