@@ -249,8 +249,7 @@ pub fn minimize(objective: &mut dyn Objective, q: &mut DVector<f64>, settings: &
                     damping = 0.0;
                 }
                 // Accepted, but only as a sliver of a step that damping already dominates:
-                // the solve creeps (a failing bending probe crept at steps of 1e-18 mm for
-                // ~1,500 iterations) and will not get anywhere.
+                // the solve creeps and will not get anywhere.
                 if damping > STALL_DAMPING {
                     termination = Termination::Stalled;
                     break;

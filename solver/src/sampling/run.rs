@@ -15,9 +15,7 @@ use serde::{Deserialize, Serialize};
 /// Largest equilibrium residual ([`crate::scenarios::paraboloid_patch::BendResult::residual`],
 /// dimensionless: net force or torque over the load the curvature target puts on the patch)
 /// of an accepted bending probe. Balanced states end at most at the Newton force tolerance
-/// (1e-2; measured 1e-4–5e-3 on threefold chainmail and torus-knot limits); the stuck dome
-/// state the step rule once accepted had 2.8e3. Ten times the tolerance rejects only states
-/// clearly out of balance, never a converged one.
+/// (1e-2); ten times it rejects only states clearly out of balance, never a converged one.
 pub const BEND_RESIDUAL_LIMIT: f64 = 1e-1;
 
 /// `Err` naming the imbalance when a bending probe ended with `residual` above
@@ -72,11 +70,8 @@ pub struct ProbeSettings {
     pub hold_weight: f64,
     /// Weight w of the far curvature targets `½w(κ − κ̂)²` (N·mm³). Stiff next to the
     /// barrier: the target's pull, carried to the bodies by the ties, must hold contacts well
-    /// inside d̂ so a contact stop is resolved in a few Newton steps. With w = 1 the bodies sat
-    /// in the barrier's faint tail and each step was cut by the barrier's nonlinearity (400–1000
-    /// iterations a probe); scaling w and both tie stiffnesses together by 100 is the same as a
-    /// 100 times softer barrier against the same loads (threefold chainmail θ = 0 limit 0.350
-    /// 1/mm both ways), and 2–3 times fewer iterations.
+    /// inside d̂, where a contact stop is resolved in few Newton steps rather than crept up to
+    /// through the barrier's faint tail.
     pub bend_target_weight: f64,
     /// Weight that holds a curvature level (N·mm³); stiff next to `bend_target_weight`.
     pub bend_hold_weight: f64,
@@ -102,8 +97,8 @@ pub struct ProbeSettings {
     /// Newton iteration cap of each in-plane and periodic-cylinder stage.
     pub newton_max_iterations: usize,
     /// Newton iteration cap of each bending stage: a patch curling to a limit past half a
-    /// turn slides its interlocked elements along each other the whole way (400–1000
-    /// iterations), longer than the periodic cell ever needs.
+    /// turn slides its interlocked elements along each other the whole way, far longer than
+    /// the periodic cell needs.
     pub bend_newton_max_iterations: usize,
     /// Newton stopping tolerance on the scaled step (mm).
     pub step_tolerance: f64,

@@ -3,8 +3,8 @@
 //!
 //! Steps. Bending turns every off-centre body by up to κ·R (about 0.6 rad at the limits)
 //! about the centre of curvature; a straight step in the affine matrix turns it by
-//! stretching, which the quartic orthogonality potential punishes (at a full Newton step of
-//! a torus-knot patch, ~10³ times the whole energy), and moves its centre along the chord.
+//! stretching, which the quartic orthogonality potential punishes, and moves its centre along
+//! the chord.
 //!
 //! Residual. The patch is loaded by its curvature targets: the far target (or a level's
 //! hold) pulls κ with `P = Σ w|κ − κ̂|` (N·mm²), which the ties pass to the bodies. A unit
@@ -14,10 +14,8 @@
 //! generalized force on each free κ over P: 1 means an imbalance as large as the load. Near
 //! a reached target P vanishes; it is then judged against 1 % of the pull the stage started
 //! with. It is the stopping rule ([`Objective::force_residual`], `residual ≤
-//! force_tolerance`): the step rule accepted stuck states (a dome ended "converged" at
-//! 2.8e3), and it never stopped torus-knot patches held at κp = 0 that had reached their
-//! limit at residual ~4e-3 but kept creeping by full Newton steps of ~1e-3 mm along a
-//! neutral rotation (energy −1e-7 per step, κo unchanged to 1e-4) for 2000 iterations.
+//! force_tolerance`): a step rule both accepts stuck states far from balance and keeps
+//! balanced patches creeping along neutral rotations without end.
 
 use super::patch_frame::PatchFrame;
 use crate::scenarios::objective::{ScenarioObjective, Target};
