@@ -13,13 +13,12 @@ use nalgebra::DVector;
 /// The body pairs of a finite patch (one copy per body) that are within the barrier's reach
 /// at `q` although their bounding spheres are apart at rest: remote contacts.
 pub fn remote_pairs(system: &ContactSystem, q: &DVector<f64>) -> Vec<(usize, usize)> {
-    let bounding_radius = |b: usize| system.bodies[b].rest_offsets.iter().map(|x| x.norm()).fold(0.0, f64::max);
     system
         .touching_pairs(q, system.params.d_hat)
         .into_iter()
         .filter(|&(a, b)| {
             let rest_distance = (system.bodies[a].rest_center - system.bodies[b].rest_center).norm();
-            rest_distance > bounding_radius(a) + bounding_radius(b)
+            rest_distance > system.bodies[a].size() + system.bodies[b].size()
         })
         .collect()
 }

@@ -94,8 +94,7 @@ pub fn rigid_residual(
             let axis = Vector3::ith(k, 1.0);
             g_a.dot(&(axis.cross_matrix() * a))
         });
-        let size = body.rest_offsets.iter().map(|x| x.norm()).fold(0.0, f64::max);
-        worst = worst.max(force / carried[b]).max(torque.norm() / (carried[b] * size));
+        worst = worst.max(force / carried[b]).max(torque.norm() / (carried[b] * body.size()));
     }
     worst
 }
@@ -163,7 +162,7 @@ pub(crate) mod tests {
             let axis = Vector3::ith(k, 1.0);
             (energy_after_turn(axis, h) - energy_after_turn(axis, -h)) / (2.0 * h)
         });
-        let size = system.bodies[0].rest_offsets.iter().map(|x| x.norm()).fold(0.0, f64::max);
+        let size = system.bodies[0].size();
         let carried = 0.25;
         let residual = rigid_residual(&system, &q, &c, &[carried], &[true]);
         assert!((residual - torque.norm() / (carried * size)).abs() < 1e-6 * residual, "{residual}");

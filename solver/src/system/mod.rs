@@ -80,6 +80,12 @@ impl Body {
         Self { shape, rest_offsets, rest_center, rest_rotation: *rotation, primitive_trees }
     }
 
+    /// The body's size: the largest distance of a vertex from its centre of mass at rest,
+    /// max |x̄| (mm), the radius of its bounding sphere about that centre.
+    pub fn size(&self) -> f64 {
+        self.rest_offsets.iter().map(|x| x.norm()).fold(0.0, f64::max)
+    }
+
     /// World position of an element-frame point `v` when the body has dofs `q`.
     pub fn map_point(&self, q: &[f64], v: &Vector3<f64>) -> Vector3<f64> {
         affine::point_position(q, &(self.rest_rotation * (v - self.shape.center_of_mass)))
@@ -189,8 +195,7 @@ impl ContactSystem {
     pub fn dof_scales(&self, extra_scales: &[f64]) -> DVector<f64> {
         let mut scales = DVector::from_element(self.dofs(), 1.0);
         for (b, body) in self.bodies.iter().enumerate() {
-            let size = body.rest_offsets.iter().map(|x| x.norm()).fold(0.0, f64::max);
-            scales.rows_mut(DOFS_PER_BODY * b + 3, 9).fill(size);
+            scales.rows_mut(DOFS_PER_BODY * b + 3, 9).fill(body.size());
         }
         scales.rows_mut(self.first_extra_dof(), self.extra_dofs).copy_from_slice(extra_scales);
         scales

@@ -162,7 +162,7 @@ fn cylinder_ties(system: &ContactSystem, links: Vec<ImageLink>, count: usize, pr
         kappa_dof: system.first_extra_dof(),
     };
     let project_hessians = system.params.project_hessians;
-    let sizes = system.bodies.iter().map(|b| b.rest_offsets.iter().map(|x| x.norm()).fold(0.0, f64::max)).collect();
+    let sizes = system.bodies.iter().map(|b| b.size()).collect();
     CylinderTies {
         images: ImageTie { links, stiffness: probe.image_tie_stiffness, sizes, project_hessians },
         radius: RadiusTie {
