@@ -149,17 +149,24 @@ impl ContactSystem {
 }
 
 impl ContactSystem {
-    /// The copy pairs `(a, b)`, `a < b`, with some primitive pair closer than `reach` (mm,
-    /// surface gap) at `q`, each once, in ascending order.
-    pub fn touching_pairs(&self, q: &DVector<f64>, reach: f64) -> Vec<(usize, usize)> {
+    /// The primitive pairs whose surface gap is below `reach` (mm) at `q`.
+    fn pairs_within(&self, q: &DVector<f64>, reach: f64) -> Vec<Candidate> {
         let positions = self.all_copy_vertices(q);
-        let mut pairs: Vec<(usize, usize)> = self
-            .candidates(Configuration { q, positions: &positions }, None, reach)
-            .iter()
+        self.candidates(Configuration { q, positions: &positions }, None, reach)
+            .into_iter()
             .filter(|c| {
                 let x = Self::pair_positions(c, self, &positions);
                 pair_distance_squared(&self.pair_kind(c), &x) < (c.min_distance(self) + reach).powi(2)
             })
+            .collect()
+    }
+
+    /// The copy pairs `(a, b)`, `a < b`, with some primitive pair closer than `reach` (mm,
+    /// surface gap) at `q`, each once, in ascending order.
+    pub fn touching_pairs(&self, q: &DVector<f64>, reach: f64) -> Vec<(usize, usize)> {
+        let mut pairs: Vec<(usize, usize)> = self
+            .pairs_within(q, reach)
+            .iter()
             .map(|c| {
                 let (a, b) = c.copies();
                 (a.min(b), a.max(b))
@@ -172,16 +179,7 @@ impl ContactSystem {
 
     /// Number of primitive pairs within the barrier's reach at `q`.
     pub fn active_pairs(&self, q: &DVector<f64>) -> usize {
-        let positions = self.all_copy_vertices(q);
-        let reach = |c: &Candidate| {
-            let d_min = c.min_distance(self);
-            let x = Self::pair_positions(c, self, &positions);
-            pair_distance_squared(&self.pair_kind(c), &x) < (d_min + self.params.d_hat).powi(2)
-        };
-        self.candidates(Configuration { q, positions: &positions }, None, self.params.d_hat)
-            .iter()
-            .filter(|c| reach(c))
-            .count()
+        self.pairs_within(q, self.params.d_hat).len()
     }
 }
 
