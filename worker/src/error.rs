@@ -20,3 +20,52 @@ pub enum QueueError {
     #[error("corrupt queue data: {0}")]
     Corrupt(String),
 }
+
+impl QueueError {
+    /// Whether the database is busy or out of reach for now, so that the same request may
+    /// succeed shortly: no connection within the pool's timeout, a broken connection, or a
+    /// backend's lock, contention or shutdown error. Anything else is a fault.
+    pub fn is_busy(&self) -> bool {
+        match self {
+            Self::Database(sqlx::Error::PoolTimedOut | sqlx::Error::Io(_)) => true,
+            Self::Database(sqlx::Error::Database(database)) => {
+                if let Some(postgres) = database.try_downcast_ref::<sqlx::postgres::PgDatabaseError>() {
+                    postgres_state_is_busy(postgres.code())
+                } else {
+                    database.code().and_then(|code| code.parse::<i32>().ok()).is_some_and(sqlite_code_is_busy)
+                }
+            }
+            _ => false,
+        }
+    }
+}
+
+/// SQLite still locked after its busy timeout: SQLITE_BUSY (5) or SQLITE_LOCKED (6), with
+/// their extended codes in the low byte.
+fn sqlite_code_is_busy(code: i32) -> bool {
+    matches!(code & 0xff, 5 | 6)
+}
+
+/// PostgreSQL's SQLSTATEs of contention (serialization failure, deadlock, lock timeout), of a
+/// server refusing connections or shutting down, and the connection-exception class `08`.
+fn postgres_state_is_busy(state: &str) -> bool {
+    matches!(state, "40001" | "40P01" | "55P03" | "53300" | "57P01" | "57P02" | "57P03") || state.starts_with("08")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn contention_and_shutdown_are_busy_and_constraint_errors_are_not() {
+        for busy in ["40001", "40P01", "55P03", "53300", "57P01", "08006"] {
+            assert!(postgres_state_is_busy(busy), "{busy}");
+        }
+        for fault in ["23505", "42P01", "22P02", "57014"] {
+            assert!(!postgres_state_is_busy(fault), "{fault}");
+        }
+        assert!(sqlite_code_is_busy(5) && sqlite_code_is_busy(517) && sqlite_code_is_busy(262));
+        assert!(!sqlite_code_is_busy(19) && !sqlite_code_is_busy(2067));
+        assert!(!QueueError::Corrupt("bad row".into()).is_busy());
+    }
+}

@@ -196,6 +196,28 @@ async fn cancel_removes_queued_jobs_and_refuses_running_ones(backend: Backend) {
     assert_eq!(queue.cancel("0123", 4).await.unwrap(), CancelOutcome::NotFound);
 }
 
+/// A cancellation racing a material's first claim (which marks the material running) ends
+/// without a database error whichever wins, and leaves nothing to run.
+async fn cancelling_while_a_worker_claims_never_deadlocks(backend: Backend) {
+    let db = TestDb::new(backend, "cancel-race");
+    let queue = queue(&db, config()).await;
+    for jobs in 1..=40 {
+        let id = submit(&queue, jobs, 1).await;
+        let (claimed, cancelled) = tokio::join!(queue.claim("a", LEASE, 1), queue.cancel(&id, 1));
+        let (claimed, cancelled) = (claimed.unwrap(), cancelled.unwrap());
+        assert!(matches!(cancelled, CancelOutcome::Cancelled(_)), "round {jobs}: {cancelled:?}");
+        let material = queue.material(&id).await.unwrap().unwrap();
+        assert_eq!(
+            (material.status, material.progress.queued, material.progress.running),
+            (MaterialState::Cancelled, 0, 0)
+        );
+        if let Some(job) = claimed {
+            let refused = queue.complete(&job, JobOutput::Plan(vec![json!({"i": 0})]), 2).await;
+            assert!(matches!(refused, Err(QueueError::LeaseLost { .. })), "round {jobs}: {refused:?}");
+        }
+    }
+}
+
 async fn identical_submissions_return_the_same_material(backend: Backend) {
     let db = TestDb::new(backend, "dedupe");
     let queue = queue(&db, config()).await;
@@ -330,6 +352,8 @@ on_both_backends! {
     lost_leases_are_counted_apart_from_attempts_and_their_budget_fails_the_material,
     #[tokio::test]
     cancel_removes_queued_jobs_and_refuses_running_ones,
+    #[tokio::test]
+    cancelling_while_a_worker_claims_never_deadlocks,
     #[tokio::test]
     identical_submissions_return_the_same_material,
     #[tokio::test]

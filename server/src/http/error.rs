@@ -62,29 +62,17 @@ fn capped(field: String) -> String {
 }
 
 /// Database trouble is the server's fault: 503 when the database is busy or unreachable
-/// (a warning: load, not a fault), 500 otherwise (an error); the message stays generic and
-/// the cause goes to the log.
+/// ([`QueueError::is_busy`]; a warning: load, not a fault), 500 otherwise (an error); the
+/// message stays generic and the cause goes to the log.
 impl From<QueueError> for ApiError {
     fn from(error: QueueError) -> Self {
-        if is_busy(&error) {
+        if error.is_busy() {
             tracing::warn!("database busy: {error}");
             Self::new(StatusCode::SERVICE_UNAVAILABLE, "busy", "the database is busy; retry shortly")
         } else {
             tracing::error!("queue error: {error}");
             Self::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", "internal error; see the server log")
         }
-    }
-}
-
-/// No connection within the pool's timeout, or SQLite still locked after its busy timeout
-/// (SQLITE_BUSY = 5, SQLITE_LOCKED = 6, and their extended codes in the low byte).
-fn is_busy(error: &QueueError) -> bool {
-    match error {
-        QueueError::Database(sqlx::Error::PoolTimedOut) => true,
-        QueueError::Database(sqlx::Error::Database(database)) => {
-            database.code().and_then(|code| code.parse::<i32>().ok()).is_some_and(|code| matches!(code & 0xff, 5 | 6))
-        }
-        _ => false,
     }
 }
 

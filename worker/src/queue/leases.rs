@@ -91,15 +91,18 @@ impl Queue {
         };
         let reclaimed = statement == 0;
         let job = claimed_from_row(&row, token, expires_at)?;
+        tx.commit().await?;
+        // Its own statement, after the claim's commit: every transaction that locks a material
+        // and its jobs locks the material first (see `super` on lock order), and a claim that
+        // held its job's row while waiting for the material would deadlock with a cancellation.
         let started =
             sqlx::query("UPDATE materials SET status = 'running', updated_at = $2 WHERE id = $1 AND status = 'queued'")
                 .bind(&job.material_id)
                 .bind(now)
-                .execute(&mut *tx)
+                .execute(self.db.writer())
                 .await?
                 .rows_affected()
                 == 1;
-        tx.commit().await?;
         if started {
             tracing::info!(material = %job.material_id, "material running");
         }

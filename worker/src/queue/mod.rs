@@ -12,6 +12,11 @@
 //!
 //! The statements are the same on SQLite and Postgres but for the few in [`crate::dialect`]:
 //! how a write transaction begins and how a claim keeps concurrent claimers apart.
+//!
+//! Lock order (Postgres locks rows as they are written): a transaction that writes both a
+//! material and its jobs locks the material's row first (completion, failure, cancellation,
+//! resumption); a claim locks one job row and nothing else, so no two transactions wait on
+//! each other in a cycle.
 
 mod completion;
 mod leases;
