@@ -1,8 +1,8 @@
 //! What differs between the two queue backends, SQLite and PostgreSQL, in one place: how a
 //! write transaction begins, how a claim keeps concurrent claimers off its candidate row, how
-//! a material's name is read from its JSON spec, and which migrations build the tables. Every
-//! other statement of the queue is the same text on both (`$n` parameters, `ON CONFLICT`,
-//! `RETURNING`, times as BIGINT milliseconds).
+//! a material's name is read from its JSON spec, how idle workers are told of new work, and
+//! which migrations build the tables. Every other statement of the queue is the same text on
+//! both (`$n` parameters, `ON CONFLICT`, `RETURNING`, times as BIGINT milliseconds).
 
 /// The database behind a queue.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -38,7 +38,21 @@ pub(crate) struct Dialect {
     pub material_by_id: &'static str,
     /// The same of the newest `$1` materials, newest first.
     pub newest_materials: &'static str,
+    /// Tells idle workers that work may have become claimable, sent inside the transaction
+    /// that queued it so that it is delivered only if that commits. Postgres: `NOTIFY` on
+    /// [`WORK_CHANNEL`], which every worker pool listens on. SQLite: nothing; idle workers poll.
+    pub announce_work: Option<&'static str>,
 }
+
+/// The channel name, as a literal for [`WORK_CHANNEL`] and the `NOTIFY` statement.
+macro_rules! work_channel {
+    () => {
+        "dim_work"
+    };
+}
+
+/// The Postgres channel that announces claimable work (see [`Dialect::announce_work`]).
+pub(crate) const WORK_CHANNEL: &str = work_channel!();
 
 /// Reclaims the job whose lease expired first, of material `$5` only when `$5` is not NULL,
 /// counting a lost lease (not an attempt). `$lock` keeps concurrent claimers off the
@@ -134,6 +148,7 @@ pub(crate) const SQLITE: Dialect = Dialect {
         "CASE json_type(spec, '$.name') WHEN 'text' THEN json_extract(spec, '$.name') END",
         "ORDER BY created_at DESC, id LIMIT $1"
     ),
+    announce_work: None,
 };
 
 pub(crate) const POSTGRES: Dialect = Dialect {
@@ -152,6 +167,7 @@ pub(crate) const POSTGRES: Dialect = Dialect {
         "CASE jsonb_typeof(spec::jsonb -> 'name') WHEN 'string' THEN spec::jsonb ->> 'name' END",
         "ORDER BY created_at DESC, id LIMIT $1"
     ),
+    announce_work: Some(concat!("NOTIFY ", work_channel!())),
 };
 
 impl Backend {

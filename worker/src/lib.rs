@@ -1,9 +1,10 @@
 //! Job queue and worker pool of the characterization service.
 //!
 //! A submitted material becomes plan, probe and finish jobs in a SQLite or PostgreSQL
-//! database (`db`, `dialect`, `queue`); worker pools (`pool`) claim them under leases and run them through a
-//! [`Pipeline`], the queue's only view of the physics. `trivial` is a physics-free pipeline
-//! for benchmarks, `solver_pipeline` the physics. Shell simulations of characterized
+//! database (`db`, `dialect`, `queue`); worker pools (`pool`, woken by `work_signal` on
+//! PostgreSQL) claim them under leases and run them through a [`Pipeline`], the queue's only
+//! view of the physics. `trivial` is a physics-free pipeline for benchmarks, `solver_pipeline`
+//! the physics. Shell simulations of characterized
 //! materials (`simulation`) are single leased jobs the same pools run; `limit_closeness` says how
 //! close each triangle of a simulated sheet came to the limits.
 
@@ -18,6 +19,7 @@ pub mod simulation;
 pub mod solver_pipeline;
 pub mod time;
 pub mod trivial;
+pub mod work_signal;
 
 pub use db::Database;
 pub use dialect::Backend;

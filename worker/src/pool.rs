@@ -1,12 +1,14 @@
 //! The worker pool: N slots in one process, each claiming a job (a material's plan, probe or
 //! finish job, or a shell simulation), running it on a blocking thread while renewing
-//! its lease every lease/3, and storing the outcome.
+//! its lease every lease/3, and storing the outcome. A slot that finds nothing waits for
+//! announced work ([`WorkSignal`], PostgreSQL) or its next poll.
 
 use crate::error::QueueError;
 use crate::pipeline::{Pipeline, ProbeOutcome};
 use crate::queue::{ClaimedJob, ClaimedSimulation, JobKind, JobOutput, Queue};
 use crate::simulation::{run_simulation, BOUNDARY_FILES};
 use crate::time::now_millis;
+use crate::work_signal::WorkSignal;
 use serde_json::Value;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
@@ -22,8 +24,12 @@ pub struct PoolConfig {
     pub threads: usize,
     /// Lease length; renewed every third of it.
     pub lease: Duration,
-    /// Pause after finding no job.
+    /// Pause after finding no job, when new work is not announced (SQLite, or PostgreSQL while
+    /// the pool's listener has no connection).
     pub poll_interval: Duration,
+    /// Longest pause after finding no job while new work is announced (PostgreSQL): a slow poll
+    /// that finds what nobody announces, jobs whose retry delay passed and expired leases.
+    pub listening_poll_interval: Duration,
     /// On shutdown, how long running jobs may still finish before their leases are released.
     pub shutdown_grace: Duration,
     /// Prefix of the lease owner names, unique per process (host and process id by default).
@@ -31,13 +37,15 @@ pub struct PoolConfig {
 }
 
 impl PoolConfig {
-    /// `threads` slots, 30 s leases, 100 ms polling, 30 s shutdown grace.
+    /// `threads` slots, 30 s leases, 100 ms polling (5 s while work is announced), 30 s
+    /// shutdown grace.
     pub fn new(threads: usize) -> Self {
         let host = std::env::var("HOSTNAME").unwrap_or_else(|_| "worker".into());
         Self {
             threads,
             lease: Duration::from_secs(30),
             poll_interval: Duration::from_millis(100),
+            listening_poll_interval: Duration::from_secs(5),
             shutdown_grace: Duration::from_secs(30),
             name: format!("{host}-{}-{:x}", std::process::id(), now_millis()),
         }
@@ -80,6 +88,8 @@ const INPUT_CACHE_SIZE: usize = 256;
 pub struct WorkerPool {
     stop: watch::Sender<bool>,
     slots: Vec<JoinHandle<PoolReport>>,
+    /// The task listening for announced work (PostgreSQL).
+    listener: Option<JoinHandle<()>>,
 }
 
 impl WorkerPool {
@@ -87,9 +97,12 @@ impl WorkerPool {
     pub fn start(queue: Queue, pipeline: Arc<dyn Pipeline>, config: PoolConfig) -> Self {
         let (stop, stopped) = watch::channel(false);
         let threads = config.threads;
+        let (signal, listener) = WorkSignal::start(queue.database(), config.poll_interval, stopped.clone());
         let context = Arc::new(Context { queue, pipeline, config, inputs: Mutex::new(HashMap::new()) });
-        let slots = (0..threads).map(|index| tokio::spawn(run_slot(context.clone(), index, stopped.clone()))).collect();
-        Self { stop, slots }
+        let slots = (0..threads)
+            .map(|index| tokio::spawn(run_slot(context.clone(), index, stopped.clone(), signal.clone())))
+            .collect();
+        Self { stop, slots, listener }
     }
 
     /// Stops claiming, lets running jobs finish within the grace period (releasing the
@@ -103,6 +116,11 @@ impl WorkerPool {
                 Err(error) => tracing::error!("worker slot panicked: {error}"),
             }
         }
+        if let Some(listener) = self.listener {
+            if let Err(error) = listener.await {
+                tracing::error!("the work listener panicked: {error}");
+            }
+        }
         report
     }
 }
@@ -111,6 +129,16 @@ async fn idle(stopped: &mut watch::Receiver<bool>, pause: Duration) {
     tokio::select! {
         _ = tokio::time::sleep(pause) => {}
         _ = stopped.changed() => {}
+    }
+}
+
+/// Waits after a claim found nothing: until work is announced, the pool stops, or the next poll.
+async fn wait_for_work(context: &Context, stopped: &mut watch::Receiver<bool>, signal: &mut WorkSignal) {
+    let config = &context.config;
+    let pause = if signal.is_listening() { config.listening_poll_interval } else { config.poll_interval };
+    tokio::select! {
+        _ = idle(stopped, pause) => {}
+        _ = signal.changed() => {}
     }
 }
 
@@ -152,7 +180,12 @@ fn claim_retry_pause(poll_interval: Duration, failures: u32) -> Duration {
     poll_interval.saturating_mul(1 << failures.saturating_sub(1).min(16)).min(MAX_CLAIM_RETRY_PAUSE)
 }
 
-async fn run_slot(context: Arc<Context>, index: usize, mut stopped: watch::Receiver<bool>) -> PoolReport {
+async fn run_slot(
+    context: Arc<Context>,
+    index: usize,
+    mut stopped: watch::Receiver<bool>,
+    mut signal: WorkSignal,
+) -> PoolReport {
     let owner = format!("{}#{index}", context.config.name);
     let lease_ms = i64::try_from(context.config.lease.as_millis()).unwrap_or(i64::MAX);
     let mut report = PoolReport::default();
@@ -162,6 +195,7 @@ async fn run_slot(context: Arc<Context>, index: usize, mut stopped: watch::Recei
         if let Err(error) = context.queue.fail_exhausted_leases(now_millis()).await {
             tracing::warn!("could not fail exhausted leases: {error}");
         }
+        signal.mark_seen();
         let claimed = claim_next(&context, &owner, lease_ms, index).await;
         if claimed.is_ok() && failed_claims > 0 {
             tracing::info!("claiming again after {failed_claims} failed claims");
@@ -172,7 +206,7 @@ async fn run_slot(context: Arc<Context>, index: usize, mut stopped: watch::Recei
             Ok(Some(Claimed::Simulation(simulation))) => {
                 report.add(run_simulation_job(&context, simulation, &mut stopped).await)
             }
-            Ok(None) => idle(&mut stopped, context.config.poll_interval).await,
+            Ok(None) => wait_for_work(&context, &mut stopped, &mut signal).await,
             Err(error) => {
                 failed_claims += 1;
                 let pause = claim_retry_pause(context.config.poll_interval, failed_claims);

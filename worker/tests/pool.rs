@@ -1,5 +1,6 @@
 //! The worker pool against real time: concurrency across "processes" (separate connections to
-//! one file), heartbeats, shutdown and restart.
+//! one file), heartbeats, shutdown and restart, and on PostgreSQL idle slots woken by announced
+//! work.
 
 mod common;
 
@@ -10,6 +11,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 use worker::queue::MaterialState;
 use worker::time::now_millis;
+use worker::work_signal::LISTENER_NAME;
 use worker::{Backend, Database, Pipeline, PoolConfig, Queue, QueueConfig, WorkerPool};
 
 async fn open(db: &TestDb) -> Queue {
@@ -192,4 +194,80 @@ on_both_backends! {
     a_restarted_pool_resumes_on_the_same_database,
     #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
     a_material_scoped_pool_leaves_other_materials_untouched,
+}
+
+/// A scratch database on the PostgreSQL server of the suites, or `None` (saying so) when none
+/// is set.
+fn postgres_db(name: &str) -> Option<TestDb> {
+    if std::env::var_os(common::POSTGRES_URL).is_none() {
+        eprintln!("{} is not set: the PostgreSQL test did not run", common::POSTGRES_URL);
+        return None;
+    }
+    Some(TestDb::new(Backend::Postgres, name))
+}
+
+/// A pool whose idle slots, while its listener is connected, poll only once a minute: work
+/// done sooner was woken by its announcement.
+fn slow_poll_config(name: &str) -> PoolConfig {
+    PoolConfig { listening_poll_interval: Duration::from_secs(60), ..pool_config(2, name) }
+}
+
+/// The process id of the backend a pool on `queue`'s database listens on, once it listens and
+/// is not `old`; then waits a little more for the slots, woken by the connection, to go idle.
+async fn listener_pid(queue: &Queue, old: Option<i32>) -> i32 {
+    let start = Instant::now();
+    loop {
+        let pid: Option<i32> = sqlx::query_scalar(
+            "SELECT pid FROM pg_stat_activity WHERE application_name = $1 AND datname = current_database() \
+             AND query LIKE 'LISTEN%' AND pid <> $2",
+        )
+        .bind(LISTENER_NAME)
+        .bind(old.unwrap_or(0))
+        .fetch_optional(queue.database().reader())
+        .await
+        .unwrap();
+        if let Some(pid) = pid {
+            tokio::time::sleep(Duration::from_millis(200)).await;
+            return pid;
+        }
+        assert!(start.elapsed() < Duration::from_secs(10), "the pool never listened for work");
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn idle_slots_on_postgres_wake_on_announced_work() {
+    let Some(db) = postgres_db("announced") else { return };
+    let queue = open(&db).await;
+    let pool = WorkerPool::start(queue.clone(), Arc::new(FakePipeline::default()), slow_poll_config("announced"));
+    listener_pid(&queue, None).await;
+    let id = submit(&queue, "announced", 3, 2).await;
+    assert_eq!(wait_until_terminal(&queue, &id, Duration::from_secs(10)).await, MaterialState::Done);
+    // Stopping ends the idle slots' minute-long waits at once.
+    let stopping = Instant::now();
+    let report = pool.shutdown().await;
+    assert!(stopping.elapsed() < Duration::from_secs(2), "shutdown took {:?}", stopping.elapsed());
+    // 3 plans (stages 0, 1, 2), 6 probes, 1 finish.
+    assert_eq!(report.completed, 10);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn work_is_done_after_the_postgres_listener_is_killed() {
+    let Some(db) = postgres_db("killed") else { return };
+    let queue = open(&db).await;
+    let pool = WorkerPool::start(queue.clone(), Arc::new(FakePipeline::default()), slow_poll_config("killed"));
+    let killed = listener_pid(&queue, None).await;
+    let terminated: bool = sqlx::query_scalar("SELECT pg_terminate_backend($1)")
+        .bind(killed)
+        .fetch_one(queue.database().reader())
+        .await
+        .unwrap();
+    assert!(terminated);
+    let id = submit(&queue, "after-kill", 3, 2).await;
+    assert_eq!(wait_until_terminal(&queue, &id, Duration::from_secs(10)).await, MaterialState::Done);
+    // The listener reconnects, and announced work wakes the slots again.
+    listener_pid(&queue, Some(killed)).await;
+    let id = submit(&queue, "after-reconnect", 3, 2).await;
+    assert_eq!(wait_until_terminal(&queue, &id, Duration::from_secs(10)).await, MaterialState::Done);
+    pool.shutdown().await;
 }

@@ -129,7 +129,8 @@ impl Queue {
             Some("failed") => {
                 material_failed = fail_material(&mut tx, &job.material_id, error, now).await?.then(|| error.to_owned());
             }
-            Some(_) => {}
+            // Queued again, claimable once the backoff delay has passed.
+            Some(_) => self.announce_work(&mut tx).await?,
         }
         tx.commit().await?;
         if let Some(error) = material_failed {
@@ -149,7 +150,7 @@ impl Queue {
     }
 
     async fn plan_next_stage(&self, tx: &mut Tx, job: &ClaimedJob, now: i64) -> Result<(), QueueError> {
-        sqlx::query(PLAN_NEXT_STAGE)
+        let planned = sqlx::query(PLAN_NEXT_STAGE)
             .bind(&job.material_id)
             .bind(i64::from(job.stage) + 1)
             .bind(i64::from(self.config.max_attempts))
@@ -157,7 +158,11 @@ impl Queue {
             .bind(i64::from(job.stage))
             .bind(i64::from(self.config.max_lost_leases))
             .execute(&mut **tx)
-            .await?;
+            .await?
+            .rows_affected();
+        if planned > 0 {
+            self.announce_work(tx).await?;
+        }
         Ok(())
     }
 
@@ -170,8 +175,10 @@ impl Queue {
     async fn enqueue_stage(&self, tx: &mut Tx, job: &ClaimedJob, probes: &[Value], now: i64) -> Result<(), QueueError> {
         let max_attempts = i64::from(self.config.max_attempts);
         let stage = i64::from(job.stage);
+        // Jobs inserted or queued afresh (a re-plan may change nothing).
+        let mut queued = 0;
         if probes.is_empty() {
-            sqlx::query(
+            queued += sqlx::query(
                 "INSERT INTO jobs (material_id, kind, stage, seq, payload, state, max_attempts, max_lost_leases, available_at) \
                  VALUES ($1, 'finish', $2, 0, '{}', 'queued', $3, $5, $4) \
                  ON CONFLICT (material_id, kind, stage, seq) DO NOTHING",
@@ -182,10 +189,11 @@ impl Queue {
             .bind(now)
             .bind(i64::from(self.config.max_lost_leases))
             .execute(&mut **tx)
-            .await?;
+            .await?
+            .rows_affected();
         }
         for (seq, probe) in probes.iter().enumerate() {
-            sqlx::query(
+            queued += sqlx::query(
                 "INSERT INTO jobs (material_id, kind, stage, seq, payload, state, max_attempts, max_lost_leases, available_at) \
                  VALUES ($1, 'probe', $2, $3, $4, 'queued', $5, $7, $6) \
                  ON CONFLICT (material_id, kind, stage, seq) DO UPDATE SET payload = excluded.payload, \
@@ -201,7 +209,11 @@ impl Queue {
             .bind(now)
             .bind(i64::from(self.config.max_lost_leases))
             .execute(&mut **tx)
-            .await?;
+            .await?
+            .rows_affected();
+        }
+        if queued > 0 {
+            self.announce_work(tx).await?;
         }
         if !probes.is_empty() {
             // A queued probe has no result: drop those of probes requeued above.

@@ -141,20 +141,23 @@ impl Queue {
 
     /// Gives `job` back without counting the attempt (a worker shutting down).
     pub async fn release(&self, job: &ClaimedJob) -> Result<(), QueueError> {
+        let mut tx = self.db.begin_write().await?;
         let released = sqlx::query(
             "UPDATE jobs SET state = 'queued', attempts = attempts - 1, lease_owner = NULL, \
              lease_token = NULL, lease_expires_at = NULL WHERE id = $1 AND lease_token = $2 AND state = 'running'",
         )
         .bind(job.id)
         .bind(&job.lease_token)
-        .execute(self.db.writer())
+        .execute(&mut *tx)
         .await?
         .rows_affected();
-        if released == 1 {
-            Ok(())
-        } else {
-            Err(QueueError::LeaseLost { job_id: job.id })
+        if released != 1 {
+            tx.rollback().await?;
+            return Err(QueueError::LeaseLost { job_id: job.id });
         }
+        self.announce_work(&mut tx).await?;
+        tx.commit().await?;
+        Ok(())
     }
 
     /// Fails the material of every job (of the scoped material only, see

@@ -99,6 +99,9 @@ impl Queue {
             .await?;
         }
         let resumed = !inserted && self.resume(&mut tx, &id, now).await?;
+        if inserted || resumed {
+            self.announce_work(&mut tx).await?;
+        }
         tx.commit().await?;
         if inserted || resumed {
             tracing::info!(material = %id, resumed, "material queued");

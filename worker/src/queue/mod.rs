@@ -11,7 +11,11 @@
 //! effects are stored once (completion needs the current lease token; results are unique per job).
 //!
 //! The statements are the same on SQLite and Postgres but for the few in [`crate::dialect`]:
-//! how a write transaction begins and how a claim keeps concurrent claimers apart.
+//! how a write transaction begins, how a claim keeps concurrent claimers apart and how new work
+//! is announced.
+//!
+//! Every transaction that queues a job or a simulation (or gives one back) announces it
+//! ([`Queue::announce_work`]), so that idle workers on Postgres wake at once instead of polling.
 //!
 //! Lock order (Postgres locks rows as they are written): a transaction that writes both a
 //! material and its jobs locks the material's row first (completion, failure, cancellation,
@@ -32,6 +36,8 @@ pub use model::{
 };
 
 use crate::db::Database;
+use crate::error::QueueError;
+use sqlx::{Any, Transaction};
 
 /// Retry policy of the queue.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -89,10 +95,20 @@ impl Queue {
     pub fn database(&self) -> &Database {
         &self.db
     }
+
+    /// Tells idle workers, once `tx` commits, that work may have become claimable
+    /// ([`crate::dialect::Dialect::announce_work`]). Called only when something was queued:
+    /// on Postgres the commits that notify take turns on one database-wide lock.
+    async fn announce_work(&self, tx: &mut Transaction<'_, Any>) -> Result<(), QueueError> {
+        if let Some(announce) = self.db.dialect().announce_work {
+            sqlx::query(announce).execute(&mut **tx).await?;
+        }
+        Ok(())
+    }
 }
 
-fn stage_from_db(stage: i64) -> Result<u32, crate::error::QueueError> {
-    u32::try_from(stage).map_err(|_| crate::error::QueueError::Corrupt(format!("stage {stage}")))
+fn stage_from_db(stage: i64) -> Result<u32, QueueError> {
+    u32::try_from(stage).map_err(|_| QueueError::Corrupt(format!("stage {stage}")))
 }
 
 #[cfg(test)]

@@ -99,6 +99,9 @@ impl Queue {
         .await?
         .rows_affected()
             == 1;
+        if created {
+            self.announce_work(&mut tx).await?;
+        }
         tx.commit().await?;
         let status = self
             .simulation(&id)
@@ -232,20 +235,23 @@ impl Queue {
 
     /// Gives `simulation` back without counting the attempt (a worker shutting down).
     pub async fn release_simulation(&self, simulation: &ClaimedSimulation) -> Result<(), QueueError> {
+        let mut tx = self.db.begin_write().await?;
         let released = sqlx::query(
             "UPDATE simulations SET state = 'queued', attempts = attempts - 1, lease_owner = NULL, \
              lease_token = NULL, lease_expires_at = NULL WHERE id = $1 AND lease_token = $2 AND state = 'running'",
         )
         .bind(&simulation.id)
         .bind(&simulation.lease_token)
-        .execute(self.db.writer())
+        .execute(&mut *tx)
         .await?
         .rows_affected();
-        if released == 1 {
-            Ok(())
-        } else {
-            Err(lost(simulation))
+        if released != 1 {
+            tx.rollback().await?;
+            return Err(lost(simulation));
         }
+        self.announce_work(&mut tx).await?;
+        tx.commit().await?;
+        Ok(())
     }
 
     /// Stores the report and files of `simulation` and marks it done, if the caller still
@@ -320,10 +326,11 @@ impl Queue {
         now: i64,
     ) -> Result<(), QueueError> {
         let retry_at = now.saturating_add(self.config.backoff_ms(simulation.attempt));
-        let updated = sqlx::query(
+        let mut tx = self.db.begin_write().await?;
+        let state: Option<String> = sqlx::query_scalar(
             "UPDATE simulations SET state = CASE WHEN $6 OR attempts >= max_attempts THEN 'failed' ELSE 'queued' END, \
              available_at = $1, last_error = $2, lease_owner = NULL, lease_token = NULL, lease_expires_at = NULL, \
-             updated_at = $3 WHERE id = $4 AND lease_token = $5 AND state = 'running'",
+             updated_at = $3 WHERE id = $4 AND lease_token = $5 AND state = 'running' RETURNING state",
         )
         .bind(retry_at)
         .bind(error)
@@ -331,13 +338,18 @@ impl Queue {
         .bind(&simulation.id)
         .bind(&simulation.lease_token)
         .bind(last)
-        .execute(self.db.writer())
-        .await?
-        .rows_affected();
-        if updated == 1 {
-            Ok(())
-        } else {
-            Err(lost(simulation))
+        .fetch_optional(&mut *tx)
+        .await?;
+        match state.as_deref() {
+            None => {
+                tx.rollback().await?;
+                return Err(lost(simulation));
+            }
+            // Queued again, claimable once the backoff delay has passed.
+            Some("queued") => self.announce_work(&mut tx).await?,
+            Some(_) => {}
         }
+        tx.commit().await?;
+        Ok(())
     }
 }
