@@ -1,20 +1,21 @@
 //! Bending patches (paper §4.2): a material that is mirror-symmetric through its thickness at
 //! θ = 0 has equal curvature limits both ways there; the scale mail, whose plates sit on one
 //! side of its rings, does not; limits turn with the material and repeat with its lattice; a
-//! probe that cannot reach its far target is bisected to a verified equilibrium. Every solve is
-//! checked with the exact intersection test.
+//! probe that cannot reach its far target is bisected to a verified equilibrium; a dome the
+//! torus target cannot represent is followed on the translation surface. Every solve is checked
+//! with the exact intersection test.
 //!
-//! Tolerance. The limit is where the barrier stops the far target; changing the target weight,
-//! the surface tie's or the mean-stretch tie's stiffness tenfold either way keeps the threefold
-//! chainmail's limit at θ = 0 within 0.2996–0.3047 /mm (1.7 %), so the solver resolves a limit
-//! to within 2 %. Limits a symmetry makes equal must agree within that 2 %; an asymmetric
-//! material's must differ by more.
+//! Tolerance. Limits a symmetry makes equal are reached along mirrored Newton paths and must
+//! agree within 2 %; an asymmetric material's must differ by more. The limit itself depends on
+//! the path more than that: changing the target weight or the surface tie's stiffness tenfold
+//! either way moves the threefold chainmail's limit at θ = 0 within 0.335–0.372 /mm (the
+//! mean-stretch tie's stiffness within 0.1 %).
 
 mod common;
 
 use solver::material::Material;
 use solver::sampling::{run_probe, Probe, ProbeKind, ProbeSettings, Sign, Space};
-use solver::scenarios::paraboloid_patch::{bend_patch_system, run_bend_probe};
+use solver::scenarios::bend_patch::{bend_patch_system, run_bend_probe, TargetSurface};
 
 /// Relative tolerance on |κ+| vs |κ−| (see the module comment).
 const SYMMETRY_TOLERANCE: f64 = 0.02;
@@ -33,7 +34,7 @@ fn uniaxial_limit(material: &Material, direction: Sign) -> f64 {
     let bend = settings.bend_probe(material, &probe);
     let result = run_bend_probe(material, &bend, settings.contact.clone(), &settings.newton());
     assert!(result.stats.converged, "{direction:?}: {} Newton iterations", result.stats.newton_iterations);
-    let system = bend_patch_system(material, bend.patch_radius, settings.contact.clone());
+    let system = bend_patch_system(material, bend.patch_radius, bend.surface, settings.contact.clone());
     let intersecting = system.intersecting_pairs(&result.dofs);
     assert!(intersecting.is_empty(), "{direction:?}: interpenetrating pairs {intersecting:?}");
     assert!(result.stats.min_distance > 0.0, "{direction:?}: gap {}", result.stats.min_distance);
@@ -117,4 +118,21 @@ fn threefold_patch_limits_turn_with_the_material_and_repeat_every_sixty_degrees(
     let base = limit(&material, theta);
     close(base, limit(&material, theta + std::f64::consts::FRAC_PI_3), "θ = 0.2 and 0.2 + π/3");
     close(base, limit(&material.rotated_in_plane(alpha), theta + alpha), "the material turned by 0.35");
+}
+
+/// A dome the torus target cannot represent: the European 4-in-1 at θ = 33.75° with κp held at
+/// 0.49/mm and κo pulled the same way wraps the patch's rim onto the torus's sweep axis, where
+/// that probe is abandoned. The translation surface has no singular point: the same probe ends in
+/// equilibrium, intersection-free, with the dome more curved along do than along dp.
+#[test]
+fn a_dome_past_the_torus_sweep_axis_ends_in_equilibrium_on_the_translation_surface() {
+    let material = common::example("european-4in1.json");
+    let settings = ProbeSettings { bend_surface: TargetSurface::Translation, ..ProbeSettings::default() };
+    let kind = ProbeKind::Level { level_index: 0, level: 0.49, direction: Sign::Positive };
+    let probe = Probe { space: Space::Bend, direction_index: 0, theta: 33.75_f64.to_radians(), kind };
+    let value = run_probe(&material, &probe, &settings).unwrap_or_else(|e| panic!("{e}"));
+    assert!(value.converged && value.bracket.is_none(), "{value:?}");
+    assert!(value.min_distance > 0.0, "gap {}", value.min_distance);
+    assert!((value.principal - 0.49).abs() < 1e-3, "κp held at {}", value.principal);
+    assert!(value.orthogonal > value.principal, "κo {} against κp {}", value.orthogonal, value.principal);
 }

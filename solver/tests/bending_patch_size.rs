@@ -9,7 +9,7 @@
 mod common;
 
 use solver::sampling::{Probe, ProbeKind, ProbeSettings, Sign, Space};
-use solver::scenarios::paraboloid_patch::{bend_patch_system, run_bend_probe};
+use solver::scenarios::bend_patch::{bend_patch_system, run_bend_probe};
 use solver::scenarios::periodic_cylinder::run_cylinder_probe;
 
 #[test]
@@ -32,7 +32,7 @@ fn threefold_patches_tighten_with_size_and_wrap_onto_themselves_when_large() {
             let bend = sized.bend_probe(&material, &probe);
             let result = run_bend_probe(&material, &bend, sized.contact.clone(), &sized.bend_newton());
             assert!(result.residual < 1e-2, "{elements} across: residual {}", result.residual);
-            let system = bend_patch_system(&material, bend.patch_radius, sized.contact.clone());
+            let system = bend_patch_system(&material, bend.patch_radius, bend.surface, sized.contact.clone());
             assert!(system.intersecting_pairs(&result.dofs).is_empty(), "{elements} across: interpenetrating pairs");
             (result.kappa_p, result.remote_pairs)
         })

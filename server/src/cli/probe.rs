@@ -6,7 +6,7 @@ use clap::{Args, ValueEnum};
 use nalgebra::DVector;
 use solver::material::Material;
 use solver::sampling::{check_bend_equilibrium, Probe, ProbeKind, ProbeSettings, Sign, Space};
-use solver::scenarios::paraboloid_patch::{bend_patch_system, run_bend_probe, TargetSurface};
+use solver::scenarios::bend_patch::{bend_patch_system, run_bend_probe, TargetSurface};
 use solver::scenarios::periodic_cell::{cell_system, run_cell_probe, CellProbe};
 use solver::scenarios::periodic_cylinder::{cylinder_system, run_cylinder_probe};
 use solver::scenarios::{SolveStats, Target};
@@ -77,6 +77,9 @@ pub enum Surface {
     Torus,
     /// The paper's paraboloid z = ½κp u² + ½κo v².
     Paraboloid,
+    /// The circle of curvature κp translated along the circle of curvature κo: no singular
+    /// point, exactly cylindrical under uniaxial bending.
+    Translation,
 }
 
 /// Largest patch of `--patch-elements`: 8 elements along the diameter is 50–150 bodies, a
@@ -102,6 +105,7 @@ pub fn run(args: &ProbeArgs) -> Result<(), String> {
         settings.bend_surface = match surface {
             Surface::Torus => TargetSurface::Torus,
             Surface::Paraboloid => TargetSurface::Paraboloid,
+            Surface::Translation => TargetSurface::Translation,
         };
     }
     let sign = match args.direction {
@@ -167,7 +171,11 @@ fn run_bend(args: &ProbeArgs, material: &Material, settings: &ProbeSettings, sig
     let bend = settings.bend_probe(material, &probe);
     let result = run_bend_probe(material, &bend, settings.contact.clone(), &settings.bend_newton());
     if let Some(path) = &args.out {
-        write_bodies(path, &bend_patch_system(material, bend.patch_radius, settings.contact.clone()), &result.dofs)?;
+        write_bodies(
+            path,
+            &bend_patch_system(material, bend.patch_radius, bend.surface, settings.contact.clone()),
+            &result.dofs,
+        )?;
     }
     let stats = &result.stats;
     let curvature = result.curvature;

@@ -15,7 +15,7 @@
 use super::plan::{Probe, ProbeKind};
 use super::run::{check_bend_equilibrium, check_solve, ProbeSettings};
 use crate::material::Material;
-use crate::scenarios::paraboloid_patch::{continue_bend_probe, run_bend_probe, BendProbe, BendResult};
+use crate::scenarios::bend_patch::{continue_bend_probe, run_bend_probe, BendProbe, BendResult};
 use crate::scenarios::Target;
 
 /// Halvings of the bracket: it ends at 1/32 of the far target's distance from the start.

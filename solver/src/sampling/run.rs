@@ -4,7 +4,7 @@ use super::bend_bisection::solve_bend;
 use super::plan::{Probe, ProbeKind, Sign, Space};
 use crate::material::Material;
 use crate::newton::NewtonSettings;
-use crate::scenarios::paraboloid_patch::{BendProbe, TargetSurface};
+use crate::scenarios::bend_patch::{BendProbe, TargetSurface};
 use crate::scenarios::periodic_cell::{run_cell_probe, CellProbe};
 use crate::scenarios::periodic_cylinder::{run_cylinder_probe, CylinderProbe};
 use crate::scenarios::{SolveStats, Target};
@@ -12,7 +12,7 @@ use crate::system::ContactParams;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-/// Largest equilibrium residual ([`crate::scenarios::paraboloid_patch::BendResult::residual`],
+/// Largest equilibrium residual ([`crate::scenarios::bend_patch::BendResult::residual`],
 /// dimensionless: net force or torque over the load the curvature target puts on the patch)
 /// of an accepted bending probe. Balanced states end at most at the Newton force tolerance
 /// (1e-2); ten times it rejects only states clearly out of balance, never a converged one.
@@ -20,7 +20,7 @@ pub const BEND_RESIDUAL_LIMIT: f64 = 1e-1;
 
 /// `Err` naming the imbalance when a bending probe ended with `residual` above
 /// [`BEND_RESIDUAL_LIMIT`]; NaN (nothing pulled, no load to judge against) passes.
-/// `axis_clearance` ([`crate::scenarios::paraboloid_patch::BendResult::axis_clearance`], mm)
+/// `axis_clearance` ([`crate::scenarios::bend_patch::BendResult::axis_clearance`], mm)
 /// is named when finite: a body near the target torus's sweep axis is the usual reason (a dome
 /// tighter than the patch can follow).
 pub fn check_bend_equilibrium(
@@ -86,7 +86,7 @@ pub struct ProbeSettings {
     pub tie_stiffness: f64,
     /// Stiffness K (N·mm) of the bending patch's mean-stretch tie
     /// `½K[(λp − 1)² + (λo − 1)²]`, which keeps the patch from shrinking in-plane instead of
-    /// bending (see [`crate::scenarios::paraboloid_patch`]).
+    /// bending (see [`crate::scenarios::bend_patch`]).
     pub stretch_tie_stiffness: f64,
     /// The surface bending patches are drawn toward.
     pub bend_surface: TargetSurface,
@@ -117,7 +117,7 @@ impl Default for ProbeSettings {
             patch_radius_cells: 1.6,
             tie_stiffness: 1e3,
             stretch_tie_stiffness: 1e5,
-            bend_surface: TargetSurface::Torus,
+            bend_surface: TargetSurface::Translation,
             cylinder_image_stiffness: 1e4,
             cylinder_radius_stiffness: 1e4,
             newton_max_iterations: 1000,

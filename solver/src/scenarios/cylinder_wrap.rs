@@ -96,7 +96,7 @@ impl CylinderWrap {
 mod tests {
     use super::*;
     use crate::material::{Material, MaterialSpec};
-    use crate::scenarios::paraboloid_patch::bend_patch_system;
+    use crate::scenarios::bend_patch::{bend_patch_system, TargetSurface};
     use crate::system::ContactParams;
 
     fn threefold() -> Material {
@@ -107,7 +107,7 @@ mod tests {
     /// A patch of 1.6 lattice vectors' radius and its wrap at θ = 0.3 rad.
     fn patch(material: &Material) -> (ContactSystem, CylinderWrap) {
         let radius = 1.6 * material.lattice[0].norm().min(material.lattice[1].norm());
-        let system = bend_patch_system(material, radius, ContactParams::default());
+        let system = bend_patch_system(material, radius, TargetSurface::Torus, ContactParams::default());
         let theta: f64 = 0.3;
         let wrap = CylinderWrap {
             dp: Vector2::new(theta.cos(), theta.sin()),

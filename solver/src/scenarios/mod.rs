@@ -2,13 +2,13 @@
 //! patch under loads: each builds a [`ContactSystem`],
 //! adds its own energy terms, and minimizes.
 
+pub mod bend_patch;
 pub(crate) mod cylinder_wrap;
 #[cfg(test)]
 pub(crate) mod finite_differences;
 pub mod finite_patch;
 pub(crate) mod jet;
 pub mod objective;
-pub mod paraboloid_patch;
 pub mod patch_objective;
 pub mod periodic_cell;
 pub mod periodic_cylinder;

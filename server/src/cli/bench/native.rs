@@ -10,7 +10,7 @@
 use crate::cli::input_files::load_material;
 use nalgebra::{DMatrix, DVector, Vector3};
 use solver::sampling::{Probe, ProbeKind, ProbeSettings, Sign, Space};
-use solver::scenarios::paraboloid_patch::{bend_patch_system, run_bend_probe};
+use solver::scenarios::bend_patch::{bend_patch_system, run_bend_probe};
 use solver::scenarios::periodic_cell::{cell_system, run_cell_probe, CellProbe};
 use solver::scenarios::periodic_cylinder::run_cylinder_probe;
 use solver::scenarios::point_loaded_disk::PointLoadedDisk;
@@ -130,7 +130,7 @@ pub fn run(material_path: &Path, repeats: usize) -> Result<(), String> {
         cylinder.stats.newton_iterations,
         cylinder.kappa
     );
-    let system = bend_patch_system(&material, bend.patch_radius, settings.contact.clone());
+    let system = bend_patch_system(&material, bend.patch_radius, bend.surface, settings.contact.clone());
     let with_derivatives = |system: &solver::system::ContactSystem| {
         let n = system.dofs();
         let (mut g, mut h) = (DVector::zeros(n), DMatrix::zeros(n, n));

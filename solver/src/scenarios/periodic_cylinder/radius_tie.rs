@@ -12,8 +12,8 @@
 use super::cylinder_frame::CylinderFrame;
 use crate::bodies::affine::DOFS_PER_BODY;
 use crate::contact::project_to_psd;
+use crate::scenarios::bend_patch::bent_surface::meridian_height;
 use crate::scenarios::jet::Jet;
-use crate::scenarios::paraboloid_patch::bent_surface::meridian_height;
 use nalgebra::{DMatrix, DVector};
 
 /// The tie of the cell's bodies `0..rest_heights.len()`.

@@ -3,17 +3,19 @@
 //! A disk patch of the tiled material is drawn toward a target surface with principal
 //! curvatures (κp, κo) along `dp`, `do` at angle θ (`C' = 0`), apex at the patch centre.
 //! The curvatures are the two extra dofs. The paper's target is the paraboloid
-//! `z = A'u² + B'v²` (κ = 2A'); here it is the torus of `bent_surface`, with the same
-//! curvatures at the apex but exactly cylindrical under uniaxial bending, so the curvature
-//! along dp stays uniform over the patch however far it wraps (on the paraboloid it is
-//! concentrated at the apex and a large patch folds there like a hinge). Two ties make the
-//! patch follow the surface:
-//! - each body's centre is tied to the surface along its normal by a stiff quadratic
-//!   penalty (the paper "encourages" the curvature rather than enforcing it), so element
-//!   points stay linear in the body dofs (`surface_tie`);
+//! `z = A'u² + B'v²` (κ = 2A'); the default here is the translation surface of the two
+//! principal circles (`translation_tie`), with the same curvatures at the apex but exactly
+//! cylindrical under uniaxial bending, so the curvature along dp stays uniform over the
+//! patch however far it wraps (on the paraboloid it is concentrated at the apex and a large
+//! patch folds there like a hinge), and with no singular point (the torus of `bent_surface`,
+//! also cylindrical, has a sweep axis that domes wrap onto). Two ties make the patch follow
+//! the surface:
+//! - each body's centre is tied to the surface by a stiff quadratic penalty (the paper
+//!   "encourages" the curvature rather than enforcing it), so element points stay linear in
+//!   the body dofs (`surface_tie`, or `translation_tie` toward each body's own surface point);
 //! - the patch's mean in-plane stretch, measured along the surface, is held at 1
-//!   (`stretch_tie`). Without it a patch "bends" by shrinking in-plane and reaches
-//!   curvatures tighter than one element; with it the probe measures the curvature at
+//!   (`stretch_tie`, `translation_tie`). Without it a patch "bends" by shrinking in-plane and
+//!   reaches curvatures tighter than one element; with it the probe measures the curvature at
 //!   which contact stops the patch from following the surface without global in-plane
 //!   strain, while bodies stay free to rotate and to rearrange locally.
 
@@ -22,6 +24,7 @@ pub(crate) mod bent_surface;
 mod patch_frame;
 mod stretch_tie;
 mod surface_tie;
+mod translation_tie;
 
 pub use bent_surface::TargetSurface;
 
@@ -38,6 +41,7 @@ use patch_frame::PatchFrame;
 use std::time::Instant;
 use stretch_tie::StretchTie;
 use surface_tie::SurfaceTie;
+use translation_tie::TranslationTie;
 
 /// A bending solve is abandoned once a body centre is within this fraction of the patch radius
 /// of the target torus's sweep axis.
@@ -103,27 +107,89 @@ pub struct BendResult {
 /// Both ties of the patch as one scenario energy.
 struct PatchTies {
     frame: PatchFrame,
-    surface: SurfaceTie,
-    stretch: StretchTie,
+    ties: Ties,
+}
+
+/// The ties, by how the target surface is written.
+enum Ties {
+    /// A residual of each body's centre, and arc lengths measured from its position.
+    Implicit { surface: SurfaceTie, stretch: StretchTie },
+    /// The translation surface, on each body's own surface coordinates.
+    Translation(TranslationTie),
 }
 
 impl ExtraEnergy for PatchTies {
     fn extra(&self, q: &DVector<f64>, mut derivatives: Option<(&mut DVector<f64>, &mut DMatrix<f64>)>) -> f64 {
-        let surface = self.surface.energy(&self.frame, q, derivatives.as_mut().map(|(g, h)| (&mut **g, &mut **h)));
-        surface + self.stretch.energy(&self.frame, q, derivatives)
+        match &self.ties {
+            Ties::Implicit { surface, stretch } => {
+                let tie = surface.energy(&self.frame, q, derivatives.as_mut().map(|(g, h)| (&mut **g, &mut **h)));
+                tie + stretch.energy(&self.frame, q, derivatives)
+            }
+            Ties::Translation(tie) => tie.energy(&self.frame, q, derivatives),
+        }
     }
     fn follow(&self, q: &DVector<f64>) {
-        self.stretch.follow(&self.frame, q);
+        if let Ties::Implicit { stretch, .. } = &self.ties {
+            stretch.follow(&self.frame, q);
+        }
     }
 }
 
-/// The contact system of a bending patch of `radius` (mm): every body once, every pair
-/// may touch, and the two principal curvatures (κp, κo) as extra dofs.
-pub fn bend_patch_system(material: &Material, radius: f64, params: ContactParams) -> ContactSystem {
+impl PatchTies {
+    /// Smallest distance of a body centre from the target's singular set (mm; infinite when
+    /// it has none).
+    fn axis_clearance(&self, q: &DVector<f64>) -> f64 {
+        match &self.ties {
+            Ties::Implicit { surface, .. } => self.frame.axis_clearance(q, surface.surface),
+            Ties::Translation(_) => f64::INFINITY,
+        }
+    }
+
+    /// The patch's mean stretches (λp, λo).
+    fn stretches(&self, q: &DVector<f64>) -> (f64, f64) {
+        match &self.ties {
+            Ties::Implicit { stretch, .. } => stretch.stretches(&self.frame, q),
+            Ties::Translation(tie) => tie.stretches(q),
+        }
+    }
+
+    /// See [`TranslationTie::carry_coordinates`]; nothing for an implicit surface.
+    fn carry_coordinates(&self, linear: &DVector<f64>, moved: &mut DVector<f64>) {
+        if let Ties::Translation(tie) = &self.ties {
+            tie.carry_coordinates(&self.frame, linear, moved);
+        }
+    }
+
+    /// `q`, a flat or cylindrically wrapped sheet, with the ties' own dofs where it puts them.
+    fn started(&self, q: DVector<f64>) -> DVector<f64> {
+        match &self.ties {
+            Ties::Implicit { .. } => q,
+            Ties::Translation(tie) => tie.at_rest_coordinates(q),
+        }
+    }
+}
+
+/// Extra dofs of a bending patch of `bodies` bodies on `surface`: κp and κo, and on the
+/// translation surface each body's two surface coordinates.
+fn extra_dofs(surface: TargetSurface, bodies: usize) -> usize {
+    match surface.implicit() {
+        Some(_) => 2,
+        None => 2 + 2 * bodies,
+    }
+}
+
+/// The contact system of a bending patch of `radius` (mm) on `surface`: every body once,
+/// every pair may touch, and the extra dofs of [`extra_dofs`] after the bodies'.
+pub fn bend_patch_system(
+    material: &Material,
+    radius: f64,
+    surface: TargetSurface,
+    params: ContactParams,
+) -> ContactSystem {
     let bodies = disk_patch_bodies(material, radius);
     let count = bodies.len();
     let copies = (0..count).map(|body| BodyCopy { body, shift: Vec::new() }).collect();
-    ContactSystem::new(bodies, copies, all_pairs(count), 2, params)
+    ContactSystem::new(bodies, copies, all_pairs(count), extra_dofs(surface, count), params)
 }
 
 /// Runs one bending probe from the flat rest state.
@@ -157,7 +223,7 @@ fn solve_bend_probe(
     from: Option<&DVector<f64>>,
 ) -> BendResult {
     let start = Instant::now();
-    let system = bend_patch_system(material, probe.patch_radius, params);
+    let system = bend_patch_system(material, probe.patch_radius, probe.surface, params);
     let count = system.bodies.len();
     let center = material.instances[0].position.xy();
     let kappa_dof = system.first_extra_dof();
@@ -166,12 +232,16 @@ fn solve_bend_probe(
     // Near the torus's sweep axis a body has no well-defined arc length along do: a state
     // measured there is not trusted, and a solve that gets there does not come back.
     let abandon_below = ABANDON_AXIS_FRACTION * probe.patch_radius;
-    // A unit change of κ moves the rim by ½R², the dof's length scale.
-    let scales = vec![0.5 * probe.patch_radius * probe.patch_radius; 2];
+    // A unit change of κ moves the rim by ½R², the dof's length scale; surface coordinates
+    // are lengths.
+    let mut scales = vec![0.5 * probe.patch_radius * probe.patch_radius; 2];
+    scales.resize(system.extra_dofs, 1.0);
     let mut q = match (from, probe.principal) {
         (Some(from), _) => from.clone(),
-        (None, Target::Toward { value, .. }) => ties.frame.wrap().pre_wrap(&system, &system.rest_dofs(), value),
-        (None, Target::Free) => system.rest_dofs(),
+        (None, Target::Toward { value, .. }) => {
+            ties.started(ties.frame.wrap().pre_wrap(&system, &system.rest_dofs(), value))
+        }
+        (None, Target::Free) => ties.started(system.rest_dofs()),
     };
     let mut fixed = vec![false; system.dofs()];
     let mut stages = Vec::new();
@@ -187,24 +257,24 @@ fn solve_bend_probe(
             fixed: fixed.clone(),
             extra_scales: scales.clone(),
         };
-        let mut objective = bend_objective(inner, &q, &rest_offsets, &ties.frame, abandon_below);
+        let mut objective = bend_objective(inner, &q, &rest_offsets, &ties, abandon_below);
         stages.push(minimize(&mut objective, &mut q, settings));
         fixed[kappa_dof] = true;
         targets = vec![(kappa_dof + 1, probe.orthogonal)];
     }
     let inner = ScenarioObjective { system: &system, targets, extra: &ties, fixed, extra_scales: scales };
-    let mut objective = bend_objective(inner, &q, &rest_offsets, &ties.frame, abandon_below);
+    let mut objective = bend_objective(inner, &q, &rest_offsets, &ties, abandon_below);
     stages.push(minimize(&mut objective, &mut q, settings));
     let residual = objective.residual(&q).unwrap_or(f64::NAN);
     let (kappa_p, kappa_o) = (q[kappa_dof], q[kappa_dof + 1]);
-    let axis_clearance = ties.frame.axis_clearance(&q);
+    let axis_clearance = ties.axis_clearance(&q);
     let remote_pairs = remote_pairs(&system, &q).len();
     BendResult {
         theta: probe.theta,
         kappa_p,
         kappa_o,
         curvature: crate::strain::curvature_tensor(probe.theta, kappa_p, kappa_o),
-        mean_stretch: ties.stretch.stretches(&ties.frame, &q),
+        mean_stretch: ties.stretches(&q),
         bodies: count,
         residual,
         axis_clearance,
@@ -225,16 +295,25 @@ fn patch_ties(system: &ContactSystem, center: Vector2<f64>, probe: &BendProbe) -
         center,
         rest_heights: system.bodies.iter().map(|b| b.rest_center.z).collect(),
         kappa_dof: system.first_extra_dof(),
-        surface: probe.surface,
     };
     let rest_along = |direction: Vector2<f64>| -> Vec<f64> {
         system.bodies.iter().map(|b| direction.dot(&(b.rest_center.xy() - center))).collect()
     };
-    PatchTies {
-        surface: SurfaceTie { stiffness: probe.tie_stiffness, project_hessians },
-        stretch: StretchTie::new([rest_along(dp), rest_along(dor)], probe.stretch_tie_stiffness, project_hessians),
-        frame,
-    }
+    let rest = [rest_along(dp), rest_along(dor)];
+    let ties = match probe.surface.implicit() {
+        Some(surface) => Ties::Implicit {
+            surface: SurfaceTie { stiffness: probe.tie_stiffness, project_hessians, surface },
+            stretch: StretchTie::new(rest, probe.stretch_tie_stiffness, project_hessians, surface),
+        },
+        None => Ties::Translation(TranslationTie {
+            surface_stiffness: probe.tie_stiffness,
+            stretch_stiffness: probe.stretch_tie_stiffness,
+            rest,
+            coordinate_dof: system.first_extra_dof() + 2,
+            project_hessians,
+        }),
+    };
+    PatchTies { frame, ties }
 }
 
 #[cfg(test)]
@@ -253,16 +332,17 @@ mod tests {
             theta: 0.7,
             kind: ProbeKind::Uniaxial { direction: Sign::Positive },
         };
-        let bend = ProbeSettings::default().bend_probe(&material, &probe);
-        let system = bend_patch_system(&material, bend.patch_radius, ContactParams::default());
-        let ties = patch_ties(&system, material.instances[0].position.xy(), &bend);
-        let frame = &ties.frame;
-        for kappa in [0.1, -0.25] {
-            let q = frame.wrap().wrapped(&system, &system.rest_dofs(), kappa);
-            let off_target = ties.surface.energy(frame, &q, None) / ties.surface.stiffness;
-            assert!(off_target < 1e-24, "κ = {kappa}: ½Σ Q² = {off_target}");
-            let (lambda_p, lambda_o) = ties.stretch.stretches(frame, &q);
-            assert!((lambda_p - 1.0).abs() < 1e-12 && (lambda_o - 1.0).abs() < 1e-12, "{lambda_p} {lambda_o}");
+        for surface in [TargetSurface::Torus, TargetSurface::Translation] {
+            let bend = BendProbe { surface, ..ProbeSettings::default().bend_probe(&material, &probe) };
+            let system = bend_patch_system(&material, bend.patch_radius, surface, ContactParams::default());
+            let ties = patch_ties(&system, material.instances[0].position.xy(), &bend);
+            for kappa in [0.1, -0.25] {
+                let q = ties.started(ties.frame.wrap().wrapped(&system, &system.rest_dofs(), kappa));
+                let off_target = ties.extra(&q, None) / bend.tie_stiffness;
+                assert!(off_target < 1e-24, "{surface:?}, κ = {kappa}: ½Σ Q² = {off_target}");
+                let (lambda_p, lambda_o) = ties.stretches(&q);
+                assert!((lambda_p - 1.0).abs() < 1e-12 && (lambda_o - 1.0).abs() < 1e-12, "{lambda_p} {lambda_o}");
+            }
         }
     }
 }

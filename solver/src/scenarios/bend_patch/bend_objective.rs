@@ -17,7 +17,7 @@
 //! force_tolerance`): a step rule both accepts stuck states far from balance and keeps
 //! balanced patches creeping along neutral rotations without end.
 
-use super::patch_frame::PatchFrame;
+use super::PatchTies;
 use crate::scenarios::objective::{ScenarioObjective, Target};
 use crate::scenarios::patch_objective::{PatchObjective, PatchRule};
 use crate::scenarios::rigid_motion::{rigid_residual, screw_steps};
@@ -34,33 +34,35 @@ pub(super) struct BendRule<'a> {
     lever: f64,
     /// The smallest pull the residual is judged against (N·mm²).
     pull_floor: f64,
-    frame: &'a PatchFrame,
+    ties: &'a PatchTies,
     /// Axis clearance (mm) below which the solve is abandoned.
     abandon_below: f64,
 }
 
 /// The bending objective over `inner` starting at `start`; `rest_offsets` are the bodies'
 /// in-plane rest distances r_b from the patch centre (mm); a state with a body centre closer
-/// than `abandon_below` (mm) to the sweep axis of `frame`'s target is abandoned.
+/// than `abandon_below` (mm) to the singular set of the target of `ties` is abandoned.
 pub(super) fn bend_objective<'a>(
     inner: ScenarioObjective<'a>,
     start: &DVector<f64>,
     rest_offsets: &[f64],
-    frame: &'a PatchFrame,
+    ties: &'a PatchTies,
     abandon_below: f64,
 ) -> PatchObjective<'a, BendRule<'a>> {
     let lever = rest_offsets.iter().map(|r| 0.5 * r * r).sum();
     let pull_floor = PULL_FLOOR * pull(&inner, start);
-    PatchObjective::new(inner, BendRule { lever, pull_floor, frame, abandon_below }, start)
+    PatchObjective::new(inner, BendRule { lever, pull_floor, ties, abandon_below }, start)
 }
 
 impl PatchRule for BendRule<'_> {
     fn abandoned(&self, q: &DVector<f64>) -> bool {
-        self.frame.axis_clearance(q) < self.abandon_below
+        self.ties.axis_clearance(q) < self.abandon_below
     }
 
     fn retract(&self, system: &ContactSystem, iterate: &DVector<f64>, q: &DVector<f64>) -> DVector<f64> {
-        screw_steps(system, iterate, q, &vec![true; system.bodies.len()])
+        let mut moved = screw_steps(system, iterate, q, &vec![true; system.bodies.len()]);
+        self.ties.carry_coordinates(q, &mut moved);
+        moved
     }
 
     fn residual(&self, objective: &ScenarioObjective, q: &DVector<f64>, gradient: &DVector<f64>) -> Option<f64> {
@@ -72,10 +74,13 @@ impl PatchRule for BendRule<'_> {
         let bodies = system.bodies.len();
         let carried = vec![load / self.lever; bodies];
         let body_residual = rigid_residual(system, q, gradient, &carried, &vec![true; bodies]);
-        let extra = system.first_extra_dof()..system.dofs();
+        let kappa = system.first_extra_dof()..system.first_extra_dof() + 2;
         let kappa_residual =
-            extra.filter(|&dof| !objective.fixed[dof]).map(|dof| gradient[dof].abs() / load).fold(0.0, f64::max);
-        Some(body_residual.max(kappa_residual))
+            kappa.filter(|&dof| !objective.fixed[dof]).map(|dof| gradient[dof].abs() / load).fold(0.0, f64::max);
+        // A body's surface coordinates carry forces (N) like its centre.
+        let coordinates = system.first_extra_dof() + 2..system.dofs();
+        let coordinate_residual = coordinates.map(|dof| gradient[dof].abs() / carried[0]).fold(0.0, f64::max);
+        Some(body_residual.max(kappa_residual).max(coordinate_residual))
     }
 }
 
@@ -125,17 +130,25 @@ mod tests {
         )
     }
 
-    /// The patch frame of the single ring: apex at its rest centre, dp along x.
-    fn frame_of(system: &ContactSystem) -> PatchFrame {
+    /// Torus ties of the single ring (only their frame and surface matter here): apex at
+    /// its rest centre, dp along x.
+    fn ties_of(system: &ContactSystem) -> PatchTies {
+        use super::super::bent_surface::ImplicitSurface;
+        use super::super::{patch_frame::PatchFrame, stretch_tie::StretchTie, surface_tie::SurfaceTie, Ties};
         let center = system.bodies[0].rest_center;
-        PatchFrame {
+        let frame = PatchFrame {
             dp: Vector2::new(1.0, 0.0),
             dor: Vector2::new(0.0, 1.0),
             center: center.xy(),
             rest_heights: vec![center.z],
             kappa_dof: 12,
-            surface: crate::scenarios::paraboloid_patch::TargetSurface::Torus,
-        }
+        };
+        let surface = ImplicitSurface::Torus;
+        let ties = Ties::Implicit {
+            surface: SurfaceTie { stiffness: 0.0, project_hessians: true, surface },
+            stretch: StretchTie::new([vec![0.0], vec![0.0]], 0.0, true, surface),
+        };
+        PatchTies { frame, ties }
     }
 
     #[test]
@@ -148,9 +161,9 @@ mod tests {
             fixed: vec![false; 14],
             extra_scales: vec![1.0, 1.0],
         };
-        let frame = frame_of(&system);
+        let ties = ties_of(&system);
         let mut q = system.rest_dofs();
-        let bend = bend_objective(objective, &q, &[3.0], &frame, 0.1);
+        let bend = bend_objective(objective, &q, &[3.0], &ties, 0.1);
         q[13] = 0.2; // κo: the sweep axis runs 5 mm above the apex
         assert!(!bend.abandoned(&q), "a body at the apex is 5 mm from the axis");
         q[2] += 4.95;
@@ -174,8 +187,8 @@ mod tests {
         let start = system.rest_dofs();
         let offset = 3.0; // the body's rest distance from the patch centre (mm)
         let lever = 0.5 * offset * offset;
-        let frame = frame_of(&system);
-        let mut bend = bend_objective(objective, &start, &[offset], &frame, 0.0);
+        let ties = ties_of(&system);
+        let mut bend = bend_objective(objective, &start, &[offset], &ties, 0.0);
         let mut q = start.clone();
         q[12] = 0.1;
         // Pull P = w|κ − κ̂| = 15; the body carries F = P/(½r²) and is pushed by |f| = 5.

@@ -2,7 +2,8 @@
 //! local variables (positions in mm, curvatures in 1/mm). `u`, `v` are a point's in-plane
 //! coordinates along dp, do from the apex, `z` its height above the rest plane.
 //!
-//! Two surfaces have the principal curvatures (κp, κo) at the apex ([`TargetSurface`]):
+//! Two surfaces written as a residual of a point have the principal curvatures (κp, κo) at
+//! the apex ([`ImplicitSurface`]; the third [`TargetSurface`] is parametric):
 //!
 //! - The paper's paraboloid `z = ½κp u² + ½κo v²` (§3.2, eq. 4, with κ = 2A): a graph over
 //!   the rest plane, so every state of curvature has one and no point of the plane is
@@ -21,24 +22,48 @@
 use crate::scenarios::jet::Jet;
 use serde::{Deserialize, Serialize};
 
-/// The surface a bending patch is drawn toward (see the module docs).
+/// The surface a bending patch is drawn toward (see the module docs and
+/// [`super::translation_tie`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum TargetSurface {
     /// `z = ½κp u² + ½κo v²`.
     Paraboloid,
     /// The torus of the module docs.
-    #[default]
     Torus,
+    /// The circle of curvature κp translated along the circle of curvature κo, each body
+    /// carrying its two arc-length coordinates on it ([`super::translation_tie`]).
+    #[default]
+    Translation,
 }
 
 impl TargetSurface {
+    /// The surface as a residual of a point, for the surfaces written that way.
+    pub(super) fn implicit(self) -> Option<ImplicitSurface> {
+        match self {
+            TargetSurface::Paraboloid => Some(ImplicitSurface::Paraboloid),
+            TargetSurface::Torus => Some(ImplicitSurface::Torus),
+            TargetSurface::Translation => None,
+        }
+    }
+}
+
+/// A target surface written as a residual `Q(u, v, z)` with arc lengths of a point.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum ImplicitSurface {
+    /// [`TargetSurface::Paraboloid`].
+    Paraboloid,
+    /// [`TargetSurface::Torus`].
+    Torus,
+}
+
+impl ImplicitSurface {
     /// The surface residual `Q` (mm) of the point `(u, v, z)`: zero on the surface, ≈ the
     /// distance below it near the apex.
     pub fn residual<const N: usize>(self, u: Jet<N>, v: Jet<N>, z: Jet<N>, kappa_p: Jet<N>, kappa_o: Jet<N>) -> Jet<N> {
         match self {
-            TargetSurface::Paraboloid => (kappa_p * u * u + kappa_o * v * v) * 0.5 - z,
-            TargetSurface::Torus => torus_residual(u, v, z, kappa_p, kappa_o),
+            ImplicitSurface::Paraboloid => (kappa_p * u * u + kappa_o * v * v) * 0.5 - z,
+            ImplicitSurface::Torus => torus_residual(u, v, z, kappa_p, kappa_o),
         }
     }
 
@@ -57,8 +82,8 @@ impl TargetSurface {
         reference: [f64; 2],
     ) -> [Jet<N>; 2] {
         match self {
-            TargetSurface::Paraboloid => [parabola_arc_length(u, kappa_p), parabola_arc_length(v, kappa_o)],
-            TargetSurface::Torus => torus_arc_lengths(u, v, z, kappa_p, kappa_o, reference),
+            ImplicitSurface::Paraboloid => [parabola_arc_length(u, kappa_p), parabola_arc_length(v, kappa_o)],
+            ImplicitSurface::Torus => torus_arc_lengths(u, v, z, kappa_p, kappa_o, reference),
         }
     }
 
@@ -66,8 +91,8 @@ impl TargetSurface {
     /// sweep axis (`sweep_axis_distance`); infinite for the paraboloid, which has none.
     pub fn singular_clearance(self, v: f64, z: f64, kappa_o: f64) -> f64 {
         match self {
-            TargetSurface::Paraboloid => f64::INFINITY,
-            TargetSurface::Torus => sweep_axis_distance(v, z, kappa_o),
+            ImplicitSurface::Paraboloid => f64::INFINITY,
+            ImplicitSurface::Torus => sweep_axis_distance(v, z, kappa_o),
         }
     }
 }
@@ -252,7 +277,7 @@ mod tests {
 
     #[test]
     fn paraboloid_residual_vanishes_on_the_graph_and_has_no_singular_point() {
-        let paraboloid = TargetSurface::Paraboloid;
+        let paraboloid = ImplicitSurface::Paraboloid;
         for [kp, ko] in CURVATURES {
             for (u, v) in [(0.0, 0.0), (40.0, -30.0), (-7.0, 12.0)] {
                 let z = 0.5 * (kp * u * u + ko * v * v);

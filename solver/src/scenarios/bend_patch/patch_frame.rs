@@ -2,7 +2,7 @@
 //! (`u`, `v` along dp, do, `z` above its rest height) and the target's two curvatures, as
 //! jets of the local variables (x, y, z, κp, κo) that both ties differentiate.
 
-use super::bent_surface::TargetSurface;
+use super::bent_surface::ImplicitSurface;
 use crate::bodies::affine::DOFS_PER_BODY;
 use crate::scenarios::cylinder_wrap::{CylinderWrap, WrapHeights};
 use crate::scenarios::jet::Jet;
@@ -20,8 +20,6 @@ pub(super) struct PatchFrame {
     pub rest_heights: Vec<f64>,
     /// Index of κp in the dof vector (κo follows it).
     pub kappa_dof: usize,
-    /// The surface both ties measure against.
-    pub surface: TargetSurface,
 }
 
 /// One body centre in the frame of the apex, with the target's curvatures.
@@ -34,30 +32,39 @@ pub(super) struct LocalPoint {
 }
 
 impl PatchFrame {
+    /// Body `body`'s centre at `q` in the frame, `(u, v, z)` as jets whose local variables
+    /// 0, 1, 2 are its centre's x, y, z, and those three dof indices.
+    pub fn offset<const N: usize>(&self, q: &DVector<f64>, body: usize) -> ([Jet<N>; 3], [usize; 3]) {
+        let base = DOFS_PER_BODY * body;
+        let index = [base, base + 1, base + 2];
+        let [x, y, z]: [Jet<N>; 3] = std::array::from_fn(|i| Jet::variable(q[index[i]], i));
+        let (x, y) = (x + (-self.center.x), y + (-self.center.y));
+        let offset = [x * self.dp.x + y * self.dp.y, x * self.dor.x + y * self.dor.y, z + (-self.rest_heights[body])];
+        (offset, index)
+    }
+
     /// Body `body`'s centre at `q` in the frame, and the dof indices of the local variables
     /// (its centre's x, y, z, then κp, κo).
     pub fn local(&self, q: &DVector<f64>, body: usize) -> (LocalPoint, [usize; 5]) {
-        let base = DOFS_PER_BODY * body;
-        let index = [base, base + 1, base + 2, self.kappa_dof, self.kappa_dof + 1];
-        let local: [Jet<5>; 5] = std::array::from_fn(|i| Jet::variable(q[index[i]], i));
-        let (x, y) = (local[0] + (-self.center.x), local[1] + (-self.center.y));
+        let ([u, v, z], [x, y, height]) = self.offset::<5>(q, body);
+        let index = [x, y, height, self.kappa_dof, self.kappa_dof + 1];
         let point = LocalPoint {
-            u: x * self.dp.x + y * self.dp.y,
-            v: x * self.dor.x + y * self.dor.y,
-            z: local[2] + (-self.rest_heights[body]),
-            kappa_p: local[3],
-            kappa_o: local[4],
+            u,
+            v,
+            z,
+            kappa_p: Jet::variable(q[self.kappa_dof], 3),
+            kappa_o: Jet::variable(q[self.kappa_dof + 1], 4),
         };
         (point, index)
     }
 
-    /// Smallest distance of a body centre at `q` from the target's singular set (the torus's
-    /// sweep axis; mm, infinite for κo = 0 and for the paraboloid).
-    pub fn axis_clearance(&self, q: &DVector<f64>) -> f64 {
+    /// Smallest distance of a body centre at `q` from the singular set of `surface` (the
+    /// torus's sweep axis; mm, infinite for κo = 0 and for the paraboloid).
+    pub fn axis_clearance(&self, q: &DVector<f64>, surface: ImplicitSurface) -> f64 {
         (0..self.bodies())
             .map(|body| {
                 let (point, _) = self.local(q, body);
-                self.surface.singular_clearance(point.v.value, point.z.value, point.kappa_o.value)
+                surface.singular_clearance(point.v.value, point.z.value, point.kappa_o.value)
             })
             .fold(f64::INFINITY, f64::min)
     }

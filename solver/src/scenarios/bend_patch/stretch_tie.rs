@@ -6,13 +6,14 @@
 //! turns by less. Per principal axis the tie measures the least-squares stretch of the
 //! bodies' arc-length coordinates against their rest coordinates,
 //! `λ = Σ_b ū_b·s_b / Σ_b ū_b²`, with `s_b` the body's arc length along that axis on the
-//! target surface ([`super::bent_surface::TargetSurface::arc_lengths`]). A patch laid on the
+//! target surface ([`ImplicitSurface::arc_lengths`]). A patch laid on the
 //! torus at its rest arc lengths has λp = λo = 1 exactly (for cylinders, isometrically). Only these
 //! two global numbers are penalized, `½K[(λp − 1)² + (λo − 1)²]`, so bodies stay free to
 //! rearrange locally within their slack, and a doubly curved patch may still strain
 //! differentially (stretch at the centre, compression at the rim), which Gauss's theorem
 //! requires (paper §4.2).
 
+use super::bent_surface::ImplicitSurface;
 use super::patch_frame::PatchFrame;
 use crate::contact::project_to_psd;
 use crate::scenarios::jet::Jet;
@@ -26,6 +27,8 @@ pub(super) struct StretchTie {
     /// K (N·mm).
     stiffness: f64,
     project_hessians: bool,
+    /// The surface the arc lengths are measured along.
+    surface: ImplicitSurface,
     /// Each body's angles κp·s_p, κo·s_o at the solve's last iterate (rad), which pick the
     /// branch of its arc lengths ([`super::bent_surface::circle_arc_length`]); zero at the
     /// flat start.
@@ -36,10 +39,11 @@ pub(super) struct StretchTie {
 type BodyArcs = ([Jet<5>; 2], [usize; 5]);
 
 impl StretchTie {
-    /// The tie of bodies with rest coordinates `rest` (mm) along dp, do, from the flat start.
-    pub fn new(rest: [Vec<f64>; 2], stiffness: f64, project_hessians: bool) -> Self {
+    /// The tie of bodies with rest coordinates `rest` (mm) along dp, do on `surface`, from
+    /// the flat start.
+    pub fn new(rest: [Vec<f64>; 2], stiffness: f64, project_hessians: bool, surface: ImplicitSurface) -> Self {
         let angles = RefCell::new(rest.each_ref().map(|r| vec![0.0; r.len()]));
-        Self { rest, stiffness, project_hessians, angles }
+        Self { rest, stiffness, project_hessians, surface, angles }
     }
 
     /// Every body's arc lengths at `q`.
@@ -49,7 +53,7 @@ impl StretchTie {
             .map(|body| {
                 let (p, index) = frame.local(q, body);
                 let reference = [angles[0][body], angles[1][body]];
-                (frame.surface.arc_lengths(p.u, p.v, p.z, p.kappa_p, p.kappa_o, reference), index)
+                (self.surface.arc_lengths(p.u, p.v, p.z, p.kappa_p, p.kappa_o, reference), index)
             })
             .collect()
     }
@@ -133,7 +137,7 @@ impl StretchTie {
 
 #[cfg(test)]
 mod tests {
-    use super::super::bent_surface::{torus_point, TargetSurface};
+    use super::super::bent_surface::torus_point;
     use super::*;
     use crate::scenarios::finite_differences::assert_derivatives_match;
     use nalgebra::Vector2;
@@ -141,13 +145,13 @@ mod tests {
     const REST_XY: [[f64; 2]; 3] = [[4.0, 1.0], [-3.0, 2.5], [0.5, -4.0]];
     const REST_Z: [f64; 3] = [0.2, -0.1, 0.0];
 
-    fn tie(theta: f64, project_hessians: bool, surface: TargetSurface) -> (PatchFrame, StretchTie) {
+    fn tie(theta: f64, project_hessians: bool, surface: ImplicitSurface) -> (PatchFrame, StretchTie) {
         let dp = Vector2::new(theta.cos(), theta.sin());
         let dor = Vector2::new(-theta.sin(), theta.cos());
         let center = Vector2::new(0.3, -0.2);
-        let frame = PatchFrame { dp, dor, center, rest_heights: REST_Z.to_vec(), kappa_dof: 36, surface };
+        let frame = PatchFrame { dp, dor, center, rest_heights: REST_Z.to_vec(), kappa_dof: 36 };
         let rest = [dp, dor].map(|d| REST_XY.iter().map(|p| d.dot(&Vector2::from(*p))).collect());
-        (frame, StretchTie::new(rest, 50.0, project_hessians))
+        (frame, StretchTie::new(rest, 50.0, project_hessians, surface))
     }
 
     /// The rest placement laid on the torus of curvatures (κp, κo) at its rest arc lengths.
@@ -172,7 +176,7 @@ mod tests {
 
     #[test]
     fn flat_cylindrical_and_toroidal_placements_have_unit_stretch() {
-        let (frame, t) = tie(0.4, true, TargetSurface::Torus);
+        let (frame, t) = tie(0.4, true, ImplicitSurface::Torus);
         for [kp, ko] in [[0.0, 0.0], [0.3, 0.0], [-0.5, 0.0], [0.0, 0.35], [0.2, 0.15], [0.3, -0.25]] {
             let (lp, lo) = t.stretches(&frame, &on_torus(&frame, &t, kp, ko));
             assert!((lp - 1.0).abs() < 1e-13 && (lo - 1.0).abs() < 1e-13, "κ ({kp}, {ko}): {lp} {lo}");
@@ -205,7 +209,7 @@ mod tests {
 
     #[test]
     fn parabolic_cylinders_at_their_rest_arc_lengths_have_unit_stretch() {
-        let (frame, t) = tie(0.4, true, TargetSurface::Paraboloid);
+        let (frame, t) = tie(0.4, true, ImplicitSurface::Paraboloid);
         for [kp, ko] in [[0.0, 0.0], [0.3, 0.0], [-0.5, 0.0], [0.0, 0.35]] {
             let q = placed(&frame, kp, ko, |b| {
                 let (u, v) = (parabola_coordinate(kp, t.rest[0][b]), parabola_coordinate(ko, t.rest[1][b]));
@@ -221,12 +225,12 @@ mod tests {
 
     #[test]
     fn stretch_tie_derivatives_match_finite_differences() {
-        for surface in [TargetSurface::Torus, TargetSurface::Paraboloid] {
+        for surface in [ImplicitSurface::Torus, ImplicitSurface::Paraboloid] {
             check_derivatives(surface);
         }
     }
 
-    fn check_derivatives(surface: TargetSurface) {
+    fn check_derivatives(surface: ImplicitSurface) {
         let (frame, t) = tie(0.7, false, surface);
         let mut q = DVector::from_fn(38, |i, _| ((i * 37 % 11) as f64 - 5.0) * 0.6 + 0.01 * i as f64);
         q[36] = 0.12;
@@ -243,7 +247,7 @@ mod tests {
         let smallest = |project| {
             let mut g = DVector::zeros(38);
             let mut h = DMatrix::zeros(38, 38);
-            let (frame, t) = tie(0.2, project, TargetSurface::Torus);
+            let (frame, t) = tie(0.2, project, ImplicitSurface::Torus);
             t.energy(&frame, &q, Some((&mut g, &mut h)));
             let norm = h.norm();
             h.symmetric_eigen().eigenvalues.min() / norm
