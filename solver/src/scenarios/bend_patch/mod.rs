@@ -91,7 +91,8 @@ pub struct BendResult {
     /// [`crate::sampling::BEND_RESIDUAL_LIMIT`] is failed.
     pub residual: f64,
     /// Smallest distance of a body centre from the target torus's sweep axis (mm; infinite
-    /// for κo = 0): near zero, the patch wrapped a dome tighter than it can follow.
+    /// for κo = 0 and on the surfaces without a singular set): near zero, the patch wrapped a
+    /// dome tighter than the torus can follow.
     pub axis_clearance: f64,
     /// Body pairs within the barrier's reach at the end that are not neighbours at rest
     /// ([`crate::scenarios::remote_contact`]): when any, the patch folded or wrapped onto
