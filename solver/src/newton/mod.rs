@@ -14,7 +14,15 @@
 //! ([`Objective::max_step`]) and decreases the energy. Trial points may be retracted
 //! onto a manifold the energy prefers (Riemannian-style Newton: for affine bodies, back
 //! to rigid motions), which lets one step rotate a body by a large angle.
+//!
+//! Why a second Newton solver beside the shell's (`shell::solve::newton`, run by
+//! [`crate::shell::solve_static`]): that one is sparse, for a contact-free sheet of up to
+//! hundreds of thousands of unknowns; this one is dense, for a few bodies in contact, whose
+//! steps need CCD and retraction.
 
+mod line_search;
+
+use line_search::{line_search, Accepted};
 use nalgebra::{DMatrix, DVector};
 use std::time::Instant;
 
@@ -87,18 +95,27 @@ impl Default for NewtonSettings {
     }
 }
 
-/// How a minimization ended.
+/// How a minimization ended. The shell's sparse solver (`SparseNewtonTermination`) uses the
+/// same names for the same exits.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Termination {
     /// A stopping tolerance of [`NewtonSettings`] was met.
     Converged,
-    /// The iteration cap was reached first.
+    /// The iteration cap ([`NewtonSettings::max_iterations`]) was reached first.
     MaxIterations,
-    /// The line search found no decrease along the Newton direction.
+    /// The line search found no decrease along the Newton direction, or only slivers of
+    /// steps, with damping already dominating every curvature.
     Stalled,
     /// The objective judged an iterate beyond repair ([`Objective::abandoned`]).
     Abandoned,
+}
+
+impl Termination {
+    /// Whether the minimization counts as converged: only [`Termination::Converged`].
+    pub fn converged(&self) -> bool {
+        *self == Self::Converged
+    }
 }
 
 /// What a minimization did.
@@ -169,23 +186,13 @@ pub fn minimize(objective: &mut dyn Objective, q: &mut DVector<f64>, settings: &
         if history.is_empty() {
             history.push(energy);
         }
-        for i in (0..n).filter(|&i| fixed[i]) {
-            gradient[i] = 0.0;
-            hessian.row_mut(i).fill(0.0);
-            hessian.column_mut(i).fill(0.0);
-            hessian[(i, i)] = 1.0;
-        }
+        hold_fixed(&fixed, &mut gradient, &mut hessian);
         let residual = objective.force_residual(q, &gradient).unwrap_or(f64::NAN);
-        let step = solve_damped(&hessian, &gradient, &metric, &mut damping);
+        let step = solve_damped(&hessian, &gradient, &metric, damping);
         last_step = step.iter().zip(scales.iter()).map(|(d, s)| (d * s).abs()).fold(0.0, f64::max);
         let descent = gradient.dot(&step);
         last_residual = residual;
-        let converged = if residual.is_nan() {
-            last_step < settings.step_tolerance || -descent < settings.decrement_tolerance
-        } else {
-            residual <= settings.force_tolerance
-        };
-        if converged {
+        if converged(settings, residual, last_step, descent) {
             termination = Termination::Converged;
             break;
         }
@@ -197,57 +204,23 @@ pub fn minimize(objective: &mut dyn Objective, q: &mut DVector<f64>, settings: &
         let largest_dof =
             (0..n).max_by(|&a, &b| (step[a] * scales[a]).abs().total_cmp(&(step[b] * scales[b]).abs())).unwrap_or(0);
         let ccd_fraction = objective.max_step(q, &step).min(1.0);
-        let mut alpha = ccd_fraction;
-        let mut record = IterationRecord {
+        let accepted = line_search(objective, q, energy, &step, descent, ccd_fraction, settings);
+        trace.push(IterationRecord {
             energy,
             decrement: -descent,
             step: last_step,
             largest_dof,
             damping,
             ccd_fraction,
-            alpha: 0.0,
-            retracted: false,
+            alpha: accepted.as_ref().map_or(0.0, |a| a.alpha),
+            retracted: accepted.as_ref().is_some_and(|a| a.retracted),
             residual,
-        };
-        let mut accepted = None;
-        while alpha > settings.min_step {
-            let mut trial = &*q + alpha * &step;
-            let mut trial_energy = objective.energy(&trial);
-            // Keep the retracted point only where it is certified and lower: far from a
-            // minimum it allows large rotations, near one the plain Newton iterate is better.
-            if let Some(retracted) = objective.retract(&trial) {
-                if objective.max_step(&trial, &(&retracted - &trial)) >= 1.0 {
-                    let retracted_energy = objective.energy(&retracted);
-                    if retracted_energy < trial_energy {
-                        (trial, trial_energy) = (retracted, retracted_energy);
-                        record.retracted = true;
-                    } else {
-                        record.retracted = false;
-                    }
-                }
-            }
-            if trial_energy <= energy + settings.armijo * alpha * descent {
-                record.alpha = alpha;
-                accepted = Some((trial, trial_energy));
-                break;
-            }
-            alpha *= 0.5;
-        }
-        trace.push(record);
+        });
         match accepted {
-            Some((trial, trial_energy)) => {
-                *q = trial;
-                history.push(trial_energy);
-                damping = if alpha > 0.99 {
-                    damping * 0.1
-                } else if alpha < 0.1 {
-                    (damping * 10.0).max(MIN_DAMPING)
-                } else {
-                    damping
-                };
-                if damping < MIN_DAMPING {
-                    damping = 0.0;
-                }
+            Some(Accepted { q: next, energy: next_energy, alpha, .. }) => {
+                *q = next;
+                history.push(next_energy);
+                damping = damping_after(damping, alpha);
                 // Accepted, but only as a sliver of a step that damping already dominates:
                 // the solve creeps and will not get anywhere.
                 if damping > STALL_DAMPING {
@@ -278,6 +251,46 @@ pub fn minimize(objective: &mut dyn Objective, q: &mut DVector<f64>, settings: &
     }
 }
 
+/// The stopping rule (module docs): the equilibrium residual within `force_tolerance` for an
+/// objective that measures one (`residual` not NaN), else the scaled step (mm) or the Newton
+/// decrement `−descent` below its tolerance.
+fn converged(settings: &NewtonSettings, residual: f64, step: f64, descent: f64) -> bool {
+    if residual.is_nan() {
+        step < settings.step_tolerance || -descent < settings.decrement_tolerance
+    } else {
+        residual <= settings.force_tolerance
+    }
+}
+
+/// Takes the `fixed` dofs out of the system: no gradient, and an identity row and column
+/// of the Hessian, so their step is zero.
+fn hold_fixed(fixed: &[bool], gradient: &mut DVector<f64>, hessian: &mut DMatrix<f64>) {
+    for i in (0..fixed.len()).filter(|&i| fixed[i]) {
+        gradient[i] = 0.0;
+        hessian.row_mut(i).fill(0.0);
+        hessian.column_mut(i).fill(0.0);
+        hessian[(i, i)] = 1.0;
+    }
+}
+
+/// The damping after a step accepted at fraction `alpha`: a tenth after a full step, ten
+/// times (at least [`MIN_DAMPING`]) after one cut below a tenth, and zero once below
+/// [`MIN_DAMPING`].
+fn damping_after(damping: f64, alpha: f64) -> f64 {
+    let damping = if alpha > 0.99 {
+        damping * 0.1
+    } else if alpha < 0.1 {
+        (damping * 10.0).max(MIN_DAMPING)
+    } else {
+        damping
+    };
+    if damping < MIN_DAMPING {
+        0.0
+    } else {
+        damping
+    }
+}
+
 /// Smallest nonzero damping (N/mm).
 const MIN_DAMPING: f64 = 1e-6;
 
@@ -285,14 +298,10 @@ const MIN_DAMPING: f64 = 1e-6;
 /// declared stalled: its steps are the gradient over 1e12, no longer Newton steps.
 const STALL_DAMPING: f64 = 1e12;
 
-/// Solves `(H + μ·diag(m)) d = −g`, raising μ until the Cholesky factorization succeeds.
-/// H is PSD by construction but may be singular (free rigid motions in the slack regime).
-fn solve_damped(
-    hessian: &DMatrix<f64>,
-    gradient: &DVector<f64>,
-    metric: &DVector<f64>,
-    damping: &mut f64,
-) -> DVector<f64> {
+/// Solves `(H + μ·diag(m)) d = −g` for the damping μ, adding a growing shift to the diagonal
+/// until the Cholesky factorization succeeds. H is PSD by construction but may be singular
+/// (free rigid motions in the slack regime).
+fn solve_damped(hessian: &DMatrix<f64>, gradient: &DVector<f64>, metric: &DVector<f64>, damping: f64) -> DVector<f64> {
     let n = gradient.len();
     let scale = (0..n).map(|i| hessian[(i, i)].abs()).fold(0.0, f64::max).max(1.0);
     // A singular H needs some shift to factor; 1e-12 of its largest pivot changes no
@@ -301,7 +310,7 @@ fn solve_damped(
     loop {
         let mut shifted = hessian.clone();
         for i in 0..n {
-            shifted[(i, i)] += *damping * metric[i] + extra;
+            shifted[(i, i)] += damping * metric[i] + extra;
         }
         if let Some(cholesky) = shifted.cholesky() {
             return -cholesky.solve(gradient);

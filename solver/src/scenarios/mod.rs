@@ -47,7 +47,7 @@ impl SolveStats {
     pub(crate) fn finish(stages: Vec<NewtonReport>, system: &ContactSystem, q: &DVector<f64>, start: Instant) -> Self {
         Self {
             newton_iterations: stages.iter().map(|s| s.iterations).sum(),
-            converged: stages.iter().all(|s| s.termination == crate::newton::Termination::Converged),
+            converged: stages.iter().all(|s| s.termination.converged()),
             min_distance: system.min_gap(q, 10.0 * system.params.d_hat),
             intersecting_pairs: system.intersecting_pairs(q).len(),
             seconds: start.elapsed().as_secs_f64(),

@@ -22,8 +22,8 @@
 use crate::scenarios::jet::Jet;
 use serde::{Deserialize, Serialize};
 
-/// The surface a bending patch is drawn toward (see the module docs and
-/// [`super::translation_tie`]).
+/// The surface a bending patch is drawn toward (see the module docs and the bending
+/// patch's `translation_tie`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum TargetSurface {
@@ -32,7 +32,7 @@ pub enum TargetSurface {
     /// The torus of the module docs.
     Torus,
     /// The circle of curvature κp translated along the circle of curvature κo, each body
-    /// carrying its two arc-length coordinates on it ([`super::translation_tie`]).
+    /// carrying its two arc-length coordinates on it (the bending patch's `translation_tie`).
     #[default]
     Translation,
 }

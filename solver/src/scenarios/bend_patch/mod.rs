@@ -180,7 +180,8 @@ fn extra_dofs(surface: TargetSurface, bodies: usize) -> usize {
 }
 
 /// The contact system of a bending patch of `radius` (mm) on `surface`: every body once,
-/// every pair may touch, and the extra dofs of [`extra_dofs`] after the bodies'.
+/// every pair may touch, and after the bodies' dofs the extra ones: κp and κo, and on the
+/// translation surface each body's two surface coordinates.
 pub fn bend_patch_system(
     material: &Material,
     radius: f64,

@@ -25,16 +25,16 @@
 //! Cholesky factorization whose symbolic analysis is reused at every iteration.
 
 use crate::shell::energy::objective::ShellObjective;
-use crate::shell::limits::queries::LimitQueries;
 use crate::shell::linalg::sparse_system::SparseSystem;
-use crate::shell::solve::limit_correction::corrected_step;
+use crate::shell::solve::line_search::LineSearch;
 use crate::shell::ShellError;
 use nalgebra::Vector3;
 
 /// Newton controls.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SparseNewtonSettings {
-    /// Iteration limit (factorizations).
+    /// Iteration cap (factorizations); reaching it ends the solve with
+    /// `SparseNewtonTermination::MaxIterations`.
     pub max_iterations: usize,
     /// Converged when the largest free nodal residual force is below this
     /// fraction of the reference force (the largest external nodal force).
@@ -49,25 +49,38 @@ impl Default for SparseNewtonSettings {
     }
 }
 
-/// Why a Newton solve stopped.
+/// Why a Newton solve stopped. The names are those of the dense solver's
+/// [`crate::newton::Termination`] for the same exits.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SparseNewtonTermination {
     /// The largest free residual force met the tolerance.
     Converged,
-    /// No decrease was representable any more (the energy is flat to round-off)
-    /// with the residual within [`NEAR_TOLERANCE`] times the tolerance: as good as
-    /// the energy's precision allows, counted as converged.
-    FlatNearTolerance,
-    /// No decrease was representable any more, the residual farther from the tolerance.
-    Flat,
-    /// The iteration limit was reached.
-    IterationLimit,
+    /// The line search stalled with the residual within [`NEAR_TOLERANCE`] times the
+    /// tolerance: as good as the energy's precision allows, so counted as converged.
+    ConvergedNearTolerance,
+    /// The line search found no representable decrease along the Newton step (the energy
+    /// is flat to round-off), the residual farther than [`NEAR_TOLERANCE`] times the
+    /// tolerance.
+    Stalled,
+    /// The iteration cap ([`SparseNewtonSettings::max_iterations`]) was reached first.
+    MaxIterations,
 }
 
 impl SparseNewtonTermination {
-    /// Whether the solve counts as converged.
+    /// Whether the solve counts as converged: [`Self::Converged`] or
+    /// [`Self::ConvergedNearTolerance`]. Every caller decides through this.
     pub fn converged(self) -> bool {
-        matches!(self, Self::Converged | Self::FlatNearTolerance)
+        matches!(self, Self::Converged | Self::ConvergedNearTolerance)
+    }
+
+    /// How a solve whose line search stalled at `residual` ends: within [`NEAR_TOLERANCE`]
+    /// times the tolerance it counts as converged.
+    fn stalled(residual: f64, settings: &SparseNewtonSettings, reference: f64) -> Self {
+        if residual <= NEAR_TOLERANCE * settings.force_tolerance * reference {
+            Self::ConvergedNearTolerance
+        } else {
+            Self::Stalled
+        }
     }
 }
 
@@ -89,37 +102,20 @@ impl SparseNewtonReport {
     }
 }
 
-/// A solve stopped on a flat energy counts as converged within this factor of the tolerance.
+/// A solve whose line search stalls counts as converged within this factor of the tolerance
+/// ([`SparseNewtonTermination::ConvergedNearTolerance`]).
 pub const NEAR_TOLERANCE: f64 = 100.0;
-
-/// Armijo sufficient-decrease constant c₁ (Nocedal & Wright eq. 3.4).
-const ARMIJO: f64 = 1e-4;
 
 /// Smallest shift μ relative to the largest diagonal entry of H: about 500
 /// machine epsilons, where round-off in the factorization decides the pivots.
 const SHIFT_FLOOR: f64 = 1e-13;
 
-/// Backtracking steps before the line search gives up (α then ≈ 10⁻¹⁸ or less).
-const MAX_BACKTRACKS: usize = 60;
-
-/// Geometric bisections of a cut step's bracket (a line-search energy each).
-const CUT_STEP_REFINEMENTS: usize = 2;
-
-/// A full step is corrected ([`corrected_step`]) where a triangle's penalty
-/// model misses the force at the step's end by more than this fraction of the
+/// A full step is corrected ([`crate::shell::solve::limit_correction`]) where a triangle's
+/// penalty model misses the force at the step's end by more than this fraction of the
 /// current residual.
 const CORRECTION_FRACTION: f64 = 0.03;
 
-/// `target = x + alpha·step` on the free nodes, `x` on the clamped ones.
-fn place(target: &mut [Vector3<f64>], x: &[Vector3<f64>], step: &[f64], alpha: f64, system: &SparseSystem) {
-    for (node, t) in target.iter_mut().enumerate() {
-        *t = match system.dof(node) {
-            Some(dof) => x[node] + Vector3::new(step[dof], step[dof + 1], step[dof + 2]) * alpha,
-            None => x[node],
-        };
-    }
-}
-
+/// The largest force component on a free node (N).
 fn largest_free(gradient: &[Vector3<f64>], system: &SparseSystem) -> f64 {
     gradient
         .iter()
@@ -141,7 +137,7 @@ pub fn minimize_sparse(
     let external = objective.forces.iter().fold(0.0_f64, |m, f| m.max(f.abs().max()));
     let mut mu: f64 = 0.0;
     let mut reference = external;
-    let mut search = LineSearch::new(x);
+    let mut search = LineSearch::new(x, settings.max_step * diagonal, diagonal);
     let mut rhs = vec![0.0; system.size()];
     let mut iterations = 0;
     loop {
@@ -172,7 +168,7 @@ pub fn minimize_sparse(
             if iterations >= settings.max_iterations {
                 return Ok(SparseNewtonReport {
                     iterations,
-                    termination: SparseNewtonTermination::IterationLimit,
+                    termination: SparseNewtonTermination::MaxIterations,
                     energy,
                 });
             }
@@ -182,151 +178,13 @@ pub fn minimize_sparse(
                 None => mu = (4.0 * mu).max(floor),
             }
         };
-        // −gᵀp along a step: positive for the Newton step, since H + μI is
-        // positive definite; a correction is kept only if it stays so.
-        let descent_along = |p: &[f64]| p.iter().zip(&rhs).map(|(p, r)| p * r).sum::<f64>();
-        let mut step = step;
-        let mut largest = step.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        // The energy at the full step, if it is the line search's first trial.
-        let mut full_step_energy = None;
-        if settings.max_step * diagonal >= largest {
-            place(&mut search.trial, x, &step, 1.0, system);
-            let at_full_step = objective.value_recording(&search.trial, &mut search.tested);
-            let threshold = (CORRECTION_FRACTION * residual).max(settings.force_tolerance * reference);
-            let corrected =
-                corrected_step(objective.model, x, system, &step, &search.accepted, &search.tested, threshold)
-                    .filter(|p| descent_along(p) > 0.0);
-            match corrected {
-                Some(corrected) => {
-                    step = corrected;
-                    largest = step.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-                }
-                None => full_step_energy = Some(at_full_step),
-            }
-        }
-        let descent = descent_along(&step);
-        if !largest.is_finite() || !descent.is_finite() {
-            return Err(ShellError::Numerical("the Newton step is not finite".into()));
-        }
-        let direction = SearchDirection { step: &step, largest, descent, energy, full_step_energy };
-        let Some(backtracks) = search.run(objective, x, system, &direction, settings.max_step * diagonal, diagonal)
-        else {
-            let termination = if residual <= NEAR_TOLERANCE * settings.force_tolerance * reference {
-                SparseNewtonTermination::FlatNearTolerance
-            } else {
-                SparseNewtonTermination::Flat
-            };
+        let threshold = (CORRECTION_FRACTION * residual).max(settings.force_tolerance * reference);
+        let direction = search.direction(objective, x, system, step, &rhs, threshold)?;
+        let Some(backtracks) = search.run(objective, x, system, &direction, energy) else {
+            let termination = SparseNewtonTermination::stalled(residual, settings, reference);
             return Ok(SparseNewtonReport { iterations, termination, energy });
         };
         mu = if backtracks == 0 { mu / 3.0 } else { mu * 2.0 };
-    }
-}
-
-/// One Newton step to search along.
-struct SearchDirection<'a> {
-    /// The step over the free coordinates.
-    step: &'a [f64],
-    /// Its largest coordinate.
-    largest: f64,
-    /// −gᵀp, the energy's decrease rate along it.
-    descent: f64,
-    /// The energy at the current positions.
-    energy: f64,
-    /// The energy at the full step, when already evaluated.
-    full_step_energy: Option<f64>,
-}
-
-/// The backtracking line search and its buffers, reused across iterations.
-struct LineSearch {
-    trial: Vec<Vector3<f64>>,
-    candidate: Vec<Vector3<f64>>,
-    /// The limit queries of the last accepted trial (the current x): they spare the
-    /// next gradient its queries.
-    accepted: LimitQueries,
-    /// Those of the trial being tested.
-    tested: LimitQueries,
-    spare: LimitQueries,
-}
-
-impl LineSearch {
-    fn new(x: &[Vector3<f64>]) -> Self {
-        Self {
-            trial: x.to_vec(),
-            candidate: x.to_vec(),
-            accepted: LimitQueries::default(),
-            tested: LimitQueries::default(),
-            spare: LimitQueries::default(),
-        }
-    }
-
-    /// Moves `x` along `direction` to a point of sufficient decrease, starting from
-    /// the step length that keeps the largest move within `max_move` (m); `diagonal` is
-    /// the sheet's. Returns the backtracks taken, or `None` when no decrease is
-    /// representable (`x` then unchanged).
-    fn run(
-        &mut self,
-        objective: &ShellObjective<'_>,
-        x: &mut [Vector3<f64>],
-        system: &SparseSystem,
-        direction: &SearchDirection<'_>,
-        max_move: f64,
-        diagonal: f64,
-    ) -> Option<usize> {
-        let SearchDirection { step, largest, descent, energy, mut full_step_energy } = *direction;
-        let mut alpha = (max_move / largest).min(1.0);
-        let mut backtracks = 0;
-        // The last step length rejected (the bracket's upper end once one is cut).
-        let mut rejected = alpha;
-        loop {
-            let trial_energy = match full_step_energy.take() {
-                Some(known) => known,
-                None => {
-                    place(&mut self.trial, x, step, alpha, system);
-                    objective.value_recording(&self.trial, &mut self.tested)
-                }
-            };
-            // Below round-off of the energy the decrease is noise: trust the model.
-            let negligible = alpha * descent <= 1e-11 * energy.abs().max(f64::MIN_POSITIVE) && trial_energy.is_finite();
-            if negligible || energy - trial_energy >= ARMIJO * alpha * descent {
-                if backtracks > 0 {
-                    // A cut step: its interpolated length is often far below the
-                    // energy's minimizer along the step (the clamp at a tenth,
-                    // where a penalty rises steeply past a limit). Geometric
-                    // bisection of [accepted, rejected] keeps lower energies.
-                    let mut best = trial_energy;
-                    for _ in 0..CUT_STEP_REFINEMENTS {
-                        let middle = (alpha * rejected).sqrt();
-                        place(&mut self.candidate, x, step, middle, system);
-                        let candidate_energy = objective.value_recording(&self.candidate, &mut self.spare);
-                        if candidate_energy < best && energy - candidate_energy >= ARMIJO * middle * descent {
-                            (best, alpha) = (candidate_energy, middle);
-                            std::mem::swap(&mut self.trial, &mut self.candidate);
-                            std::mem::swap(&mut self.tested, &mut self.spare);
-                        } else {
-                            rejected = middle;
-                        }
-                    }
-                }
-                x.copy_from_slice(&self.trial);
-                std::mem::swap(&mut self.accepted, &mut self.tested);
-                return Some(backtracks);
-            }
-            rejected = alpha;
-            backtracks += 1;
-            if backtracks > MAX_BACKTRACKS || alpha * largest <= 1e-14 * diagonal || descent <= 0.0 {
-                // No decrease is representable: the energy is flat to round-off.
-                return None;
-            }
-            // Minimizer of the quadratic through E(0), E'(0) = −descent and
-            // E(α), safeguarded to [α/10, α/2] (Nocedal & Wright eq. 3.57).
-            let curvature = trial_energy - energy + alpha * descent;
-            let interpolated = if trial_energy.is_finite() && curvature > 0.0 {
-                0.5 * descent * alpha * alpha / curvature
-            } else {
-                0.1 * alpha
-            };
-            alpha = interpolated.clamp(0.1 * alpha, 0.5 * alpha);
-        }
     }
 }
 

@@ -92,7 +92,7 @@ pub fn penalty_stages(
     decades: PenaltyDecades,
 ) -> Result<SparseNewtonReport, ShellError> {
     let mut total =
-        SparseNewtonReport { iterations: 0, termination: SparseNewtonTermination::IterationLimit, energy: 0.0 };
+        SparseNewtonReport { iterations: 0, termination: SparseNewtonTermination::MaxIterations, energy: 0.0 };
     for decade in (decades.last..=decades.first).rev() {
         model.set_penalty_scale(10f64.powi(-decade));
         let stage = if decade == 0 {
