@@ -91,17 +91,25 @@ impl Queue {
         };
         let reclaimed = statement == 0;
         let job = claimed_from_row(&row, token, expires_at)?;
+        // A read locks nothing, so it may come after the job's row is locked.
+        let status: Option<String> = sqlx::query_scalar("SELECT status FROM materials WHERE id = $1")
+            .bind(&job.material_id)
+            .fetch_optional(&mut *tx)
+            .await?;
         tx.commit().await?;
-        // Its own statement, after the claim's commit: every transaction that locks a material
-        // and its jobs locks the material first (see `super` on lock order), and a claim that
-        // held its job's row while waiting for the material would deadlock with a cancellation.
-        let started =
-            sqlx::query("UPDATE materials SET status = 'running', updated_at = $2 WHERE id = $1 AND status = 'queued'")
-                .bind(&job.material_id)
-                .bind(now)
-                .execute(self.db.writer())
-                .await?
-                .rows_affected()
+        // Marking the material running is its own statement, after the claim's commit, and only
+        // at its first claims: every transaction that locks a material and its jobs locks the
+        // material first (see `super` on lock order), and a claim that held its job's row while
+        // waiting for the material would deadlock with a cancellation.
+        let started = status.as_deref() == Some("queued")
+            && sqlx::query(
+                "UPDATE materials SET status = 'running', updated_at = $2 WHERE id = $1 AND status = 'queued'",
+            )
+            .bind(&job.material_id)
+            .bind(now)
+            .execute(self.db.writer())
+            .await?
+            .rows_affected()
                 == 1;
         if started {
             tracing::info!(material = %job.material_id, "material running");
