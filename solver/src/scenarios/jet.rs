@@ -4,7 +4,7 @@
 //! `∇²f(g) = f′∇²g + f″∇g∇gᵀ` (and its two-argument form), so the energies are written once
 //! and differentiated exactly.
 
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 use std::ops::{Add, Mul, Neg, Sub};
 
 /// A scalar function of `N` local variables at one point: value, gradient, Hessian.
@@ -91,6 +91,32 @@ impl<const N: usize> Jet<N> {
         let r4 = r2 * r2;
         // ∂/∂y = x/r², ∂/∂x = −y/r²; ∂²/∂y² = −2xy/r⁴, ∂²/∂y∂x = (y² − x²)/r⁴, ∂²/∂x² = 2xy/r⁴.
         self.map2(x, y.atan2(xv), [xv / r2, -y / r2], [-2.0 * xv * y / r4, (y * y - xv * xv) / r4, 2.0 * xv * y / r4])
+    }
+}
+
+/// Adds `local`, a Hessian over the dofs `index`, into the global Hessian `h`.
+pub fn add_local_hessian<const N: usize>(h: &mut DMatrix<f64>, index: &[usize; N], local: &SMatrix<f64, N, N>) {
+    for (i, &gi) in index.iter().enumerate() {
+        for (j, &gj) in index.iter().enumerate() {
+            h[(gi, gj)] += local[(i, j)];
+        }
+    }
+}
+
+impl<const N: usize> Jet<N> {
+    /// Adds this jet's gradient into `g` and `hessian` (its own, or its PSD projection) into
+    /// `h`, its local variable i being the dof `index[i]`.
+    pub fn add_into(
+        &self,
+        index: &[usize; N],
+        hessian: &SMatrix<f64, N, N>,
+        g: &mut DVector<f64>,
+        h: &mut DMatrix<f64>,
+    ) {
+        for (i, &gi) in index.iter().enumerate() {
+            g[gi] += self.gradient[i];
+        }
+        add_local_hessian(h, index, hessian);
     }
 }
 

@@ -16,7 +16,7 @@
 use super::bent_surface::ImplicitSurface;
 use super::patch_frame::PatchFrame;
 use crate::contact::project_to_psd;
-use crate::scenarios::jet::Jet;
+use crate::scenarios::jet::{add_local_hessian, Jet};
 use nalgebra::{DMatrix, DVector, SMatrix};
 use std::cell::RefCell;
 
@@ -116,11 +116,7 @@ impl StretchTie {
                 curvature += arc[axis].hessian * (self.stiffness * residual[axis] * weight);
             }
             let curvature = if self.project_hessians { project_to_psd(&curvature) } else { curvature };
-            for (i, gi) in index.iter().enumerate() {
-                for (j, gj) in index.iter().enumerate() {
-                    h[(*gi, *gj)] += curvature[(i, j)];
-                }
-            }
+            add_local_hessian(h, index, &curvature);
             touched.extend_from_slice(&index[..3]);
         }
         for (gradient, residual) in gradients.iter().zip(residual) {

@@ -133,12 +133,7 @@ impl TranslationTie {
             energy += tie.value;
             let Some((g, h)) = derivatives.as_mut() else { continue };
             let local_h = if self.project_hessians { project_to_psd(&tie.hessian) } else { tie.hessian };
-            for (i, gi) in index.iter().enumerate() {
-                g[*gi] += tie.gradient[i];
-                for (j, gj) in index.iter().enumerate() {
-                    h[(*gi, *gj)] += local_h[(i, j)];
-                }
-            }
+            tie.add_into(&index, &local_h, g, h);
         }
         // The stretch tie is quadratic in the coordinates: its Hessian is exact and PSD.
         let moments = self.moments();

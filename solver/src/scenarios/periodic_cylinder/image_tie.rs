@@ -102,12 +102,7 @@ impl ImageTie {
                 * (0.5 * self.stiffness);
             energy += tie.value;
             let local = if self.project_hessians { project_to_psd(&tie.hessian) } else { tie.hessian };
-            for (i, gi) in index.iter().enumerate() {
-                g[*gi] += tie.gradient[i];
-                for (j, gj) in index.iter().enumerate() {
-                    h[(*gi, *gj)] += local[(i, j)];
-                }
-            }
+            tie.add_into(&index, &local, g, h);
         }
         energy
     }

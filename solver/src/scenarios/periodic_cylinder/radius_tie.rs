@@ -13,7 +13,7 @@ use super::cylinder_frame::CylinderFrame;
 use crate::bodies::affine::DOFS_PER_BODY;
 use crate::contact::project_to_psd;
 use crate::scenarios::bend_patch::bent_surface::meridian_height;
-use crate::scenarios::jet::Jet;
+use crate::scenarios::jet::{add_local_hessian, Jet};
 use nalgebra::{DMatrix, DVector};
 
 /// The tie of the cell's bodies `0..rest_heights.len()`.
@@ -63,11 +63,7 @@ impl RadiusTie {
             }
             let curvature = height.hessian * (self.stiffness * mean / count as f64);
             let curvature = if self.project_hessians { project_to_psd(&curvature) } else { curvature };
-            for (i, gi) in index.iter().enumerate() {
-                for (j, gj) in index.iter().enumerate() {
-                    h[(*gi, *gj)] += curvature[(i, j)];
-                }
-            }
+            add_local_hessian(h, index, &curvature);
             touched.extend_from_slice(&index[..3]);
         }
         for &i in &touched {
