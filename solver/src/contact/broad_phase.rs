@@ -1,11 +1,11 @@
 //! Broad phase: the candidate primitive pairs of two bodies, from a bounding
-//! volume hierarchy over each body's primitive boxes, built once at rest (median
-//! split on the longest axis of the box centres) and traversed in the current
-//! placement: internal boxes are the rest boxes mapped through the body's affine
-//! motion (conservative, no per-evaluation rebuild or refit), leaves the exact
-//! boxes of the primitives where they are now (inflated by the barrier
-//! activation distance and a step's motion), so the symbolic work is done once
-//! and the numeric work per iteration only where it is needed.
+//! volume hierarchy over each body's primitives, built once at rest (median split on
+//! the longest axis of the box centres) and refit in each placement: the leaves get
+//! the primitives' exact boxes where they are now (inflated by their thickness and, for
+//! a step, swept over it), internal nodes the union of their children's, bottom-up. The
+//! topology is built once; refitting is one pass over the primitives, and the boxes stay
+//! as tight for a turned body as for one at rest (mapping rest boxes through a rotation
+//! grows them by up to √3 and makes interlocked rings descend far deeper).
 
 use crate::geometry::aabb::Aabb;
 
@@ -15,16 +15,10 @@ enum Children {
     Internal { left: usize, right: usize },
 }
 
-#[derive(Clone, Copy, Debug)]
-struct Node {
-    aabb: Aabb,
-    children: Children,
-}
-
-/// A binary BVH with one primitive per leaf, root first.
+/// A binary BVH with one primitive per leaf, root first, every node before its children.
 #[derive(Clone, Debug)]
 pub struct CandidateBvh {
-    nodes: Vec<Node>,
+    nodes: Vec<Children>,
     primitive_count: usize,
 }
 
@@ -48,16 +42,29 @@ impl CandidateBvh {
     pub fn is_empty(&self) -> bool {
         self.primitive_count == 0
     }
+
+    /// The hierarchy in a placement where primitive `i` has box `leaf_box(i)`.
+    pub fn placed(&self, leaf_box: impl Fn(usize) -> Aabb) -> PlacedCandidateBvh<'_> {
+        let mut boxes = vec![Aabb::empty(); self.nodes.len()];
+        // Children come after their parent: a reverse pass meets them first.
+        for index in (0..self.nodes.len()).rev() {
+            boxes[index] = match self.nodes[index] {
+                Children::Leaf { primitive } => leaf_box(primitive),
+                Children::Internal { left, right } => boxes[left].merged(&boxes[right]),
+            };
+        }
+        PlacedCandidateBvh { tree: self, boxes }
+    }
 }
 
 /// Builds the subtree over `primitives` and returns its node index.
-fn build_node(nodes: &mut Vec<Node>, boxes: &[Aabb], primitives: &mut [usize]) -> usize {
+fn build_node(nodes: &mut Vec<Children>, boxes: &[Aabb], primitives: &mut [usize]) -> usize {
     let index = nodes.len();
     if let [primitive] = primitives {
-        nodes.push(Node { aabb: boxes[*primitive], children: Children::Leaf { primitive: *primitive } });
+        nodes.push(Children::Leaf { primitive: *primitive });
         return index;
     }
-    nodes.push(Node { aabb: Aabb::empty(), children: Children::Leaf { primitive: usize::MAX } });
+    nodes.push(Children::Leaf { primitive: usize::MAX });
     let centers = primitives.iter().fold(Aabb::empty(), |bounds, &i| {
         let center = boxes[i].center();
         Aabb { min: bounds.min.inf(&center), max: bounds.max.sup(&center) }
@@ -68,72 +75,44 @@ fn build_node(nodes: &mut Vec<Node>, boxes: &[Aabb], primitives: &mut [usize]) -
     let (low, high) = primitives.split_at_mut(middle);
     let left = build_node(nodes, boxes, low);
     let right = build_node(nodes, boxes, high);
-    nodes[index] =
-        Node { aabb: nodes[left].aabb.merged(&nodes[right].aabb), children: Children::Internal { left, right } };
+    nodes[index] = Children::Internal { left, right };
     index
 }
 
-/// A hierarchy seen in a placement: `node_box` maps an internal node's build-time
-/// box to a box containing every leaf box below it, `leaf_box(i)` is primitive
-/// `i`'s box now.
-pub struct PlacedCandidateBvh<'a, N, L> {
-    /// The hierarchy, built once.
-    pub(crate) tree: &'a CandidateBvh,
-    /// Maps a node's build-time box to a box containing every current leaf box below it.
-    pub(crate) node_box: N,
-    /// Current box of primitive `i`.
-    pub(crate) leaf_box: L,
-}
-
-impl<N: Fn(&Aabb) -> Aabb, L: Fn(usize) -> Aabb> PlacedCandidateBvh<'_, N, L> {
-    /// The current box of node `index`.
-    fn node_box(&self, index: usize) -> Aabb {
-        let node = &self.tree.nodes[index];
-        match node.children {
-            Children::Leaf { primitive } => (self.leaf_box)(primitive),
-            Children::Internal { .. } => (self.node_box)(&node.aabb),
-        }
-    }
+/// A hierarchy in one placement: every node's box, refit from its leaves' boxes.
+pub struct PlacedCandidateBvh<'a> {
+    tree: &'a CandidateBvh,
+    boxes: Vec<Aabb>,
 }
 
 /// Calls `visit(i, j)` once for every primitive `i` of `a` and `j` of `b` whose
 /// boxes, `a`'s grown by `margin`, overlap: a simultaneous descent that splits
-/// the larger of two overlapping internal boxes. Each stacked pair carries both
-/// boxes, so a visit maps one new box, not two.
-pub fn for_each_overlapping_pair<NA, LA, NB, LB>(
-    a: &PlacedCandidateBvh<'_, NA, LA>,
-    b: &PlacedCandidateBvh<'_, NB, LB>,
+/// the larger of two overlapping internal boxes.
+pub fn for_each_overlapping_pair(
+    a: &PlacedCandidateBvh<'_>,
+    b: &PlacedCandidateBvh<'_>,
     margin: f64,
     mut visit: impl FnMut(usize, usize),
-) where
-    NA: Fn(&Aabb) -> Aabb,
-    LA: Fn(usize) -> Aabb,
-    NB: Fn(&Aabb) -> Aabb,
-    LB: Fn(usize) -> Aabb,
-{
-    if a.tree.nodes.is_empty() || b.tree.nodes.is_empty() {
+) {
+    if a.boxes.is_empty() || b.boxes.is_empty() {
         return;
     }
-    let grown = |index: usize| a.node_box(index).inflated(margin);
     let mut stack = Vec::with_capacity(64);
-    stack.push((0usize, grown(0), 0usize, b.node_box(0)));
-    while let Some((i, box_a, j, box_b)) = stack.pop() {
-        if !box_a.overlaps(&box_b) {
+    stack.push((0usize, 0usize));
+    while let Some((i, j)) = stack.pop() {
+        let (box_a, box_b) = (a.boxes[i].inflated(margin), &b.boxes[j]);
+        if !box_a.overlaps(box_b) {
             continue;
         }
-        match (a.tree.nodes[i].children, b.tree.nodes[j].children) {
+        match (a.tree.nodes[i], b.tree.nodes[j]) {
             (Children::Leaf { primitive: pa }, Children::Leaf { primitive: pb }) => visit(pa, pb),
-            (Children::Internal { left, right }, Children::Leaf { .. }) => {
-                stack.extend([(left, grown(left), j, box_b), (right, grown(right), j, box_b)]);
-            }
-            (Children::Leaf { .. }, Children::Internal { left, right }) => {
-                stack.extend([(i, box_a, left, b.node_box(left)), (i, box_a, right, b.node_box(right))]);
-            }
+            (Children::Internal { left, right }, Children::Leaf { .. }) => stack.extend([(left, j), (right, j)]),
+            (Children::Leaf { .. }, Children::Internal { left, right }) => stack.extend([(i, left), (i, right)]),
             (Children::Internal { left: la, right: ra }, Children::Internal { left: lb, right: rb }) => {
                 if box_a.extent_sum() >= box_b.extent_sum() {
-                    stack.extend([(la, grown(la), j, box_b), (ra, grown(ra), j, box_b)]);
+                    stack.extend([(la, j), (ra, j)]);
                 } else {
-                    stack.extend([(i, box_a, lb, b.node_box(lb)), (i, box_a, rb, b.node_box(rb))]);
+                    stack.extend([(i, lb), (i, rb)]);
                 }
             }
         }
@@ -172,22 +151,16 @@ mod tests {
         pairs
     }
 
-    /// Mapped pairs of a tree built over `a` at rest, with internal boxes mapped as
-    /// the contact system maps them (`A·c + t ± |A|·h`) and exact leaf boxes.
+    /// Pairs of a tree built over `a` at rest, refit to the boxes `leaves_a` of its moved
+    /// primitives, against `tree_b` with boxes `leaves_b`.
     fn placed_pairs(
         tree_a: &CandidateBvh,
         leaves_a: &[Aabb],
-        (linear, translation): (Matrix3<f64>, Vector3<f64>),
         tree_b: &CandidateBvh,
         leaves_b: &[Aabb],
         margin: f64,
     ) -> Vec<(usize, usize)> {
-        let image = |rest: &Aabb| {
-            let (center, reach) = (linear * rest.center() + translation, linear.abs() * ((rest.max - rest.min) / 2.0));
-            Aabb { min: center - reach, max: center + reach }.inflated(1e-9)
-        };
-        let a = PlacedCandidateBvh { tree: tree_a, node_box: image, leaf_box: |i: usize| leaves_a[i] };
-        let b = PlacedCandidateBvh { tree: tree_b, node_box: |rest: &Aabb| *rest, leaf_box: |j: usize| leaves_b[j] };
+        let (a, b) = (tree_a.placed(|i| leaves_a[i]), tree_b.placed(|j| leaves_b[j]));
         let mut pairs = Vec::new();
         for_each_overlapping_pair(&a, &b, margin, |i, j| pairs.push((i, j)));
         pairs.sort_unstable();
@@ -214,7 +187,7 @@ mod tests {
                 for margin in [0.0, 0.3] {
                     let expected = brute_force_pairs(&moved_a, &boxes_b, margin);
                     assert!(count_a < 60 || !expected.is_empty(), "test must have overlaps");
-                    let found = placed_pairs(&tree_a, &moved_a, (linear, translation), &tree_b, &boxes_b, margin);
+                    let found = placed_pairs(&tree_a, &moved_a, &tree_b, &boxes_b, margin);
                     assert_eq!(found, expected, "{count_a}×{count_b}, margin {margin}");
                 }
             }
@@ -228,10 +201,9 @@ mod tests {
         let boxes = [Aabb::from_points(&[Vector3::zeros()])];
         let one = CandidateBvh::build(&boxes);
         assert_eq!(one.len(), 1);
-        let identity = (Matrix3::identity(), Vector3::zeros());
-        assert!(placed_pairs(&empty, &[], identity, &one, &boxes, 1e9).is_empty());
-        assert!(placed_pairs(&one, &boxes, identity, &empty, &[], 1e9).is_empty());
-        assert_eq!(placed_pairs(&one, &boxes, identity, &one, &boxes, 0.0), vec![(0, 0)]);
+        assert!(placed_pairs(&empty, &[], &one, &boxes, 1e9).is_empty());
+        assert!(placed_pairs(&one, &boxes, &empty, &[], 1e9).is_empty());
+        assert_eq!(placed_pairs(&one, &boxes, &one, &boxes, 0.0), vec![(0, 0)]);
     }
 
     #[test]
@@ -240,14 +212,7 @@ mod tests {
         let boxes = vec![Aabb::from_points(&[Vector3::zeros()]); 10_000];
         let bvh = CandidateBvh::build(&boxes);
         let single = [boxes[0]];
-        let found = placed_pairs(
-            &bvh,
-            &boxes,
-            (Matrix3::identity(), Vector3::zeros()),
-            &CandidateBvh::build(&single),
-            &single,
-            0.0,
-        );
+        let found = placed_pairs(&bvh, &boxes, &CandidateBvh::build(&single), &single, 0.0);
         assert_eq!(found.len(), 10_000);
     }
 }

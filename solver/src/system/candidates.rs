@@ -1,14 +1,16 @@
 //! Broad phase: the primitive pairs of two copies that may be within the barrier's
 //! reach (or, for CCD, may meet along a step).
 
-use super::{AffineMap, ContactSystem};
+use super::ContactSystem;
 use crate::contact::broad_phase::{for_each_overlapping_pair, CandidateBvh, PlacedCandidateBvh};
+use std::cell::OnceCell;
 use crate::geometry::aabb::Aabb;
 use crate::geometry::ElementShape;
 use nalgebra::{DVector, Vector3};
 
-/// A primitive pair: point–triangle (the point from `copies.0`) or edge–edge.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+/// A primitive pair: point–triangle (the point from `copies.0`) or edge–edge. Ordered by
+/// kind, then copies and primitives, the canonical order pairs are evaluated in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Candidate {
     /// A vertex of one copy against a triangle of another.
     PointTriangle {
@@ -81,14 +83,12 @@ impl Candidate {
 }
 
 /// Hierarchies over a body's vertices, edges and faces, built once over its rest
-/// offsets x̄ (unthickened) and traversed through the copy's current affine map.
+/// offsets x̄ and refit to each placement of each copy.
 #[derive(Clone, Debug)]
 pub struct PrimitiveTrees {
     vertices: CandidateBvh,
     edges: CandidateBvh,
     faces: CandidateBvh,
-    /// Largest thickness radius of any primitive (mm): internal boxes grow by it.
-    max_radius: f64,
     /// Largest distance of a vertex from the centre of mass at rest, max |x̄| (mm).
     largest_offset: f64,
 }
@@ -100,12 +100,10 @@ impl PrimitiveTrees {
             primitives.map(|vertices| Aabb::from_points(vertices.iter().map(|&v| &rest[v]))).collect()
         };
         let vertex_indices: Vec<[usize; 1]> = (0..rest.len()).map(|v| [v]).collect();
-        let max_radius = shape.vertex_radius.iter().chain(&shape.edge_radius).fold(0.0, |m: f64, &r| m.max(r));
         Self {
             vertices: CandidateBvh::build(&boxes(&mut vertex_indices.iter().map(|v| &v[..]))),
             edges: CandidateBvh::build(&boxes(&mut shape.edges.iter().map(|e| &e[..]))),
             faces: CandidateBvh::build(&boxes(&mut shape.faces.iter().map(|f| &f[..]))),
-            max_radius,
             largest_offset: rest.iter().map(|x| x.norm()).fold(0.0, f64::max),
         }
     }
@@ -127,18 +125,14 @@ pub struct Configuration<'a> {
     pub(crate) positions: &'a [Vec<Vector3<f64>>],
 }
 
-/// Slack (mm) on mapped internal boxes for the rounding of `A·x̄ + t` against
-/// the positions the leaves are computed from.
-const ROUNDING_SLACK: f64 = 1e-9;
-
 /// One copy seen at the start of a step and, for a swept query, at its end.
 pub(super) struct CopyView<'a> {
     trees: &'a PrimitiveTrees,
     shape: &'a ElementShape,
-    /// `(A, t)` at the start and, for a step, at its end.
-    maps: (AffineMap, Option<AffineMap>),
     start: &'a [Vector3<f64>],
     end: Option<&'a [Vector3<f64>]>,
+    /// The trees refit to this placement, on first use.
+    placed: [OnceCell<PlacedCandidateBvh<'a>>; 3],
 }
 
 impl<'a> CopyView<'a> {
@@ -149,30 +143,13 @@ impl<'a> CopyView<'a> {
         end: Option<Configuration<'a>>,
     ) -> Self {
         let body = &system.bodies[system.copies[c].body];
-        let map = |configuration: Configuration| system.copy_affine_map(configuration.q, c);
         Self {
             trees: &body.primitive_trees,
             shape: &body.shape,
-            maps: (map(start), end.map(map)),
             start: &start.positions[c],
             end: end.map(|e| e.positions[c].as_slice()),
+            placed: Default::default(),
         }
-    }
-
-    /// A box containing every primitive under an internal node with rest box `rest`,
-    /// wherever along the step: the rest box's image `A·c̄ + t ± |A|·h̄` at both ends.
-    fn node_box(&self, rest: &Aabb) -> Aabb {
-        let (center, half) = (rest.center(), (rest.max - rest.min) / 2.0);
-        let image = |(a, t): &AffineMap| {
-            let (mapped, reach) = (a * center + t, a.abs() * half);
-            Aabb { min: mapped - reach, max: mapped + reach }
-        };
-        let at_start = image(&self.maps.0);
-        let swept = match &self.maps.1 {
-            Some(end) => at_start.merged(&image(end)),
-            None => at_start,
-        };
-        swept.inflated(self.trees.max_radius + ROUNDING_SLACK)
     }
 
     /// The exact box of a primitive with `vertices` over the step, grown by `radius`.
@@ -197,29 +174,16 @@ impl<'a> CopyView<'a> {
         self.leaf_box(&self.shape.faces[f], 0.0)
     }
 
-    /// A tree of this copy with its internal boxes mapped and its leaves' exact boxes.
-    fn placed<'s>(
-        &'s self,
-        tree: &'s CandidateBvh,
-        leaf_box: fn(&CopyView<'_>, usize) -> Aabb,
-    ) -> PlacedCandidateBvh<'s, impl Fn(&Aabb) -> Aabb + 's, impl Fn(usize) -> Aabb + 's> {
-        PlacedCandidateBvh {
-            tree,
-            node_box: |rest: &Aabb| self.node_box(rest),
-            leaf_box: move |i: usize| leaf_box(self, i),
-        }
+    fn vertices(&self) -> &PlacedCandidateBvh<'a> {
+        self.placed[0].get_or_init(|| self.trees.vertices.placed(|v| self.vertex_box(v)))
     }
 
-    fn vertices(&self) -> PlacedCandidateBvh<'_, impl Fn(&Aabb) -> Aabb + '_, impl Fn(usize) -> Aabb + '_> {
-        self.placed(&self.trees.vertices, |view, v| view.vertex_box(v))
+    fn edges(&self) -> &PlacedCandidateBvh<'a> {
+        self.placed[1].get_or_init(|| self.trees.edges.placed(|e| self.edge_box(e)))
     }
 
-    fn edges(&self) -> PlacedCandidateBvh<'_, impl Fn(&Aabb) -> Aabb + '_, impl Fn(usize) -> Aabb + '_> {
-        self.placed(&self.trees.edges, |view, e| view.edge_box(e))
-    }
-
-    fn faces(&self) -> PlacedCandidateBvh<'_, impl Fn(&Aabb) -> Aabb + '_, impl Fn(usize) -> Aabb + '_> {
-        self.placed(&self.trees.faces, |view, f| view.face_box(f))
+    fn faces(&self) -> &PlacedCandidateBvh<'a> {
+        self.placed[2].get_or_init(|| self.trees.faces.placed(|f| self.face_box(f)))
     }
 }
 
@@ -234,12 +198,12 @@ pub fn gather_candidates(
     let views: Vec<CopyView> = (0..system.copies.len()).map(|c| CopyView::new(system, c, start, end)).collect();
     let mut candidates = Vec::new();
     for &(a, b) in &system.copy_pairs {
-        for_each_overlapping_pair(&views[a].edges(), &views[b].edges(), margin, |edge_a, edge_b| {
+        for_each_overlapping_pair(views[a].edges(), views[b].edges(), margin, |edge_a, edge_b| {
             candidates.push(Candidate::EdgeEdge { copy_a: a, edge_a, copy_b: b, edge_b });
         });
         for (point_copy, triangle_copy) in [(a, b), (b, a)] {
             let (points, triangles) = (&views[point_copy], &views[triangle_copy]);
-            for_each_overlapping_pair(&points.vertices(), &triangles.faces(), margin, |vertex, face| {
+            for_each_overlapping_pair(points.vertices(), triangles.faces(), margin, |vertex, face| {
                 candidates.push(Candidate::PointTriangle { point_copy, vertex, triangle_copy, face });
             });
         }
@@ -360,7 +324,7 @@ mod tests {
     }
 
     #[test]
-    fn cached_candidates_equal_a_fresh_gather_along_a_walk() {
+    fn cached_candidates_equal_a_fresh_gather_in_order_along_a_walk() {
         let system = coarse_cell("threefold-chainmail-elliptical.json");
         let mut rng = Rng::new(9);
         let mut q = moved(&system, &mut rng, 0.4);
@@ -379,7 +343,10 @@ mod tests {
                 let as_set = |candidates: Vec<Candidate>| -> BTreeSet<String> {
                     candidates.iter().map(|c| format!("{c:?}")).collect()
                 };
-                let cached = as_set(system.candidates(now, end, margin));
+                let served = system.candidates(now, end, margin);
+                // In the same order as a system with no list gathers them.
+                assert_eq!(served, system.clone().candidates(now, end, margin), "step {step}");
+                let cached = as_set(served);
                 pairs += cached.len();
                 assert_eq!(cached, as_set(gather_candidates(&system, now, end, margin)), "step {step}");
             }
