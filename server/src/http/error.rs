@@ -1,6 +1,9 @@
-//! The API's one error type: `{"error": {"code", "message", "field"}}` with a status.
+//! The API's one error type: `{"error": {"code", "message", "field"}}` with a status, and the
+//! layer that logs the server-side causes of 5xx responses with the request they answered.
 
+use axum::extract::Request;
 use axum::http::StatusCode;
+use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use axum::Json;
 use serde_json::json;
@@ -16,12 +19,19 @@ pub struct ApiError {
     pub message: String,
     pub field: Option<String>,
     pub details: Vec<FieldError>,
+    /// What went wrong on the server's side (a database error): logged by [`log_causes`],
+    /// never sent.
+    pub cause: Option<String>,
 }
+
+/// The cause of an error response, as a response extension for [`log_causes`].
+#[derive(Clone, Debug)]
+struct ErrorCause(String);
 
 impl ApiError {
     /// An error without a field.
     pub fn new(status: StatusCode, code: &'static str, message: impl Into<String>) -> Self {
-        Self { status, code, message: message.into(), field: None, details: Vec::new() }
+        Self { status, code, message: message.into(), field: None, details: Vec::new(), cause: None }
     }
 
     /// Names the offending field (at most [`MAX_FIELD_CHARS`] of its path).
@@ -46,6 +56,7 @@ impl ApiError {
             message: format!("{}: {}", first.field, first.message),
             field: Some(first.field),
             details,
+            cause: None,
         }
     }
 }
@@ -62,18 +73,33 @@ fn capped(field: String) -> String {
 }
 
 /// Database trouble is the server's fault: 503 when the database is busy or unreachable
-/// ([`QueueError::is_busy`]; a warning: load, not a fault), 500 otherwise (an error); the
-/// message stays generic and the cause goes to the log.
+/// ([`QueueError::is_busy`]), 500 otherwise; the message stays generic and the error is the
+/// cause [`log_causes`] logs.
 impl From<QueueError> for ApiError {
     fn from(error: QueueError) -> Self {
-        if error.is_busy() {
-            tracing::warn!("database busy: {error}");
+        let response = if error.is_busy() {
             Self::new(StatusCode::SERVICE_UNAVAILABLE, "busy", "the database is busy; retry shortly")
         } else {
-            tracing::error!("queue error: {error}");
             Self::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", "internal error; see the server log")
+        };
+        Self { cause: Some(error.to_string()), ..response }
+    }
+}
+
+/// Logs the cause of every error response that has one, with the request's method and path:
+/// a warning for 503 (load, not a fault), an error otherwise.
+pub async fn log_causes(request: Request, next: Next) -> Response {
+    let (method, path) = (request.method().clone(), request.uri().path().to_owned());
+    let response = next.run(request).await;
+    if let Some(ErrorCause(cause)) = response.extensions().get::<ErrorCause>() {
+        let status = response.status();
+        if status == StatusCode::SERVICE_UNAVAILABLE {
+            tracing::warn!(%method, path, %status, "database busy: {cause}");
+        } else {
+            tracing::error!(%method, path, %status, "{cause}");
         }
     }
+    response
 }
 
 impl IntoResponse for ApiError {
@@ -84,7 +110,11 @@ impl IntoResponse for ApiError {
                 self.details.iter().map(|d| json!({ "field": d.field, "message": d.message })).collect();
             body["error"]["details"] = json!(details);
         }
-        (self.status, Json(body)).into_response()
+        let mut response = (self.status, Json(body)).into_response();
+        if let Some(cause) = self.cause {
+            response.extensions_mut().insert(ErrorCause(cause));
+        }
+        response
     }
 }
 
@@ -107,7 +137,21 @@ mod tests {
         assert_eq!(response.status, StatusCode::SERVICE_UNAVAILABLE);
         let other = ApiError::from(QueueError::Corrupt("bad row".into()));
         assert_eq!(other.status, StatusCode::INTERNAL_SERVER_ERROR);
+        assert!(other.cause.as_deref().is_some_and(|cause| cause.contains("bad row")));
         drop(holder);
         let _ = std::fs::remove_file(&path);
+    }
+
+    #[tokio::test]
+    async fn a_cause_reaches_the_log_layer_and_never_the_client() {
+        let response = ApiError::from(QueueError::Corrupt("row 7 of jobs".into())).into_response();
+        assert_eq!(response.status(), StatusCode::INTERNAL_SERVER_ERROR);
+        let cause = response.extensions().get::<ErrorCause>().map(|c| c.0.clone());
+        assert!(cause.is_some_and(|c| c.contains("row 7 of jobs")));
+        let body = axum::body::to_bytes(response.into_body(), 1 << 16).await.unwrap();
+        let text = String::from_utf8(body.to_vec()).unwrap();
+        assert!(text.contains("internal") && !text.contains("row 7"), "{text}");
+        let plain = ApiError::unknown_material("m1").into_response();
+        assert!(plain.extensions().get::<ErrorCause>().is_none(), "a client error has no server-side cause");
     }
 }

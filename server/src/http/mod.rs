@@ -68,6 +68,7 @@ pub fn router(state: AppState) -> Router {
         .method_not_allowed_fallback(wrong_method)
         .layer(DefaultBodyLimit::max(BODY_LIMIT_BYTES))
         .layer(axum::middleware::from_fn(request_limits::bound_request))
+        .layer(axum::middleware::from_fn(error::log_causes))
         .layer(access_log)
         .with_state(state)
 }
