@@ -5,7 +5,7 @@ use nalgebra::Vector3;
 use solver::comparison::{compare, ComparisonSettings};
 use solver::material::MaterialSpec;
 use solver::sampling::ProbeSettings;
-use solver::shell::bench::synthetic_limits;
+use solver::shell::fixtures::synthetic_limits;
 use solver::shell::MaterialSource;
 
 #[test]

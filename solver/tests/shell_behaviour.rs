@@ -4,7 +4,7 @@
 
 use nalgebra::Vector3;
 use solver::mesh_io::TriangleMesh;
-use solver::shell::bench::synthetic_limits;
+use solver::shell::fixtures::synthetic_limits;
 use solver::shell::{
     box_mesh, ellipsoid_mesh, run_scenario, scenario_loads, solve_static, ClampSpec, FirstStageStart, LimitDistance,
     MaterialLimits, MaterialSource, PointLoadSpec, PreparedScenario, RegularizerSpec, RunOutcome, Scenario, SheetMesh,

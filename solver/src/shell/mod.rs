@@ -27,7 +27,7 @@ mod mesh;
 mod scenario;
 mod solve;
 
-pub mod bench;
+pub mod fixtures;
 
 pub use energy::model::{ShellMaterial, ShellModel};
 pub use limits::boundary_shapes::{box_mesh, ellipsoid_mesh};

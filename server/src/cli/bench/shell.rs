@@ -4,10 +4,49 @@
 //! sheet, both to static equilibrium with synthetic chainmail-like limits, and one Newton
 //! solve of that sheet in double and in mixed precision.
 
-use solver::shell::bench::{
-    bench_assembly, bench_large_sheet, bench_newton_solve, bench_point_load_disk, BENCH_SPLINE,
+use solver::shell::fixtures::{assembly_times, newton_solve_times, synthetic_limits, BENCH_SPLINE};
+use solver::shell::{
+    run_scenario, ClampSpec, LimitDistance, MaterialSource, PointLoadSpec, PreparedScenario, RegularizerSpec,
+    RunReport, Scenario, SheetMesh, SheetSpec, SolveSpec,
 };
-use solver::shell::{LimitDistance, RunReport};
+
+/// `sheet` under a 0.5 N downward load at its centre plus gravity, rim clamped, solved to
+/// static equilibrium with the synthetic limits measured by `limit_distance`.
+fn point_load_scenario(sheet: SheetSpec, limit_distance: LimitDistance) -> Scenario {
+    Scenario {
+        sheet,
+        material: MaterialSource::Files { stretch: "synthetic".into(), bend: "synthetic".into() },
+        frame_angle_deg: 0.0,
+        regularizer: RegularizerSpec::default(),
+        gravity: Some([0.0, 0.0, -9.81]),
+        point_loads: vec![PointLoadSpec { position: [0.0, 0.0], force: [0.0, 0.0, -0.5] }],
+        clamps: vec![ClampSpec::Boundary],
+        upside_down: false,
+        limit_distance,
+        solve: SolveSpec::Static { max_iterations: 500 },
+    }
+}
+
+/// Runs `scenario` on `sheet` with the synthetic limits.
+fn run_point_load(scenario: Scenario, sheet: SheetMesh) -> Result<RunReport, String> {
+    let limits = synthetic_limits().map_err(|e| e.to_string())?;
+    let prepared = PreparedScenario { scenario, sheet, limits };
+    Ok(run_scenario(&prepared, |_, _| {}).map_err(|e| e.to_string())?.report)
+}
+
+/// The paper's 217-node, 384-face disk (Fig. 9) of `radius` (m).
+fn point_load_disk(radius: f64, limit_distance: LimitDistance) -> Result<RunReport, String> {
+    let sheet = SheetMesh::disk(radius, 8).map_err(|e| e.to_string())?;
+    run_point_load(point_load_scenario(SheetSpec::Disk { radius, rings: 8 }, limit_distance), sheet)
+}
+
+/// A `side × side` (m) square sheet of `n × n` nodes (n = 100: 10,000 nodes).
+fn point_load_square(side: f64, n: usize, limit_distance: LimitDistance) -> Result<RunReport, String> {
+    let cells = n.saturating_sub(1).max(1);
+    let sheet = SheetMesh::rectangle(side, side, cells, cells).map_err(|e| e.to_string())?;
+    let spec = SheetSpec::Rectangle { width: side, height: side, nx: cells, ny: cells };
+    run_point_load(point_load_scenario(spec, limit_distance), sheet)
+}
 
 fn describe(report: &RunReport) -> String {
     let departure = report.spline_departure.map_or(String::new(), |d| {
@@ -29,7 +68,7 @@ fn describe(report: &RunReport) -> String {
 fn disk_median(repeats: usize, distance: LimitDistance) -> Result<(RunReport, Vec<f64>), String> {
     let mut disks = Vec::new();
     for _ in 0..repeats.max(1) {
-        disks.push(bench_point_load_disk(0.014, distance).map_err(|e| e.to_string())?);
+        disks.push(point_load_disk(0.014, distance)?);
     }
     disks.sort_by(|a, b| a.seconds.total_cmp(&b.seconds));
     Ok((disks[disks.len() / 2], disks.iter().map(|d| d.seconds).collect()))
@@ -53,7 +92,7 @@ pub fn run(repeats: usize, side: usize, sheet_mesh: bool) -> Result<(), String> 
         medians.push(median.seconds);
     }
     println!("disk: mesh / spline distance median time ratio {:.2}", medians[0] / medians[1]);
-    let solve = bench_newton_solve(side, 3 * repeats).map_err(|e| e.to_string())?;
+    let solve = newton_solve_times(side, 3 * repeats).map_err(|e| e.to_string())?;
     println!(
         "square sheet of {} nodes, one Newton solve ({} unknowns, {:.2} M factor entries), median of {} alternations: double precision {:.4} s, mixed {:.4} s, ratio {:.2}{}",
         side * side,
@@ -65,7 +104,7 @@ pub fn run(repeats: usize, side: usize, sheet_mesh: bool) -> Result<(), String> 
         solve.double / solve.mixed,
         if solve.mixed.is_nan() { " (too small for mixed precision)" } else { "" },
     );
-    let assembly = bench_assembly(side, 3 * repeats).map_err(|e| e.to_string())?;
+    let assembly = assembly_times(side, 3 * repeats).map_err(|e| e.to_string())?;
     println!(
         "square sheet of {} nodes, one gradient and Hessian assembly ({} blocks), median of {} alternations: places searched {:.4} s, replayed {:.4} s, ratio {:.2}",
         side * side,
@@ -76,7 +115,7 @@ pub fn run(repeats: usize, side: usize, sheet_mesh: bool) -> Result<(), String> 
         assembly.searched / assembly.replayed,
     );
     let (name, distance) = if sheet_mesh { ("mesh", LimitDistance::Mesh) } else { ("spline", BENCH_SPLINE) };
-    let sheet = bench_large_sheet(0.1, side, distance).map_err(|e| e.to_string())?;
+    let sheet = point_load_square(0.1, side, distance)?;
     println!("square sheet (0.1 m), 0.5 N point load, {name} distance: {}", describe(&sheet));
     Ok(())
 }

@@ -141,7 +141,7 @@ fn penalty_gradient_and_hessian_match_finite_differences() {
 
 /// The bench limits, or their splines (32 cells) if `spline`.
 fn ellipsoid_limits(spline: bool) -> MaterialLimits {
-    let limits = crate::shell::bench::synthetic_limits().unwrap();
+    let limits = crate::shell::fixtures::synthetic_limits().unwrap();
     if !spline {
         return limits;
     }

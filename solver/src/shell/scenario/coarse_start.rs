@@ -89,7 +89,7 @@ fn coarser_sheet(sheet: &SheetSpec) -> Result<Option<(SheetSpec, SheetMesh)>, Sh
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::shell::bench::synthetic_limits;
+    use crate::shell::fixtures::synthetic_limits;
     use crate::shell::scenario::{MaterialSource, RegularizerSpec, SolveSpec};
 
     fn clamped_rectangle(cells: usize, clamps: Vec<ClampSpec>) -> Option<usize> {

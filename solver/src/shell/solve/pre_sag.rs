@@ -149,7 +149,7 @@ pub fn pre_sag(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::shell::bench::synthetic_limits;
+    use crate::shell::fixtures::synthetic_limits;
     use crate::shell::energy::loads::{Loads, PointForce};
     use crate::shell::energy::model::{ShellMaterial, ShellModel};
     use crate::shell::mesh::sheet::SheetMesh;

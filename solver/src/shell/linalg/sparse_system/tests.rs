@@ -1,6 +1,6 @@
 use super::factorization::{lower_symmetric_product, MIXED_PRECISION_MIN_FACTOR_ENTRIES, REFINEMENT_TOLERANCE};
 use super::*;
-use crate::shell::bench::{synthetic_limits, DomeSystems};
+use crate::shell::fixtures::{synthetic_limits, DomeSystems};
 use crate::shell::energy::model::{ShellMaterial, ShellModel};
 use crate::shell::linalg::hessian_sink::HessianSink;
 use crate::shell::mesh::sheet::SheetMesh;

@@ -1,7 +1,8 @@
-//! Benchmarks of the macro-scale solver (called from ignored tests that print
-//! their figures, and usable from a command line): the paper's 217-node disk
-//! under a 0.5 N point load (Fig. 9), 2,500- and 10,000-node sheets, and one
-//! Newton solve of a large sheet in double against mixed precision.
+//! Fixtures of the shell's tests and of `dim bench shell`: synthetic chainmail-like limits,
+//! the spline distance the benchmarks use, and a dome-shaped sheet's Newton system, with the
+//! two timings that need the solver's private sparse algebra (one Newton solve in each
+//! precision, one assembly with and without its recorded plan). The scenario-level
+//! benchmarks (the paper's disk, large sheets) are the CLI's: they use the public API only.
 
 use crate::shell::energy::model::{ShellMaterial, ShellModel};
 use crate::shell::limits::boundary_shapes::ellipsoid_mesh;
@@ -9,10 +10,7 @@ use crate::shell::limits::material_limits::MaterialLimits;
 use crate::shell::limits::strain_boundary::StrainBoundary;
 use crate::shell::linalg::sparse_system::SparseSystem;
 use crate::shell::mesh::sheet::SheetMesh;
-use crate::shell::scenario::{
-    run_scenario, ClampSpec, LimitDistance, MaterialSource, PointLoadSpec, PreparedScenario, RegularizerSpec,
-    RunReport, Scenario, SheetSpec, SolveSpec,
-};
+use crate::shell::scenario::LimitDistance;
 use crate::shell::ShellError;
 use nalgebra::Vector3;
 
@@ -39,42 +37,6 @@ pub fn synthetic_limits() -> Result<MaterialLimits, ShellError> {
 /// built in about 0.15 s and depart from their meshes by about 10⁻³ of their
 /// diagonals).
 pub const BENCH_SPLINE: LimitDistance = LimitDistance::Spline { cells: 32 };
-
-fn point_load_scenario(sheet: SheetSpec, limit_distance: LimitDistance) -> Scenario {
-    Scenario {
-        sheet,
-        material: MaterialSource::Files { stretch: "synthetic".into(), bend: "synthetic".into() },
-        frame_angle_deg: 0.0,
-        regularizer: RegularizerSpec::default(),
-        gravity: Some([0.0, 0.0, -9.81]),
-        point_loads: vec![PointLoadSpec { position: [0.0, 0.0], force: [0.0, 0.0, -0.5] }],
-        clamps: vec![ClampSpec::Boundary],
-        upside_down: false,
-        limit_distance,
-        solve: SolveSpec::Static { max_iterations: 500 },
-    }
-}
-
-/// The 217-node, 384-face disk of `radius` (m), rim clamped, 0.5 N downward at
-/// its centre plus gravity, solved to static equilibrium with synthetic limits
-/// measured by `limit_distance`.
-pub fn bench_point_load_disk(radius: f64, limit_distance: LimitDistance) -> Result<RunReport, ShellError> {
-    let scenario = point_load_scenario(SheetSpec::Disk { radius, rings: 8 }, limit_distance);
-    let sheet = SheetMesh::disk(radius, 8)?;
-    let prepared = PreparedScenario { scenario, sheet, limits: synthetic_limits()? };
-    Ok(run_scenario(&prepared, |_, _| {})?.report)
-}
-
-/// A `side × side` (m) square sheet of `n × n` nodes (n = 100: 10,000 nodes),
-/// rim clamped, 0.5 N at its centre plus gravity, solved to static equilibrium.
-pub fn bench_large_sheet(side: f64, n: usize, limit_distance: LimitDistance) -> Result<RunReport, ShellError> {
-    let cells = n.saturating_sub(1).max(1);
-    let scenario =
-        point_load_scenario(SheetSpec::Rectangle { width: side, height: side, nx: cells, ny: cells }, limit_distance);
-    let sheet = SheetMesh::rectangle(side, side, cells, cells)?;
-    let prepared = PreparedScenario { scenario, sheet, limits: synthetic_limits()? };
-    Ok(run_scenario(&prepared, |_, _| {})?.report)
-}
 
 /// Median seconds of one Newton solve (factorization and solve of
 /// `(H + μI) p = −g`) in each precision, timed in alternation.
@@ -142,7 +104,7 @@ impl DomeSystems {
 
 /// One Newton solve of the [`DomeSystems`] of an `n × n`-node sheet,
 /// `alternations` times in each precision.
-pub fn bench_newton_solve(n: usize, alternations: usize) -> Result<SolveTimes, ShellError> {
+pub fn newton_solve_times(n: usize, alternations: usize) -> Result<SolveTimes, ShellError> {
     let DomeSystems { mut double, mut mixed, rhs, shift } = DomeSystems::new(n)?;
     let mut times = [Vec::new(), Vec::new()];
     for _ in 0..alternations.max(1) {
@@ -183,7 +145,7 @@ pub struct AssemblyTimes {
 
 /// Gradient and Hessian of the `dome_sheet` of an `n × n`-node sheet,
 /// `alternations` times each way.
-pub fn bench_assembly(n: usize, alternations: usize) -> Result<AssemblyTimes, ShellError> {
+pub fn assembly_times(n: usize, alternations: usize) -> Result<AssemblyTimes, ShellError> {
     let (model, dome) = dome_sheet(n)?;
     let mut system =
         SparseSystem::new(&model.sheet.nodes, &model.topology.is_boundary_node, &model.coupled_node_sets())?;
@@ -201,41 +163,4 @@ pub fn bench_assembly(n: usize, alternations: usize) -> Result<AssemblyTimes, Sh
     }
     let [searched, replayed] = &mut times;
     Ok(AssemblyTimes { blocks: system.recorded_blocks(), searched: median(searched), replayed: median(replayed) })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    #[ignore = "benchmark: run with --ignored --nocapture"]
-    fn benchmark_point_load_disk() {
-        // The paper's three threefold-chainmail patch sizes (Fig. 9), radii in m.
-        for radius in [0.014, 0.024, 0.029] {
-            for distance in [LimitDistance::Mesh, BENCH_SPLINE] {
-                let report = bench_point_load_disk(radius, distance).unwrap();
-                println!("disk r = {radius} m, {distance:?}: {report:?}");
-                assert!(report.max_stretch_violation < 1e-4 && report.max_bend_violation < 1e-4);
-            }
-        }
-    }
-
-    #[test]
-    #[ignore = "benchmark: run with --ignored --nocapture"]
-    fn benchmark_medium_sheet() {
-        for distance in [LimitDistance::Mesh, BENCH_SPLINE] {
-            let report = bench_large_sheet(0.1, 50, distance).unwrap();
-            println!("2,500-node sheet, {distance:?}: {report:?}");
-            assert!(report.max_stretch_violation < 1e-4 && report.max_bend_violation < 1e-4);
-        }
-    }
-
-    #[test]
-    #[ignore = "benchmark: run with --ignored --nocapture"]
-    fn benchmark_large_sheet() {
-        // With the mesh distance this sheet takes minutes (docs/shell-convergence.md).
-        let report = bench_large_sheet(0.1, 100, BENCH_SPLINE).unwrap();
-        println!("10,000-node sheet, {BENCH_SPLINE:?}: {report:?}");
-        assert!(report.max_stretch_violation < 1e-4 && report.max_bend_violation < 1e-4);
-    }
 }
