@@ -2,7 +2,8 @@
 //! θ = 0 has equal curvature limits both ways there; the scale mail, whose plates sit on one
 //! side of its rings, does not; limits turn with the material and repeat with its lattice; a
 //! probe that cannot reach its far target is bisected to a verified equilibrium; a dome the
-//! torus target cannot represent is followed on the translation surface. Every solve is checked
+//! torus target cannot represent is followed on the translation surface; a level is approached
+//! before it is held, so the patch does not jam short of it. Every solve is checked
 //! with the exact intersection test.
 //!
 //! Tolerance. Limits a symmetry makes equal are reached along mirrored Newton paths and must
@@ -135,4 +136,22 @@ fn a_dome_past_the_torus_sweep_axis_ends_in_equilibrium_on_the_translation_surfa
     assert!(value.min_distance > 0.0, "gap {}", value.min_distance);
     assert!((value.principal - 0.49).abs() < 1e-3, "κp held at {}", value.principal);
     assert!(value.orthogonal > value.principal, "κo {} against κp {}", value.orthogonal, value.principal);
+}
+
+/// A level probe first pulls κp toward its level with the far target's gentle weight and only
+/// then holds it stiffly. Held stiffly from the flat patch, the European 4-in-1's highest level
+/// at 120° (κp 0.405/mm, below the 0.68–0.81 its uniaxial probes reach) jams at κp ≈ 0.32 and
+/// runs out of Newton iterations, and so does every halving of its bisection; approached
+/// gently, its elements slide there and the probe ends in equilibrium at its held level.
+#[test]
+fn a_level_is_approached_before_it_is_held_so_the_patch_does_not_jam_short_of_it() {
+    let material = common::example("european-4in1.json");
+    let level = 0.4054;
+    let kind = ProbeKind::Level { level_index: 2, level, direction: Sign::Positive };
+    let probe = Probe { space: Space::Bend, direction_index: 0, theta: 120_f64.to_radians(), kind };
+    let value = run_probe(&material, &probe, &ProbeSettings::default()).unwrap_or_else(|e| panic!("{e}"));
+    assert!(value.converged && value.bracket.is_none(), "{value:?}");
+    assert!(value.min_distance > 0.0, "gap {}", value.min_distance);
+    assert!((value.principal - level).abs() < 1e-3, "κp held at {}", value.principal);
+    assert!(value.newton_iterations < 2000, "{} Newton iterations", value.newton_iterations);
 }

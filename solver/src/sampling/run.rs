@@ -247,6 +247,7 @@ impl ProbeSettings {
             principal,
             orthogonal,
             hold_principal,
+            approach_weight: self.bend_target_weight,
             patch_radius: self.patch_radius_cells * shortest_cell_vector(material),
             tie_stiffness: self.tie_stiffness,
             stretch_tie_stiffness: self.stretch_tie_stiffness,

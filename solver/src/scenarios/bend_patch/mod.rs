@@ -58,6 +58,10 @@ pub struct BendProbe {
     pub orthogonal: Target,
     /// Hold κp where the first stage left it while the orthogonal target acts.
     pub hold_principal: bool,
+    /// Weight (N·mm²) of the pull that first brings κp toward a held target, before the hold's
+    /// own (stiff) weight acts: a stiff hold from the flat patch forces it into a jam short of
+    /// the level, a gentle pull lets its elements slide there as a uniaxial probe's do.
+    pub approach_weight: f64,
     /// Patch radius (mm).
     pub patch_radius: f64,
     /// Stiffness k of the surface tie (N/mm per body).
@@ -247,11 +251,25 @@ fn solve_bend_probe(
     };
     let mut fixed = vec![false; system.dofs()];
     let mut stages = Vec::new();
+    let mut approach_iterations = 0;
     let mut targets = vec![(kappa_dof, probe.principal), (kappa_dof + 1, probe.orthogonal)];
     if probe.hold_principal && from.is_some() {
         fixed[kappa_dof] = true;
         targets = vec![(kappa_dof + 1, probe.orthogonal)];
     } else if probe.hold_principal {
+        if let Target::Toward { value, .. } = probe.principal {
+            let approach = Target::Toward { value, weight: probe.approach_weight };
+            let inner = ScenarioObjective {
+                system: &system,
+                targets: vec![(kappa_dof, approach)],
+                extra: &ties,
+                fixed: fixed.clone(),
+                extra_scales: scales.clone(),
+            };
+            let mut objective = bend_objective(inner, &q, &rest_offsets, &ties, abandon_below);
+            // Only where the hold starts: its iterations count, its termination does not.
+            approach_iterations = minimize(&mut objective, &mut q, settings).iterations;
+        }
         let inner = ScenarioObjective {
             system: &system,
             targets: vec![(kappa_dof, probe.principal)],
@@ -271,6 +289,8 @@ fn solve_bend_probe(
     let (kappa_p, kappa_o) = (q[kappa_dof], q[kappa_dof + 1]);
     let axis_clearance = ties.axis_clearance(&q);
     let remote_pairs = remote_pairs(&system, &q).len();
+    let mut stats = SolveStats::finish(stages, &system, &q, start);
+    stats.newton_iterations += approach_iterations;
     BendResult {
         theta: probe.theta,
         kappa_p,
@@ -281,7 +301,7 @@ fn solve_bend_probe(
         residual,
         axis_clearance,
         remote_pairs,
-        stats: SolveStats::finish(stages, &system, &q, start),
+        stats,
         dofs: q,
     }
 }
