@@ -39,18 +39,21 @@ pub(super) struct BendRule<'a> {
     abandon_below: f64,
 }
 
-/// The bending objective over `inner` starting at `start`; `rest_offsets` are the bodies'
-/// in-plane rest distances r_b from the patch centre (mm); a state with a body centre closer
-/// than `abandon_below` (mm) to the singular set of the target of `ties` is abandoned.
+/// The bending objective over `inner` starting at `start`, its residual's load floor
+/// [`PULL_FLOOR`] times the pull at `pull_reference` (the start, or for a hold the state its
+/// approach started from: after the approach the hold barely pulls); `rest_offsets` are the
+/// bodies' in-plane rest distances r_b from the patch centre (mm); a state with a body centre
+/// closer than `abandon_below` (mm) to the singular set of the target of `ties` is abandoned.
 pub(super) fn bend_objective<'a>(
     inner: ScenarioObjective<'a>,
     start: &DVector<f64>,
+    pull_reference: &DVector<f64>,
     rest_offsets: &[f64],
     ties: &'a PatchTies,
     abandon_below: f64,
 ) -> PatchObjective<'a, BendRule<'a>> {
     let lever = rest_offsets.iter().map(|r| 0.5 * r * r).sum();
-    let pull_floor = PULL_FLOOR * pull(&inner, start);
+    let pull_floor = PULL_FLOOR * pull(&inner, pull_reference);
     PatchObjective::new(inner, BendRule { lever, pull_floor, ties, abandon_below }, start)
 }
 
@@ -163,7 +166,7 @@ mod tests {
         };
         let ties = ties_of(&system);
         let mut q = system.rest_dofs();
-        let bend = bend_objective(objective, &q, &[3.0], &ties, 0.1);
+        let bend = bend_objective(objective, &q, &q, &[3.0], &ties, 0.1);
         q[13] = 0.2; // κo: the sweep axis runs 5 mm above the apex
         assert!(!bend.abandoned(&q), "a body at the apex is 5 mm from the axis");
         q[2] += 4.95;
@@ -188,7 +191,7 @@ mod tests {
         let offset = 3.0; // the body's rest distance from the patch centre (mm)
         let lever = 0.5 * offset * offset;
         let ties = ties_of(&system);
-        let mut bend = bend_objective(objective, &start, &[offset], &ties, 0.0);
+        let mut bend = bend_objective(objective, &start, &start, &[offset], &ties, 0.0);
         let mut q = start.clone();
         q[12] = 0.1;
         // Pull P = w|κ − κ̂| = 15; the body carries F = P/(½r²) and is pushed by |f| = 5.

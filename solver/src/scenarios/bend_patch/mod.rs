@@ -257,6 +257,7 @@ fn solve_bend_probe(
         fixed[kappa_dof] = true;
         targets = vec![(kappa_dof + 1, probe.orthogonal)];
     } else if probe.hold_principal {
+        let unapproached = q.clone();
         if let Target::Toward { value, .. } = probe.principal {
             let approach = Target::Toward { value, weight: probe.approach_weight };
             let inner = ScenarioObjective {
@@ -266,7 +267,7 @@ fn solve_bend_probe(
                 fixed: fixed.clone(),
                 extra_scales: scales.clone(),
             };
-            let mut objective = bend_objective(inner, &q, &rest_offsets, &ties, abandon_below);
+            let mut objective = bend_objective(inner, &q, &q, &rest_offsets, &ties, abandon_below);
             // Only where the hold starts: its iterations count, its termination does not.
             approach_iterations = minimize(&mut objective, &mut q, settings).iterations;
         }
@@ -277,13 +278,13 @@ fn solve_bend_probe(
             fixed: fixed.clone(),
             extra_scales: scales.clone(),
         };
-        let mut objective = bend_objective(inner, &q, &rest_offsets, &ties, abandon_below);
+        let mut objective = bend_objective(inner, &q, &unapproached, &rest_offsets, &ties, abandon_below);
         stages.push(minimize(&mut objective, &mut q, settings));
         fixed[kappa_dof] = true;
         targets = vec![(kappa_dof + 1, probe.orthogonal)];
     }
     let inner = ScenarioObjective { system: &system, targets, extra: &ties, fixed, extra_scales: scales };
-    let mut objective = bend_objective(inner, &q, &rest_offsets, &ties, abandon_below);
+    let mut objective = bend_objective(inner, &q, &q, &rest_offsets, &ties, abandon_below);
     stages.push(minimize(&mut objective, &mut q, settings));
     let residual = objective.residual(&q).unwrap_or(f64::NAN);
     let (kappa_p, kappa_o) = (q[kappa_dof], q[kappa_dof + 1]);
