@@ -183,8 +183,8 @@ fn cubic_model_step(system: &mut SparseSystem, step: &[f64], limits: &[LimitDept
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::shell::fixtures::synthetic_limits;
     use crate::shell::energy::model::{ShellMaterial, ShellModel};
+    use crate::shell::fixtures::synthetic_limits;
     use crate::shell::linalg::hessian_sink::HessianSink;
     use crate::shell::linalg::sparse_system::tests::add_dominant_blocks;
     use crate::shell::mesh::sheet::SheetMesh;

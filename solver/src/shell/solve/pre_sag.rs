@@ -149,9 +149,9 @@ pub fn pre_sag(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::shell::fixtures::synthetic_limits;
     use crate::shell::energy::loads::{Loads, PointForce};
     use crate::shell::energy::model::{ShellMaterial, ShellModel};
+    use crate::shell::fixtures::synthetic_limits;
     use crate::shell::mesh::sheet::SheetMesh;
     use crate::shell::solve::statics::CONTINUATION_DECADES;
 

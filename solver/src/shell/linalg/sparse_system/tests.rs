@@ -1,7 +1,7 @@
 use super::factorization::{lower_symmetric_product, MIXED_PRECISION_MIN_FACTOR_ENTRIES, REFINEMENT_TOLERANCE};
 use super::*;
-use crate::shell::fixtures::{synthetic_limits, DomeSystems};
 use crate::shell::energy::model::{ShellMaterial, ShellModel};
+use crate::shell::fixtures::{synthetic_limits, DomeSystems};
 use crate::shell::linalg::hessian_sink::HessianSink;
 use crate::shell::mesh::sheet::SheetMesh;
 use faer::dyn_stack::MemStack;
