@@ -39,8 +39,8 @@ impl Clone for CandidateCache {
 impl ContactSystem {
     /// Every candidate pair whose (swept, when `end` is given) primitive boxes come
     /// within `margin` of each other: the same pairs as [`gather_candidates`], taken
-    /// from the cached list when it covers the request, in the canonical order (sorted):
-    /// sums over them (energies, forces) do not depend on how the pairs were found.
+    /// from the cached list when it covers the request (filtering keeps the list's canonical
+    /// order, so a served query equals a fresh gather).
     pub(super) fn candidates(
         &self,
         start: Configuration<'_>,
@@ -56,13 +56,10 @@ impl ContactSystem {
         }
         if end.is_some() {
             // A long step's swept boxes cover too much to be worth keeping.
-            let mut candidates = gather_candidates(self, start, end, margin);
-            candidates.sort_unstable();
-            return candidates;
+            return gather_candidates(self, start, end, margin);
         }
         let list_margin = margin + SKIN_PER_D_HAT * self.params.d_hat;
-        let mut candidates = gather_candidates(self, start, None, list_margin);
-        candidates.sort_unstable();
+        let candidates = gather_candidates(self, start, None, list_margin);
         let filtered = self.filtered(&candidates, start, None, margin);
         let maps = (0..self.copies.len()).map(|c| self.copy_affine_map(start.q, c)).collect();
         *cached = Some(List { maps, margin: list_margin, candidates });

@@ -3,10 +3,10 @@
 
 use super::ContactSystem;
 use crate::contact::broad_phase::{for_each_overlapping_pair, CandidateBvh, PlacedCandidateBvh};
-use std::cell::OnceCell;
 use crate::geometry::aabb::Aabb;
 use crate::geometry::ElementShape;
 use nalgebra::{DVector, Vector3};
+use std::cell::OnceCell;
 
 /// A primitive pair: point–triangle (the point from `copies.0`) or edge–edge. Ordered by
 /// kind, then copies and primitives, the canonical order pairs are evaluated in.
@@ -188,7 +188,8 @@ impl<'a> CopyView<'a> {
 }
 
 /// Every candidate pair of the system's copy pairs whose (swept, when `end` is given)
-/// primitive boxes come within `margin` of each other.
+/// primitive boxes come within `margin` of each other, in the canonical order (sorted): sums
+/// over them (energies, forces) do not depend on the order the descent met them in.
 pub fn gather_candidates(
     system: &ContactSystem,
     start: Configuration<'_>,
@@ -208,6 +209,7 @@ pub fn gather_candidates(
             });
         }
     }
+    candidates.sort_unstable();
     candidates
 }
 

@@ -249,6 +249,14 @@ fn solve_bend_probe(
         }
         (None, Target::Free) => ties.started(system.rest_dofs()),
     };
+    // One stage's objective: `targets` on the dofs not `fixed`, from `start`, its residual's load
+    // floor from the pull at `pull_reference` (see `bend_objective`).
+    let (system_ref, ties_ref, scales_ref, offsets_ref) = (&system, &ties, &scales, &rest_offsets);
+    let stage = move |targets, fixed, start: &DVector<f64>, pull_reference: &DVector<f64>| {
+        let extra_scales = scales_ref.clone();
+        let inner = ScenarioObjective { system: system_ref, targets, extra: ties_ref, fixed, extra_scales };
+        bend_objective(inner, start, pull_reference, offsets_ref, ties_ref, abandon_below)
+    };
     let mut fixed = vec![false; system.dofs()];
     let mut stages = Vec::new();
     let mut approach_iterations = 0;
@@ -259,32 +267,17 @@ fn solve_bend_probe(
     } else if probe.hold_principal {
         let unapproached = q.clone();
         if let Target::Toward { value, .. } = probe.principal {
-            let approach = Target::Toward { value, weight: probe.approach_weight };
-            let inner = ScenarioObjective {
-                system: &system,
-                targets: vec![(kappa_dof, approach)],
-                extra: &ties,
-                fixed: fixed.clone(),
-                extra_scales: scales.clone(),
-            };
-            let mut objective = bend_objective(inner, &q, &q, &rest_offsets, &ties, abandon_below);
+            let approach = vec![(kappa_dof, Target::Toward { value, weight: probe.approach_weight })];
+            let mut objective = stage(approach, fixed.clone(), &q, &q);
             // Only where the hold starts: its iterations count, its termination does not.
             approach_iterations = minimize(&mut objective, &mut q, settings).iterations;
         }
-        let inner = ScenarioObjective {
-            system: &system,
-            targets: vec![(kappa_dof, probe.principal)],
-            extra: &ties,
-            fixed: fixed.clone(),
-            extra_scales: scales.clone(),
-        };
-        let mut objective = bend_objective(inner, &q, &unapproached, &rest_offsets, &ties, abandon_below);
+        let mut objective = stage(vec![(kappa_dof, probe.principal)], fixed.clone(), &q, &unapproached);
         stages.push(minimize(&mut objective, &mut q, settings));
         fixed[kappa_dof] = true;
         targets = vec![(kappa_dof + 1, probe.orthogonal)];
     }
-    let inner = ScenarioObjective { system: &system, targets, extra: &ties, fixed, extra_scales: scales };
-    let mut objective = bend_objective(inner, &q, &q, &rest_offsets, &ties, abandon_below);
+    let mut objective = stage(targets, fixed, &q, &q);
     stages.push(minimize(&mut objective, &mut q, settings));
     let residual = objective.residual(&q).unwrap_or(f64::NAN);
     let (kappa_p, kappa_o) = (q[kappa_dof], q[kappa_dof + 1]);
