@@ -155,3 +155,32 @@ fn a_level_is_approached_before_it_is_held_so_the_patch_does_not_jam_short_of_it
     assert!((value.principal - level).abs() < 1e-3, "κp held at {}", value.principal);
     assert!(value.newton_iterations < 2000, "{} Newton iterations", value.newton_iterations);
 }
+
+/// The paper's formulation: the element centres' heights are the paraboloid's over their
+/// in-plane positions, so a probe ends with every centre exactly on its target, in
+/// equilibrium and intersection-free, and (with no tie) the patch may shrink in-plane.
+#[test]
+fn on_the_paraboloid_graph_every_centre_ends_on_the_target() {
+    use solver::bodies::affine::DOFS_PER_BODY;
+    let material = common::example("threefold-chainmail.json");
+    let settings = ProbeSettings { bend_surface: TargetSurface::Graph, ..ProbeSettings::default() };
+    let bend = settings.bend_probe(&material, &uniaxial(0.3, Sign::Positive));
+    let result = run_bend_probe(&material, &bend, settings.contact.clone(), &settings.newton());
+    assert!(result.stats.converged, "{} Newton iterations", result.stats.newton_iterations);
+    assert!(result.residual < 1e-2, "equilibrium residual {}", result.residual);
+    let system = bend_patch_system(&material, bend.patch_radius, bend.surface, settings.contact.clone());
+    assert!(system.intersecting_pairs(&result.dofs).is_empty());
+    assert!(result.kappa_p > 0.1, "κp {}", result.kappa_p);
+    let (dp, dor) = (
+        nalgebra::Vector2::new(bend.theta.cos(), bend.theta.sin()),
+        nalgebra::Vector2::new(-bend.theta.sin(), bend.theta.cos()),
+    );
+    let apex = material.instances[0].position.xy();
+    for (b, body) in system.bodies.iter().enumerate() {
+        let centre = result.dofs.fixed_rows::<3>(DOFS_PER_BODY * b);
+        let offset = centre.xy() - apex;
+        let (u, v) = (dp.dot(&offset), dor.dot(&offset));
+        let on_graph = body.rest_center.z + 0.5 * (result.kappa_p * u * u + result.kappa_o * v * v);
+        assert!((centre.z - on_graph).abs() < 1e-12, "body {b}: height {} against {on_graph}", centre.z);
+    }
+}

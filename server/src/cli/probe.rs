@@ -75,8 +75,11 @@ pub struct ProbeArgs {
 pub enum Surface {
     /// A torus with the target's apex curvatures, exactly cylindrical under uniaxial bending.
     Torus,
-    /// The paper's paraboloid z = ½κp u² + ½κo v².
+    /// The paraboloid z = ½κp u² + ½κo v², each element's centre tied to it.
     Paraboloid,
+    /// The paper's formulation: element centres on the paraboloid's graph over their
+    /// in-plane positions (their heights are not unknowns), no tie.
+    Graph,
     /// The circle of curvature κp translated along the circle of curvature κo: no singular
     /// point, exactly cylindrical under uniaxial bending.
     Translation,
@@ -105,6 +108,7 @@ pub fn run(args: &ProbeArgs) -> Result<(), String> {
         settings.bend_surface = match surface {
             Surface::Torus => TargetSurface::Torus,
             Surface::Paraboloid => TargetSurface::Paraboloid,
+            Surface::Graph => TargetSurface::Graph,
             Surface::Translation => TargetSurface::Translation,
         };
     }

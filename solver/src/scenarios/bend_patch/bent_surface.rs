@@ -27,8 +27,11 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum TargetSurface {
-    /// `z = ½κp u² + ½κo v²`.
+    /// `z = ½κp u² + ½κo v²`, each body centre tied to it.
     Paraboloid,
+    /// The paper's formulation (§3.2): each body centre's height is the paraboloid's over its
+    /// in-plane position, not an unknown (the bending patch's `centre_graph`); no tie.
+    Graph,
     /// The torus of the module docs.
     Torus,
     /// The circle of curvature κp translated along the circle of curvature κo, each body
@@ -43,7 +46,7 @@ impl TargetSurface {
         match self {
             TargetSurface::Paraboloid => Some(ImplicitSurface::Paraboloid),
             TargetSurface::Torus => Some(ImplicitSurface::Torus),
-            TargetSurface::Translation => None,
+            TargetSurface::Graph | TargetSurface::Translation => None,
         }
     }
 }

@@ -8,8 +8,9 @@
 //! cylindrical under uniaxial bending, so the curvature along dp stays uniform over the
 //! patch however far it wraps (on the paraboloid it is concentrated at the apex and a large
 //! patch folds there like a hinge), and with no singular point (the torus of `bent_surface`,
-//! also cylindrical, has a sweep axis that domes wrap onto). Two ties make the patch follow
-//! the surface:
+//! also cylindrical, has a sweep axis that domes wrap onto). The paper's formulation itself,
+//! centres reparameterized onto the paraboloid with no tie, is `centre_graph`. Elsewhere two
+//! ties make the patch follow the surface:
 //! - each body's centre is tied to the surface by a stiff quadratic penalty (the paper
 //!   "encourages" the curvature rather than enforcing it), so element points stay linear in
 //!   the body dofs (`surface_tie`, or `translation_tie` toward each body's own surface point);
@@ -21,6 +22,7 @@
 
 mod bend_objective;
 pub(crate) mod bent_surface;
+mod centre_graph;
 mod patch_frame;
 mod stretch_tie;
 mod surface_tie;
@@ -29,13 +31,16 @@ mod translation_tie;
 pub use bent_surface::TargetSurface;
 
 use super::objective::{ExtraEnergy, ScenarioObjective, Target};
+use super::patch_objective::PatchObjective;
 use super::remote_contact::remote_pairs;
 use super::tiling::{all_pairs, disk_patch_bodies};
 use super::SolveStats;
 use crate::material::Material;
-use crate::newton::{minimize, NewtonSettings};
+use crate::newton::{minimize, NewtonReport, NewtonSettings};
 use crate::system::{BodyCopy, ContactParams, ContactSystem};
-use bend_objective::bend_objective;
+use bend_objective::{bend_objective, BendRule};
+use bent_surface::ImplicitSurface;
+use centre_graph::{CentreGraph, OnGraph};
 use nalgebra::{DMatrix, DVector, Vector2, Vector3};
 use patch_frame::PatchFrame;
 use std::time::Instant;
@@ -121,6 +126,9 @@ enum Ties {
     Implicit { surface: SurfaceTie, stretch: StretchTie },
     /// The translation surface, on each body's own surface coordinates.
     Translation(TranslationTie),
+    /// No tie: the centres lie on the paraboloid's graph (`centre_graph`); `stretches` only
+    /// measures (stiffness 0).
+    Graph { stretches: StretchTie, project_hessians: bool },
 }
 
 impl ExtraEnergy for PatchTies {
@@ -131,6 +139,7 @@ impl ExtraEnergy for PatchTies {
                 tie + stretch.energy(&self.frame, q, derivatives)
             }
             Ties::Translation(tie) => tie.energy(&self.frame, q, derivatives),
+            Ties::Graph { .. } => 0.0,
         }
     }
     fn follow(&self, q: &DVector<f64>) {
@@ -146,7 +155,7 @@ impl PatchTies {
     fn axis_clearance(&self, q: &DVector<f64>) -> f64 {
         match &self.ties {
             Ties::Implicit { surface, .. } => self.frame.axis_clearance(q, surface.surface),
-            Ties::Translation(_) => f64::INFINITY,
+            Ties::Translation(_) | Ties::Graph { .. } => f64::INFINITY,
         }
     }
 
@@ -155,6 +164,7 @@ impl PatchTies {
         match &self.ties {
             Ties::Implicit { stretch, .. } => stretch.stretches(&self.frame, q),
             Ties::Translation(tie) => tie.stretches(q),
+            Ties::Graph { stretches, .. } => stretches.stretches(&self.frame, q),
         }
     }
 
@@ -168,8 +178,46 @@ impl PatchTies {
     /// `q`, a flat or cylindrically wrapped sheet, with the ties' own dofs where it puts them.
     fn started(&self, q: DVector<f64>) -> DVector<f64> {
         match &self.ties {
-            Ties::Implicit { .. } => q,
+            Ties::Implicit { .. } | Ties::Graph { .. } => q,
             Ties::Translation(tie) => tie.at_rest_coordinates(q),
+        }
+    }
+
+    /// The graph the body heights lie on, for the surface without ties.
+    fn graph(&self) -> Option<CentreGraph<'_>> {
+        match &self.ties {
+            Ties::Graph { project_hessians, .. } => {
+                Some(CentreGraph { frame: &self.frame, project_hessians: *project_hessians })
+            }
+            _ => None,
+        }
+    }
+}
+
+/// One stage's Newton objective: the patch drawn by its ties, or on the graph.
+enum StageObjective<'a> {
+    Ties(PatchObjective<'a, BendRule<'a>>),
+    Graph(OnGraph<'a>),
+}
+
+impl StageObjective<'_> {
+    /// Minimizes from `q` (in place; on the graph, `q` ends lifted onto it).
+    fn minimize(&mut self, q: &mut DVector<f64>, settings: &NewtonSettings) -> NewtonReport {
+        match self {
+            StageObjective::Ties(patch) => minimize(patch, q, settings),
+            StageObjective::Graph(on_graph) => {
+                let report = minimize(on_graph, q, settings);
+                *q = on_graph.graph.lift(q);
+                report
+            }
+        }
+    }
+
+    /// The equilibrium residual at `q`.
+    fn residual(&mut self, q: &DVector<f64>) -> Option<f64> {
+        match self {
+            StageObjective::Ties(patch) => patch.residual(q),
+            StageObjective::Graph(on_graph) => on_graph.residual(q),
         }
     }
 }
@@ -177,9 +225,9 @@ impl PatchTies {
 /// Extra dofs of a bending patch of `bodies` bodies on `surface`: κp and κo, and on the
 /// translation surface each body's two surface coordinates.
 fn extra_dofs(surface: TargetSurface, bodies: usize) -> usize {
-    match surface.implicit() {
-        Some(_) => 2,
-        None => 2 + 2 * bodies,
+    match surface {
+        TargetSurface::Translation => 2 + 2 * bodies,
+        _ => 2,
     }
 }
 
@@ -249,13 +297,20 @@ fn solve_bend_probe(
         }
         (None, Target::Free) => ties.started(system.rest_dofs()),
     };
+    if let (None, Some(graph)) = (from, ties.graph()) {
+        q = graph.lift_if_reachable(&system, &system.rest_dofs(), q);
+    }
     // One stage's objective: `targets` on the dofs not `fixed`, from `start`, its residual's load
     // floor from the pull at `pull_reference` (see `bend_objective`).
     let (system_ref, ties_ref, scales_ref, offsets_ref) = (&system, &ties, &scales, &rest_offsets);
     let stage = move |targets, fixed, start: &DVector<f64>, pull_reference: &DVector<f64>| {
         let extra_scales = scales_ref.clone();
         let inner = ScenarioObjective { system: system_ref, targets, extra: ties_ref, fixed, extra_scales };
-        bend_objective(inner, start, pull_reference, offsets_ref, ties_ref, abandon_below)
+        let patch = bend_objective(inner, start, pull_reference, offsets_ref, ties_ref, abandon_below);
+        match ties_ref.graph() {
+            Some(graph) => StageObjective::Graph(OnGraph::new(patch, graph, start)),
+            None => StageObjective::Ties(patch),
+        }
     };
     let mut fixed = vec![false; system.dofs()];
     let mut stages = Vec::new();
@@ -270,15 +325,15 @@ fn solve_bend_probe(
             let approach = vec![(kappa_dof, Target::Toward { value, weight: probe.approach_weight })];
             let mut objective = stage(approach, fixed.clone(), &q, &q);
             // Only where the hold starts: its iterations count, its termination does not.
-            approach_iterations = minimize(&mut objective, &mut q, settings).iterations;
+            approach_iterations = objective.minimize(&mut q, settings).iterations;
         }
         let mut objective = stage(vec![(kappa_dof, probe.principal)], fixed.clone(), &q, &unapproached);
-        stages.push(minimize(&mut objective, &mut q, settings));
+        stages.push(objective.minimize(&mut q, settings));
         fixed[kappa_dof] = true;
         targets = vec![(kappa_dof + 1, probe.orthogonal)];
     }
     let mut objective = stage(targets, fixed, &q, &q);
-    stages.push(minimize(&mut objective, &mut q, settings));
+    stages.push(objective.minimize(&mut q, settings));
     let residual = objective.residual(&q).unwrap_or(f64::NAN);
     let (kappa_p, kappa_o) = (q[kappa_dof], q[kappa_dof + 1]);
     let axis_clearance = ties.axis_clearance(&q);
@@ -320,6 +375,10 @@ fn patch_ties(system: &ContactSystem, center: Vector2<f64>, probe: &BendProbe) -
         Some(surface) => Ties::Implicit {
             surface: SurfaceTie { stiffness: probe.tie_stiffness, project_hessians, surface },
             stretch: StretchTie::new(rest, probe.stretch_tie_stiffness, project_hessians, surface),
+        },
+        None if probe.surface == TargetSurface::Graph => Ties::Graph {
+            stretches: StretchTie::new(rest, 0.0, project_hessians, ImplicitSurface::Paraboloid),
+            project_hessians,
         },
         None => Ties::Translation(TranslationTie {
             surface_stiffness: probe.tie_stiffness,

@@ -35,12 +35,17 @@ impl PatchFrame {
     /// Body `body`'s centre at `q` in the frame, `(u, v, z)` as jets whose local variables
     /// 0, 1, 2 are its centre's x, y, z, and those three dof indices.
     pub fn offset<const N: usize>(&self, q: &DVector<f64>, body: usize) -> ([Jet<N>; 3], [usize; 3]) {
-        let base = DOFS_PER_BODY * body;
-        let index = [base, base + 1, base + 2];
+        let index = Self::centre_dofs(body);
         let [x, y, z]: [Jet<N>; 3] = std::array::from_fn(|i| Jet::variable(q[index[i]], i));
         let (x, y) = (x + (-self.center.x), y + (-self.center.y));
         let offset = [x * self.dp.x + y * self.dp.y, x * self.dor.x + y * self.dor.y, z + (-self.rest_heights[body])];
         (offset, index)
+    }
+
+    /// The dof indices of body `body`'s centre (x, y, z).
+    pub fn centre_dofs(body: usize) -> [usize; 3] {
+        let base = DOFS_PER_BODY * body;
+        [base, base + 1, base + 2]
     }
 
     /// Body `body`'s centre at `q` in the frame, and the dof indices of the local variables
