@@ -35,8 +35,8 @@ pub use limits::material_limits::{MaterialLimits, SplineDeparture};
 pub use limits::strain_boundary::StrainBoundary;
 pub use mesh::sheet::SheetMesh;
 pub use scenario::input::{
-    generated_nodes, material_limits, prepare_scenario, scenario_problems, ScenarioProblem, MAX_NEWTON_ITERATIONS,
-    MAX_SHEET_NODES, MAX_SPLINE_CELLS, MAX_TIME_STEPS, MIN_SPLINE_CELLS,
+    generated_nodes, material_limits, prepare_scenario, prepare_scenario_with_limits, scenario_problems,
+    ScenarioProblem, MAX_NEWTON_ITERATIONS, MAX_SHEET_NODES, MAX_SPLINE_CELLS, MAX_TIME_STEPS, MIN_SPLINE_CELLS,
 };
 pub use scenario::{
     run_scenario, scenario_loads, ClampSpec, LimitDistance, MaterialSource, PointLoadSpec, PreparedScenario,

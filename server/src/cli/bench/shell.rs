@@ -6,8 +6,8 @@
 
 use solver::shell::fixtures::{assembly_times, newton_solve_times, synthetic_limits, BENCH_SPLINE};
 use solver::shell::{
-    run_scenario, ClampSpec, LimitDistance, MaterialSource, PointLoadSpec, PreparedScenario, RegularizerSpec,
-    RunReport, Scenario, SheetMesh, SheetSpec, SolveSpec,
+    prepare_scenario_with_limits, run_scenario, ClampSpec, LimitDistance, MaterialSource, PointLoadSpec,
+    RegularizerSpec, RunReport, Scenario, SheetSpec, SolveSpec,
 };
 
 /// `sheet` under a 0.5 N downward load at its centre plus gravity, rim clamped, solved to
@@ -27,25 +27,25 @@ fn point_load_scenario(sheet: SheetSpec, limit_distance: LimitDistance) -> Scena
     }
 }
 
-/// Runs `scenario` on `sheet` with the synthetic limits.
-fn run_point_load(scenario: Scenario, sheet: SheetMesh) -> Result<RunReport, String> {
+/// Runs `scenario` with the synthetic limits.
+fn run_point_load(scenario: Scenario) -> Result<RunReport, String> {
     let limits = synthetic_limits().map_err(|e| e.to_string())?;
-    let prepared = PreparedScenario { scenario, sheet, limits };
+    let prepared = prepare_scenario_with_limits(scenario, None, limits).map_err(|e| e.to_string())?;
     Ok(run_scenario(&prepared, |_, _| {}).map_err(|e| e.to_string())?.report)
 }
 
 /// The paper's 217-node, 384-face disk (Fig. 9) of `radius` (m).
 fn point_load_disk(radius: f64, limit_distance: LimitDistance) -> Result<RunReport, String> {
-    let sheet = SheetMesh::disk(radius, 8).map_err(|e| e.to_string())?;
-    run_point_load(point_load_scenario(SheetSpec::Disk { radius, rings: 8 }, limit_distance), sheet)
+    run_point_load(point_load_scenario(SheetSpec::Disk { radius, rings: 8 }, limit_distance))
 }
 
 /// A `side × side` (m) square sheet of `n × n` nodes (n = 100: 10,000 nodes).
 fn point_load_square(side: f64, n: usize, limit_distance: LimitDistance) -> Result<RunReport, String> {
     let cells = n.saturating_sub(1).max(1);
-    let sheet = SheetMesh::rectangle(side, side, cells, cells).map_err(|e| e.to_string())?;
-    let spec = SheetSpec::Rectangle { width: side, height: side, nx: cells, ny: cells };
-    run_point_load(point_load_scenario(spec, limit_distance), sheet)
+    run_point_load(point_load_scenario(
+        SheetSpec::Rectangle { width: side, height: side, nx: cells, ny: cells },
+        limit_distance,
+    ))
 }
 
 fn describe(report: &RunReport) -> String {

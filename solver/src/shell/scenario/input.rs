@@ -163,6 +163,16 @@ pub fn prepare_scenario(
     stretch: &TriangleMesh,
     bend: &TriangleMesh,
 ) -> Result<PreparedScenario, ShellError> {
+    let limits = material_limits(stretch, bend)?;
+    prepare_scenario_with_limits(scenario, sheet_mesh, limits)
+}
+
+/// [`prepare_scenario`] with the material's limits already built.
+pub fn prepare_scenario_with_limits(
+    scenario: Scenario,
+    sheet_mesh: Option<&TriangleMesh>,
+    limits: MaterialLimits,
+) -> Result<PreparedScenario, ShellError> {
     if let Some(first) = scenario_problems(&scenario).first() {
         return Err(ShellError::Input(format!("{}: {}", first.field, first.message)));
     }
@@ -184,7 +194,7 @@ pub fn prepare_scenario(
             SheetMesh::from_mesh(&scaled)
         }
     }?;
-    Ok(PreparedScenario { scenario, sheet, limits: material_limits(stretch, bend)? })
+    Ok(PreparedScenario { scenario, sheet, limits })
 }
 
 /// A material's limits from its boundary meshes (stretch: Green strain; bend: curvature in
