@@ -13,8 +13,10 @@ struct Cli {
 }
 
 fn main() -> ExitCode {
-    // `RUST_LOG` chooses what is logged (default: info); colours only on a terminal.
-    let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("info"));
+    // `RUST_LOG` chooses what is logged (default: info, and sqlx's own lines only from warnings
+    // up: its notices and pings of dropped connections would bury an outage's one line);
+    // colours only on a terminal.
+    let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("info,sqlx=warn"));
     tracing_subscriber::fmt()
         .with_env_filter(filter)
         .with_ansi(std::io::stderr().is_terminal())

@@ -3,15 +3,16 @@
 //! A submitted material becomes plan, probe and finish jobs in a SQLite or PostgreSQL
 //! database (`db`, `dialect`, `queue`); worker pools (`pool`, woken by `work_signal` on
 //! PostgreSQL) claim them under leases and run them through a [`Pipeline`], the queue's only
-//! view of the physics. `trivial` is a physics-free pipeline for benchmarks, `solver_pipeline`
-//! the physics. Shell simulations of characterized
-//! materials (`simulation`) are single leased jobs the same pools run; `limit_closeness` says how
-//! close each triangle of a simulated sheet came to the limits.
+//! view of the physics, and ride out a database that is out of reach for a while (`outage`).
+//! `trivial` is a physics-free pipeline for benchmarks, `solver_pipeline` the physics. Shell
+//! simulations of characterized materials (`simulation`) are single leased jobs the same pools
+//! run; `limit_closeness` says how close each triangle of a simulated sheet came to the limits.
 
 pub mod db;
 pub mod dialect;
 pub mod error;
 pub mod limit_closeness;
+mod outage;
 pub mod pipeline;
 pub mod pool;
 pub mod queue;

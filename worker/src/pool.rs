@@ -1,9 +1,12 @@
 //! The worker pool: N slots in one process, each claiming a job (a material's plan, probe or
 //! finish job, or a shell simulation), running it on a blocking thread while renewing
 //! its lease every lease/3, and storing the outcome. A slot that finds nothing waits for
-//! announced work ([`WorkSignal`], PostgreSQL) or its next poll.
+//! announced work ([`WorkSignal`], PostgreSQL) or its next poll. While the database is out of
+//! reach (a restarting server, a lost network) every database step is retried with backoff,
+//! and the outage is logged once ([`Outage`]).
 
 use crate::error::QueueError;
+use crate::outage::{retry_pause, Outage};
 use crate::pipeline::{Pipeline, ProbeOutcome};
 use crate::queue::{ClaimedJob, ClaimedSimulation, JobKind, JobOutput, Queue};
 use crate::simulation::{run_simulation, BOUNDARY_FILES};
@@ -11,6 +14,7 @@ use crate::time::now_millis;
 use crate::work_signal::WorkSignal;
 use serde_json::Value;
 use std::collections::HashMap;
+use std::future::Future;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 use tokio::sync::watch;
@@ -79,6 +83,8 @@ struct Context {
     pipeline: Arc<dyn Pipeline>,
     config: PoolConfig,
     inputs: Mutex<HashMap<String, Arc<(Value, Value)>>>,
+    /// Shared with the listener: one log line per outage for the whole pool.
+    outage: Arc<Outage>,
 }
 
 /// Specs kept in memory per pool before the cache is emptied.
@@ -97,8 +103,10 @@ impl WorkerPool {
     pub fn start(queue: Queue, pipeline: Arc<dyn Pipeline>, config: PoolConfig) -> Self {
         let (stop, stopped) = watch::channel(false);
         let threads = config.threads;
-        let (signal, listener) = WorkSignal::start(queue.database(), config.poll_interval, stopped.clone());
-        let context = Arc::new(Context { queue, pipeline, config, inputs: Mutex::new(HashMap::new()) });
+        let outage = Arc::new(Outage::default());
+        let (signal, listener) =
+            WorkSignal::start(queue.database(), config.poll_interval, stopped.clone(), outage.clone());
+        let context = Arc::new(Context { queue, pipeline, config, inputs: Mutex::new(HashMap::new()), outage });
         let slots = (0..threads)
             .map(|index| tokio::spawn(run_slot(context.clone(), index, stopped.clone(), signal.clone())))
             .collect();
@@ -170,14 +178,37 @@ async fn claim_next(
     Ok(None)
 }
 
-/// Longest pause between claims while they keep failing (the database is down or unreachable).
-const MAX_CLAIM_RETRY_PAUSE: Duration = Duration::from_secs(5);
-
-/// The pause after `failures` claims in a row failed: the poll interval, doubled per further
-/// failure up to [`MAX_CLAIM_RETRY_PAUSE`], so that a database coming back is not hammered by
-/// every slot of every worker.
-fn claim_retry_pause(poll_interval: Duration, failures: u32) -> Duration {
-    poll_interval.saturating_mul(1 << failures.saturating_sub(1).min(16)).min(MAX_CLAIM_RETRY_PAUSE)
+/// Runs the database step `attempt` until it succeeds, fails for another reason than the
+/// database being out of reach ([`QueueError::is_busy`]), or the pool stops; pauses with
+/// backoff (from the poll interval) between attempts. `what` names the step in the outage's
+/// log line. Each step is one statement or transaction, so a retry does it once: a job's
+/// result is stored after an outage instead of being recomputed once its lease expires.
+async fn patiently<T, F>(
+    context: &Context,
+    what: &str,
+    stopped: &mut watch::Receiver<bool>,
+    mut attempt: impl FnMut() -> F,
+) -> Result<T, QueueError>
+where
+    F: Future<Output = Result<T, QueueError>>,
+{
+    let mut failures = 0;
+    loop {
+        match attempt().await {
+            Err(error) if error.is_busy() => {
+                context.outage.failed(what, &error);
+                if *stopped.borrow() {
+                    return Err(error);
+                }
+                failures += 1;
+                idle(stopped, retry_pause(context.config.poll_interval, failures)).await;
+            }
+            answered => {
+                context.outage.reached();
+                return answered;
+            }
+        }
+    }
 }
 
 async fn run_slot(
@@ -192,14 +223,16 @@ async fn run_slot(
     let mut failed_claims = 0;
     while !*stopped.borrow() {
         // A job whose workers all died holds up its stage: fail it before claiming more work.
-        if let Err(error) = context.queue.fail_exhausted_leases(now_millis()).await {
-            tracing::warn!("could not fail exhausted leases: {error}");
+        match context.queue.fail_exhausted_leases(now_millis()).await {
+            Ok(_) => {}
+            Err(error) if error.is_busy() => context.outage.failed("failing abandoned jobs", &error),
+            Err(error) => tracing::warn!("could not fail exhausted leases: {error}"),
         }
         signal.mark_seen();
         let claimed = claim_next(&context, &owner, lease_ms, index).await;
-        if claimed.is_ok() && failed_claims > 0 {
-            tracing::info!("claiming again after {failed_claims} failed claims");
+        if claimed.is_ok() {
             failed_claims = 0;
+            context.outage.reached();
         }
         match claimed {
             Ok(Some(Claimed::Job(job))) => report.add(run_job(&context, job, &mut stopped).await),
@@ -209,8 +242,12 @@ async fn run_slot(
             Ok(None) => wait_for_work(&context, &mut stopped, &mut signal).await,
             Err(error) => {
                 failed_claims += 1;
-                let pause = claim_retry_pause(context.config.poll_interval, failed_claims);
-                tracing::warn!("claim failed ({failed_claims} in a row; retrying in {pause:?}): {error}");
+                let pause = retry_pause(context.config.poll_interval, failed_claims);
+                if error.is_busy() {
+                    context.outage.failed("claiming work", &error);
+                } else {
+                    tracing::warn!("claim failed ({failed_claims} in a row; retrying in {pause:?}): {error}");
+                }
                 idle(&mut stopped, pause).await;
             }
         }
@@ -255,19 +292,25 @@ fn execute(
     }
 }
 
-/// Everything a blocking thread needs, loaded while still async.
-async fn prepare(context: &Context, job: &ClaimedJob) -> Result<(Arc<(Value, Value)>, Vec<ProbeOutcome>), String> {
-    let inputs = context
-        .inputs(&job.material_id)
+/// Everything a blocking thread needs, loaded while still async (waiting out an outage).
+async fn prepare(
+    context: &Context,
+    job: &ClaimedJob,
+    stopped: &mut watch::Receiver<bool>,
+) -> Result<(Arc<(Value, Value)>, Vec<ProbeOutcome>), String> {
+    let what = format!("loading the inputs of job {}", job.id);
+    let inputs = patiently(context, &what, stopped, || context.inputs(&job.material_id))
         .await
         .map_err(|e| e.to_string())?
         .ok_or_else(|| format!("material {} is not in the database", job.material_id))?;
-    let outcomes = match job.kind {
-        JobKind::Plan => context.queue.outcomes(&job.material_id, Some(job.stage)).await,
-        JobKind::Finish => context.queue.outcomes(&job.material_id, None).await,
-        JobKind::Probe => Ok(Vec::new()),
-    }
-    .map_err(|e| e.to_string())?;
+    let before_stage = match job.kind {
+        JobKind::Plan => Some(job.stage),
+        JobKind::Finish => None,
+        JobKind::Probe => return Ok((inputs, Vec::new())),
+    };
+    let outcomes = patiently(context, &what, stopped, || context.queue.outcomes(&job.material_id, before_stage))
+        .await
+        .map_err(|e| e.to_string())?;
     Ok((inputs, outcomes))
 }
 
@@ -338,7 +381,7 @@ where
                 return Supervised::Finished(joined.unwrap_or_else(|panic| Err(format!("the job panicked: {panic}"))));
             }
             _ = beat.tick() => match lease.renew(&context.queue, lease_ms, now_millis()).await {
-                Ok(_) => {}
+                Ok(_) => context.outage.reached(),
                 Err(error) if is_lost(&error) => {
                     tracing::warn!("lost the lease of {} (reclaimed elsewhere or cancelled); its result will be dropped", lease.describe());
                     // The result can no longer be stored, but the blocking thread keeps its core
@@ -349,6 +392,10 @@ where
                         _ = stopped.changed() => {}
                     }
                     return Supervised::Ended(PoolReport { lost: 1, ..Default::default() });
+                }
+                // The next beat tries again; a lease outlives a server's restart.
+                Err(error) if error.is_busy() => {
+                    context.outage.failed(&format!("renewing the lease of {}", lease.describe()), &error);
                 }
                 Err(error) => tracing::warn!("heartbeat of {} failed: {error}", lease.describe()),
             },
@@ -392,7 +439,7 @@ enum Failure {
 }
 
 async fn run_job(context: &Arc<Context>, job: ClaimedJob, stopped: &mut watch::Receiver<bool>) -> PoolReport {
-    let result = match prepare(context, &job).await {
+    let result = match prepare(context, &job, stopped).await {
         Err(error) => Err(Failure::Inputs(error)),
         Ok((inputs, outcomes)) => {
             let pipeline = context.pipeline.clone();
@@ -404,7 +451,6 @@ async fn run_job(context: &Arc<Context>, job: ClaimedJob, stopped: &mut watch::R
             }
         }
     };
-    let now = now_millis();
     let failed = result.is_err();
     if let Err(Failure::Inputs(error) | Failure::Pipeline(error)) = &result {
         tracing::warn!(
@@ -416,21 +462,32 @@ async fn run_job(context: &Arc<Context>, job: ClaimedJob, stopped: &mut watch::R
             "job attempt failed"
         );
     }
-    let stored = match result {
-        Ok(output) => context.queue.complete(&job, output, now).await,
-        Err(Failure::Inputs(error)) => context.queue.fail(&job, &error, now).await,
-        Err(Failure::Pipeline(error)) => context.queue.fail_finally(&job, &error, now).await,
-    };
+    let (queue, claimed, result) = (&context.queue, &job, &result);
+    let what = format!("storing the outcome of job {}", job.id);
+    // A store whose commit reached the database but whose answer was lost finds the job
+    // finished on its retry: reported as a lost lease, stored once.
+    let stored = patiently(context, &what, stopped, || async move {
+        match result {
+            Ok(output) => queue.complete(claimed, output.clone(), now_millis()).await,
+            Err(Failure::Inputs(error)) => queue.fail(claimed, error, now_millis()).await,
+            Err(Failure::Pipeline(error)) => queue.fail_finally(claimed, error, now_millis()).await,
+        }
+    })
+    .await;
     stored_report(stored, failed, &job)
 }
 
-/// The stored boundary meshes a simulation reads, from its material's artifacts.
-async fn boundary_meshes(context: &Context, simulation: &ClaimedSimulation) -> Result<[Vec<u8>; 2], String> {
+/// The stored boundary meshes a simulation reads, from its material's artifacts (waiting out
+/// an outage).
+async fn boundary_meshes(
+    context: &Context,
+    simulation: &ClaimedSimulation,
+    stopped: &mut watch::Receiver<bool>,
+) -> Result<[Vec<u8>; 2], String> {
+    let what = format!("loading the inputs of simulation {}", simulation.id);
     let mut meshes = [Vec::new(), Vec::new()];
     for (mesh, name) in meshes.iter_mut().zip(BOUNDARY_FILES) {
-        *mesh = context
-            .queue
-            .artifact(&simulation.material_id, name)
+        *mesh = patiently(context, &what, stopped, || context.queue.artifact(&simulation.material_id, name))
             .await
             .map_err(|e| e.to_string())?
             .ok_or_else(|| format!("material {} has no {name}", simulation.material_id))?
@@ -444,7 +501,7 @@ async fn run_simulation_job(
     simulation: ClaimedSimulation,
     stopped: &mut watch::Receiver<bool>,
 ) -> PoolReport {
-    let result = match boundary_meshes(context, &simulation).await {
+    let result = match boundary_meshes(context, &simulation, stopped).await {
         Err(error) => Err(Failure::Inputs(error)),
         Ok([stretch, bend]) => {
             let scenario = simulation.scenario.clone();
@@ -455,24 +512,16 @@ async fn run_simulation_job(
             }
         }
     };
-    let now = now_millis();
     let failed = result.is_err();
-    let stored = match result {
-        Ok(output) => context.queue.complete_simulation(&simulation, &output.report, &output.files, now).await,
-        Err(Failure::Inputs(error)) => context.queue.fail_simulation(&simulation, &error, now).await,
-        Err(Failure::Pipeline(error)) => context.queue.fail_simulation_finally(&simulation, &error, now).await,
-    };
+    let (queue, claimed, result) = (&context.queue, &simulation, &result);
+    let what = format!("storing the outcome of simulation {}", simulation.id);
+    let stored = patiently(context, &what, stopped, || async move {
+        match result {
+            Ok(output) => queue.complete_simulation(claimed, &output.report, &output.files, now_millis()).await,
+            Err(Failure::Inputs(error)) => queue.fail_simulation(claimed, error, now_millis()).await,
+            Err(Failure::Pipeline(error)) => queue.fail_simulation_finally(claimed, error, now_millis()).await,
+        }
+    })
+    .await;
     stored_report(stored, failed, &simulation)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn failing_claims_back_off_up_to_the_cap() {
-        let pauses: Vec<u128> =
-            [1, 2, 3, 10, 100].map(|n| claim_retry_pause(Duration::from_millis(100), n).as_millis()).to_vec();
-        assert_eq!(pauses, [100, 200, 400, 5_000, 5_000]);
-    }
 }

@@ -3,12 +3,16 @@
 //! On PostgreSQL the queue announces claimable work with `NOTIFY` on
 //! [`crate::dialect::WORK_CHANNEL`] ([`crate::dialect::Dialect::announce_work`]); one listener
 //! per pool wakes all its idle slots on each announcement. While the listener has no connection
-//! the slots poll as on SQLite, which announces nothing.
+//! the slots poll as on SQLite, which announces nothing. Its connection is the first to notice
+//! a database going away (it is always open), so a lost connection starts the pool's
+//! [`Outage`] and a regained one ends it.
 
 use crate::db::Database;
 use crate::dialect::{Backend, WORK_CHANNEL};
+use crate::outage::Outage;
 use sqlx::postgres::{PgConnectOptions, PgListener, PgPoolOptions};
 use std::str::FromStr;
+use std::sync::Arc;
 use std::time::Duration;
 use tokio::sync::watch;
 use tokio::task::JoinHandle;
@@ -32,13 +36,15 @@ pub(crate) struct WorkSignal {
 }
 
 impl WorkSignal {
-    /// Starts the listener of a pool on `database` (Postgres only) until `stopped`; returns the
-    /// signal for its slots and the listener's task. `poll_interval` is only for the warning
-    /// that says how the slots wait while the listener is down.
+    /// Starts the listener of a pool on `database` (Postgres only) until `stopped`, reporting
+    /// its lost and regained connections to `outage`; returns the signal for its slots and the
+    /// listener's task. `poll_interval` is only for the log lines that say how the slots wait
+    /// while the listener is down.
     pub(crate) fn start(
         database: &Database,
         poll_interval: Duration,
         stopped: watch::Receiver<bool>,
+        outage: Arc<Outage>,
     ) -> (Self, Option<JoinHandle<()>>) {
         if database.backend() != Backend::Postgres {
             return (Self { listening: None }, None);
@@ -52,7 +58,7 @@ impl WorkSignal {
             }
         };
         let (sender, listening) = watch::channel(false);
-        let task = tokio::spawn(listen(options, poll_interval, sender, stopped));
+        let task = tokio::spawn(listen(options, poll_interval, sender, stopped, outage));
         (Self { listening: Some(listening) }, Some(task))
     }
 
@@ -84,17 +90,21 @@ impl WorkSignal {
 }
 
 /// Listens on [`WORK_CHANNEL`] and relays each announcement to `listening` until `stopped`,
-/// reconnecting (with backoff) whenever the connection fails. Logs one warning per outage.
+/// reconnecting (with backoff) whenever the connection fails. A lost connection, or a first
+/// connect that fails, is a failure of `outage` (which logs one warning per outage); the
+/// reconnection attempts after it only log at debug level, so that one failing just after the
+/// database answered a slot again does not start another outage.
 async fn listen(
     options: PgConnectOptions,
     poll_interval: Duration,
     listening: watch::Sender<bool>,
     mut stopped: watch::Receiver<bool>,
+    outage: Arc<Outage>,
 ) {
     let mut pause = FIRST_RECONNECT_PAUSE;
-    // Set once an outage (a failed connect or a lost connection) is logged, so that it is
-    // logged once, and its end too.
-    let mut down = false;
+    // Set once a connect failed or a connection was lost: a failed connect after that is an
+    // attempt to reconnect, of an outage already reported.
+    let mut reconnecting = false;
     loop {
         let connected = tokio::select! {
             connected = connect(&options) => connected,
@@ -102,9 +112,10 @@ async fn listen(
         };
         match connected {
             Ok(mut listener) => {
-                if down {
-                    tracing::info!("listening for new work again");
+                if reconnecting {
+                    tracing::debug!("listening for new work again");
                 }
+                outage.reached();
                 pause = FIRST_RECONNECT_PAUSE;
                 listening.send_replace(true);
                 let lost = tokio::select! {
@@ -112,19 +123,16 @@ async fn listen(
                     _ = stopped.changed() => return,
                 };
                 listening.send_replace(false);
-                tracing::warn!(
-                    "lost the connection listening for new work ({lost}); idle workers poll every \
-                     {poll_interval:?} until it is back"
-                );
-                down = true;
+                outage.failed("listening for new work", &lost);
+                tracing::debug!("idle workers poll every {poll_interval:?} until the work listener is back");
+                reconnecting = true;
                 // Most losses are a single dropped connection: reconnect at once.
                 continue;
             }
-            Err(error) if !down => {
-                tracing::warn!(
-                    "cannot listen for new work ({error}); idle workers poll every {poll_interval:?} until it can"
-                );
-                down = true;
+            Err(error) if !reconnecting => {
+                outage.failed("listening for new work", &error);
+                tracing::debug!("idle workers poll every {poll_interval:?} until the work listener connects");
+                reconnecting = true;
             }
             Err(error) => tracing::debug!("reconnecting the work listener failed: {error}"),
         }

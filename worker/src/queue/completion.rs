@@ -260,8 +260,9 @@ async fn store_result(tx: &mut Tx, job: &ClaimedJob, outcome: &str, body: &str, 
     Ok(())
 }
 
-/// Stores the artifacts and marks the material done (only from running: a cancelled material
-/// stays cancelled); whether its status changed.
+/// Stores the artifacts and marks the material done (only from running, or from queued when
+/// every claim's marking it running failed (see `leases`); a cancelled material stays
+/// cancelled); whether its status changed.
 async fn store_artifacts(tx: &mut Tx, job: &ClaimedJob, artifacts: &[Artifact], now: i64) -> Result<bool, QueueError> {
     for artifact in artifacts {
         sqlx::query(
@@ -276,7 +277,8 @@ async fn store_artifacts(tx: &mut Tx, job: &ClaimedJob, artifacts: &[Artifact], 
         .await?;
     }
     let done = sqlx::query(
-        "UPDATE materials SET status = 'done', error = NULL, updated_at = $2 WHERE id = $1 AND status = 'running'",
+        "UPDATE materials SET status = 'done', error = NULL, updated_at = $2 \
+         WHERE id = $1 AND status IN ('queued', 'running')",
     )
     .bind(&job.material_id)
     .bind(now)

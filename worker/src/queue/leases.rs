@@ -101,18 +101,8 @@ impl Queue {
         // at its first claims: every transaction that locks a material and its jobs locks the
         // material first (see `super` on lock order), and a claim that held its job's row while
         // waiting for the material would deadlock with a cancellation.
-        let started = status.as_deref() == Some("queued")
-            && sqlx::query(
-                "UPDATE materials SET status = 'running', updated_at = $2 WHERE id = $1 AND status = 'queued'",
-            )
-            .bind(&job.material_id)
-            .bind(now)
-            .execute(self.db.writer())
-            .await?
-            .rows_affected()
-                == 1;
-        if started {
-            tracing::info!(material = %job.material_id, "material running");
+        if status.as_deref() == Some("queued") {
+            self.mark_running(&job.material_id, now).await;
         }
         if reclaimed {
             tracing::warn!(
@@ -125,6 +115,26 @@ impl Queue {
             );
         }
         Ok(Some(job))
+    }
+
+    /// Marks material `id` running if it is still queued. The job is claimed already, so a
+    /// failure (the database gone after the claim's commit) is only logged: returning it would
+    /// strand the job under a lease its worker never learnt of. The material's next claim marks
+    /// it instead, and its finish job marks it done from queued too.
+    async fn mark_running(&self, id: &str, now: i64) {
+        let marked =
+            sqlx::query("UPDATE materials SET status = 'running', updated_at = $2 WHERE id = $1 AND status = 'queued'")
+                .bind(id)
+                .bind(now)
+                .execute(self.db.writer())
+                .await;
+        match marked.map(|done| done.rows_affected()) {
+            Ok(1) => tracing::info!(material = %id, "material running"),
+            Ok(_) => {}
+            Err(error) => {
+                tracing::warn!(material = %id, "could not mark the material running (its next claim will): {error}")
+            }
+        }
     }
 
     /// Renews the lease of `job` until `now + lease_ms`; returns the new expiry, or
