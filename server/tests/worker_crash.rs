@@ -8,9 +8,9 @@ mod support;
 use serde_json::json;
 use sqlx::Row;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 use support::fake::TestDb;
+use support::processes::Process;
 use worker::queue::MaterialState;
 use worker::time::now_millis;
 use worker::{Backend, Database, Queue, QueueConfig};
@@ -19,17 +19,9 @@ use worker::{Backend, Database, Queue, QueueConfig};
 const ROUNDS: usize = 4;
 const WORKERS_PER_ROUND: usize = 2;
 
-/// A worker whose lease owners start with `name` (pool names begin with `HOSTNAME`), logging
-/// to `log`.
-fn spawn_worker(db: &TestDb, name: &str, log: &Path) -> Child {
-    Command::new(env!("CARGO_BIN_EXE_dim"))
-        .args(["worker", "--db", &db.url(), "--threads", "2", "--lease-secs", "1"])
-        .env("HOSTNAME", name)
-        .env_remove("RUST_LOG")
-        .stdout(Stdio::null())
-        .stderr(std::fs::File::create(log).unwrap())
-        .spawn()
-        .expect("start dim worker")
+/// A worker whose lease owners start with `name`, logging to `log`.
+fn spawn_worker(db: &TestDb, name: &str, log: &Path) -> Process {
+    support::processes::spawn_worker(&db.url(), name, log, &["--threads", "2", "--lease-secs", "1"])
 }
 
 /// The id of a running probe whose lease is held by a worker of round `owner` (`{owner}w{k}`), `only` that job
@@ -47,7 +39,7 @@ async fn running_probe(queue: &Queue, owner: &str, only: Option<i64>) -> Option<
 }
 
 fn log_path(backend: Backend, name: &str) -> PathBuf {
-    std::env::temp_dir().join(format!("dim-crash-{}-{backend:?}-{name}.log", std::process::id()))
+    support::processes::log_path("crash", &format!("{backend:?}-{name}"))
 }
 
 async fn killing_every_worker_round_after_round_fails_no_probe(backend: Backend) {
@@ -68,7 +60,7 @@ async fn killing_every_worker_round_after_round_fails_no_probe(backend: Backend)
     let mut target = None;
     for round in 0..ROUNDS {
         let name = format!("round{round}");
-        let mut workers: Vec<Child> = (0..WORKERS_PER_ROUND)
+        let mut workers: Vec<Process> = (0..WORKERS_PER_ROUND)
             .map(|k| spawn_worker(&db, &format!("{name}w{k}"), &log_path(backend, &format!("{name}w{k}"))))
             .collect();
         let start = Instant::now();
@@ -81,8 +73,7 @@ async fn killing_every_worker_round_after_round_fails_no_probe(backend: Backend)
         };
         target = Some(held);
         for worker in &mut workers {
-            worker.kill().expect("SIGKILL"); // std sends SIGKILL on Unix
-            worker.wait().unwrap();
+            worker.kill();
         }
     }
 
@@ -96,9 +87,7 @@ async fn killing_every_worker_round_after_round_fails_no_probe(backend: Backend)
         }
         tokio::time::sleep(Duration::from_millis(50)).await;
     };
-    let terminated = Command::new("kill").args(["-TERM", &survivor.id().to_string()]).status().unwrap();
-    assert!(terminated.success());
-    assert!(survivor.wait().unwrap().success(), "SIGTERM gives a clean exit");
+    survivor.stop().await; // SIGTERM gives a clean exit
     assert_eq!((material.status, material.progress.failed), (MaterialState::Done, 0), "{material:?}");
 
     let row = sqlx::query(

@@ -1,16 +1,18 @@
 //! Opening the queue database, chosen by its URL: an embedded SQLite file (WAL mode, one
 //! writer connection, a read pool) or a shared PostgreSQL server (one pool). Both are reached
 //! through sqlx's `Any` driver, so the queue's statements are one code path; what differs is
-//! in [`crate::dialect`].
+//! in [`crate::dialect`]. A PostgreSQL server that cannot be reached yet (starting with the
+//! service, restarting) is waited for, for a bounded time.
 
 use crate::dialect::{Backend, Dialect};
 use crate::error::QueueError;
+use crate::outage::retry_pause;
 use sqlx::any::{AnyConnectOptions, AnyPoolOptions};
 use sqlx::pool::PoolOptions;
 use sqlx::sqlite::SqliteConnectOptions;
-use sqlx::{Any, AnyPool, ConnectOptions, Executor, Transaction};
+use sqlx::{Any, AnyConnection, AnyPool, ConnectOptions, Connection, Executor, Transaction};
 use std::str::FromStr;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// How long a connection waits for another process's write lock before giving up (SQLite).
 pub const BUSY_TIMEOUT: Duration = Duration::from_secs(30);
@@ -22,6 +24,13 @@ pub const READ_CONNECTIONS: u32 = 8;
 pub const POSTGRES_CONNECTIONS: u32 = 10;
 /// How long a caller waits for a free connection of a pool.
 const ACQUIRE_TIMEOUT: Duration = Duration::from_secs(60);
+/// How long [`Database::open`] waits for a PostgreSQL server that cannot be reached yet.
+pub const DEFAULT_CONNECT_WAIT: Duration = Duration::from_secs(60);
+/// Pause after the first failed attempt to reach a PostgreSQL server; doubled per further
+/// attempt, up to [`crate::outage::MAX_RETRY_PAUSE`].
+const FIRST_CONNECT_PAUSE: Duration = Duration::from_millis(100);
+/// The least time an attempt to connect is given, even when the wait is (nearly) over.
+const MIN_CONNECT_ATTEMPT: Duration = Duration::from_secs(1);
 
 /// The queue's connections. On SQLite every write goes through the single `writer`
 /// connection (SQLite allows one writer at a time; queueing writers in the pool instead of in
@@ -98,13 +107,68 @@ fn any_options(options: &SqliteConnectOptions) -> Result<AnyConnectOptions, Queu
     Ok(AnyConnectOptions::from_url(&options.to_url_lossy())?)
 }
 
+/// Waits until the PostgreSQL server of `options` accepts a connection, for about `wait`:
+/// while it cannot be reached ([`QueueError::is_busy`]: refused, unreachable, starting up, out
+/// of connection slots) it is tried again with backoff, logging the first failure and, once
+/// it answers, how long that took; any other error (a wrong password, no such database) is
+/// returned at once, and after `wait` [`QueueError::Unreachable`].
+async fn wait_for_server(url: &str, options: &AnyConnectOptions, wait: Duration) -> Result<(), QueueError> {
+    let start = Instant::now();
+    let mut failures = 0;
+    loop {
+        let limit = wait.saturating_sub(start.elapsed()).max(MIN_CONNECT_ATTEMPT);
+        let error = match tokio::time::timeout(limit, AnyConnection::connect_with(options)).await {
+            Ok(Ok(connection)) => {
+                let _ = connection.close().await;
+                if failures > 0 {
+                    tracing::info!(
+                        "reached the database at {} after {:.1} s",
+                        redacted(url),
+                        start.elapsed().as_secs_f64()
+                    );
+                }
+                return Ok(());
+            }
+            Ok(Err(error)) => QueueError::from(error),
+            Err(_) => {
+                return Err(QueueError::Unreachable { waited: wait, error: format!("no answer within {limit:?}") })
+            }
+        };
+        if !error.is_busy() {
+            return Err(error);
+        }
+        let elapsed = start.elapsed();
+        if elapsed >= wait {
+            return Err(QueueError::Unreachable { waited: wait, error: error.to_string() });
+        }
+        failures += 1;
+        if failures == 1 {
+            tracing::warn!(
+                "cannot reach the database at {} ({error}); retrying with backoff for up to {wait:?}",
+                redacted(url)
+            );
+        } else {
+            tracing::debug!("the database is still out of reach: {error}");
+        }
+        tokio::time::sleep(retry_pause(FIRST_CONNECT_PAUSE, failures).min(wait - elapsed)).await;
+    }
+}
+
 impl Database {
     /// Opens (creating if needed) the database at `url` and applies the embedded migrations
-    /// of its backend.
+    /// of its backend; waits up to [`DEFAULT_CONNECT_WAIT`] for a PostgreSQL server that
+    /// cannot be reached yet.
     pub async fn open(url: &str) -> Result<Self, QueueError> {
+        Self::open_waiting(url, DEFAULT_CONNECT_WAIT).await
+    }
+
+    /// [`Database::open`], waiting up to `wait` for a PostgreSQL server that cannot be reached
+    /// yet (see [`QueueError::Unreachable`]); a SQLite file is opened at once.
+    pub async fn open_waiting(url: &str, wait: Duration) -> Result<Self, QueueError> {
         sqlx::any::install_default_drivers();
         match target(url)? {
             Target::Postgres(options) => {
+                wait_for_server(url, &options, wait).await?;
                 let pool = AnyPoolOptions::new()
                     .max_connections(POSTGRES_CONNECTIONS)
                     .acquire_timeout(ACQUIRE_TIMEOUT)

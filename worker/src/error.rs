@@ -1,5 +1,7 @@
 //! Errors of the queue.
 
+use std::time::Duration;
+
 /// Why a queue operation failed.
 #[derive(Debug, thiserror::Error)]
 pub enum QueueError {
@@ -9,6 +11,9 @@ pub enum QueueError {
     Migration(#[from] sqlx::migrate::MigrateError),
     #[error("invalid database URL {url:?}: {message}")]
     InvalidUrl { url: String, message: String },
+    /// Opening a PostgreSQL database gave up: its server could not be reached for `waited`.
+    #[error("the database could not be reached within {waited:?} (last error: {error})")]
+    Unreachable { waited: Duration, error: String },
     /// The job's lease was lost: it expired and another worker claimed the job, the job
     /// finished already, or its material was cancelled. The caller's work is discarded.
     #[error("job {job_id} is no longer leased by this worker")]

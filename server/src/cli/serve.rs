@@ -3,6 +3,7 @@
 use crate::http::server::{start, ServerConfig};
 use crate::pipeline_choice::default_pipeline;
 use std::net::SocketAddr;
+use std::time::Duration;
 
 /// Arguments of `dim serve`.
 #[derive(Debug, clap::Args)]
@@ -17,6 +18,10 @@ pub struct ServeArgs {
     /// Solver threads of the built-in worker pool; 0 serves the API only. Default: all cores.
     #[arg(long)]
     pub workers: Option<usize>,
+    /// Seconds to wait at start-up for a PostgreSQL server that cannot be reached yet
+    /// (starting beside this one, restarting) before giving up.
+    #[arg(long, default_value_t = 60)]
+    pub db_wait_secs: u64,
 }
 
 /// Runs `dim serve` until SIGTERM or ctrl-c.
@@ -29,7 +34,11 @@ pub fn run(args: ServeArgs) -> Result<(), String> {
         tracing::warn!("listening on {} without DIM_API_TOKEN: anyone who can reach it may submit", args.addr);
     }
     let threads = args.workers.unwrap_or_else(crate::cli::runtime::cores);
-    let config = ServerConfig { token, ..ServerConfig::new(args.addr, args.db, threads) };
+    let config = ServerConfig {
+        token,
+        db_wait: Duration::from_secs(args.db_wait_secs),
+        ..ServerConfig::new(args.addr, args.db, threads)
+    };
     crate::cli::runtime::block_on(async move {
         let server = start(config, default_pipeline()).await?;
         tracing::info!("serving on http://{} with {threads} worker threads", server.addr);

@@ -18,6 +18,10 @@ pub struct WorkerArgs {
     /// Lease length in seconds (renewed every third of it).
     #[arg(long, default_value_t = 30)]
     pub lease_secs: u64,
+    /// Seconds to wait at start-up for a PostgreSQL server that cannot be reached yet
+    /// (starting beside this one, restarting) before giving up.
+    #[arg(long, default_value_t = 60)]
+    pub db_wait_secs: u64,
 }
 
 /// Runs the pool until SIGTERM or ctrl-c, then stops claiming, lets running jobs finish
@@ -31,7 +35,9 @@ pub fn run(args: WorkerArgs) -> Result<(), String> {
         return Err("--threads must be at least 1".into());
     }
     crate::cli::runtime::block_on(async move {
-        let db = Database::open(&args.db).await.map_err(|e| format!("cannot open {}: {e}", redacted(&args.db)))?;
+        let db = Database::open_waiting(&args.db, Duration::from_secs(args.db_wait_secs))
+            .await
+            .map_err(|e| format!("cannot open {}: {e}", redacted(&args.db)))?;
         let queue = Queue::new(db, QueueConfig::default());
         let config = PoolConfig { lease: Duration::from_secs(args.lease_secs), ..PoolConfig::new(threads) };
         let pool = WorkerPool::start(queue.clone(), default_pipeline(), config);

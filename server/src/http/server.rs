@@ -16,6 +16,8 @@ use worker::{Database, Pipeline, PoolConfig, PoolReport, Queue, QueueConfig, Wor
 pub struct ServerConfig {
     pub addr: SocketAddr,
     pub db_url: String,
+    /// How long start-up waits for a PostgreSQL server that cannot be reached yet.
+    pub db_wait: Duration,
     pub queue: QueueConfig,
     /// The built-in pool (`threads` 0 for none).
     pub pool: PoolConfig,
@@ -33,11 +35,13 @@ impl ServerConfig {
     /// A server on `addr` over `db_url` with a pool of `threads` (0 for none), default queue
     /// policy, no token, as many validation slots as pool threads (at least 2), each waited
     /// for up to [`DEFAULT_VALIDATION_WAIT`], and the default connection limits; the pool's
-    /// shutdown grace is the HTTP shutdown deadline.
+    /// shutdown grace is the HTTP shutdown deadline, and a database server that cannot be
+    /// reached yet is waited for up to [`worker::db::DEFAULT_CONNECT_WAIT`].
     pub fn new(addr: SocketAddr, db_url: impl Into<String>, threads: usize) -> Self {
         Self {
             addr,
             db_url: db_url.into(),
+            db_wait: worker::db::DEFAULT_CONNECT_WAIT,
             queue: QueueConfig::default(),
             pool: PoolConfig {
                 shutdown_grace: ConnectionLimits::default().shutdown_deadline,
@@ -61,9 +65,10 @@ pub struct RunningServer {
     pool: Option<WorkerPool>,
 }
 
-/// Opens the database, binds, and serves in the background on the current runtime.
+/// Opens the database (waiting up to `config.db_wait` for its server), binds, and serves in
+/// the background on the current runtime.
 pub async fn start(config: ServerConfig, pipeline: Arc<dyn Pipeline>) -> Result<RunningServer, String> {
-    let db = Database::open(&config.db_url)
+    let db = Database::open_waiting(&config.db_url, config.db_wait)
         .await
         .map_err(|e| format!("cannot open {}: {e}", worker::db::redacted(&config.db_url)))?;
     let queue = Queue::new(db, config.queue);

@@ -1,9 +1,12 @@
 //! A minimal HTTP/1.1 client over a loopback socket, a PLY reader, and server start-up for
-//! the API tests.
+//! the API tests; real `dim` processes (`processes`) and the local PostgreSQL server's
+//! stopping and starting (`cluster`) for the tests that kill one or take the other away.
 #![allow(dead_code)] // each test binary uses a different part of this module
 
+pub mod cluster;
 #[path = "../../../worker/tests/common/mod.rs"]
 pub mod fake;
+pub mod processes;
 pub mod webdriver;
 
 use serde_json::Value;
