@@ -1,7 +1,8 @@
-//! Many clients submitting and polling at once while two separate worker pools (each with its
-//! own database connections, as two processes would have) run the jobs: no request fails and
-//! no "database is locked" reaches anyone. Slow validations run off the async threads, a
-//! bounded number at once, and a submission that cannot get a slot in time is told 503 busy.
+//! Fifty clients submitting, polling and fetching boundary meshes at once while three separate
+//! worker pools (each with its own database connections, as three worker processes would have)
+//! run the jobs: no request fails and no "database is locked" reaches anyone. Slow validations
+//! run off the async threads, a bounded number at once, and a submission that cannot get a
+//! slot in time is told 503 busy.
 
 mod support;
 
@@ -9,74 +10,103 @@ use serde_json::{json, Value};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 use support::fake::{FakePipeline, TestDb};
-use support::{get, post_json, serve, test_config};
+use support::{get, parse_ply, post_json, serve, test_config};
+use tokio::sync::Barrier;
 use worker::{
     Artifact, Backend, Database, FieldError, Pipeline, PoolConfig, ProbeOutcome, Queue, QueueConfig, WorkerPool,
 };
 
-const CLIENTS: usize = 24;
+const CLIENTS: usize = 50;
 const MATERIALS_PER_CLIENT: usize = 3;
+/// Worker pools of two slots each.
+const POOLS: usize = 3;
 
-async fn many_clients_and_two_worker_pools(backend: Backend) {
+/// Requests of each kind a client made.
+#[derive(Default)]
+struct Requests {
+    submissions: usize,
+    polls: usize,
+    meshes: usize,
+}
+
+async fn fifty_clients_and_three_worker_pools(backend: Backend) {
     let db = TestDb::new(backend, "concurrency");
     let pipeline = Arc::new(FakePipeline { sleep: Duration::from_millis(1), ..Default::default() });
     let server = serve(&db.url(), 0, pipeline.clone(), None).await;
     let mut pools = Vec::new();
-    for name in ["one", "two"] {
+    for k in 0..POOLS {
         let queue = Queue::new(Database::open(&db.url()).await.unwrap(), QueueConfig::default());
-        let config = PoolConfig { poll_interval: Duration::from_millis(5), name: name.into(), ..PoolConfig::new(2) };
+        let config =
+            PoolConfig { poll_interval: Duration::from_millis(5), name: format!("pool{k}"), ..PoolConfig::new(2) };
         pools.push(WorkerPool::start(queue, pipeline.clone(), config));
     }
     let addr = server.addr;
+    // Every client starts submitting at the same moment.
+    let start_line = Arc::new(Barrier::new(CLIENTS));
     let clients: Vec<_> = (0..CLIENTS)
         .map(|client| {
+            let start_line = start_line.clone();
             tokio::spawn(async move {
-                let mut requests = 0;
+                let mut requests = Requests::default();
                 let mut locations = Vec::new();
+                start_line.wait().await;
                 for m in 0..MATERIALS_PER_CLIENT {
-                    let body = json!({ "spec": { "size": 1.0, "name": format!("c{client}m{m}") }, "sampling": { "jobs": 5, "stages": 2 } });
+                    let body = json!({ "spec": { "size": 1.0, "name": format!("c{client}m{m}") }, "sampling": { "jobs": 3, "stages": 1 } });
                     let reply = post_json(addr, "/v1/materials", &body, None).await;
                     assert_eq!(reply.status, 202, "{}", reply.text());
                     locations.push(reply.headers["location"].clone());
-                    requests += 1;
+                    requests.submissions += 1;
                 }
                 let start = Instant::now();
                 for location in &locations {
                     loop {
                         assert!(start.elapsed() < Duration::from_secs(60), "timed out");
                         let reply = get(addr, location).await;
-                        requests += 1;
+                        requests.polls += 1;
                         assert_eq!(reply.status, 200, "{}", reply.text());
                         assert!(!reply.text().contains("locked"));
                         if reply.json()["status"] == "done" {
-                            let mesh = get(addr, &format!("{location}/boundaries/stretch?format=ply")).await;
-                            assert_eq!(mesh.status, 200);
-                            requests += 1;
+                            for (space, format) in [("stretch", "ply"), ("bend", "obj")] {
+                                let mesh = get(addr, &format!("{location}/boundaries/{space}?format={format}")).await;
+                                assert_eq!(mesh.status, 200, "{}", mesh.text());
+                                let triangles = match format {
+                                    "ply" => parse_ply(&mesh.text()).1.len(),
+                                    _ => solver::mesh_io::parse_obj(&mesh.text()).unwrap().triangles.len(),
+                                };
+                                assert!(triangles > 0, "an empty {space} mesh");
+                                requests.meshes += 1;
+                            }
                             break;
                         }
                         let listing = get(addr, "/v1/materials?limit=10").await;
                         assert_eq!(listing.status, 200, "{}", listing.text());
-                        requests += 1;
-                        tokio::time::sleep(Duration::from_millis(20)).await;
+                        requests.polls += 1;
+                        tokio::time::sleep(Duration::from_millis(50)).await;
                     }
                 }
                 requests
             })
         })
         .collect();
-    let mut requests = 0;
+    let mut requests = Requests::default();
     for client in clients {
-        requests += client.await.expect("a client failed");
+        let made = client.await.expect("a client failed");
+        requests.submissions += made.submissions;
+        requests.polls += made.polls;
+        requests.meshes += made.meshes;
     }
-    assert!(requests > CLIENTS * MATERIALS_PER_CLIENT * 2);
+    let materials = CLIENTS * MATERIALS_PER_CLIENT;
+    assert_eq!((requests.submissions, requests.meshes), (materials, 2 * materials));
+    assert!(requests.polls >= materials, "{} polls", requests.polls);
     let mut completed = 0;
     for pool in pools {
         let report = pool.shutdown().await;
         assert_eq!(report.lost, 0);
+        assert!(report.completed > 0, "a pool did no work");
         completed += report.completed;
     }
-    // Each material: 3 plans, 10 probes, 1 finish.
-    assert_eq!(completed, (CLIENTS * MATERIALS_PER_CLIENT * 14) as u64);
+    // Each material: 2 plans, 3 probes, 1 finish.
+    assert_eq!(completed, (materials * 6) as u64);
     server.stop().await.unwrap();
 }
 
@@ -142,7 +172,7 @@ async fn slow_validations_are_bounded_and_leave_other_requests_alone(backend: Ba
 
 on_both_backends! {
     #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
-    many_clients_and_two_worker_pools,
+    fifty_clients_and_three_worker_pools,
     #[tokio::test(flavor = "current_thread")]
     slow_validations_are_bounded_and_leave_other_requests_alone,
 }
