@@ -69,9 +69,11 @@ pub struct BendProbe {
     pub approach_weight: f64,
     /// Patch radius (mm).
     pub patch_radius: f64,
-    /// Stiffness k of the surface tie (N/mm per body).
+    /// Stiffness k of the surface tie (N/mm per body; unused on [`TargetSurface::Graph`],
+    /// which has no tie).
     pub tie_stiffness: f64,
-    /// Stiffness K of the mean-stretch tie `½K[(λp − 1)² + (λo − 1)²]` (N·mm; 0: no tie).
+    /// Stiffness K of the mean-stretch tie `½K[(λp − 1)² + (λo − 1)²]` (N·mm; 0: no tie;
+    /// unused on [`TargetSurface::Graph`]).
     pub stretch_tie_stiffness: f64,
     /// The surface the patch is drawn toward.
     pub surface: TargetSurface,
