@@ -10,10 +10,10 @@ mod support;
 use serde_json::json;
 use std::time::{Duration, Instant};
 use support::cluster::{pg_ctlcluster, StartedAtExit};
-use support::fake::{TestDb, POSTGRES_URL};
+use support::fake::TestDb;
 use support::processes::{free_addr, log_path, spawn_serve, spawn_worker, wait_until_up, Characterization, Process};
 use support::{get, post_json};
-use worker::{Backend, Database, Queue, QueueConfig};
+use worker::{Database, Queue, QueueConfig};
 
 /// Probes done before the restart: the characterization is well under way, not finished.
 const DONE_BEFORE_RESTART: u64 = 4;
@@ -30,11 +30,7 @@ async fn server_started_at(queue: &Queue) -> String {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_database_restart_mid_characterization_loses_and_doubles_nothing() {
-    if std::env::var_os(POSTGRES_URL).is_none() {
-        eprintln!("{POSTGRES_URL} is not set: the PostgreSQL test did not run");
-        return;
-    }
-    let db = TestDb::new(Backend::Postgres, "restart");
+    let Some(db) = TestDb::postgres_if_configured("restart") else { return };
     let _started = StartedAtExit;
     let queue = Queue::new(Database::open(&db.url()).await.unwrap(), QueueConfig::default());
     // 36 stretch probes of about a quarter of a second each (test build): results are stored

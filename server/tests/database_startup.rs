@@ -9,10 +9,9 @@ mod support;
 use serde_json::json;
 use std::time::{Duration, Instant};
 use support::cluster::{pg_ctlcluster, StartedAtExit};
-use support::fake::{TestDb, POSTGRES_URL};
+use support::fake::TestDb;
 use support::processes::{free_addr, log_path, spawn_serve, spawn_worker, wait_until_up, Process};
 use support::{get, poll_until_terminal, post_json};
-use worker::Backend;
 
 /// Waits up to `limit` until `process` has logged `text`, asserting that it keeps running.
 async fn wait_for_log(process: &mut Process, text: &str, limit: Duration) {
@@ -26,11 +25,7 @@ async fn wait_for_log(process: &mut Process, text: &str, limit: Duration) {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn serve_and_worker_started_before_the_database_wait_for_it() {
-    if std::env::var_os(POSTGRES_URL).is_none() {
-        eprintln!("{POSTGRES_URL} is not set: the PostgreSQL test did not run");
-        return;
-    }
-    let db = TestDb::new(Backend::Postgres, "startup");
+    let Some(db) = TestDb::postgres_if_configured("startup") else { return };
     let _started = StartedAtExit;
     pg_ctlcluster("stop");
     let addr = free_addr();

@@ -11,10 +11,10 @@ mod support;
 use serde_json::json;
 use std::os::unix::process::ExitStatusExt;
 use std::time::{Duration, Instant};
-use support::fake::{TestDb, POSTGRES_URL};
+use support::fake::TestDb;
 use support::processes::{log_path, spawn_worker, wait_until_terminal, Characterization, Process};
 use worker::queue::MaterialState;
-use worker::{Backend, Database, Queue, QueueConfig};
+use worker::{Database, Queue, QueueConfig};
 
 /// SIGKILL's number.
 const SIGKILL: i32 = 9;
@@ -55,11 +55,7 @@ fn spawn(db: &TestDb, generation: usize) -> Process {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn twenty_random_kills_of_three_workers_lose_no_probe() {
-    if std::env::var_os(POSTGRES_URL).is_none() {
-        eprintln!("{POSTGRES_URL} is not set: the PostgreSQL test did not run");
-        return;
-    }
-    let db = TestDb::new(Backend::Postgres, "chaos");
+    let Some(db) = TestDb::postgres_if_configured("chaos") else { return };
     let queue = Queue::new(Database::open(&db.url()).await.unwrap(), QueueConfig::default());
     // 64 stretch probes of about a quarter of a second each (test build): many kills land
     // inside one, and the characterization outlasts the kills.

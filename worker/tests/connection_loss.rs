@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{FakePipeline, TestDb, POSTGRES_URL};
+use common::{FakePipeline, TestDb};
 use serde_json::json;
 use sqlx::Row;
 use std::net::SocketAddr;
@@ -16,7 +16,7 @@ use tokio::net::{TcpListener, TcpStream};
 use tokio::sync::watch;
 use worker::queue::MaterialState;
 use worker::time::now_millis;
-use worker::{Backend, Database, Pipeline, PoolConfig, Queue, QueueConfig, WorkerPool};
+use worker::{Database, Pipeline, PoolConfig, Queue, QueueConfig, WorkerPool};
 
 /// A TCP proxy to `target` that [`Proxy::cut`] turns into a dead end: open connections are
 /// closed, new ones accepted and closed at once (as a server that is going away does), until
@@ -88,11 +88,7 @@ async fn running_probes(queue: &Queue, id: &str) -> i64 {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_result_computed_while_the_connection_is_lost_is_stored_when_it_is_back() {
-    if std::env::var_os(POSTGRES_URL).is_none() {
-        eprintln!("{POSTGRES_URL} is not set: the PostgreSQL test did not run");
-        return;
-    }
-    let db = TestDb::new(Backend::Postgres, "connection-loss");
+    let Some(db) = TestDb::postgres_if_configured("connection-loss") else { return };
     let direct = Queue::new(Database::open(&db.url()).await.unwrap(), QueueConfig::default());
     let proxy = Proxy::start(server_addr(&db.url()).await).await;
     let proxied = Queue::new(Database::open(&through(&db.url(), proxy.addr)).await.unwrap(), QueueConfig::default());

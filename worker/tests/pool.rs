@@ -196,16 +196,6 @@ on_both_backends! {
     a_material_scoped_pool_leaves_other_materials_untouched,
 }
 
-/// A scratch database on the PostgreSQL server of the suites, or `None` (saying so) when none
-/// is set.
-fn postgres_db(name: &str) -> Option<TestDb> {
-    if std::env::var_os(common::POSTGRES_URL).is_none() {
-        eprintln!("{} is not set: the PostgreSQL test did not run", common::POSTGRES_URL);
-        return None;
-    }
-    Some(TestDb::new(Backend::Postgres, name))
-}
-
 /// A pool whose idle slots, while its listener is connected, poll only once a minute: work
 /// done sooner was woken by its announcement.
 fn slow_poll_config(name: &str) -> PoolConfig {
@@ -237,7 +227,7 @@ async fn listener_pid(queue: &Queue, old: Option<i32>) -> i32 {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn idle_slots_on_postgres_wake_on_announced_work() {
-    let Some(db) = postgres_db("announced") else { return };
+    let Some(db) = TestDb::postgres_if_configured("announced") else { return };
     let queue = open(&db).await;
     let pool = WorkerPool::start(queue.clone(), Arc::new(FakePipeline::default()), slow_poll_config("announced"));
     listener_pid(&queue, None).await;
@@ -253,7 +243,7 @@ async fn idle_slots_on_postgres_wake_on_announced_work() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn work_is_done_after_the_postgres_listener_is_killed() {
-    let Some(db) = postgres_db("killed") else { return };
+    let Some(db) = TestDb::postgres_if_configured("killed") else { return };
     let queue = open(&db).await;
     let pool = WorkerPool::start(queue.clone(), Arc::new(FakePipeline::default()), slow_poll_config("killed"));
     let killed = listener_pid(&queue, None).await;

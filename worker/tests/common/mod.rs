@@ -103,6 +103,16 @@ impl TestDb {
         }
     }
 
+    /// A new database on the PostgreSQL server of [`POSTGRES_URL`], or `None` (saying so) when
+    /// the variable is unset: for tests that run on PostgreSQL only.
+    pub fn postgres_if_configured(name: &str) -> Option<Self> {
+        if std::env::var_os(POSTGRES_URL).is_none() {
+            eprintln!("{POSTGRES_URL} is not set: the PostgreSQL test did not run");
+            return None;
+        }
+        Some(Self::new(worker::Backend::Postgres, name))
+    }
+
     pub fn url(&self) -> String {
         self.url.clone()
     }
