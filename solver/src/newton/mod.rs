@@ -52,6 +52,17 @@ pub trait Objective {
     fn force_residual(&self, _q: &DVector<f64>, _gradient: &DVector<f64>) -> Option<f64> {
         None
     }
+    /// The equilibrium residual at `q` as the stopping rule measures it: [`Objective::force_residual`]
+    /// of the gradient there with the fixed dofs' entries zeroed.
+    fn residual_at(&mut self, q: &DVector<f64>) -> Option<f64> {
+        let (_, mut gradient, _) = self.energy_gradient_hessian(q);
+        for (g, fixed) in gradient.iter_mut().zip(self.fixed()) {
+            if fixed {
+                *g = 0.0;
+            }
+        }
+        self.force_residual(q, &gradient)
+    }
     /// Whether the state `q` (an iterate) is beyond repair, so the solve should stop
     /// ([`Termination::Abandoned`]) instead of running out its iterations.
     fn abandoned(&self, _q: &DVector<f64>) -> bool {

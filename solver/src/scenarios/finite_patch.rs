@@ -7,7 +7,7 @@ use super::rigid_motion::{rigid_residual, rotate_steps};
 use super::tiling::all_pairs;
 use super::SolveStats;
 use crate::bodies::affine::{self, DOFS_PER_BODY};
-use crate::newton::{minimize, NewtonSettings};
+use crate::newton::{minimize, NewtonSettings, Objective};
 use crate::system::{Body, BodyCopy, ContactParams, ContactSystem};
 use nalgebra::{DMatrix, DVector, Vector3};
 use std::time::Instant;
@@ -115,7 +115,7 @@ pub fn solve_patch(
     let mut q = system.rest_dofs();
     let mut objective = PatchObjective::new(inner, LoadedPatchRule { carried, free_bodies }, &q);
     let report = minimize(&mut objective, &mut q, settings);
-    let residual = objective.residual(&q).unwrap_or(f64::NAN);
+    let residual = objective.residual_at(&q).unwrap_or(f64::NAN);
     let centers = (0..system.bodies.len()).map(|b| affine::translation(system.body_dofs(&q, b))).collect();
     let stats = SolveStats::finish(vec![report], &system, &q, start);
     PatchResult { centers, dofs: q, residual, stats }

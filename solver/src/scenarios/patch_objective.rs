@@ -36,17 +36,6 @@ impl<'a, R: PatchRule> PatchObjective<'a, R> {
     pub fn new(inner: ScenarioObjective<'a>, rule: R, start: &DVector<f64>) -> Self {
         Self { inner, rule, iterate: start.clone() }
     }
-
-    /// The residual at `q`, from the gradient there with fixed dofs zeroed.
-    pub fn residual(&mut self, q: &DVector<f64>) -> Option<f64> {
-        let (_, mut gradient, _) = self.inner.energy_gradient_hessian(q);
-        for (g, fixed) in gradient.iter_mut().zip(&self.inner.fixed) {
-            if *fixed {
-                *g = 0.0;
-            }
-        }
-        self.rule.residual(&self.inner, q, &gradient)
-    }
 }
 
 impl<R: PatchRule> Objective for PatchObjective<'_, R> {

@@ -197,12 +197,12 @@ mod tests {
         // Pull P = w|κ − κ̂| = 15; the body carries F = P/(½r²) and is pushed by |f| = 5.
         let load = weight * (value - 0.1);
         let expected = (force.norm() / (load / lever)).max(1.0); // κ's own imbalance is the whole pull
-        assert!((bend.residual(&q).unwrap() - expected).abs() < 1e-12);
+        assert!((bend.residual_at(&q).unwrap() - expected).abs() < 1e-12);
         // At the target the load is the floor (1 % of the starting pull w·κ̂ = 20), and κ
         // has no imbalance left.
         let floor = PULL_FLOOR * weight * value;
         q[12] = value;
-        let at_target = bend.residual(&q).unwrap();
+        let at_target = bend.residual_at(&q).unwrap();
         assert!((at_target - force.norm() / (floor / lever)).abs() < 1e-9, "{at_target}");
     }
 }

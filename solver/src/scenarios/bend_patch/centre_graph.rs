@@ -119,17 +119,6 @@ impl<'a> OnGraph<'a> {
         Self { patch, graph, iterate }
     }
 
-    /// The equilibrium residual at `q` (see [`PatchObjective::residual`]).
-    pub fn residual(&mut self, q: &DVector<f64>) -> Option<f64> {
-        let (_, mut gradient, _) = self.energy_gradient_hessian(q);
-        for (g, fixed) in gradient.iter_mut().zip(self.fixed()) {
-            if fixed {
-                *g = 0.0;
-            }
-        }
-        self.force_residual(q, &gradient)
-    }
-
     /// Whether the straight path from the iterate to `lifted` is certified intersection-free.
     fn certified(&self, lifted: &DVector<f64>) -> bool {
         self.patch.inner.system.max_step(&self.iterate, &(lifted - &self.iterate)) >= 1.0

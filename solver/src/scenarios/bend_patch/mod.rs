@@ -36,7 +36,7 @@ use super::remote_contact::remote_pairs;
 use super::tiling::{all_pairs, disk_patch_bodies};
 use super::SolveStats;
 use crate::material::Material;
-use crate::newton::{minimize, NewtonReport, NewtonSettings};
+use crate::newton::{minimize, NewtonReport, NewtonSettings, Objective};
 use crate::system::{BodyCopy, ContactParams, ContactSystem};
 use bend_objective::{bend_objective, BendRule};
 use bent_surface::ImplicitSurface;
@@ -218,8 +218,8 @@ impl StageObjective<'_> {
     /// The equilibrium residual at `q`.
     fn residual(&mut self, q: &DVector<f64>) -> Option<f64> {
         match self {
-            StageObjective::Ties(patch) => patch.residual(q),
-            StageObjective::Graph(on_graph) => on_graph.residual(q),
+            StageObjective::Ties(patch) => patch.residual_at(q),
+            StageObjective::Graph(on_graph) => on_graph.residual_at(q),
         }
     }
 }
