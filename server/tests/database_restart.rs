@@ -1,8 +1,9 @@
 //! The PostgreSQL server restarted (`pg_ctlcluster 15 main restart`) in the middle of a
-//! characterization that a real `dim serve` and two `dim worker` processes run: the processes
-//! ride it out, the material finishes `done` with every planned probe stored once and no attempt
-//! counted for the outage, each worker logs the lost connection once and its return, and the
-//! server answers again. Alone in its test binary: the restart drops every connection to the
+//! characterization that a real `dim serve` and two `dim worker` processes run, and of a
+//! `dim characterize --db` of a second material beside it: the processes ride it out, both
+//! materials finish `done` with every planned probe stored once and no attempt counted for the
+//! outage, each worker logs the lost connection once and its return, the server answers again,
+//! and `dim characterize` writes its boundary. Alone in its test binary: the restart drops every connection to the
 //! server, which would break other PostgreSQL tests running beside it.
 
 mod support;
@@ -11,7 +12,10 @@ use serde_json::json;
 use std::time::{Duration, Instant};
 use support::cluster::{pg_ctlcluster, StartedAtExit};
 use support::fake::TestDb;
-use support::processes::{free_addr, log_path, spawn_serve, spawn_worker, wait_until_up, Characterization, Process};
+use support::processes::{
+    free_addr, log_path, spawn_characterize, spawn_serve, spawn_worker, wait_for_exit, wait_until_up, Characterization,
+    Process,
+};
 use support::{get, post_json};
 use worker::{Database, Queue, QueueConfig};
 
@@ -50,6 +54,16 @@ async fn a_database_restart_mid_characterization_loses_and_doubles_nothing() {
     assert_eq!(submitted.status, 202, "{}", submitted.text());
     let location = submitted.headers["location"].clone();
     let id = submitted.json()["id"].as_str().unwrap().to_owned();
+    // A local characterization handing its probes to the same queue, under way when the
+    // database restarts.
+    let local_material = Characterization::example(
+        "threefold-chainmail",
+        json!({ "directions": 12, "levels": 3, "spaces": ["stretch"] }),
+    );
+    let out = std::env::temp_dir().join(format!("dim-restart-{}-characterize", std::process::id()));
+    let characterize_log = log_path("restart", "characterize");
+    let local = ["--directions", "12", "--levels", "3", "--spaces", "stretch", "--threads", "1"];
+    let mut characterize = spawn_characterize(&db.url(), "threefold-chainmail", &out, &characterize_log, &local);
 
     let start = Instant::now();
     loop {
@@ -88,6 +102,14 @@ async fn a_database_restart_mid_characterization_loses_and_doubles_nothing() {
     assert_eq!(finished["status"], "done", "{finished}");
     let mesh = get(addr, &format!("{location}/boundaries/stretch?format=obj")).await;
     assert_eq!(mesh.status, 200, "{}", mesh.text());
+
+    let exited = wait_for_exit(characterize.child(), FINISH_LIMIT).await;
+    assert!(exited.is_some_and(|(status, _)| status.success()), "dim characterize: {exited:?}\n{}", characterize.log());
+    assert!(out.join("stretch.obj").is_file(), "dim characterize wrote no boundary:\n{}", characterize.log());
+    characterize.remove_log();
+    let _ = std::fs::remove_dir_all(&out);
+    let local_id = local_material.submit(&queue).await;
+    assert_eq!(local_material.assert_every_probe_stored_once(&queue, &local_id).await, 0, "a local lease was lost");
 
     assert!(serve.is_running(), "dim serve exited:\n{}", serve.log());
     serve.stop().await;

@@ -12,7 +12,7 @@ pub mod db;
 pub mod dialect;
 pub mod error;
 pub mod limit_closeness;
-mod outage;
+pub mod outage;
 pub mod pipeline;
 pub mod pool;
 pub mod queue;

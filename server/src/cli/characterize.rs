@@ -13,7 +13,8 @@ use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 use worker::db::redacted;
-use worker::queue::MaterialState;
+use worker::outage::retry_pause;
+use worker::queue::{MaterialState, MaterialStatus};
 use worker::time::now_millis;
 use worker::{Database, PoolConfig, Queue, QueueConfig, WorkerPool};
 
@@ -102,8 +103,7 @@ async fn watch(queue: &Queue, id: &str) -> Result<MaterialState, String> {
     let start = Instant::now();
     let mut last_line = Instant::now() - Duration::from_secs(60);
     loop {
-        let status =
-            queue.material(id).await.map_err(|e| e.to_string())?.ok_or("the material vanished from the queue")?;
+        let status = material_patiently(queue, id).await?.ok_or("the material vanished from the queue")?;
         let p = status.progress;
         let finished = p.done + p.failed;
         if terminal {
@@ -141,6 +141,45 @@ async fn watch(queue: &Queue, id: &str) -> Result<MaterialState, String> {
             return Ok(status.status);
         }
         tokio::time::sleep(Duration::from_millis(250)).await;
+    }
+}
+
+/// How long the progress display waits out a queue database that is out of reach (a
+/// PostgreSQL server restarting, the network gone) before giving up; the pool's workers keep
+/// their own retries meanwhile.
+const OUTAGE_LIMIT: Duration = Duration::from_secs(300);
+
+/// The status of material `id`, asked again with backoff while the database is out of reach
+/// (logged when the outage starts and when it ends), for at most [`OUTAGE_LIMIT`].
+async fn material_patiently(queue: &Queue, id: &str) -> Result<Option<MaterialStatus>, String> {
+    let mut outage: Option<(Instant, u32)> = None;
+    loop {
+        match queue.material(id).await {
+            Err(error) if error.is_busy() => {
+                let (since, failures) = outage.get_or_insert_with(|| {
+                    tracing::warn!("lost the queue database while reading progress ({error}); retrying with backoff");
+                    (Instant::now(), 0)
+                });
+                if since.elapsed() >= OUTAGE_LIMIT {
+                    return Err(format!(
+                        "the queue database stayed out of reach for {} s ({error}); rerun to continue, finished \
+                         probes are kept",
+                        OUTAGE_LIMIT.as_secs()
+                    ));
+                }
+                *failures += 1;
+                tokio::time::sleep(retry_pause(Duration::from_millis(250), *failures)).await;
+            }
+            answered => {
+                if let Some((since, _)) = outage {
+                    tracing::info!(
+                        "the queue database is reachable again after {:.1} s",
+                        since.elapsed().as_secs_f64()
+                    );
+                }
+                return answered.map_err(|e| e.to_string());
+            }
+        }
     }
 }
 

@@ -103,6 +103,18 @@ pub fn spawn_serve(db_url: &str, addr: SocketAddr, log: &Path, args: &[&str]) ->
     Process { child, log: log.to_owned() }
 }
 
+/// `dim characterize` of example `material` into `out` over the queue `db_url` with `args`
+/// added (sampling, threads), logging to `log`.
+pub fn spawn_characterize(db_url: &str, material: &str, out: &Path, log: &Path, args: &[&str]) -> Process {
+    let spec = format!("{}/../examples/{material}.json", env!("CARGO_MANIFEST_DIR"));
+    let out = out.to_str().expect("a UTF-8 output folder");
+    let child = dim(&["characterize", &spec, "--out", out, "--db", db_url], log)
+        .args(args)
+        .spawn()
+        .expect("start dim characterize");
+    Process { child, log: log.to_owned() }
+}
+
 /// Waits up to `limit` until a server on `addr` answers `/healthz`.
 pub async fn wait_until_up(addr: SocketAddr, limit: Duration) {
     let start = Instant::now();
