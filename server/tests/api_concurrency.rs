@@ -13,7 +13,8 @@ use support::fake::{FakePipeline, TestDb};
 use support::{get, parse_ply, post_json, serve, test_config};
 use tokio::sync::Barrier;
 use worker::{
-    Artifact, Backend, Database, FieldError, Pipeline, PoolConfig, ProbeOutcome, Queue, QueueConfig, WorkerPool,
+    Artifact, Backend, Database, FieldError, Pipeline, PoolConfig, ProbeOutcome, Queue, QueueConfig, SimulationOutput,
+    WorkerPool,
 };
 
 const CLIENTS: usize = 50;
@@ -136,6 +137,12 @@ impl Pipeline for SlowValidation {
     }
     fn boundary_spaces(&self, sampling: &Value) -> Result<Vec<&'static str>, String> {
         self.inner.boundary_spaces(sampling)
+    }
+    fn simulation_inputs(&self) -> &'static [&'static str] {
+        self.inner.simulation_inputs()
+    }
+    fn simulate(&self, scenario: &Value, inputs: &[Artifact]) -> Result<SimulationOutput, String> {
+        self.inner.simulate(scenario, inputs)
     }
 }
 

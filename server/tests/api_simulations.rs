@@ -1,6 +1,7 @@
 //! Shell simulations through the queue: a characterized material's boundaries, a scenario
 //! posted over a loopback port, run by the worker pool with the real shell solver, its meshes
-//! fetched; bad scenarios refused with nothing stored.
+//! fetched; bad scenarios refused with nothing stored. The material's characterization is the
+//! fake pipeline's (quick boundary meshes); its simulations are the solver pipeline's.
 
 mod support;
 
@@ -9,7 +10,41 @@ use std::sync::Arc;
 use std::time::Duration;
 use support::fake::{FakePipeline, TestDb};
 use support::{get, post_json, send, serve};
-use worker::Backend;
+use worker::solver_pipeline::SolverPipeline;
+use worker::{Artifact, Backend, FieldError, Pipeline, ProbeOutcome, SimulationOutput};
+
+/// The fake pipeline's characterization with the solver pipeline's shell simulations.
+struct RealSimulations {
+    characterization: FakePipeline,
+    simulations: SolverPipeline,
+}
+
+impl Pipeline for RealSimulations {
+    fn validate(&self, spec: &Value) -> Result<Value, Vec<FieldError>> {
+        self.characterization.validate(spec)
+    }
+    fn validate_sampling(&self, sampling: &Value) -> Result<Value, Vec<FieldError>> {
+        self.characterization.validate_sampling(sampling)
+    }
+    fn plan(&self, spec: &Value, sampling: &Value, stage: u32, earlier: &[ProbeOutcome]) -> Result<Vec<Value>, String> {
+        self.characterization.plan(spec, sampling, stage, earlier)
+    }
+    fn run(&self, spec: &Value, job: &Value) -> Result<Value, String> {
+        self.characterization.run(spec, job)
+    }
+    fn finish(&self, spec: &Value, sampling: &Value, results: &[ProbeOutcome]) -> Result<Vec<Artifact>, String> {
+        self.characterization.finish(spec, sampling, results)
+    }
+    fn boundary_spaces(&self, sampling: &Value) -> Result<Vec<&'static str>, String> {
+        self.characterization.boundary_spaces(sampling)
+    }
+    fn simulation_inputs(&self) -> &'static [&'static str] {
+        self.simulations.simulation_inputs()
+    }
+    fn simulate(&self, scenario: &Value, inputs: &[Artifact]) -> Result<SimulationOutput, String> {
+        self.simulations.simulate(scenario, inputs)
+    }
+}
 
 async fn simulation_rows(server: &server::http::server::RunningServer) -> i64 {
     sqlx::query_scalar("SELECT COUNT(*) FROM simulations").fetch_one(server.queue.database().reader()).await.unwrap()
@@ -41,8 +76,9 @@ fn disk_scenario(material: &str) -> Value {
 
 async fn a_scenario_runs_on_a_characterized_material_and_matches_a_local_run(backend: Backend) {
     let db = TestDb::new(backend, "simulations");
-    let slow = FakePipeline { sleep: Duration::from_millis(200), ..Default::default() };
-    let server = serve(&db.url(), 2, Arc::new(slow), None).await;
+    let characterization = FakePipeline { sleep: Duration::from_millis(200), ..Default::default() };
+    let pipeline = RealSimulations { characterization, simulations: SolverPipeline::new(Default::default()) };
+    let server = serve(&db.url(), 2, Arc::new(pipeline), None).await;
     let addr = server.addr;
 
     let material =

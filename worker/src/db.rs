@@ -241,9 +241,11 @@ impl Database {
 
 /// Runs the backend's migrations (`migrations/sqlite`, `migrations/postgres`). On Postgres
 /// sqlx holds an advisory lock while migrating, so processes starting at once take turns.
-/// SQLite has no migration lock: several processes starting at once on a new file can race to
+/// SQLite has no migration lock: several processes starting at once on a file can race to
 /// apply the same migration; the loser's attempt fails and a second run finds it applied, so
-/// this tries a few times.
+/// this tries a few times. A SQLite migration that manages its own transaction (a table
+/// rebuild, `-- no-transaction`) leaves it open when it fails half way, so a failed attempt
+/// first rolls back whatever the connection still holds and restores its foreign keys.
 async fn migrate(backend: Backend, pool: &AnyPool) -> Result<(), QueueError> {
     let migrator = match backend {
         Backend::Sqlite => sqlx::migrate!("../migrations/sqlite"),
@@ -251,7 +253,14 @@ async fn migrate(backend: Backend, pool: &AnyPool) -> Result<(), QueueError> {
     };
     let mut attempt = 0;
     loop {
-        match migrator.run(pool).await {
+        let migrated = migrator.run(pool).await;
+        if migrated.is_err() && backend == Backend::Sqlite {
+            // The SQLite writer pool is one connection, the one that migrated. "No transaction
+            // is active" when the failure left none open: nothing to undo.
+            let _ = sqlx::query("ROLLBACK").execute(pool).await;
+            sqlx::query("PRAGMA foreign_keys = ON").execute(pool).await?;
+        }
+        match migrated {
             Ok(()) => return Ok(()),
             Err(error) if attempt < 3 => {
                 tracing::debug!("migration attempt {attempt} failed ({error}); retrying");

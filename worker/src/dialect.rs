@@ -28,11 +28,9 @@ pub(crate) struct Dialect {
     pub lock_material: Option<&'static str>,
     /// See [`reclaim_expired!`].
     pub reclaim_expired: &'static str,
-    /// See [`claim_queued!`].
+    /// See [`claim_queued!`]: every kind of job.
     pub claim_queued: &'static str,
-    /// See [`reclaim_expired_simulation!`].
-    pub reclaim_expired_simulation: &'static str,
-    /// See [`claim_queued_simulation!`].
+    /// See [`claim_queued!`]: simulate jobs only.
     pub claim_queued_simulation: &'static str,
     /// The columns `queue::materials` reads of material `$1`.
     pub material_by_id: &'static str,
@@ -72,49 +70,20 @@ macro_rules! reclaim_expired {
     };
 }
 
-/// Claims the oldest ready queued job (of material `$5` only, when `$5` is not NULL).
+/// Claims the oldest ready queued job (of material `$5` only, when `$5` is not NULL), of the
+/// kinds `$kinds` allows (a condition on `kind`, or nothing for every kind).
 macro_rules! claim_queued {
-    ($lock:literal) => {
+    ($lock:literal, $kinds:literal) => {
         concat!(
             "UPDATE jobs SET state = 'running', lease_owner = $1, lease_token = $2, \
              lease_expires_at = $3, attempts = attempts + 1 \
              WHERE id = (SELECT id FROM jobs WHERE state = 'queued' AND available_at <= $4 \
-                         AND ($5 IS NULL OR material_id = $5) ORDER BY id LIMIT 1 ",
+                         AND ($5 IS NULL OR material_id = $5) ",
+            $kinds,
+            " ORDER BY id LIMIT 1 ",
             $lock,
             ") AND state = 'queued' \
              RETURNING id, material_id, kind, stage, payload, attempts, lost_leases"
-        )
-    };
-}
-
-/// Reclaims the simulation whose lease expired first (over material `$5` only, when `$5` is
-/// not NULL).
-macro_rules! reclaim_expired_simulation {
-    ($lock:literal) => {
-        concat!(
-            "UPDATE simulations SET lease_owner = $1, lease_token = $2, lease_expires_at = $3, \
-             attempts = attempts + 1, updated_at = $4 \
-             WHERE id = (SELECT id FROM simulations WHERE state = 'running' AND lease_expires_at <= $4 \
-                         AND attempts < max_attempts AND ($5 IS NULL OR material_id = $5) \
-                         ORDER BY lease_expires_at LIMIT 1 ",
-            $lock,
-            ") AND state = 'running' AND lease_expires_at <= $4 \
-             RETURNING id, material_id, scenario, attempts"
-        )
-    };
-}
-
-/// Claims the oldest ready queued simulation (over material `$5` only, when `$5` is not NULL).
-macro_rules! claim_queued_simulation {
-    ($lock:literal) => {
-        concat!(
-            "UPDATE simulations SET state = 'running', lease_owner = $1, lease_token = $2, \
-             lease_expires_at = $3, attempts = attempts + 1, updated_at = $4 \
-             WHERE id = (SELECT id FROM simulations WHERE state = 'queued' AND available_at <= $4 \
-                         AND ($5 IS NULL OR material_id = $5) ORDER BY created_at, id LIMIT 1 ",
-            $lock,
-            ") AND state = 'queued' \
-             RETURNING id, material_id, scenario, attempts"
         )
     };
 }
@@ -137,9 +106,8 @@ pub(crate) const SQLITE: Dialect = Dialect {
     lock_material: None,
     // SQLite has one writer at a time: nothing to skip.
     reclaim_expired: reclaim_expired!(""),
-    claim_queued: claim_queued!(""),
-    reclaim_expired_simulation: reclaim_expired_simulation!(""),
-    claim_queued_simulation: claim_queued_simulation!(""),
+    claim_queued: claim_queued!("", ""),
+    claim_queued_simulation: claim_queued!("", "AND kind = 'simulate'"),
     material_by_id: select_materials!(
         "CASE json_type(spec, '$.name') WHEN 'text' THEN json_extract(spec, '$.name') END",
         "WHERE id = $1"
@@ -156,9 +124,8 @@ pub(crate) const POSTGRES: Dialect = Dialect {
     lock_material: Some("SELECT id FROM materials WHERE id = $1 FOR UPDATE"),
     // Concurrent claimers skip the rows another claim has locked instead of queueing behind it.
     reclaim_expired: reclaim_expired!("FOR UPDATE SKIP LOCKED"),
-    claim_queued: claim_queued!("FOR UPDATE SKIP LOCKED"),
-    reclaim_expired_simulation: reclaim_expired_simulation!("FOR UPDATE SKIP LOCKED"),
-    claim_queued_simulation: claim_queued_simulation!("FOR UPDATE SKIP LOCKED"),
+    claim_queued: claim_queued!("FOR UPDATE SKIP LOCKED", ""),
+    claim_queued_simulation: claim_queued!("FOR UPDATE SKIP LOCKED", "AND kind = 'simulate'"),
     material_by_id: select_materials!(
         "CASE jsonb_typeof(spec::jsonb -> 'name') WHEN 'string' THEN spec::jsonb ->> 'name' END",
         "WHERE id = $1"

@@ -18,9 +18,6 @@ pub enum QueueError {
     /// finished already, or its material was cancelled. The caller's work is discarded.
     #[error("job {job_id} is no longer leased by this worker")]
     LeaseLost { job_id: i64 },
-    /// The simulation's lease was lost, as for [`QueueError::LeaseLost`].
-    #[error("simulation {simulation_id} is no longer leased by this worker")]
-    SimulationLeaseLost { simulation_id: String },
     /// The database holds a value this code never writes.
     #[error("corrupt queue data: {0}")]
     Corrupt(String),

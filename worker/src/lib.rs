@@ -5,8 +5,9 @@
 //! PostgreSQL) claim them under leases and run them through a [`Pipeline`], the queue's only
 //! view of the physics, and ride out a database that is out of reach for a while (`outage`).
 //! `trivial` is a physics-free pipeline for benchmarks, `solver_pipeline` the physics. Shell
-//! simulations of characterized materials (`simulation`) are single leased jobs the same pools
-//! run; `limit_closeness` says how close each triangle of a simulated sheet came to the limits.
+//! simulations of characterized materials (`simulation`) are simulate jobs the same pools run
+//! through the pipeline; `limit_closeness` says how close each triangle of a simulated sheet
+//! came to the limits.
 
 pub mod db;
 pub mod dialect;
@@ -25,6 +26,6 @@ pub mod work_signal;
 pub use db::Database;
 pub use dialect::Backend;
 pub use error::QueueError;
-pub use pipeline::{Artifact, FieldError, Pipeline, ProbeOutcome};
+pub use pipeline::{Artifact, FieldError, Pipeline, ProbeOutcome, SimulationOutput};
 pub use pool::{PoolConfig, PoolReport, WorkerPool};
 pub use queue::{Queue, QueueConfig};

@@ -27,6 +27,21 @@ pub trait Pipeline: Send + Sync + 'static {
     /// a successful `finish` builds for the canonical `sampling`: the only boundaries the API
     /// advertises and serves for such a material. `Err` for a sampling that is not canonical.
     fn boundary_spaces(&self, sampling: &Value) -> Result<Vec<&'static str>, String>;
+    /// The stored artifacts of a done material (e.g. `stretch.obj`, `bend.obj`) that a
+    /// simulation over it reads; a material lacking one takes no simulation.
+    fn simulation_inputs(&self) -> &'static [&'static str];
+    /// Runs one simulation (CPU-heavy, blocking): `scenario` as checked at its submission, over
+    /// `inputs`, the material's artifacts named by [`Pipeline::simulation_inputs`], in order.
+    fn simulate(&self, scenario: &Value, inputs: &[Artifact]) -> Result<SimulationOutput, String>;
+}
+
+/// What a finished simulation stores.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulationOutput {
+    /// The run's figures (JSON).
+    pub report: Value,
+    /// Its files, served under their names.
+    pub files: Vec<Artifact>,
 }
 
 /// One problem with a submitted document: `field` is a dotted path into it (e.g.

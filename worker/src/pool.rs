@@ -1,15 +1,14 @@
 //! The worker pool: N slots in one process, each claiming a job (a material's plan, probe or
-//! finish job, or a shell simulation), running it on a blocking thread while renewing
-//! its lease every lease/3, and storing the outcome. A slot that finds nothing waits for
+//! finish job, or a shell simulation's simulate job), running it through the [`Pipeline`] on
+//! a blocking thread while renewing its lease every lease/3, and storing the outcome. A slot that finds nothing waits for
 //! announced work ([`WorkSignal`], PostgreSQL) or its next poll. While the database is out of
 //! reach (a restarting server, a lost network) every database step is retried with backoff,
 //! and the outage is logged once ([`Outage`]).
 
 use crate::error::QueueError;
 use crate::outage::{retry_pause, Outage};
-use crate::pipeline::{Pipeline, ProbeOutcome};
-use crate::queue::{ClaimedJob, ClaimedSimulation, JobKind, JobOutput, Queue};
-use crate::simulation::{run_simulation, BOUNDARY_FILES};
+use crate::pipeline::{Artifact, Pipeline, ProbeOutcome};
+use crate::queue::{ClaimedJob, JobKind, JobOutput, Queue};
 use crate::time::now_millis;
 use crate::work_signal::WorkSignal;
 use serde_json::Value;
@@ -150,32 +149,19 @@ async fn wait_for_work(context: &Context, stopped: &mut watch::Receiver<bool>, s
     }
 }
 
-/// Work claimed by a slot.
-enum Claimed {
-    Job(ClaimedJob),
-    Simulation(ClaimedSimulation),
-}
-
-/// Claims a material's job or a simulation, in the slot's order of preference: odd slots
-/// prefer simulations so that one stays free for them during a long characterization.
+/// Claims a job, in the slot's order of preference: odd slots prefer simulations so that one
+/// stays free for them during a long characterization.
 async fn claim_next(
     context: &Context,
     owner: &str,
     lease_ms: i64,
     index: usize,
-) -> Result<Option<Claimed>, QueueError> {
-    let simulations_first = index % 2 == 1;
-    for simulation in [simulations_first, !simulations_first] {
-        let claimed = if simulation {
-            context.queue.claim_simulation(owner, lease_ms, now_millis()).await?.map(Claimed::Simulation)
-        } else {
-            context.queue.claim(owner, lease_ms, now_millis()).await?.map(Claimed::Job)
-        };
-        if claimed.is_some() {
-            return Ok(claimed);
-        }
+) -> Result<Option<ClaimedJob>, QueueError> {
+    if index % 2 == 1 {
+        context.queue.claim_preferring_simulations(owner, lease_ms, now_millis()).await
+    } else {
+        context.queue.claim(owner, lease_ms, now_millis()).await
     }
-    Ok(None)
 }
 
 /// Runs the database step `attempt` until it succeeds, fails for another reason than the
@@ -235,10 +221,7 @@ async fn run_slot(
             context.outage.reached();
         }
         match claimed {
-            Ok(Some(Claimed::Job(job))) => report.add(run_job(&context, job, &mut stopped).await),
-            Ok(Some(Claimed::Simulation(simulation))) => {
-                report.add(run_simulation_job(&context, simulation, &mut stopped).await)
-            }
+            Ok(Some(job)) => report.add(run_job(&context, job, &mut stopped).await),
             Ok(None) => wait_for_work(&context, &mut stopped, &mut signal).await,
             Err(error) => {
                 failed_claims += 1;
@@ -277,79 +260,59 @@ fn poisoned() -> QueueError {
     QueueError::Corrupt("the worker's spec cache was poisoned by a panic".into())
 }
 
+/// What a job's pipeline step reads besides its payload, loaded while still async.
+struct Inputs {
+    /// The material's spec and sampling.
+    material: Arc<(Value, Value)>,
+    /// Earlier probes' outcomes (plan and finish jobs).
+    outcomes: Vec<ProbeOutcome>,
+    /// The material's stored artifacts a simulation reads (simulate jobs).
+    artifacts: Vec<Artifact>,
+}
+
 /// Runs the pipeline step a job asks for (on a blocking thread).
-fn execute(
-    pipeline: &dyn Pipeline,
-    job: &ClaimedJob,
-    inputs: &(Value, Value),
-    outcomes: &[ProbeOutcome],
-) -> Result<JobOutput, String> {
-    let (spec, sampling) = inputs;
+fn execute(pipeline: &dyn Pipeline, job: &ClaimedJob, inputs: &Inputs) -> Result<JobOutput, String> {
+    let (spec, sampling) = inputs.material.as_ref();
     match job.kind {
-        JobKind::Plan => pipeline.plan(spec, sampling, job.stage, outcomes).map(JobOutput::Plan),
+        JobKind::Plan => pipeline.plan(spec, sampling, job.stage, &inputs.outcomes).map(JobOutput::Plan),
         JobKind::Probe => pipeline.run(spec, &job.payload).map(JobOutput::Probe),
-        JobKind::Finish => pipeline.finish(spec, sampling, outcomes).map(JobOutput::Finish),
+        JobKind::Finish => pipeline.finish(spec, sampling, &inputs.outcomes).map(JobOutput::Finish),
+        JobKind::Simulate => pipeline.simulate(&job.payload, &inputs.artifacts).map(JobOutput::Simulation),
     }
 }
 
 /// Everything a blocking thread needs, loaded while still async (waiting out an outage).
-async fn prepare(
-    context: &Context,
-    job: &ClaimedJob,
-    stopped: &mut watch::Receiver<bool>,
-) -> Result<(Arc<(Value, Value)>, Vec<ProbeOutcome>), String> {
+async fn prepare(context: &Context, job: &ClaimedJob, stopped: &mut watch::Receiver<bool>) -> Result<Inputs, String> {
     let what = format!("loading the inputs of job {}", job.id);
-    let inputs = patiently(context, &what, stopped, || context.inputs(&job.material_id))
+    let material = patiently(context, &what, stopped, || context.inputs(&job.material_id))
         .await
         .map_err(|e| e.to_string())?
         .ok_or_else(|| format!("material {} is not in the database", job.material_id))?;
+    let mut inputs = Inputs { material, outcomes: Vec::new(), artifacts: Vec::new() };
     let before_stage = match job.kind {
         JobKind::Plan => Some(job.stage),
         JobKind::Finish => None,
-        JobKind::Probe => return Ok((inputs, Vec::new())),
+        JobKind::Probe => return Ok(inputs),
+        JobKind::Simulate => {
+            for &name in context.pipeline.simulation_inputs() {
+                let stored = patiently(context, &what, stopped, || context.queue.artifact(&job.material_id, name))
+                    .await
+                    .map_err(|e| e.to_string())?
+                    .ok_or_else(|| format!("material {} has no {name}", job.material_id))?;
+                let (content_type, body) = (stored.content_type, stored.body);
+                inputs.artifacts.push(Artifact { name: name.to_owned(), content_type, body });
+            }
+            return Ok(inputs);
+        }
     };
-    let outcomes = patiently(context, &what, stopped, || context.queue.outcomes(&job.material_id, before_stage))
+    inputs.outcomes = patiently(context, &what, stopped, || context.queue.outcomes(&job.material_id, before_stage))
         .await
         .map_err(|e| e.to_string())?;
-    Ok((inputs, outcomes))
-}
-
-/// A lease the pool keeps alive while its work runs.
-trait Lease {
-    /// Renews the lease until `now + lease_ms`.
-    async fn renew(&self, queue: &Queue, lease_ms: i64, now: i64) -> Result<i64, QueueError>;
-    /// Gives the work back without counting the attempt.
-    async fn give_back(&self, queue: &Queue) -> Result<(), QueueError>;
-    /// Names the work in log lines.
-    fn describe(&self) -> String;
-}
-
-impl Lease for ClaimedJob {
-    async fn renew(&self, queue: &Queue, lease_ms: i64, now: i64) -> Result<i64, QueueError> {
-        queue.heartbeat(self, lease_ms, now).await
-    }
-    async fn give_back(&self, queue: &Queue) -> Result<(), QueueError> {
-        queue.release(self).await
-    }
-    fn describe(&self) -> String {
-        format!("job {}", self.id)
-    }
-}
-
-impl Lease for ClaimedSimulation {
-    async fn renew(&self, queue: &Queue, lease_ms: i64, now: i64) -> Result<i64, QueueError> {
-        queue.heartbeat_simulation(self, lease_ms, now).await
-    }
-    async fn give_back(&self, queue: &Queue) -> Result<(), QueueError> {
-        queue.release_simulation(self).await
-    }
-    fn describe(&self) -> String {
-        format!("simulation {}", self.id)
-    }
+    Ok(inputs)
 }
 
 fn is_lost(error: &QueueError) -> bool {
-    matches!(error, QueueError::LeaseLost { .. } | QueueError::SimulationLeaseLost { .. })
+    matches!(error, QueueError::LeaseLost { .. })
 }
 
 /// How supervised work ended: its result, or a report of a lost or released lease.
@@ -358,17 +321,16 @@ enum Supervised<T> {
     Ended(PoolReport),
 }
 
-/// Runs `work` on a blocking thread while renewing `lease` every lease/3; on shutdown the
-/// work may finish within the grace period, else its lease is given back.
-async fn supervise<T, L>(
+/// Runs `work` on a blocking thread while renewing the lease of `job` every lease/3; on
+/// shutdown the work may finish within the grace period, else the lease is given back.
+async fn supervise<T>(
     context: &Context,
-    lease: &L,
+    job: &ClaimedJob,
     work: impl FnOnce() -> Result<T, String> + Send + 'static,
     stopped: &mut watch::Receiver<bool>,
 ) -> Supervised<T>
 where
     T: Send + 'static,
-    L: Lease,
 {
     let lease_ms = i64::try_from(context.config.lease.as_millis()).unwrap_or(i64::MAX);
     let mut work = tokio::task::spawn_blocking(work);
@@ -380,10 +342,10 @@ where
             joined = &mut work => {
                 return Supervised::Finished(joined.unwrap_or_else(|panic| Err(format!("the job panicked: {panic}"))));
             }
-            _ = beat.tick() => match lease.renew(&context.queue, lease_ms, now_millis()).await {
+            _ = beat.tick() => match context.queue.heartbeat(job, lease_ms, now_millis()).await {
                 Ok(_) => context.outage.reached(),
                 Err(error) if is_lost(&error) => {
-                    tracing::warn!("lost the lease of {} (reclaimed elsewhere or cancelled); its result will be dropped", lease.describe());
+                    tracing::warn!("lost the lease of job {} (reclaimed elsewhere or cancelled); its result will be dropped", job.id);
                     // The result can no longer be stored, but the blocking thread keeps its core
                     // busy: hold the slot until it ends (or the pool stops), so that no more than
                     // `threads` solves ever run at once.
@@ -395,18 +357,18 @@ where
                 }
                 // The next beat tries again; a lease outlives a server's restart.
                 Err(error) if error.is_busy() => {
-                    context.outage.failed(&format!("renewing the lease of {}", lease.describe()), &error);
+                    context.outage.failed(&format!("renewing the lease of job {}", job.id), &error);
                 }
-                Err(error) => tracing::warn!("heartbeat of {} failed: {error}", lease.describe()),
+                Err(error) => tracing::warn!("heartbeat of job {} failed: {error}", job.id),
             },
             _ = stopped.changed(), if deadline.is_none() => {
                 deadline = Some(Instant::now() + context.config.shutdown_grace);
             }
             _ = tokio::time::sleep_until(deadline.unwrap_or_else(Instant::now)), if deadline.is_some() => {
-                return Supervised::Ended(match lease.give_back(&context.queue).await {
+                return Supervised::Ended(match context.queue.release(job).await {
                     Ok(()) => PoolReport { released: 1, ..Default::default() },
                     Err(error) => {
-                        tracing::warn!("could not release {}: {error}", lease.describe());
+                        tracing::warn!("could not release job {}: {error}", job.id);
                         PoolReport { lost: 1, ..Default::default() }
                     }
                 });
@@ -416,13 +378,13 @@ where
 }
 
 /// The pool's report for storing an outcome (`failed` says which way it went).
-fn stored_report(stored: Result<(), QueueError>, failed: bool, lease: &impl Lease) -> PoolReport {
+fn stored_report(stored: Result<(), QueueError>, failed: bool, job: &ClaimedJob) -> PoolReport {
     match stored {
         Ok(()) if failed => PoolReport { failed: 1, ..Default::default() },
         Ok(()) => PoolReport { completed: 1, ..Default::default() },
         Err(error) => {
             if !is_lost(&error) {
-                tracing::warn!("could not store the outcome of {}: {error}", lease.describe());
+                tracing::warn!("could not store the outcome of job {}: {error}", job.id);
             }
             PoolReport { lost: 1, ..Default::default() }
         }
@@ -441,10 +403,10 @@ enum Failure {
 async fn run_job(context: &Arc<Context>, job: ClaimedJob, stopped: &mut watch::Receiver<bool>) -> PoolReport {
     let result = match prepare(context, &job, stopped).await {
         Err(error) => Err(Failure::Inputs(error)),
-        Ok((inputs, outcomes)) => {
+        Ok(inputs) => {
             let pipeline = context.pipeline.clone();
             let claimed = job.clone();
-            let work = move || execute(pipeline.as_ref(), &claimed, &inputs, &outcomes);
+            let work = move || execute(pipeline.as_ref(), &claimed, &inputs);
             match supervise(context, &job, work, stopped).await {
                 Supervised::Finished(result) => result.map_err(Failure::Pipeline),
                 Supervised::Ended(report) => return report,
@@ -475,53 +437,4 @@ async fn run_job(context: &Arc<Context>, job: ClaimedJob, stopped: &mut watch::R
     })
     .await;
     stored_report(stored, failed, &job)
-}
-
-/// The stored boundary meshes a simulation reads, from its material's artifacts (waiting out
-/// an outage).
-async fn boundary_meshes(
-    context: &Context,
-    simulation: &ClaimedSimulation,
-    stopped: &mut watch::Receiver<bool>,
-) -> Result<[Vec<u8>; 2], String> {
-    let what = format!("loading the inputs of simulation {}", simulation.id);
-    let mut meshes = [Vec::new(), Vec::new()];
-    for (mesh, name) in meshes.iter_mut().zip(BOUNDARY_FILES) {
-        *mesh = patiently(context, &what, stopped, || context.queue.artifact(&simulation.material_id, name))
-            .await
-            .map_err(|e| e.to_string())?
-            .ok_or_else(|| format!("material {} has no {name}", simulation.material_id))?
-            .body;
-    }
-    Ok(meshes)
-}
-
-async fn run_simulation_job(
-    context: &Arc<Context>,
-    simulation: ClaimedSimulation,
-    stopped: &mut watch::Receiver<bool>,
-) -> PoolReport {
-    let result = match boundary_meshes(context, &simulation, stopped).await {
-        Err(error) => Err(Failure::Inputs(error)),
-        Ok([stretch, bend]) => {
-            let scenario = simulation.scenario.clone();
-            let work = move || run_simulation(&scenario, &stretch, &bend);
-            match supervise(context, &simulation, work, stopped).await {
-                Supervised::Finished(result) => result.map_err(Failure::Pipeline),
-                Supervised::Ended(report) => return report,
-            }
-        }
-    };
-    let failed = result.is_err();
-    let (queue, claimed, result) = (&context.queue, &simulation, &result);
-    let what = format!("storing the outcome of simulation {}", simulation.id);
-    let stored = patiently(context, &what, stopped, || async move {
-        match result {
-            Ok(output) => queue.complete_simulation(claimed, &output.report, &output.files, now_millis()).await,
-            Err(Failure::Inputs(error)) => queue.fail_simulation(claimed, error, now_millis()).await,
-            Err(Failure::Pipeline(error)) => queue.fail_simulation_finally(claimed, error, now_millis()).await,
-        }
-    })
-    .await;
-    stored_report(stored, failed, &simulation)
 }

@@ -3,7 +3,7 @@
 //! by a worker over that material's boundary meshes.
 
 use crate::limit_closeness::limit_closeness;
-use crate::pipeline::{Artifact, FieldError};
+use crate::pipeline::{Artifact, FieldError, SimulationOutput};
 use serde_json::Value;
 use solver::mesh_io::{parse_obj, write_obj, TriangleMesh};
 use solver::shell::{
@@ -70,16 +70,6 @@ pub fn check_scenario(document: &Value) -> Result<CheckedScenario, Vec<FieldErro
 /// ([`crate::limit_closeness::LimitCloseness`]).
 pub const CLOSENESS_FILE: &str = "limit_closeness.json";
 
-/// What a finished simulation stores.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SimulationOutput {
-    /// The run's figures (`solver::shell::RunReport`, plus `frames`).
-    pub report: Value,
-    /// `final.obj` and, for dynamics, `frame_NNNN.obj` per step (metres, world frame), and
-    /// [`CLOSENESS_FILE`] for the final state.
-    pub files: Vec<Artifact>,
-}
-
 fn obj_file(name: String, triangles: &[[usize; 3]], positions: &[nalgebra::Vector3<f64>]) -> Artifact {
     let mesh = TriangleMesh { vertices: positions.to_vec(), triangles: triangles.to_vec() };
     Artifact { name, content_type: "model/obj".into(), body: write_obj(&mesh, &[]).into_bytes() }
@@ -91,7 +81,9 @@ fn read_boundary(name: &str, body: &[u8]) -> Result<TriangleMesh, String> {
 }
 
 /// Runs a checked scenario over the stored boundary meshes (OBJ bytes). CPU-heavy: call it
-/// on a blocking thread.
+/// on a blocking thread. Its output: the run's figures (`solver::shell::RunReport`, plus
+/// `frames`); `final.obj` and, for dynamics, `frame_NNNN.obj` per step (metres, world frame),
+/// and [`CLOSENESS_FILE`] for the final state.
 pub fn run_simulation(scenario: &Value, stretch_obj: &[u8], bend_obj: &[u8]) -> Result<SimulationOutput, String> {
     let scenario: Scenario = serde_json::from_value(scenario.clone()).map_err(|e| format!("scenario: {e}"))?;
     let stretch = read_boundary(BOUNDARY_FILES[0], stretch_obj)?;

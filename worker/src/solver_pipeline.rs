@@ -1,7 +1,9 @@
 //! The physics pipeline: material specs validated by the solver, the two-stage sampling
-//! plan, native-scale probes, and the characterization built from their results.
+//! plan, native-scale probes, the characterization built from their results, and shell
+//! simulations over a characterized material's boundaries (`crate::simulation`).
 
-use crate::pipeline::{Artifact, FieldError, Pipeline, ProbeOutcome};
+use crate::pipeline::{Artifact, FieldError, Pipeline, ProbeOutcome, SimulationOutput};
+use crate::simulation::{run_simulation, BOUNDARY_FILES};
 use serde_json::Value;
 use solver::characterization::characterize;
 use solver::material::{Material, MaterialSpec};
@@ -135,6 +137,17 @@ impl Pipeline for SolverPipeline {
                 Space::Bend => "bend",
             })
             .collect())
+    }
+
+    fn simulation_inputs(&self) -> &'static [&'static str] {
+        &BOUNDARY_FILES
+    }
+
+    fn simulate(&self, scenario: &Value, inputs: &[Artifact]) -> Result<SimulationOutput, String> {
+        let [stretch, bend] = inputs else {
+            return Err(format!("a simulation reads {} stored files, got {}", BOUNDARY_FILES.len(), inputs.len()));
+        };
+        run_simulation(scenario, &stretch.body, &bend.body)
     }
 }
 

@@ -10,9 +10,11 @@
 //! * Finish: both boundaries are the octahedron `|x| + |y| + |z| = f`, where `f` is the
 //!   fraction of probes that succeeded; `limits.json` holds the probe counts and `limits.svg`
 //!   draws the circle of radius `f`.
+//! * Simulation: reads the material's `stretch.json` and `bend.json`; the scenario may ask
+//!   for `work_ms` of sleep and an `error` to fail with; the report echoes it.
 
 use crate::pipeline::boundary_artifacts;
-use crate::pipeline::{Artifact, FieldError, Pipeline, ProbeOutcome};
+use crate::pipeline::{Artifact, FieldError, Pipeline, ProbeOutcome, SimulationOutput};
 use solver::boundary::StrainSpace;
 
 /// A boundary needs a positive size: the octahedron of a run where every probe failed.
@@ -150,6 +152,27 @@ impl Pipeline for TrivialPipeline {
     /// Both spaces, whatever the sampling (`finish` always builds both octahedra).
     fn boundary_spaces(&self, _sampling: &Value) -> Result<Vec<&'static str>, String> {
         Ok(vec!["stretch", "bend"])
+    }
+
+    fn simulation_inputs(&self) -> &'static [&'static str] {
+        &["stretch.json", "bend.json"]
+    }
+
+    /// Sleeps the scenario's `work_ms` (default 0), fails with its `error` if it has one, and
+    /// reports `{"echo": scenario, "input_bytes": [..]}` with one file, `echo.json`.
+    fn simulate(&self, scenario: &Value, inputs: &[Artifact]) -> Result<SimulationOutput, String> {
+        let work_ms = scenario.get("work_ms").and_then(Value::as_u64).unwrap_or(0).min(MAX_WORK_MS);
+        std::thread::sleep(Duration::from_millis(work_ms));
+        if let Some(error) = scenario.get("error").and_then(Value::as_str) {
+            return Err(error.to_owned());
+        }
+        let sizes: Vec<usize> = inputs.iter().map(|input| input.body.len()).collect();
+        let file = Artifact {
+            name: "echo.json".into(),
+            content_type: "application/json".into(),
+            body: scenario.to_string().into_bytes(),
+        };
+        Ok(SimulationOutput { report: json!({ "echo": scenario, "input_bytes": sizes }), files: vec![file] })
     }
 }
 

@@ -9,7 +9,7 @@ use serde_json::json;
 use sqlx::Row;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-use worker::queue::MaterialState;
+use worker::queue::{MaterialState, SimulationState, SimulationStatus, SimulationSubmission};
 use worker::time::now_millis;
 use worker::work_signal::LISTENER_NAME;
 use worker::{Backend, Database, Pipeline, PoolConfig, Queue, QueueConfig, WorkerPool};
@@ -181,7 +181,57 @@ async fn a_material_scoped_pool_leaves_other_materials_untouched(backend: Backen
     assert_eq!(pipeline.calls("plan0:\"other\""), 0);
 }
 
+/// Polls simulation `id` until it is done or failed.
+async fn simulation_until_terminal(queue: &Queue, id: &str, limit: Duration) -> SimulationStatus {
+    let start = Instant::now();
+    loop {
+        let status = queue.simulation(id).await.unwrap().unwrap();
+        if status.status.is_terminal() || start.elapsed() > limit {
+            return status;
+        }
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+}
+
+async fn simulations_run_through_the_pipeline_and_fail_alone(backend: Backend) {
+    let db = TestDb::new(backend, "pool-simulations");
+    let queue = open(&db).await;
+    let pipeline = Arc::new(FakePipeline::default());
+    let pool = WorkerPool::start(queue.clone(), pipeline.clone(), pool_config(2, "simulating"));
+    let material = submit(&queue, "simulated", 2, 1).await;
+    assert_eq!(wait_until_terminal(&queue, &material, Duration::from_secs(20)).await, MaterialState::Done);
+    let inputs = pipeline.simulation_inputs();
+    let mut ids = Vec::new();
+    for scenario in [json!({ "load": 1 }), json!({ "load": 2, "fail": true })] {
+        match queue.submit_simulation(&scenario, &material, inputs, now_millis()).await.unwrap() {
+            SimulationSubmission::Stored { status, created: true } => ids.push(status.id),
+            other => panic!("not stored: {other:?}"),
+        }
+    }
+    let done = simulation_until_terminal(&queue, &ids[0], Duration::from_secs(20)).await;
+    assert_eq!(done.status, SimulationState::Done, "{done:?}");
+    // The fake pipeline reports what it read: both stored boundary meshes.
+    let report = done.report.unwrap();
+    let sizes = report["input_bytes"].as_array().unwrap();
+    assert!(sizes.len() == 2 && sizes.iter().all(|size| size.as_u64() > Some(0)), "{report}");
+    assert_eq!(done.files, ["final.obj"]);
+    let failed = simulation_until_terminal(&queue, &ids[1], Duration::from_secs(20)).await;
+    assert_eq!(
+        (failed.status, failed.attempts, failed.error.as_deref()),
+        (SimulationState::Failed, 1, Some("the sheet diverged"))
+    );
+    pool.shutdown().await;
+    assert_eq!(
+        queue.status(&material).await.unwrap(),
+        Some(MaterialState::Done),
+        "a failed simulation failed its material"
+    );
+    assert_eq!(pipeline.calls("simulate"), 2);
+}
+
 on_both_backends! {
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    simulations_run_through_the_pipeline_and_fail_alone,
     #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
     two_pools_transition_every_stage_exactly_once,
     #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

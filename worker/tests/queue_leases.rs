@@ -131,6 +131,7 @@ async fn stages_run_in_order_and_finish_stores_artifacts(backend: Backend) {
                 let all = queue.outcomes(&id, None).await.unwrap();
                 JobOutput::Finish(pipeline.finish(&spec, &sampling, &all).unwrap())
             }
+            JobKind::Simulate => panic!("no simulation was submitted"),
         };
         if job.kind == JobKind::Probe && now == 1 {
             assert_eq!(queue.material(&id).await.unwrap().unwrap().status, MaterialState::Running);

@@ -45,7 +45,8 @@ pub async fn submit(State(state): State<AppState>, JsonBody(document): JsonBody<
         )
     })?;
     let id_field = "material.stored.id";
-    match state.queue.submit_simulation(&checked.scenario, &checked.material_id, now_millis()).await? {
+    let inputs = state.pipeline.simulation_inputs();
+    match state.queue.submit_simulation(&checked.scenario, &checked.material_id, inputs, now_millis()).await? {
         SimulationSubmission::Stored { status, created } => {
             let code = if created { StatusCode::ACCEPTED } else { StatusCode::OK };
             Ok((code, [(header::LOCATION, simulation_url(&status.id))], Json(view(&status))).into_response())

@@ -3,7 +3,7 @@
 use super::model::{ClaimedJob, JobKind, JobOutput};
 use super::Queue;
 use crate::error::QueueError;
-use crate::pipeline::Artifact;
+use crate::pipeline::{Artifact, SimulationOutput};
 use serde_json::Value;
 use sqlx::{Any, Transaction};
 
@@ -39,7 +39,7 @@ impl Queue {
     /// transition this completion triggers, all in one transaction. A stale lease gives
     /// [`QueueError::LeaseLost`] and changes nothing.
     pub async fn complete(&self, job: &ClaimedJob, output: JobOutput, now: i64) -> Result<(), QueueError> {
-        let mut tx = self.begin_ending(&job.material_id).await?;
+        let mut tx = self.begin_ending(job).await?;
         let taken = sqlx::query(
             "UPDATE jobs SET state = 'done', lease_owner = NULL, lease_token = NULL, lease_expires_at = NULL, \
              last_error = NULL WHERE id = $1 AND lease_token = $2 AND state = 'running'",
@@ -63,6 +63,7 @@ impl Queue {
             (JobKind::Finish, JobOutput::Finish(artifacts)) => {
                 done = store_artifacts(&mut tx, job, &artifacts, now).await?;
             }
+            (JobKind::Simulate, JobOutput::Simulation(output)) => store_simulation(&mut tx, job, &output, now).await?,
             (_, output) => {
                 tx.rollback().await?;
                 return Err(mismatch(job, &output));
@@ -99,7 +100,7 @@ impl Queue {
         now: i64,
     ) -> Result<(), QueueError> {
         let retry_at = now.saturating_add(self.config.backoff_ms(job.attempt));
-        let mut tx = self.begin_ending(&job.material_id).await?;
+        let mut tx = self.begin_ending(job).await?;
         let state: Option<String> = sqlx::query_scalar(
             "UPDATE jobs SET state = CASE WHEN $5 OR attempts >= max_attempts THEN 'failed' ELSE 'queued' END, \
              available_at = $1, last_error = $2, lease_owner = NULL, lease_token = NULL, lease_expires_at = NULL \
@@ -118,6 +119,8 @@ impl Queue {
                 tx.rollback().await?;
                 return Err(QueueError::LeaseLost { job_id: job.id });
             }
+            // A simulation fails alone: its material stays done.
+            Some("failed") if job.kind == JobKind::Simulate => touch_simulation(&mut tx, job, now).await?,
             Some("failed") if job.kind == JobKind::Probe && cause == Cause::Pipeline => {
                 store_result(&mut tx, job, "error", error, now).await?;
                 self.plan_next_stage(&mut tx, job, now).await?;
@@ -130,7 +133,12 @@ impl Queue {
                 material_failed = fail_material(&mut tx, &job.material_id, error, now).await?.then(|| error.to_owned());
             }
             // Queued again, claimable once the backoff delay has passed.
-            Some(_) => self.announce_work(&mut tx).await?,
+            Some(_) => {
+                if job.kind == JobKind::Simulate {
+                    touch_simulation(&mut tx, job, now).await?;
+                }
+                self.announce_work(&mut tx).await?
+            }
         }
         tx.commit().await?;
         if let Some(error) = material_failed {
@@ -139,12 +147,13 @@ impl Queue {
         Ok(())
     }
 
-    /// Begins the transaction that ends a job of material `material_id`, holding the
-    /// material's lock ([`crate::dialect::Dialect::lock_material`]).
-    async fn begin_ending(&self, material_id: &str) -> Result<Tx, QueueError> {
+    /// Begins the transaction that ends `job`, holding its material's lock
+    /// ([`crate::dialect::Dialect::lock_material`]) for the jobs of the material's stages; a
+    /// simulate job writes nothing of its material.
+    async fn begin_ending(&self, job: &ClaimedJob) -> Result<Tx, QueueError> {
         let mut tx = self.db.begin_write().await?;
-        if let Some(lock) = self.db.dialect().lock_material {
-            sqlx::query(lock).bind(material_id).execute(&mut *tx).await?;
+        if let (Some(lock), false) = (self.db.dialect().lock_material, job.kind == JobKind::Simulate) {
+            sqlx::query(lock).bind(&job.material_id).execute(&mut *tx).await?;
         }
         Ok(tx)
     }
@@ -307,4 +316,43 @@ async fn fail_material(tx: &mut Tx, material_id: &str, error: &str, now: i64) ->
         .execute(&mut **tx)
         .await?;
     Ok(failed)
+}
+
+/// Stores the report and files of the simulation that `job` (a simulate job) ran.
+async fn store_simulation(
+    tx: &mut Tx,
+    job: &ClaimedJob,
+    output: &SimulationOutput,
+    now: i64,
+) -> Result<(), QueueError> {
+    sqlx::query("UPDATE simulations SET report = $1, updated_at = $2 WHERE job_id = $3")
+        .bind(output.report.to_string())
+        .bind(now)
+        .bind(job.id)
+        .execute(&mut **tx)
+        .await?;
+    for file in &output.files {
+        sqlx::query(
+            "INSERT INTO simulation_files (simulation_id, name, content_type, body) \
+             SELECT id, $2, $3, $4 FROM simulations WHERE job_id = $1 \
+             ON CONFLICT (simulation_id, name) DO UPDATE SET content_type = excluded.content_type, body = excluded.body",
+        )
+        .bind(job.id)
+        .bind(&file.name)
+        .bind(&file.content_type)
+        .bind(&file.body)
+        .execute(&mut **tx)
+        .await?;
+    }
+    Ok(())
+}
+
+/// Records that the simulation of `job` (a simulate job) ended an attempt at `now`.
+async fn touch_simulation(tx: &mut Tx, job: &ClaimedJob, now: i64) -> Result<(), QueueError> {
+    sqlx::query("UPDATE simulations SET updated_at = $1 WHERE job_id = $2")
+        .bind(now)
+        .bind(job.id)
+        .execute(&mut **tx)
+        .await?;
+    Ok(())
 }

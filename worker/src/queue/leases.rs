@@ -16,14 +16,14 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// Claims made by this process, to make lease tokens unique.
 static CLAIMS: AtomicU64 = AtomicU64::new(0);
 
-pub(super) fn new_lease_token(owner: &str, now: i64) -> String {
+fn new_lease_token(owner: &str, now: i64) -> String {
     let claim = CLAIMS.fetch_add(1, Ordering::Relaxed);
     format!("{owner}/{now:x}/{claim:x}")
 }
 
 /// The parameters every claim statement binds: `$1` owner, `$2` lease token, `$3` lease
 /// expiry, `$4` now, `$5` the material the claim is limited to (NULL for any).
-pub(super) struct ClaimParams<'a> {
+struct ClaimParams<'a> {
     pub owner: &'a str,
     pub token: &'a str,
     pub expires_at: i64,
@@ -34,12 +34,12 @@ pub(super) struct ClaimParams<'a> {
 /// Runs claim `statements` (each binding [`ClaimParams`] and returning the claimed row) in
 /// order inside `tx`; the first row claimed, if any, with the index of the statement that
 /// claimed it.
-pub(super) async fn first_claimed(
+async fn first_claimed(
     tx: &mut Transaction<'_, Any>,
-    statements: [&'static str; 2],
+    statements: &[&'static str],
     params: &ClaimParams<'_>,
 ) -> Result<Option<(usize, AnyRow)>, QueueError> {
-    for (index, statement) in statements.into_iter().enumerate() {
+    for (index, &statement) in statements.iter().enumerate() {
         let row = sqlx::query(statement)
             .bind(params.owner)
             .bind(params.token)
@@ -79,12 +79,37 @@ impl Queue {
     /// job (of the scoped material only, see [`Queue::only_material`]). One atomic
     /// `UPDATE … RETURNING` sets owner, token and expiry. `None` when there is nothing to do.
     pub async fn claim(&self, owner: &str, lease_ms: i64, now: i64) -> Result<Option<ClaimedJob>, QueueError> {
+        let dialect = self.db.dialect();
+        self.claim_first(&[dialect.reclaim_expired, dialect.claim_queued], owner, lease_ms, now).await
+    }
+
+    /// [`Queue::claim`], but a ready simulate job before any other queued job: a slot that
+    /// prefers simulations stays free for them during a long characterization.
+    pub async fn claim_preferring_simulations(
+        &self,
+        owner: &str,
+        lease_ms: i64,
+        now: i64,
+    ) -> Result<Option<ClaimedJob>, QueueError> {
+        let dialect = self.db.dialect();
+        let statements = [dialect.reclaim_expired, dialect.claim_queued_simulation, dialect.claim_queued];
+        self.claim_first(&statements, owner, lease_ms, now).await
+    }
+
+    /// Claims with the first of `statements` that finds a job; the first statement is the
+    /// reclaim of an expired lease.
+    async fn claim_first(
+        &self,
+        statements: &[&'static str],
+        owner: &str,
+        lease_ms: i64,
+        now: i64,
+    ) -> Result<Option<ClaimedJob>, QueueError> {
         let token = new_lease_token(owner, now);
         let expires_at = now.saturating_add(lease_ms);
         let params = ClaimParams { owner, token: &token, expires_at, now, material: self.material_scope.as_deref() };
         let mut tx = self.db.begin_write().await?;
-        let dialect = self.db.dialect();
-        let row = first_claimed(&mut tx, [dialect.reclaim_expired, dialect.claim_queued], &params).await?;
+        let row = first_claimed(&mut tx, statements, &params).await?;
         let Some((statement, row)) = row else {
             tx.rollback().await?;
             return Ok(None);
@@ -178,11 +203,11 @@ impl Queue {
         Ok(())
     }
 
-    /// Fails the material of every job (of the scoped material only, see
-    /// [`Queue::only_material`]) whose lease expired once more after its last allowed lost
-    /// lease: its workers kept dying, which says nothing about its physics, so no probe result is
-    /// stored and the material (resumable by resubmitting it) is never `done` without it.
-    /// Returns how many jobs it failed.
+    /// Fails every job (of the scoped material only, see [`Queue::only_material`]) whose lease
+    /// expired once more after its last allowed lost lease, with the material of a plan, probe
+    /// or finish job (a simulation fails alone): its workers kept dying, which says nothing
+    /// about its physics, so no probe result is stored and the material (resumable by
+    /// resubmitting it) is never `done` without it. Returns how many jobs it failed.
     pub async fn fail_exhausted_leases(&self, now: i64) -> Result<usize, QueueError> {
         let rows = sqlx::query(
             "SELECT id, material_id, kind, stage, payload, attempts, lost_leases, lease_token FROM jobs \

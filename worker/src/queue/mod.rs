@@ -1,5 +1,6 @@
 //! The job queue over the database: materials, their plan/probe/finish jobs, leases, results
-//! and artifacts; and shell simulations, one leased job each (`simulations`).
+//! and artifacts; and shell simulations over done materials, each run by one simulate job
+//! (`simulations`) under the same leases.
 //!
 //! A material moves through stages. Submission enqueues a *plan* job for stage 0. A worker that
 //! completes a plan job enqueues that stage's *probe* jobs, or a *finish* job when the pipeline
@@ -14,7 +15,7 @@
 //! how a write transaction begins, how a claim keeps concurrent claimers apart and how new work
 //! is announced.
 //!
-//! Every transaction that queues a job or a simulation (or gives one back) announces it
+//! Every transaction that queues a job (or gives one back) announces it
 //! ([`Queue::announce_work`]), so that idle workers on Postgres wake at once instead of polling.
 //!
 //! Lock order (Postgres locks rows as they are written): a transaction that writes both a
@@ -31,8 +32,8 @@ mod resume;
 mod simulations;
 
 pub use model::{
-    CancelOutcome, ClaimedJob, ClaimedSimulation, JobKind, JobOutput, MaterialState, MaterialStatus, ProbeError,
-    Progress, SimulationState, SimulationStatus, SimulationSubmission, StoredArtifact, Submitted, PROBE_ERRORS_SHOWN,
+    CancelOutcome, ClaimedJob, JobKind, JobOutput, MaterialState, MaterialStatus, ProbeError, Progress,
+    SimulationState, SimulationStatus, SimulationSubmission, StoredArtifact, Submitted, PROBE_ERRORS_SHOWN,
 };
 
 use crate::db::Database;

@@ -1,7 +1,7 @@
 //! Plain data the queue hands out.
 
 use crate::error::QueueError;
-use crate::pipeline::Artifact;
+use crate::pipeline::{Artifact, SimulationOutput};
 use serde::Serialize;
 use serde_json::Value;
 
@@ -60,6 +60,9 @@ pub enum JobKind {
     Probe,
     /// Build the material's artifacts from all probe results.
     Finish,
+    /// Run a shell simulation (its scenario is the payload) over the done material's
+    /// boundaries; outside the material's stages.
+    Simulate,
 }
 
 impl JobKind {
@@ -69,6 +72,7 @@ impl JobKind {
             Self::Plan => "plan",
             Self::Probe => "probe",
             Self::Finish => "finish",
+            Self::Simulate => "simulate",
         }
     }
 
@@ -78,6 +82,7 @@ impl JobKind {
             "plan" => Self::Plan,
             "probe" => Self::Probe,
             "finish" => Self::Finish,
+            "simulate" => Self::Simulate,
             other => return Err(QueueError::Corrupt(format!("job kind {other:?}"))),
         })
     }
@@ -173,6 +178,8 @@ pub enum JobOutput {
     Probe(Value),
     /// A finish job's artifacts.
     Finish(Vec<Artifact>),
+    /// A simulate job's report and files.
+    Simulation(SimulationOutput),
 }
 
 /// A stored artifact.
@@ -229,7 +236,8 @@ pub struct SimulationStatus {
     /// The material whose boundaries the scenario uses.
     pub material_id: String,
     pub status: SimulationState,
-    /// Claims so far (retries after failures or lost workers included).
+    /// Attempts so far (a retry after a failure is one more; a reclaim after its worker died
+    /// is not).
     pub attempts: u32,
     /// The last attempt's error (the reason, once failed).
     pub error: Option<String>,
@@ -255,18 +263,4 @@ pub enum SimulationSubmission {
     /// The material is done but has no boundary mesh of this name (a space it was not
     /// characterized in).
     MaterialLacksBoundary(&'static str),
-}
-
-/// A simulation held by a worker under a lease.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ClaimedSimulation {
-    pub id: String,
-    pub material_id: String,
-    pub scenario: Value,
-    /// 1 for the first claim, 2 for the first retry, …
-    pub attempt: u32,
-    /// Proves the lease.
-    pub lease_token: String,
-    /// When the lease expires unless renewed (ms since the Unix epoch).
-    pub lease_expires_at: i64,
 }

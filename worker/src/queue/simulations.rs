@@ -1,31 +1,27 @@
-//! Shell simulations: one leased job each, without stages.
-//!
-//! A simulation row is its own job: it is claimed, renewed, released, completed and failed
-//! with the same lease rules as probe jobs (current token required, expired leases reclaimed,
-//! exponential backoff, `failed` after the last attempt with the error kept).
+//! Shell simulations: each is run by one simulate job (the scenario its payload), claimed,
+//! renewed, retried and failed like every other job; the simulation row keeps the record the
+//! API shows (scenario, report, files) and points at its job, whose state, attempts and last
+//! error are the simulation's.
 
-use super::leases::{first_claimed, new_lease_token, ClaimParams};
 use super::materials::content_id;
-use super::model::{ClaimedSimulation, MaterialState, SimulationState, SimulationStatus, SimulationSubmission};
+use super::model::{MaterialState, SimulationState, SimulationStatus, SimulationSubmission};
 use super::Queue;
 use crate::error::QueueError;
 use crate::pipeline::Artifact;
-use crate::simulation::BOUNDARY_FILES;
 use serde_json::Value;
 use sqlx::any::AnyRow;
 use sqlx::Row;
 use std::collections::HashMap;
 
-/// Fails the simulations whose workers died on their last attempt (over material `$2` only,
-/// when `$2` is not NULL).
-const FAIL_EXHAUSTED: &str = "UPDATE simulations SET state = 'failed', updated_at = $1, lease_owner = NULL, \
-     lease_token = NULL, lease_expires_at = NULL, \
-     last_error = 'the worker running this simulation stopped responding (' || attempts || ' attempts)' \
-     WHERE state = 'running' AND lease_expires_at <= $1 AND attempts >= max_attempts \
-       AND ($2 IS NULL OR material_id = $2)";
-
-fn lost(simulation: &ClaimedSimulation) -> QueueError {
-    QueueError::SimulationLeaseLost { simulation_id: simulation.id.clone() }
+/// The columns of a simulation's status, its job's state, attempts and last error included.
+macro_rules! select_simulations {
+    ($rest:literal) => {
+        concat!(
+            "SELECT s.id, s.material_id, s.scenario, j.state, j.attempts, j.last_error, s.report, s.created_at, \
+             s.updated_at FROM simulations s JOIN jobs j ON j.id = s.job_id ",
+            $rest
+        )
+    };
 }
 
 fn status_from_row(row: &AnyRow, files: Vec<String>) -> Result<SimulationStatus, QueueError> {
@@ -48,17 +44,23 @@ fn status_from_row(row: &AnyRow, files: Vec<String>) -> Result<SimulationStatus,
 }
 
 impl Queue {
-    /// Stores a simulation of the (already validated, canonical) `scenario` over the boundaries
-    /// of material `material_id`, which must be done with both boundary meshes. An identical earlier submission is
-    /// returned instead.
+    /// Stores a simulation of the (already validated, canonical) `scenario` over material
+    /// `material_id`, which must be done and have every artifact the simulation reads
+    /// (`inputs`, [`crate::Pipeline::simulation_inputs`]), and queues its simulate job. An
+    /// identical earlier submission is returned instead.
     pub async fn submit_simulation(
         &self,
         scenario: &Value,
         material_id: &str,
+        inputs: &[&'static str],
         now: i64,
     ) -> Result<SimulationSubmission, QueueError> {
         let id = content_id(&[scenario]);
         let mut tx = self.db.begin_write().await?;
+        // The material's lock: its simulations are numbered one at a time.
+        if let Some(lock) = self.db.dialect().lock_material {
+            sqlx::query(lock).bind(material_id).execute(&mut *tx).await?;
+        }
         let material: Option<String> = sqlx::query_scalar("SELECT status FROM materials WHERE id = $1")
             .bind(material_id)
             .fetch_optional(&mut *tx)
@@ -74,7 +76,7 @@ impl Queue {
             }
             Some(_) => {}
         }
-        for name in BOUNDARY_FILES {
+        for &name in inputs {
             // A count, not EXISTS: SQLite answers EXISTS with an integer, Postgres with a boolean.
             let stored: i64 = sqlx::query_scalar("SELECT COUNT(*) FROM artifacts WHERE material_id = $1 AND name = $2")
                 .bind(material_id)
@@ -86,20 +88,33 @@ impl Queue {
                 return Ok(SimulationSubmission::MaterialLacksBoundary(name));
             }
         }
-        let created = sqlx::query(
-            "INSERT INTO simulations (id, scenario, material_id, state, max_attempts, available_at, created_at, \
-             updated_at) VALUES ($1, $2, $3, 'queued', $4, $5, $5, $5) ON CONFLICT (id) DO NOTHING",
-        )
-        .bind(&id)
-        .bind(scenario.to_string())
-        .bind(material_id)
-        .bind(i64::from(self.config.max_attempts))
-        .bind(now)
-        .execute(&mut *tx)
-        .await?
-        .rows_affected()
-            == 1;
+        let known: i64 =
+            sqlx::query_scalar("SELECT COUNT(*) FROM simulations WHERE id = $1").bind(&id).fetch_one(&mut *tx).await?;
+        let created = known == 0;
         if created {
+            let job_id: i64 = sqlx::query_scalar(
+                "INSERT INTO jobs (material_id, kind, stage, seq, payload, state, max_attempts, max_lost_leases, \
+                 available_at) SELECT $1, 'simulate', 0, COALESCE(MAX(seq) + 1, 0), $2, 'queued', $3, $4, $5 \
+                 FROM jobs WHERE material_id = $1 AND kind = 'simulate' RETURNING id",
+            )
+            .bind(material_id)
+            .bind(scenario.to_string())
+            .bind(i64::from(self.config.max_attempts))
+            .bind(i64::from(self.config.max_lost_leases))
+            .bind(now)
+            .fetch_one(&mut *tx)
+            .await?;
+            sqlx::query(
+                "INSERT INTO simulations (id, scenario, material_id, job_id, created_at, updated_at) \
+                 VALUES ($1, $2, $3, $4, $5, $5)",
+            )
+            .bind(&id)
+            .bind(scenario.to_string())
+            .bind(material_id)
+            .bind(job_id)
+            .bind(now)
+            .execute(&mut *tx)
+            .await?;
             self.announce_work(&mut tx).await?;
         }
         tx.commit().await?;
@@ -113,13 +128,7 @@ impl Queue {
     /// The status of simulation `id` with the names of its stored files; `None` if unknown.
     pub async fn simulation(&self, id: &str) -> Result<Option<SimulationStatus>, QueueError> {
         let reader = self.db.reader();
-        let Some(row) = sqlx::query(
-            "SELECT id, material_id, scenario, state, attempts, last_error, report, created_at, updated_at \
-             FROM simulations WHERE id = $1",
-        )
-        .bind(id)
-        .fetch_optional(reader)
-        .await?
+        let Some(row) = sqlx::query(select_simulations!("WHERE s.id = $1")).bind(id).fetch_optional(reader).await?
         else {
             return Ok(None);
         };
@@ -133,13 +142,10 @@ impl Queue {
     /// The newest `limit` simulations, newest first, with the names of their stored files.
     pub async fn simulations(&self, limit: u32) -> Result<Vec<SimulationStatus>, QueueError> {
         let reader = self.db.reader();
-        let rows = sqlx::query(
-            "SELECT id, material_id, scenario, state, attempts, last_error, report, created_at, updated_at \
-             FROM simulations ORDER BY created_at DESC, id LIMIT $1",
-        )
-        .bind(i64::from(limit))
-        .fetch_all(reader)
-        .await?;
+        let rows = sqlx::query(select_simulations!("ORDER BY s.created_at DESC, s.id LIMIT $1"))
+            .bind(i64::from(limit))
+            .fetch_all(reader)
+            .await?;
         let names = sqlx::query(
             "SELECT simulation_id, name FROM simulation_files WHERE simulation_id IN \
              (SELECT id FROM simulations ORDER BY created_at DESC, id LIMIT $1) ORDER BY name",
@@ -174,182 +180,5 @@ impl Queue {
             })
         })
         .transpose()
-    }
-
-    /// Claims one simulation for `owner` with a lease of `lease_ms`: first one whose lease
-    /// expired, else the oldest ready queued one; simulations whose workers died on their
-    /// last attempt are failed on the way. A queue scoped by [`Queue::only_material`] sees only
-    /// simulations over its material.
-    pub async fn claim_simulation(
-        &self,
-        owner: &str,
-        lease_ms: i64,
-        now: i64,
-    ) -> Result<Option<ClaimedSimulation>, QueueError> {
-        let token = new_lease_token(owner, now);
-        let expires_at = now.saturating_add(lease_ms);
-        let material = self.material_scope.as_deref();
-        let params = ClaimParams { owner, token: &token, expires_at, now, material };
-        let mut tx = self.db.begin_write().await?;
-        sqlx::query(FAIL_EXHAUSTED).bind(now).bind(material).execute(&mut *tx).await?;
-        let dialect = self.db.dialect();
-        let statements = [dialect.reclaim_expired_simulation, dialect.claim_queued_simulation];
-        let row = first_claimed(&mut tx, statements, &params).await?;
-        tx.commit().await?;
-        let Some((_, row)) = row else { return Ok(None) };
-        let scenario: String = row.try_get("scenario")?;
-        let attempts: i64 = row.try_get("attempts")?;
-        Ok(Some(ClaimedSimulation {
-            id: row.try_get("id")?,
-            material_id: row.try_get("material_id")?,
-            scenario: serde_json::from_str(&scenario).map_err(|e| QueueError::Corrupt(format!("scenario: {e}")))?,
-            attempt: u32::try_from(attempts).map_err(|_| QueueError::Corrupt(format!("attempts {attempts}")))?,
-            lease_token: token,
-            lease_expires_at: expires_at,
-        }))
-    }
-
-    /// Renews the lease of `simulation` until `now + lease_ms`; returns the new expiry.
-    pub async fn heartbeat_simulation(
-        &self,
-        simulation: &ClaimedSimulation,
-        lease_ms: i64,
-        now: i64,
-    ) -> Result<i64, QueueError> {
-        let expires_at = now.saturating_add(lease_ms);
-        let renewed = sqlx::query(
-            "UPDATE simulations SET lease_expires_at = $1 WHERE id = $2 AND lease_token = $3 AND state = 'running'",
-        )
-        .bind(expires_at)
-        .bind(&simulation.id)
-        .bind(&simulation.lease_token)
-        .execute(self.db.writer())
-        .await?
-        .rows_affected();
-        if renewed == 1 {
-            Ok(expires_at)
-        } else {
-            Err(lost(simulation))
-        }
-    }
-
-    /// Gives `simulation` back without counting the attempt (a worker shutting down).
-    pub async fn release_simulation(&self, simulation: &ClaimedSimulation) -> Result<(), QueueError> {
-        let mut tx = self.db.begin_write().await?;
-        let released = sqlx::query(
-            "UPDATE simulations SET state = 'queued', attempts = attempts - 1, lease_owner = NULL, \
-             lease_token = NULL, lease_expires_at = NULL WHERE id = $1 AND lease_token = $2 AND state = 'running'",
-        )
-        .bind(&simulation.id)
-        .bind(&simulation.lease_token)
-        .execute(&mut *tx)
-        .await?
-        .rows_affected();
-        if released != 1 {
-            tx.rollback().await?;
-            return Err(lost(simulation));
-        }
-        self.announce_work(&mut tx).await?;
-        tx.commit().await?;
-        Ok(())
-    }
-
-    /// Stores the report and files of `simulation` and marks it done, if the caller still
-    /// holds its lease; all in one transaction.
-    pub async fn complete_simulation(
-        &self,
-        simulation: &ClaimedSimulation,
-        report: &Value,
-        files: &[Artifact],
-        now: i64,
-    ) -> Result<(), QueueError> {
-        let mut tx = self.db.begin_write().await?;
-        let taken = sqlx::query(
-            "UPDATE simulations SET state = 'done', report = $1, last_error = NULL, lease_owner = NULL, \
-             lease_token = NULL, lease_expires_at = NULL, updated_at = $2 \
-             WHERE id = $3 AND lease_token = $4 AND state = 'running'",
-        )
-        .bind(report.to_string())
-        .bind(now)
-        .bind(&simulation.id)
-        .bind(&simulation.lease_token)
-        .execute(&mut *tx)
-        .await?
-        .rows_affected();
-        if taken != 1 {
-            tx.rollback().await?;
-            return Err(lost(simulation));
-        }
-        for file in files {
-            sqlx::query(
-                "INSERT INTO simulation_files (simulation_id, name, content_type, body) VALUES ($1, $2, $3, $4) \
-                 ON CONFLICT (simulation_id, name) DO UPDATE SET content_type = excluded.content_type, \
-                 body = excluded.body",
-            )
-            .bind(&simulation.id)
-            .bind(&file.name)
-            .bind(&file.content_type)
-            .bind(&file.body)
-            .execute(&mut *tx)
-            .await?;
-        }
-        tx.commit().await?;
-        Ok(())
-    }
-
-    /// Records a failed attempt of `simulation`: queued again after the backoff, or failed for
-    /// good with `error` kept after its last attempt.
-    pub async fn fail_simulation(
-        &self,
-        simulation: &ClaimedSimulation,
-        error: &str,
-        now: i64,
-    ) -> Result<(), QueueError> {
-        self.record_simulation_failure(simulation, error, false, now).await
-    }
-
-    /// Fails `simulation` for good on this attempt (an error another attempt would repeat).
-    pub async fn fail_simulation_finally(
-        &self,
-        simulation: &ClaimedSimulation,
-        error: &str,
-        now: i64,
-    ) -> Result<(), QueueError> {
-        self.record_simulation_failure(simulation, error, true, now).await
-    }
-
-    async fn record_simulation_failure(
-        &self,
-        simulation: &ClaimedSimulation,
-        error: &str,
-        last: bool,
-        now: i64,
-    ) -> Result<(), QueueError> {
-        let retry_at = now.saturating_add(self.config.backoff_ms(simulation.attempt));
-        let mut tx = self.db.begin_write().await?;
-        let state: Option<String> = sqlx::query_scalar(
-            "UPDATE simulations SET state = CASE WHEN $6 OR attempts >= max_attempts THEN 'failed' ELSE 'queued' END, \
-             available_at = $1, last_error = $2, lease_owner = NULL, lease_token = NULL, lease_expires_at = NULL, \
-             updated_at = $3 WHERE id = $4 AND lease_token = $5 AND state = 'running' RETURNING state",
-        )
-        .bind(retry_at)
-        .bind(error)
-        .bind(now)
-        .bind(&simulation.id)
-        .bind(&simulation.lease_token)
-        .bind(last)
-        .fetch_optional(&mut *tx)
-        .await?;
-        match state.as_deref() {
-            None => {
-                tx.rollback().await?;
-                return Err(lost(simulation));
-            }
-            // Queued again, claimable once the backoff delay has passed.
-            Some("queued") => self.announce_work(&mut tx).await?,
-            Some(_) => {}
-        }
-        tx.commit().await?;
-        Ok(())
     }
 }

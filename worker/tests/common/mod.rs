@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Duration;
-use worker::{Artifact, FieldError, Pipeline, ProbeOutcome};
+use worker::{Artifact, FieldError, Pipeline, ProbeOutcome, SimulationOutput};
 
 /// The variable naming the PostgreSQL server (a URL whose user may create databases) that the
 /// Postgres variants of the suites run on. Unset, those variants say so and pass; set, they fail
@@ -255,5 +255,22 @@ impl Pipeline for FakePipeline {
     fn boundary_spaces(&self, sampling: &Value) -> Result<Vec<&'static str>, String> {
         let spaces = sampling["spaces"].as_array().ok_or("sampling.spaces is not canonical")?;
         Ok(["stretch", "bend"].into_iter().filter(|name| spaces.iter().any(|s| s == name)).collect())
+    }
+
+    fn simulation_inputs(&self) -> &'static [&'static str] {
+        &["stretch.obj", "bend.obj"]
+    }
+
+    /// Sleeps `sleep`; fails for a scenario with `"fail": true`; else reports the scenario and
+    /// the sizes of the inputs it read, with one file, `final.obj`.
+    fn simulate(&self, scenario: &Value, inputs: &[Artifact]) -> Result<SimulationOutput, String> {
+        self.count("simulate".into());
+        std::thread::sleep(self.sleep);
+        if scenario["fail"] == json!(true) {
+            return Err("the sheet diverged".into());
+        }
+        let sizes: Vec<usize> = inputs.iter().map(|input| input.body.len()).collect();
+        let file = Artifact { name: "final.obj".into(), content_type: "model/obj".into(), body: b"v 0 0 0\n".to_vec() };
+        Ok(SimulationOutput { report: json!({ "scenario": scenario, "input_bytes": sizes }), files: vec![file] })
     }
 }

@@ -58,6 +58,8 @@ async fn drain(queue: Queue, owner: String, spec: Value, sampling: Value) -> Res
                 let outcomes = queue.outcomes(&job.material_id, None).await.map_err(text)?;
                 JobOutput::Finish(pipeline.finish(&spec, &sampling, &outcomes)?)
             }
+            // The benchmark's material is never simulated; a simulation would read nothing.
+            JobKind::Simulate => JobOutput::Simulation(pipeline.simulate(&job.payload, &[])?),
         };
         queue.complete(&job, output, now_millis()).await.map_err(text)?;
     }
