@@ -45,8 +45,9 @@ const OLD_ROWS: [&str; 8] = [
      VALUES ('s-running', '{\"s\":3}', 'm1', 'running', 1, 3, 50, 'w', 't', 1000, 50, 50)",
 ];
 
-async fn simulations_of_the_previous_schema_become_simulate_jobs(backend: Backend) {
-    let db = TestDb::new(backend, "migrate-simulations");
+/// A new database of the previous schema holding [`OLD_ROWS`].
+async fn old_database(backend: Backend, name: &str) -> TestDb {
+    let db = TestDb::new(backend, name);
     sqlx::any::install_default_drivers();
     let url = match backend {
         Backend::Sqlite => format!("{}?mode=rwc", db.url()),
@@ -58,6 +59,11 @@ async fn simulations_of_the_previous_schema_become_simulate_jobs(backend: Backen
         sqlx::query(statement).execute(&old).await.unwrap();
     }
     old.close().await;
+    db
+}
+
+async fn simulations_of_the_previous_schema_become_simulate_jobs(backend: Backend) {
+    let db = old_database(backend, "migrate-simulations").await;
 
     let queue = Queue::new(Database::open(&db.url()).await.unwrap(), QueueConfig::default());
     let outcomes = queue.outcomes("m1", None).await.unwrap();
@@ -101,18 +107,7 @@ async fn simulations_of_the_previous_schema_become_simulate_jobs(backend: Backen
 /// Four processes' worth of queues opening one database of the previous schema at once: one
 /// migrates it, the others find it migrated, and every queue works.
 async fn queues_opening_an_old_database_at_once_migrate_it_once(backend: Backend) {
-    let db = TestDb::new(backend, "migrate-at-once");
-    sqlx::any::install_default_drivers();
-    let url = match backend {
-        Backend::Sqlite => format!("{}?mode=rwc", db.url()),
-        Backend::Postgres => db.url(),
-    };
-    let old = AnyPoolOptions::new().max_connections(1).connect(&url).await.unwrap();
-    previous_schema(backend).run(&old).await.unwrap();
-    for statement in OLD_ROWS {
-        sqlx::query(statement).execute(&old).await.unwrap();
-    }
-    old.close().await;
+    let db = old_database(backend, "migrate-at-once").await;
 
     let opened = open_at_once(db.url()).await;
     for database in opened {
