@@ -316,22 +316,19 @@ fn is_lost(error: &QueueError) -> bool {
 }
 
 /// How supervised work ended: its result, or a report of a lost or released lease.
-enum Supervised<T> {
-    Finished(Result<T, String>),
+enum Supervised {
+    Finished(Result<JobOutput, String>),
     Ended(PoolReport),
 }
 
 /// Runs `work` on a blocking thread while renewing the lease of `job` every lease/3; on
 /// shutdown the work may finish within the grace period, else the lease is given back.
-async fn supervise<T>(
+async fn supervise(
     context: &Context,
     job: &ClaimedJob,
-    work: impl FnOnce() -> Result<T, String> + Send + 'static,
+    work: impl FnOnce() -> Result<JobOutput, String> + Send + 'static,
     stopped: &mut watch::Receiver<bool>,
-) -> Supervised<T>
-where
-    T: Send + 'static,
-{
+) -> Supervised {
     let lease_ms = i64::try_from(context.config.lease.as_millis()).unwrap_or(i64::MAX);
     let mut work = tokio::task::spawn_blocking(work);
     let mut beat = tokio::time::interval(context.config.lease / 3);

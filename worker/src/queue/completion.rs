@@ -113,6 +113,9 @@ impl Queue {
         .bind(cause != Cause::Transient)
         .fetch_optional(&mut *tx)
         .await?;
+        if state.is_some() && job.kind == JobKind::Simulate {
+            touch_simulation(&mut tx, job, now).await?;
+        }
         let mut material_failed = None;
         match state.as_deref() {
             None => {
@@ -120,7 +123,7 @@ impl Queue {
                 return Err(QueueError::LeaseLost { job_id: job.id });
             }
             // A simulation fails alone: its material stays done.
-            Some("failed") if job.kind == JobKind::Simulate => touch_simulation(&mut tx, job, now).await?,
+            Some("failed") if job.kind == JobKind::Simulate => {}
             Some("failed") if job.kind == JobKind::Probe && cause == Cause::Pipeline => {
                 store_result(&mut tx, job, "error", error, now).await?;
                 self.plan_next_stage(&mut tx, job, now).await?;
@@ -133,12 +136,7 @@ impl Queue {
                 material_failed = fail_material(&mut tx, &job.material_id, error, now).await?.then(|| error.to_owned());
             }
             // Queued again, claimable once the backoff delay has passed.
-            Some(_) => {
-                if job.kind == JobKind::Simulate {
-                    touch_simulation(&mut tx, job, now).await?;
-                }
-                self.announce_work(&mut tx).await?
-            }
+            Some(_) => self.announce_work(&mut tx).await?,
         }
         tx.commit().await?;
         if let Some(error) = material_failed {
