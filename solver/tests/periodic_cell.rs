@@ -1,4 +1,5 @@
-//! The periodic in-plane test on the square 4-in-1 example.
+//! The periodic in-plane test on the square 4-in-1 example and on a square ring lattice with
+//! an analytic stretch limit.
 
 mod common;
 
@@ -43,6 +44,30 @@ fn rotating_the_material_in_plane_rotates_its_limits() {
             turned.principal
         );
     }
+}
+
+/// The ring lattice (`tests/fixtures/ring-lattice.json`) pulled along either lattice edge goes
+/// taut at the stretch its description derives, +0.25, less the barrier's gap; its fourfold
+/// symmetry gives equal limits along both edges, in stretch and in compression.
+#[test]
+fn a_ring_lattice_stretches_to_its_analytic_limit_along_both_edges() {
+    let material = common::fixture("ring-lattice.json");
+    let settings = ProbeSettings::default();
+    let along_x = run_probe(&material, &uniaxial(0.0, Sign::Positive), &settings).unwrap();
+    let along_y = run_probe(&material, &uniaxial(std::f64::consts::FRAC_PI_2, Sign::Positive), &settings).unwrap();
+    for limit in [&along_x, &along_y] {
+        // Half a cell is 4 mm: the barrier's few-µm gap costs about 1e-3 of strain.
+        assert!(limit.principal <= 0.25 && limit.principal > 0.245, "{limit:?}");
+    }
+    assert!((along_x.principal - along_y.principal).abs() < 1e-6, "{} vs {}", along_x.principal, along_y.principal);
+    let squeezed_x = run_probe(&material, &uniaxial(0.0, Sign::Negative), &settings).unwrap();
+    let squeezed_y = run_probe(&material, &uniaxial(std::f64::consts::FRAC_PI_2, Sign::Negative), &settings).unwrap();
+    assert!(
+        (squeezed_x.principal - squeezed_y.principal).abs() <= 2e-3 * squeezed_x.principal.abs(),
+        "{} vs {}",
+        squeezed_x.principal,
+        squeezed_y.principal
+    );
 }
 
 /// Central differences of the cell energy (contact with periodic images, orthogonality,
