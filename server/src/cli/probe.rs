@@ -69,6 +69,10 @@ pub struct ProbeArgs {
     /// Bending: patch size in elements along its diameter (paper Fig. 8), 2 to 8.
     #[arg(long)]
     pub patch_elements: Option<f64>,
+    /// Bending: a patch that stops at a saddle of its energy (not a minimum, so not a contact
+    /// stop) goes on from just below it.
+    #[arg(long)]
+    pub escape_saddles: bool,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -95,9 +99,14 @@ pub fn run(args: &ProbeArgs) -> Result<(), String> {
     }
     let material = load_material(&args.material)?;
     let mut settings = ProbeSettings::default();
-    if args.space == ProbeSpace::Stretch && (args.periodic || args.surface.is_some() || args.patch_elements.is_some()) {
-        return Err("--periodic, --surface and --patch-elements apply to bending probes (--space bend)".into());
+    let patch_options = args.surface.is_some() || args.patch_elements.is_some() || args.escape_saddles;
+    if args.space == ProbeSpace::Stretch && (args.periodic || patch_options) {
+        return Err(
+            "--periodic, --surface, --patch-elements and --escape-saddles apply to bending probes (--space bend)"
+                .into(),
+        );
     }
+    settings.escape_saddles = args.escape_saddles;
     if let Some(elements) = args.patch_elements {
         if !(2.0..=MAX_PATCH_ELEMENTS).contains(&elements) {
             return Err(format!("--patch-elements must be between 2 and {MAX_PATCH_ELEMENTS}, got {elements}"));
@@ -236,8 +245,10 @@ fn run_bend(args: &ProbeArgs, material: &Material, settings: &ProbeSettings, sig
 
 /// One periodic-cylinder probe: the uniaxial curvature limit toward `sign` at θ.
 fn run_cylinder(args: &ProbeArgs, material: &Material, settings: &ProbeSettings, sign: Sign) -> Result<(), String> {
-    if args.surface.is_some() || args.patch_elements.is_some() {
-        return Err("--surface and --patch-elements describe a finite patch; --periodic has none".into());
+    if args.surface.is_some() || args.patch_elements.is_some() || args.escape_saddles {
+        return Err(
+            "--surface, --patch-elements and --escape-saddles describe a finite patch; --periodic has none".into()
+        );
     }
     let probe = settings.cylinder_probe(material, args.theta.to_radians(), sign);
     let result = run_cylinder_probe(material, &probe, settings.contact.clone(), &settings.newton());

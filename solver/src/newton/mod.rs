@@ -72,6 +72,12 @@ pub trait Objective {
     fn fixed(&self) -> Vec<bool> {
         vec![false; self.dofs()]
     }
+    /// The Hessian at `q` without the PSD projection of [`Objective::energy_gradient_hessian`]
+    /// (terms that cannot be unprojected keep theirs), to tell a minimum from a saddle, which
+    /// the projected Hessian cannot. `None`: the objective cannot give it.
+    fn unprojected_hessian(&mut self, _q: &DVector<f64>) -> Option<DMatrix<f64>> {
+        None
+    }
 }
 
 /// Newton settings.

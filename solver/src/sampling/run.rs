@@ -90,6 +90,9 @@ pub struct ProbeSettings {
     pub stretch_tie_stiffness: f64,
     /// The surface bending patches are drawn toward.
     pub bend_surface: TargetSurface,
+    /// Bending patches go on from a stop at a saddle (see
+    /// [`crate::scenarios::bend_patch::BendProbe::escape_saddles`]).
+    pub escape_saddles: bool,
     /// Stiffness of the periodic cylinder's image tie (N/mm).
     pub cylinder_image_stiffness: f64,
     /// Stiffness of the periodic cylinder's mean-radius tie (N/mm).
@@ -118,6 +121,7 @@ impl Default for ProbeSettings {
             tie_stiffness: 1e3,
             stretch_tie_stiffness: 1e5,
             bend_surface: TargetSurface::Translation,
+            escape_saddles: false,
             cylinder_image_stiffness: 1e4,
             cylinder_radius_stiffness: 1e4,
             newton_max_iterations: 1000,
@@ -252,6 +256,7 @@ impl ProbeSettings {
             tie_stiffness: self.tie_stiffness,
             stretch_tie_stiffness: self.stretch_tie_stiffness,
             surface: self.bend_surface,
+            escape_saddles: self.escape_saddles,
         }
     }
 }

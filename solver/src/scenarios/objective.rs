@@ -59,13 +59,22 @@ pub struct ScenarioObjective<'a> {
 }
 
 impl ScenarioObjective<'_> {
-    fn total(&self, q: &DVector<f64>, mut derivatives: Option<(&mut DVector<f64>, &mut DMatrix<f64>)>) -> f64 {
-        let contact = self.system.contact(q, derivatives.as_mut().map(|(g, h)| (&mut **g, &mut **h)));
+    /// The energy, with derivatives when asked; `project`: the contact and orthogonality
+    /// Hessians PSD-projected (the scenario terms project as they were built to).
+    fn total(
+        &self,
+        q: &DVector<f64>,
+        mut derivatives: Option<(&mut DVector<f64>, &mut DMatrix<f64>)>,
+        project: bool,
+    ) -> f64 {
+        let system = self.system;
+        let contact = system.contact_projected(q, derivatives.as_mut().map(|(g, h)| (&mut **g, &mut **h)), project);
         if !contact.is_finite() {
             return f64::INFINITY;
         }
-        let mut energy =
-            contact + self.system.orthogonality(q, derivatives.as_mut().map(|(g, h)| (&mut **g, &mut **h)));
+        let orthogonality =
+            system.orthogonality_projected(q, derivatives.as_mut().map(|(g, h)| (&mut **g, &mut **h)), project);
+        let mut energy = contact + orthogonality;
         for (dof, target) in &self.targets {
             energy += target.add(*dof, q, derivatives.as_mut().map(|(g, h)| (&mut **g, &mut **h)));
         }
@@ -78,15 +87,21 @@ impl Objective for ScenarioObjective<'_> {
         self.system.dofs()
     }
     fn energy(&mut self, q: &DVector<f64>) -> f64 {
-        self.total(q, None)
+        self.total(q, None, self.system.params.project_hessians)
     }
     fn energy_gradient_hessian(&mut self, q: &DVector<f64>) -> (f64, DVector<f64>, DMatrix<f64>) {
         self.extra.follow(q);
         let n = self.dofs();
         let mut g = DVector::zeros(n);
         let mut h = DMatrix::zeros(n, n);
-        let e = self.total(q, Some((&mut g, &mut h)));
+        let e = self.total(q, Some((&mut g, &mut h)), self.system.params.project_hessians);
         (e, g, h)
+    }
+    fn unprojected_hessian(&mut self, q: &DVector<f64>) -> Option<DMatrix<f64>> {
+        let n = self.dofs();
+        let (mut g, mut h) = (DVector::zeros(n), DMatrix::zeros(n, n));
+        self.total(q, Some((&mut g, &mut h)), false);
+        Some(h)
     }
     fn max_step(&mut self, q: &DVector<f64>, dq: &DVector<f64>) -> f64 {
         self.system.max_step(q, dq)

@@ -61,6 +61,9 @@ impl<R: PatchRule> Objective for PatchObjective<'_, R> {
     fn fixed(&self) -> Vec<bool> {
         self.inner.fixed()
     }
+    fn unprojected_hessian(&mut self, q: &DVector<f64>) -> Option<DMatrix<f64>> {
+        self.inner.unprojected_hessian(q)
+    }
     fn force_residual(&self, q: &DVector<f64>, gradient: &DVector<f64>) -> Option<f64> {
         self.rule.residual(&self.inner, q, gradient)
     }

@@ -50,8 +50,19 @@ impl ContactSystem {
     }
 
     /// Barrier energy `Σ κ_pair·m·b(d² − d_min², ŝ)` over active pairs; `+∞` if any pair is at
-    /// or below its minimum distance. Adds PSD-projected derivatives when asked.
-    pub fn contact(&self, q: &DVector<f64>, mut derivatives: Option<(&mut DVector<f64>, &mut DMatrix<f64>)>) -> f64 {
+    /// or below its minimum distance. Adds derivatives when asked, each pair's Hessian
+    /// PSD-projected as the parameters say.
+    pub fn contact(&self, q: &DVector<f64>, derivatives: Option<(&mut DVector<f64>, &mut DMatrix<f64>)>) -> f64 {
+        self.contact_projected(q, derivatives, self.params.project_hessians)
+    }
+
+    /// [`ContactSystem::contact`] with the pairs' Hessians projected or not by `project`.
+    pub fn contact_projected(
+        &self,
+        q: &DVector<f64>,
+        mut derivatives: Option<(&mut DVector<f64>, &mut DMatrix<f64>)>,
+        project: bool,
+    ) -> f64 {
         let positions = self.all_copy_vertices(q);
         let p = &self.params;
         let mut energy = 0.0;
@@ -62,14 +73,12 @@ impl ContactSystem {
             let kappa = self.pair_stiffness(d_min);
             let pair = match derivatives.as_mut() {
                 None => pair_energy(&kind, &x, d_min, p.d_hat, kappa),
-                Some((gradient, hessian)) => {
-                    pair_potential(&kind, &x, d_min, p.d_hat, kappa, p.project_hessians).map(|eval| {
-                        let jacobians: [VertexJacobian; 4] =
-                            candidate.vertices(self).map(|(c, v)| self.vertex_jacobian(c, v));
-                        add_pair_derivatives(&jacobians, &eval.gradient, &eval.hessian, gradient, hessian);
-                        eval.energy
-                    })
-                }
+                Some((gradient, hessian)) => pair_potential(&kind, &x, d_min, p.d_hat, kappa, project).map(|eval| {
+                    let jacobians: [VertexJacobian; 4] =
+                        candidate.vertices(self).map(|(c, v)| self.vertex_jacobian(c, v));
+                    add_pair_derivatives(&jacobians, &eval.gradient, &eval.hessian, gradient, hessian);
+                    eval.energy
+                }),
             };
             let Some(pair) = pair else { continue };
             // Both report a pair at or inside its minimum distance as +∞ (with zero derivatives).

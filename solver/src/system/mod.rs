@@ -201,11 +201,18 @@ impl ContactSystem {
         scales
     }
 
-    /// Orthogonality potential of all bodies, added into `gradient`/`hessian` when given.
-    pub fn orthogonality(
+    /// Orthogonality potential of all bodies, added into `gradient`/`hessian` when given
+    /// (the Hessian PSD-projected as the parameters say).
+    pub fn orthogonality(&self, q: &DVector<f64>, derivatives: Option<(&mut DVector<f64>, &mut DMatrix<f64>)>) -> f64 {
+        self.orthogonality_projected(q, derivatives, self.params.project_hessians)
+    }
+
+    /// [`ContactSystem::orthogonality`] with its Hessian projected or not by `project`.
+    pub fn orthogonality_projected(
         &self,
         q: &DVector<f64>,
         mut derivatives: Option<(&mut DVector<f64>, &mut DMatrix<f64>)>,
+        project: bool,
     ) -> f64 {
         let mut energy = 0.0;
         for (b, body) in self.bodies.iter().enumerate() {
@@ -217,7 +224,7 @@ impl ContactSystem {
                 let first = DOFS_PER_BODY * b + 3;
                 let mut gradient_rows = gradient.rows_mut(first, 9);
                 gradient_rows += g;
-                let h = if self.params.project_hessians { crate::contact::project_to_psd(&h) } else { h };
+                let h = if project { crate::contact::project_to_psd(&h) } else { h };
                 let mut block = hessian.view_mut((first, first), (9, 9));
                 block += h;
             }

@@ -24,6 +24,7 @@ mod bend_objective;
 pub(crate) mod bent_surface;
 mod centre_graph;
 mod patch_frame;
+mod saddle_escape;
 mod stretch_tie;
 mod surface_tie;
 mod translation_tie;
@@ -77,7 +78,15 @@ pub struct BendProbe {
     pub stretch_tie_stiffness: f64,
     /// The surface the patch is drawn toward.
     pub surface: TargetSurface,
+    /// Go on from a converged state that is a saddle rather than a minimum
+    /// ([`saddle_escape`]), at most [`MAX_SADDLE_ESCAPES`] times (translation and torus
+    /// surfaces; the paper's graph keeps its stop).
+    #[serde(default)]
+    pub escape_saddles: bool,
 }
+
+/// Escapes from saddles a bending probe makes at most.
+pub const MAX_SADDLE_ESCAPES: usize = 3;
 
 /// The state a bending probe reached.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -336,6 +345,13 @@ fn solve_bend_probe(
     }
     let mut objective = stage(targets, fixed, &q, &q);
     stages.push(objective.minimize(&mut q, settings));
+    for _ in 0..if probe.escape_saddles { MAX_SADDLE_ESCAPES } else { 0 } {
+        let converged = stages.last().is_some_and(|stage| stage.termination.converged());
+        let StageObjective::Ties(patch) = &mut objective else { break };
+        let Some(escaped) = converged.then(|| saddle_escape::escape(patch, &q)).flatten() else { break };
+        q = escaped;
+        stages.push(objective.minimize(&mut q, settings));
+    }
     let residual = objective.residual(&q).unwrap_or(f64::NAN);
     let (kappa_p, kappa_o) = (q[kappa_dof], q[kappa_dof + 1]);
     let axis_clearance = ties.axis_clearance(&q);
