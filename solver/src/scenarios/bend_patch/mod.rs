@@ -345,10 +345,14 @@ fn solve_bend_probe(
     }
     let mut objective = stage(targets, fixed, &q, &q);
     stages.push(objective.minimize(&mut q, settings));
-    for _ in 0..if probe.escape_saddles { MAX_SADDLE_ESCAPES } else { 0 } {
+    let escapes = if probe.escape_saddles { MAX_SADDLE_ESCAPES } else { 0 };
+    for _ in 0..escapes {
         let converged = stages.last().is_some_and(|stage| stage.termination.converged());
         let StageObjective::Ties(patch) = &mut objective else { break };
-        let Some(escaped) = converged.then(|| saddle_escape::escape(patch, &q)).flatten() else { break };
+        if !converged {
+            break;
+        }
+        let Some(escaped) = saddle_escape::escape(patch, &q) else { break };
         q = escaped;
         stages.push(objective.minimize(&mut q, settings));
     }

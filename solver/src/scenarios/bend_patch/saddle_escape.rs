@@ -39,11 +39,13 @@ pub(super) fn escape(objective: &mut dyn Objective, q: &DVector<f64>) -> Option<
     if curvature >= SADDLE_CURVATURE {
         return None;
     }
+    let eigenvector = eigen.eigenvectors.column(lowest);
     let mut direction = DVector::zeros(q.len());
     for (row, &dof) in free.iter().enumerate() {
-        direction[dof] = eigen.eigenvectors[(row, lowest)] * scales[dof];
+        direction[dof] = eigenvector[row] * scales[dof];
     }
-    let largest = direction.iter().zip(scales.iter()).map(|(d, s)| (d / s).abs()).fold(0.0, f64::max);
+    // The largest scaled component of the direction.
+    let largest = eigenvector.amax();
     let energy = objective.energy(q);
     let mut best: Option<(f64, DVector<f64>)> = None;
     for sign in [1.0, -1.0] {
