@@ -29,6 +29,9 @@ pub struct Characterization {
     /// Bending probes whose patch ended folded or wrapped onto itself
     /// ([`ProbeValue::remote_contact`]).
     pub remote_contact: Vec<String>,
+    /// Bending probes whose patch left a saddle of its energy on the way to its point
+    /// ([`ProbeValue::saddle_escapes`]).
+    pub left_saddles: Vec<String>,
     /// The periodic cylinder's uniaxial bending limits per direction (both signs succeeded).
     pub periodic: Vec<PeriodicLimit>,
 }
@@ -119,8 +122,10 @@ pub fn characterize(
         .collect();
     let remote_contact =
         outcomes.iter().filter(|(_, r)| r.as_ref().is_ok_and(|v| v.remote_contact)).map(|(p, _)| p.key()).collect();
+    let left_saddles =
+        outcomes.iter().filter(|(_, r)| r.as_ref().is_ok_and(|v| v.saddle_escapes > 0)).map(|(p, _)| p.key()).collect();
     let periodic = periodic_limits(sampling, outcomes);
-    Ok(Characterization { stretch, bend, limits, failed, unbounded, bisected, remote_contact, periodic })
+    Ok(Characterization { stretch, bend, limits, failed, unbounded, bisected, remote_contact, left_saddles, periodic })
 }
 
 /// The value of the stage-0 probe `kind` of `space`, direction `i`: (principal, orthogonal).
@@ -215,6 +220,7 @@ impl Characterization {
             "probes_that_reached_their_far_target": &self.unbounded,
             "probes_bounded_by_bisection": &self.bisected,
             "probes_limited_by_remote_contact": &self.remote_contact,
+            "probes_that_left_a_saddle": &self.left_saddles,
             "periodic_cylinder": { "units": "1/mm", "limits": &self.periodic },
         });
         files.push(file(
@@ -230,5 +236,60 @@ impl Characterization {
         ));
         files.extend(polar.into_iter().map(|(name, svg)| file(name, "image/svg+xml", svg)));
         files
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::{level_probes, uniaxial_probes};
+    use crate::strain::curvature_tensor;
+
+    /// A bending probe's value at (κp, κo), as the sampling stores it.
+    fn value(theta: f64, principal: f64, orthogonal: f64, saddle_escapes: usize) -> ProbeValue {
+        ProbeValue {
+            point: curvature_tensor(theta, principal, orthogonal),
+            principal,
+            orthogonal,
+            reached_target: false,
+            bracket: None,
+            remote_contact: false,
+            saddle_escapes,
+            newton_iterations: 10,
+            converged: true,
+            min_distance: 1e-3,
+            seconds: 0.1,
+        }
+    }
+
+    #[test]
+    fn limits_name_the_probes_that_left_a_saddle() {
+        let sampling = Sampling { directions: 6, levels: 1, spaces: vec![Space::Bend] };
+        let stage_zero: Vec<(Probe, Result<ProbeValue, String>)> = uniaxial_probes(&sampling)
+            .into_iter()
+            .map(|p| {
+                let sign = match p.kind {
+                    ProbeKind::Uniaxial { direction } | ProbeKind::Periodic { direction } => direction.factor(),
+                    ProbeKind::Level { .. } => unreachable!("stage 0 has no levels"),
+                };
+                let v = value(p.theta, 0.3 * sign, -0.1 * sign, 0);
+                (p, Ok(v))
+            })
+            .collect();
+        let reached: Vec<(Probe, f64)> = stage_zero.iter().map(|(p, r)| (*p, r.as_ref().unwrap().principal)).collect();
+        let levels = level_probes(&sampling, &reached);
+        let escaped = levels[3].key();
+        let mut outcomes = stage_zero;
+        outcomes.extend(levels.into_iter().map(|p| {
+            let ProbeKind::Level { level, direction, .. } = p.kind else { unreachable!("levels only") };
+            let escapes = usize::from(p.key() == escaped);
+            (p, Ok(value(p.theta, level, 0.2 * direction.factor(), escapes)))
+        }));
+        let characterization = characterize(&sampling, &outcomes).unwrap();
+        assert_eq!(characterization.left_saddles, [escaped.clone()]);
+        let limits = characterization.files().into_iter().find(|f| f.name == "limits.json").unwrap();
+        let limits: serde_json::Value = serde_json::from_str(&limits.body).unwrap();
+        assert_eq!(limits["probes_that_left_a_saddle"], serde_json::json!([escaped]));
+        assert_eq!(limits["failed_probes"], serde_json::json!([]));
     }
 }

@@ -185,15 +185,15 @@ fn on_the_paraboloid_graph_every_centre_ends_on_the_target() {
     }
 }
 
-/// The ring lattice's patch (`tests/fixtures/ring-lattice.json`) bent at 90° stops 19
+/// The ring lattice's patch (`tests/fixtures/ring-lattice.json`) bent at 90° converges 19
 /// iterations after its wrapped start at a saddle of its energy (`docs/findings.md`, "A
-/// lattice outside the examples"); escaping saddles, it goes on to a minimum well beyond, in
-/// equilibrium and intersection-free. The threefold chainmail's stop at 0° is a minimum and
-/// stays where it is.
+/// lattice outside the examples"); escaping saddles (the default), it goes on to a minimum well
+/// beyond, in equilibrium and intersection-free. The threefold chainmail's stop at 0° is a
+/// minimum and stays where it is.
 #[test]
 fn a_patch_stopped_at_a_saddle_goes_on_when_saddles_are_escaped() {
-    let plain = ProbeSettings::default();
-    let escaping = ProbeSettings { escape_saddles: true, ..ProbeSettings::default() };
+    let plain = ProbeSettings { escape_saddles: false, ..ProbeSettings::default() };
+    let escaping = ProbeSettings::default();
     let solve = |material: &Material, settings: &ProbeSettings, theta: f64| {
         let bend = settings.bend_probe(material, &uniaxial(theta, Sign::Positive));
         let result = run_bend_probe(material, &bend, settings.contact.clone(), &settings.bend_newton());
@@ -204,9 +204,10 @@ fn a_patch_stopped_at_a_saddle_goes_on_when_saddles_are_escaped() {
     let lattice = common::fixture("ring-lattice.json");
     let stopped = solve(&lattice, &plain, std::f64::consts::FRAC_PI_2);
     let escaped = solve(&lattice, &escaping, std::f64::consts::FRAC_PI_2);
-    assert!(stopped.kappa_p < 0.25, "the saddle at κp {}", stopped.kappa_p);
-    assert!(escaped.stats.stages.len() > 1 && escaped.kappa_p > 0.3, "escaped to κp {}", escaped.kappa_p);
+    assert!(stopped.kappa_p < 0.25 && stopped.saddle_escapes == 0, "the saddle at κp {}", stopped.kappa_p);
+    assert!(escaped.saddle_escapes >= 1 && escaped.kappa_p > 0.3, "escaped to κp {}", escaped.kappa_p);
+    assert_eq!(escaped.stats.stages.len(), 1 + escaped.saddle_escapes);
     let threefold = common::example("threefold-chainmail.json");
     let (minimum, kept) = (solve(&threefold, &plain, 0.0), solve(&threefold, &escaping, 0.0));
-    assert_eq!((kept.stats.stages.len(), kept.kappa_p), (1, minimum.kappa_p));
+    assert_eq!((kept.saddle_escapes, kept.stats.stages.len(), kept.kappa_p), (0, 1, minimum.kappa_p));
 }

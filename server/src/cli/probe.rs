@@ -69,10 +69,10 @@ pub struct ProbeArgs {
     /// Bending: patch size in elements along its diameter (paper Fig. 8), 2 to 8.
     #[arg(long)]
     pub patch_elements: Option<f64>,
-    /// Bending: a patch that stops at a saddle of its energy (not a minimum, so not a contact
-    /// stop) goes on from just below it.
+    /// Bending: a patch that converges at a saddle of its energy stops there, instead of
+    /// going on along its negative curvature (the default) to a minimum.
     #[arg(long)]
-    pub escape_saddles: bool,
+    pub stop_at_saddles: bool,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -99,14 +99,14 @@ pub fn run(args: &ProbeArgs) -> Result<(), String> {
     }
     let material = load_material(&args.material)?;
     let mut settings = ProbeSettings::default();
-    let patch_options = args.surface.is_some() || args.patch_elements.is_some() || args.escape_saddles;
+    let patch_options = args.surface.is_some() || args.patch_elements.is_some() || args.stop_at_saddles;
     if args.space == ProbeSpace::Stretch && (args.periodic || patch_options) {
         return Err(
-            "--periodic, --surface, --patch-elements and --escape-saddles apply to bending probes (--space bend)"
+            "--periodic, --surface, --patch-elements and --stop-at-saddles apply to bending probes (--space bend)"
                 .into(),
         );
     }
-    settings.escape_saddles = args.escape_saddles;
+    settings.escape_saddles = !args.stop_at_saddles;
     if let Some(elements) = args.patch_elements {
         if !(2.0..=MAX_PATCH_ELEMENTS).contains(&elements) {
             return Err(format!("--patch-elements must be between 2 and {MAX_PATCH_ELEMENTS}, got {elements}"));
@@ -205,6 +205,7 @@ fn run_bend(args: &ProbeArgs, material: &Material, settings: &ProbeSettings, sig
             "residual": result.residual,
             "bodies": result.bodies,
             "remote_contact_pairs": result.remote_pairs,
+            "saddle_escapes": result.saddle_escapes,
         });
         println!("{}", with_solve_fields(value, stats));
     } else {
@@ -238,6 +239,12 @@ fn run_bend(args: &ProbeArgs, material: &Material, settings: &ProbeSettings, sig
                 result.remote_pairs
             );
         }
+        if result.saddle_escapes > 0 {
+            println!(
+                "the patch converged at a saddle of its energy {} time(s) and went on from beside it",
+                result.saddle_escapes
+            );
+        }
     }
     check_bend_equilibrium(&probe.key(), result.residual, stats.newton_iterations, result.axis_clearance)?;
     check_solve(stats)
@@ -245,9 +252,9 @@ fn run_bend(args: &ProbeArgs, material: &Material, settings: &ProbeSettings, sig
 
 /// One periodic-cylinder probe: the uniaxial curvature limit toward `sign` at θ.
 fn run_cylinder(args: &ProbeArgs, material: &Material, settings: &ProbeSettings, sign: Sign) -> Result<(), String> {
-    if args.surface.is_some() || args.patch_elements.is_some() || args.escape_saddles {
+    if args.surface.is_some() || args.patch_elements.is_some() || args.stop_at_saddles {
         return Err(
-            "--surface, --patch-elements and --escape-saddles describe a finite patch; --periodic has none".into()
+            "--surface, --patch-elements and --stop-at-saddles describe a finite patch; --periodic has none".into()
         );
     }
     let probe = settings.cylinder_probe(material, args.theta.to_radians(), sign);

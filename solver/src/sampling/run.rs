@@ -91,7 +91,8 @@ pub struct ProbeSettings {
     /// The surface bending patches are drawn toward.
     pub bend_surface: TargetSurface,
     /// Bending patches go on from a stop at a saddle (see
-    /// [`crate::scenarios::bend_patch::BendProbe::escape_saddles`]).
+    /// [`crate::scenarios::bend_patch::BendProbe::escape_saddles`]): a boundary point is then
+    /// a minimum of the patch's energy, never a state it would leave by itself.
     pub escape_saddles: bool,
     /// Stiffness of the periodic cylinder's image tie (N/mm).
     pub cylinder_image_stiffness: f64,
@@ -121,7 +122,7 @@ impl Default for ProbeSettings {
             tie_stiffness: 1e3,
             stretch_tie_stiffness: 1e5,
             bend_surface: TargetSurface::Translation,
-            escape_saddles: false,
+            escape_saddles: true,
             cylinder_image_stiffness: 1e4,
             cylinder_radius_stiffness: 1e4,
             newton_max_iterations: 1000,
@@ -157,6 +158,10 @@ pub struct ProbeValue {
     /// material ([`crate::scenarios::remote_contact`]).
     #[serde(default)]
     pub remote_contact: bool,
+    /// Saddles of its energy a bending patch left on the way to its point
+    /// ([`ProbeSettings::escape_saddles`]).
+    #[serde(default)]
+    pub saddle_escapes: usize,
     /// Newton iterations of the solve.
     pub newton_iterations: usize,
     /// Whether every Newton stage converged.
@@ -269,6 +274,7 @@ pub fn run_probe(material: &Material, probe: &Probe, settings: &ProbeSettings) -
     let (principal_reach, _) = settings.reach_and_center(material, probe.space);
     let mut bracket = None;
     let mut remote_contact = false;
+    let mut saddle_escapes = 0;
     let (point, principal_value, orthogonal_value, stats): (Vector3<f64>, f64, f64, SolveStats) =
         match (probe.space, probe.kind) {
             (Space::Stretch, ProbeKind::Periodic { .. }) => {
@@ -296,6 +302,7 @@ pub fn run_probe(material: &Material, probe: &Probe, settings: &ProbeSettings) -
                 bracket = outcome.bracket;
                 let r = outcome.result;
                 remote_contact = r.remote_pairs > 0;
+                saddle_escapes = r.saddle_escapes;
                 let mut stats = r.stats;
                 // Every solve the probe ran, bisection trials included.
                 (stats.newton_iterations, stats.seconds) = (outcome.newton_iterations, outcome.seconds);
@@ -319,6 +326,7 @@ pub fn run_probe(material: &Material, probe: &Probe, settings: &ProbeSettings) -
         reached_target,
         bracket,
         remote_contact,
+        saddle_escapes,
         newton_iterations: stats.newton_iterations,
         converged: stats.converged,
         min_distance: stats.min_distance,

@@ -81,7 +81,6 @@ pub struct BendProbe {
     /// Go on from a converged state that is a saddle rather than a minimum
     /// ([`saddle_escape`]), at most [`MAX_SADDLE_ESCAPES`] times (translation and torus
     /// surfaces; the paper's graph keeps its stop).
-    #[serde(default)]
     pub escape_saddles: bool,
 }
 
@@ -118,6 +117,9 @@ pub struct BendResult {
     /// ([`crate::scenarios::remote_contact`]): when any, the patch folded or wrapped onto
     /// itself and its limit depends on its size.
     pub remote_pairs: usize,
+    /// Saddles the solve left ([`BendProbe::escape_saddles`]): each time it converged, the
+    /// state was a saddle, and it went on from just beside it.
+    pub saddle_escapes: usize,
     /// How the solve went.
     pub stats: SolveStats,
     #[serde(skip)]
@@ -346,6 +348,7 @@ fn solve_bend_probe(
     let mut objective = stage(targets, fixed, &q, &q);
     stages.push(objective.minimize(&mut q, settings));
     let escapes = if probe.escape_saddles { MAX_SADDLE_ESCAPES } else { 0 };
+    let mut saddle_escapes = 0;
     for _ in 0..escapes {
         let converged = stages.last().is_some_and(|stage| stage.termination.converged());
         let StageObjective::Ties(patch) = &mut objective else { break };
@@ -354,6 +357,7 @@ fn solve_bend_probe(
         }
         let Some(escaped) = saddle_escape::escape(patch, &q) else { break };
         q = escaped;
+        saddle_escapes += 1;
         stages.push(objective.minimize(&mut q, settings));
     }
     let residual = objective.residual(&q).unwrap_or(f64::NAN);
@@ -372,6 +376,7 @@ fn solve_bend_probe(
         residual,
         axis_clearance,
         remote_pairs,
+        saddle_escapes,
         stats,
         dofs: q,
     }
