@@ -286,7 +286,7 @@ mod tests {
             (p, Ok(value(p.theta, level, 0.2 * direction.factor(), escapes)))
         }));
         let characterization = characterize(&sampling, &outcomes).unwrap();
-        assert_eq!(characterization.left_saddles, [escaped.clone()]);
+        assert_eq!(characterization.left_saddles, std::slice::from_ref(&escaped));
         let limits = characterization.files().into_iter().find(|f| f.name == "limits.json").unwrap();
         let limits: serde_json::Value = serde_json::from_str(&limits.body).unwrap();
         assert_eq!(limits["probes_that_left_a_saddle"], serde_json::json!([escaped]));
