@@ -111,8 +111,7 @@ pub fn characterize(
     let limits = limits_report(&in_plane_limits(sampling, outcomes), &bending_limits(sampling, outcomes))
         .map_err(|e| format!("limits: {e}"))?;
     let [stretch, bend] = meshes;
-    let unbounded =
-        outcomes.iter().filter(|(_, r)| r.as_ref().is_ok_and(|v| v.reached_target)).map(|(p, _)| p.key()).collect();
+    let unbounded = probes_where(outcomes, |v| v.reached_target);
     let bisected = outcomes
         .iter()
         .filter_map(|(p, r)| {
@@ -120,12 +119,15 @@ pub fn characterize(
             Some(BisectedProbe { probe: p.key(), verified, not_reached })
         })
         .collect();
-    let remote_contact =
-        outcomes.iter().filter(|(_, r)| r.as_ref().is_ok_and(|v| v.remote_contact)).map(|(p, _)| p.key()).collect();
-    let left_saddles =
-        outcomes.iter().filter(|(_, r)| r.as_ref().is_ok_and(|v| v.saddle_escapes > 0)).map(|(p, _)| p.key()).collect();
+    let remote_contact = probes_where(outcomes, |v| v.remote_contact);
+    let left_saddles = probes_where(outcomes, |v| v.saddle_escapes > 0);
     let periodic = periodic_limits(sampling, outcomes);
     Ok(Characterization { stretch, bend, limits, failed, unbounded, bisected, remote_contact, left_saddles, periodic })
+}
+
+/// The names of the probes that succeeded with a value for which `holds` is true.
+fn probes_where(outcomes: &[(Probe, Result<ProbeValue, String>)], holds: impl Fn(&ProbeValue) -> bool) -> Vec<String> {
+    outcomes.iter().filter(|(_, r)| r.as_ref().is_ok_and(&holds)).map(|(p, _)| p.key()).collect()
 }
 
 /// The value of the stage-0 probe `kind` of `space`, direction `i`: (principal, orthogonal).

@@ -75,6 +75,13 @@ pub struct ProbeArgs {
     pub stop_at_saddles: bool,
 }
 
+impl ProbeArgs {
+    /// Whether any option of a finite bending patch is given.
+    fn has_patch_options(&self) -> bool {
+        self.surface.is_some() || self.patch_elements.is_some() || self.stop_at_saddles
+    }
+}
+
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum Surface {
     /// A torus with the target's apex curvatures, exactly cylindrical under uniaxial bending.
@@ -99,8 +106,7 @@ pub fn run(args: &ProbeArgs) -> Result<(), String> {
     }
     let material = load_material(&args.material)?;
     let mut settings = ProbeSettings::default();
-    let patch_options = args.surface.is_some() || args.patch_elements.is_some() || args.stop_at_saddles;
-    if args.space == ProbeSpace::Stretch && (args.periodic || patch_options) {
+    if args.space == ProbeSpace::Stretch && (args.periodic || args.has_patch_options()) {
         return Err(
             "--periodic, --surface, --patch-elements and --stop-at-saddles apply to bending probes (--space bend)"
                 .into(),
@@ -252,7 +258,7 @@ fn run_bend(args: &ProbeArgs, material: &Material, settings: &ProbeSettings, sig
 
 /// One periodic-cylinder probe: the uniaxial curvature limit toward `sign` at θ.
 fn run_cylinder(args: &ProbeArgs, material: &Material, settings: &ProbeSettings, sign: Sign) -> Result<(), String> {
-    if args.surface.is_some() || args.patch_elements.is_some() || args.stop_at_saddles {
+    if args.has_patch_options() {
         return Err(
             "--surface, --patch-elements and --stop-at-saddles describe a finite patch; --periodic has none".into()
         );
