@@ -87,6 +87,9 @@ fn additive_ccd(
     let gap = GAP_FRACTION * (d0 - d_min);
     // The first step keeps d ≥ d_min + gap by construction, so it needs no check.
     let mut t = ((1.0 - GAP_FRACTION) * (d0 - d_min) / l_p).min(t_max);
+    if t >= t_max {
+        return t_max; // most pairs of a step: no need to look at the distance there.
+    }
     let mut excess = distance(&at(t)) - d_min;
     for _ in 0..CCD_MAX_ITERATIONS {
         if t >= t_max {

@@ -52,6 +52,22 @@ impl Candidate {
         }
     }
 
+    /// The pair's place in the canonical order as one integer: the derived order (kind, then
+    /// the fields in turn) packed 31 bits a field: integers sort faster than variants compared
+    /// field by field.
+    fn canonical_key(&self) -> u128 {
+        let (kind, fields) = match *self {
+            Candidate::PointTriangle { point_copy, vertex, triangle_copy, face } => {
+                (0, [point_copy, vertex, triangle_copy, face])
+            }
+            Candidate::EdgeEdge { copy_a, edge_a, copy_b, edge_b } => (1, [copy_a, edge_a, copy_b, edge_b]),
+        };
+        fields.iter().fold(kind, |key, &field| {
+            debug_assert!(field < 1 << 31, "a copy or primitive index beyond 31 bits");
+            (key << 31) | field as u128
+        })
+    }
+
     /// The pair's copies: the point's and the triangle's, or edge a's and edge b's.
     pub fn copies(&self) -> (usize, usize) {
         match *self {
@@ -204,12 +220,15 @@ pub fn gather_candidates(
         });
         for (point_copy, triangle_copy) in [(a, b), (b, a)] {
             let (points, triangles) = (&views[point_copy], &views[triangle_copy]);
+            if triangles.shape.faces.is_empty() {
+                continue; // thick polylines: no refit of a vertex tree that meets nothing
+            }
             for_each_overlapping_pair(points.vertices(), triangles.faces(), margin, |vertex, face| {
                 candidates.push(Candidate::PointTriangle { point_copy, vertex, triangle_copy, face });
             });
         }
     }
-    candidates.sort_unstable();
+    candidates.sort_by_cached_key(Candidate::canonical_key);
     candidates
 }
 
@@ -292,6 +311,35 @@ mod tests {
             }
         }
         pairs
+    }
+
+    #[test]
+    fn the_canonical_key_orders_pairs_as_their_derived_order() {
+        let mut rng = Rng::new(3);
+        let mut index = |top: f64| rng.uniform(0.0, top) as usize;
+        let mut pairs: Vec<Candidate> = (0..500)
+            .map(|i| {
+                let fields = [index(4.0), index(3.0e9), index(4.0), index(2.0e9)];
+                match i % 2 {
+                    0 => Candidate::PointTriangle {
+                        point_copy: fields[0],
+                        vertex: fields[1] % (1 << 31),
+                        triangle_copy: fields[2],
+                        face: fields[3],
+                    },
+                    _ => Candidate::EdgeEdge {
+                        copy_a: fields[0],
+                        edge_a: fields[1] % 7,
+                        copy_b: fields[2],
+                        edge_b: fields[3],
+                    },
+                }
+            })
+            .collect();
+        let mut by_key = pairs.clone();
+        pairs.sort_unstable();
+        by_key.sort_by_cached_key(Candidate::canonical_key);
+        assert_eq!(pairs, by_key);
     }
 
     #[test]
