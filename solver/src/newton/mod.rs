@@ -20,8 +20,10 @@
 //! hundreds of thousands of unknowns; this one is dense, for a few bodies in contact, whose
 //! steps need CCD and retraction.
 
+mod damped_solve;
 mod line_search;
 
+use damped_solve::solve_damped;
 use line_search::{line_search, Accepted};
 use nalgebra::{DMatrix, DVector};
 use std::time::Instant;
@@ -314,27 +316,6 @@ const MIN_DAMPING: f64 = 1e-6;
 /// Damping (N/mm) beyond which every curvature is negligible beside it and the solve is
 /// declared stalled: its steps are the gradient over 1e12, no longer Newton steps.
 const STALL_DAMPING: f64 = 1e12;
-
-/// Solves `(H + μ·diag(m)) d = −g` for the damping μ, adding a growing shift to the diagonal
-/// until the Cholesky factorization succeeds. H is PSD by construction but may be singular
-/// (free rigid motions in the slack regime).
-fn solve_damped(hessian: &DMatrix<f64>, gradient: &DVector<f64>, metric: &DVector<f64>, damping: f64) -> DVector<f64> {
-    let n = gradient.len();
-    let scale = (0..n).map(|i| hessian[(i, i)].abs()).fold(0.0, f64::max).max(1.0);
-    // A singular H needs some shift to factor; 1e-12 of its largest pivot changes no
-    // well-determined direction.
-    let mut extra = 1e-12 * scale;
-    loop {
-        let mut shifted = hessian.clone();
-        for i in 0..n {
-            shifted[(i, i)] += damping * metric[i] + extra;
-        }
-        if let Some(cholesky) = shifted.cholesky() {
-            return -cholesky.solve(gradient);
-        }
-        extra *= 100.0;
-    }
-}
 
 #[cfg(test)]
 mod tests {
