@@ -1,9 +1,9 @@
 //! The damped Newton system `(H + μ·diag(m)) d = −g`, by a dense Cholesky factorization.
 //!
-//! faer's blocked factorization, not nalgebra's column-by-column one: a bending patch of 25
-//! bodies has about 350 dofs, where the factorization was a fifth of a Newton iteration. It
-//! runs on the calling thread (`Par::Seq`): a characterization already keeps every core busy
-//! with one probe each.
+//! faer's blocked factorization: on a bending patch of 25 bodies (about 350 dofs) it takes
+//! about a sixth of the time of nalgebra's column-by-column one, which there is a fifth of a
+//! Newton iteration. It runs on the calling thread (`Par::Seq`): a characterization already
+//! keeps every core busy with one probe each.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
@@ -14,7 +14,7 @@ use nalgebra::{DMatrix, DVector};
 /// Solves `(H + μ·diag(m)) d = −g` for the damping μ, adding a growing shift to the diagonal
 /// until the Cholesky factorization succeeds. H is PSD by construction but may be singular
 /// (free rigid motions in the slack regime).
-pub(super) fn solve_damped(
+pub fn solve_damped(
     hessian: &DMatrix<f64>,
     gradient: &DVector<f64>,
     metric: &DVector<f64>,

@@ -23,7 +23,7 @@
 mod damped_solve;
 mod line_search;
 
-use damped_solve::solve_damped;
+pub use damped_solve::solve_damped;
 use line_search::{line_search, Accepted};
 use nalgebra::{DMatrix, DVector};
 use std::time::Instant;

@@ -163,6 +163,26 @@ pub fn run(material_path: &Path, repeats: usize) -> Result<(), String> {
         reused / energy_alone
     );
 
+    // The damped Newton system of that patch (its contact Hessian, damped by 1 N/mm): faer's
+    // factorization, which Newton uses, against nalgebra's in the same process.
+    let n = system.dofs();
+    let (mut gradient, mut hessian) = (DVector::zeros(n), DMatrix::zeros(n, n));
+    system.contact(&bent.dofs, Some((&mut gradient, &mut hessian)));
+    let unit_metric = DVector::from_element(n, 1.0);
+    let faer_solve = time_per_evaluation(&|| {
+        std::hint::black_box(solver::newton::solve_damped(&hessian, &gradient, &unit_metric, 1.0));
+    });
+    let damped = &hessian + DMatrix::identity(n, n);
+    let nalgebra_solve = time_per_evaluation(&|| {
+        std::hint::black_box(damped.clone().cholesky().map(|factor| factor.solve(&gradient)));
+    });
+    println!(
+        "damped Newton solve of the bent patch ({n} dofs): {:.2} ms (faer, blocked), {:.2} ms with nalgebra's Cholesky ({:.1}×)",
+        faer_solve * 1e3,
+        nalgebra_solve * 1e3,
+        nalgebra_solve / faer_solve
+    );
+
     // 4. A disk patch of about 61 elements, rim clamped, 0.5 N at the centre element.
     let disk = PointLoadedDisk::new(&material, 61, Vector3::new(0.0, 0.0, -0.5));
     let (count, clamped, loaded) = (disk.bodies.len(), disk.loads.clamped.clone(), disk.loaded);
