@@ -1,9 +1,9 @@
 //! The damped Newton system `(H + μ·diag(m)) d = −g`, by a dense Cholesky factorization.
 //!
-//! faer's blocked factorization: on a bending patch of 25 bodies (about 350 dofs) it takes
-//! about a sixth of the time of nalgebra's column-by-column one, which there is a fifth of a
-//! Newton iteration. It runs on the calling thread (`Par::Seq`): a characterization already
-//! keeps every core busy with one probe each.
+//! faer's blocked factorization: on a bending patch of 25 bodies (352 dofs) it takes about a
+//! third of the time of nalgebra's column-by-column one (`dim bench native` times both). It
+//! runs on the calling thread (`Par::Seq`): a characterization already keeps every core busy
+//! with one probe each.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
