@@ -169,9 +169,18 @@ impl Database {
         match target(url)? {
             Target::Postgres(options) => {
                 wait_for_server(url, &options, wait).await?;
+                let settings = Backend::Postgres.dialect().session_settings;
                 let pool = AnyPoolOptions::new()
                     .max_connections(POSTGRES_CONNECTIONS)
                     .acquire_timeout(ACQUIRE_TIMEOUT)
+                    .after_connect(move |connection, _| {
+                        Box::pin(async move {
+                            if let Some(settings) = settings {
+                                connection.execute(settings).await?;
+                            }
+                            Ok(())
+                        })
+                    })
                     .connect_with(options)
                     .await?;
                 migrate(Backend::Postgres, &pool).await?;
@@ -225,6 +234,11 @@ impl Database {
     /// Begins a write transaction the backend's way ([`Dialect::begin_write`]).
     pub(crate) async fn begin_write(&self) -> Result<Transaction<'static, Any>, QueueError> {
         Ok(self.writer.begin_with(self.dialect().begin_write).await?)
+    }
+
+    /// Begins a write transaction that is durable once committed ([`Dialect::begin_durable`]).
+    pub(crate) async fn begin_durable(&self) -> Result<Transaction<'static, Any>, QueueError> {
+        Ok(self.writer.begin_with(self.dialect().begin_durable).await?)
     }
 
     /// The read pool, also for read-only inspection by tools and tests.
@@ -289,5 +303,27 @@ mod tests {
         assert_eq!(redacted("sqlite://some/file.db"), "sqlite://some/file.db");
         let bad_port = target("postgres://db.example:port/dim").unwrap_err().to_string();
         assert!(bad_port.contains("invalid database URL"), "{bad_port}");
+    }
+
+    /// On Postgres the bookkeeping commits asynchronously and a durable transaction does not.
+    #[tokio::test]
+    async fn only_durable_transactions_wait_for_their_wal_flush_on_postgres() {
+        let Ok(url) = std::env::var("DIM_TEST_POSTGRES_URL") else {
+            eprintln!("DIM_TEST_POSTGRES_URL is not set: the PostgreSQL variant did not run");
+            return;
+        };
+        let db = Database::open(&url).await.unwrap();
+        let show = "SHOW synchronous_commit";
+        let bookkeeping: String = sqlx::query_scalar(show).fetch_one(db.writer()).await.unwrap();
+        assert_eq!(bookkeeping, "off");
+        let mut durable = db.begin_durable().await.unwrap();
+        let inside: String = sqlx::query_scalar(show).fetch_one(&mut *durable).await.unwrap();
+        assert_eq!(inside, "on");
+        durable.rollback().await.unwrap();
+        let mut write = db.begin_write().await.unwrap();
+        let after: String = sqlx::query_scalar(show).fetch_one(&mut *write).await.unwrap();
+        assert_eq!(after, "off");
+        write.rollback().await.unwrap();
+        db.close().await;
     }
 }

@@ -1,8 +1,9 @@
 //! What differs between the two queue backends, SQLite and PostgreSQL, in one place: how a
-//! write transaction begins, how a claim keeps concurrent claimers off its candidate row, how
-//! a material's name is read from its JSON spec, how idle workers are told of new work, and
-//! which migrations build the tables. Every other statement of the queue is the same text on
-//! both (`$n` parameters, `ON CONFLICT`, `RETURNING`, times as BIGINT milliseconds).
+//! write transaction begins and which commits wait for the disk, how a claim keeps
+//! concurrent claimers off its candidate row, how a material's name is read from its JSON
+//! spec, how idle workers are told of new work, and which migrations build the tables. Every
+//! other statement of the queue is the same text on both (`$n` parameters, `ON CONFLICT`,
+//! `RETURNING`, times as BIGINT milliseconds).
 
 /// The database behind a queue.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -20,6 +21,19 @@ pub(crate) struct Dialect {
     /// the busy timeout) instead of failing a lock upgrade half way. Postgres: rows are locked
     /// as they are written.
     pub begin_write: &'static str,
+    /// Opens a write transaction whose commit is on disk before it returns: for what a client
+    /// is told is stored (a submission, a cancellation, a deletion). SQLite: as
+    /// [`Dialect::begin_write`] (every commit is as durable as `synchronous = NORMAL` makes
+    /// it). Postgres: overrides [`Dialect::session_settings`] for this transaction.
+    pub begin_durable: &'static str,
+    /// Run on every new connection. Postgres: the queue's own bookkeeping (claims, heartbeats,
+    /// completions) commits asynchronously, without waiting for its WAL flush. A crash of the
+    /// database server (not of a worker) may lose its last fraction of a second of commits,
+    /// always whole transactions: a claim or a heartbeat lost so is a lease that ends early,
+    /// and a lost completion leaves its job running under a lease that expires and is
+    /// reclaimed, so the job runs again and its result is still stored once. SQLite: its
+    /// settings are set apart (`db::SQLITE_SETTINGS`).
+    pub session_settings: Option<&'static str>,
     /// Locks material `$1` for the rest of the transaction, so that the transactions ending
     /// its jobs take turns: each must see the others' finished jobs to make a stage transition
     /// exactly once. SQLite: nothing to do, its write lock is taken at `BEGIN`. Postgres: a row
@@ -52,6 +66,13 @@ macro_rules! work_channel {
 /// The Postgres channel that announces claimable work (see [`Dialect::announce_work`]).
 pub(crate) const WORK_CHANNEL: &str = work_channel!();
 
+/// The claimed job's material status, returned with the claim so that a claim is one statement.
+macro_rules! material_status {
+    () => {
+        "(SELECT status FROM materials WHERE materials.id = jobs.material_id) AS material_status"
+    };
+}
+
 /// Reclaims the job whose lease expired first, of material `$5` only when `$5` is not NULL,
 /// counting a lost lease (not an attempt). `$lock` keeps concurrent claimers off the
 /// candidate row (Postgres); the outer conditions re-check the row either way.
@@ -65,7 +86,8 @@ macro_rules! reclaim_expired {
                          ORDER BY lease_expires_at LIMIT 1 ",
             $lock,
             ") AND state = 'running' AND lease_expires_at <= $4 \
-             RETURNING id, material_id, kind, stage, payload, attempts, lost_leases"
+             RETURNING id, material_id, kind, stage, payload, attempts, lost_leases, ",
+            material_status!()
         )
     };
 }
@@ -83,7 +105,8 @@ macro_rules! claim_queued {
             " ORDER BY id LIMIT 1 ",
             $lock,
             ") AND state = 'queued' \
-             RETURNING id, material_id, kind, stage, payload, attempts, lost_leases"
+             RETURNING id, material_id, kind, stage, payload, attempts, lost_leases, ",
+            material_status!()
         )
     };
 }
@@ -103,6 +126,8 @@ macro_rules! select_materials {
 
 pub(crate) const SQLITE: Dialect = Dialect {
     begin_write: "BEGIN IMMEDIATE",
+    begin_durable: "BEGIN IMMEDIATE",
+    session_settings: None,
     lock_material: None,
     // SQLite has one writer at a time: nothing to skip.
     reclaim_expired: reclaim_expired!(""),
@@ -121,6 +146,8 @@ pub(crate) const SQLITE: Dialect = Dialect {
 
 pub(crate) const POSTGRES: Dialect = Dialect {
     begin_write: "BEGIN",
+    begin_durable: "BEGIN; SET LOCAL synchronous_commit = on",
+    session_settings: Some("SET synchronous_commit = off"),
     lock_material: Some("SELECT id FROM materials WHERE id = $1 FOR UPDATE"),
     // Concurrent claimers skip the rows another claim has locked instead of queueing behind it.
     reclaim_expired: reclaim_expired!("FOR UPDATE SKIP LOCKED"),

@@ -18,6 +18,17 @@ const PLAN_NEXT_STAGE: &str =
                        AND state IN ('queued', 'running')) \
      ON CONFLICT (material_id, kind, stage, seq) DO NOTHING";
 
+/// Marks job `$1` done if `$2` is its current lease token; returns whether other probes of
+/// its stage are still queued or running (1) or not (0). That answer is final: the material's
+/// row is locked (see `Queue::begin_ending`), so the stage's other completions have committed
+/// or wait, and a completion that sees others unfinished skips [`PLAN_NEXT_STAGE`].
+const COMPLETE_JOB: &str = "UPDATE jobs SET state = 'done', lease_owner = NULL, lease_token = NULL, \
+     lease_expires_at = NULL, last_error = NULL WHERE id = $1 AND lease_token = $2 AND state = 'running' \
+     RETURNING CAST(CASE WHEN EXISTS (SELECT 1 FROM jobs AS other WHERE other.material_id = jobs.material_id \
+                            AND other.kind = 'probe' AND other.stage = jobs.stage AND other.id <> jobs.id \
+                            AND other.state IN ('queued', 'running')) \
+                    THEN 1 ELSE 0 END AS BIGINT)";
+
 /// Why an attempt of a job failed, which decides what follows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) enum Cause {
@@ -40,24 +51,19 @@ impl Queue {
     /// [`QueueError::LeaseLost`] and changes nothing.
     pub async fn complete(&self, job: &ClaimedJob, output: JobOutput, now: i64) -> Result<(), QueueError> {
         let mut tx = self.begin_ending(job).await?;
-        let taken = sqlx::query(
-            "UPDATE jobs SET state = 'done', lease_owner = NULL, lease_token = NULL, lease_expires_at = NULL, \
-             last_error = NULL WHERE id = $1 AND lease_token = $2 AND state = 'running'",
-        )
-        .bind(job.id)
-        .bind(&job.lease_token)
-        .execute(&mut *tx)
-        .await?
-        .rows_affected();
-        if taken != 1 {
+        let taken: Option<i64> =
+            sqlx::query_scalar(COMPLETE_JOB).bind(job.id).bind(&job.lease_token).fetch_optional(&mut *tx).await?;
+        let Some(others_unfinished) = taken else {
             tx.rollback().await?;
             return Err(QueueError::LeaseLost { job_id: job.id });
-        }
+        };
         let mut done = false;
         match (job.kind, output) {
             (JobKind::Probe, JobOutput::Probe(result)) => {
                 store_result(&mut tx, job, "ok", &result.to_string(), now).await?;
-                self.plan_next_stage(&mut tx, job, now).await?;
+                if others_unfinished == 0 {
+                    self.plan_next_stage(&mut tx, job, now).await?;
+                }
             }
             (JobKind::Plan, JobOutput::Plan(probes)) => self.enqueue_stage(&mut tx, job, &probes, now).await?,
             (JobKind::Finish, JobOutput::Finish(artifacts)) => {

@@ -9,8 +9,8 @@ use super::model::{ClaimedJob, JobKind};
 use super::{stage_from_db, Queue};
 use crate::error::QueueError;
 use sqlx::any::AnyRow;
+use sqlx::AnyPool;
 use sqlx::Row;
-use sqlx::{Any, Transaction};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Claims made by this process, to make lease tokens unique.
@@ -32,10 +32,11 @@ struct ClaimParams<'a> {
 }
 
 /// Runs claim `statements` (each binding [`ClaimParams`] and returning the claimed row) in
-/// order inside `tx`; the first row claimed, if any, with the index of the statement that
-/// claimed it.
+/// order, each a transaction of its own (one statement claims atomically, and a statement
+/// that claims nothing writes nothing); the first row claimed, if any, with the index of the
+/// statement that claimed it.
 async fn first_claimed(
-    tx: &mut Transaction<'_, Any>,
+    writer: &AnyPool,
     statements: &[&'static str],
     params: &ClaimParams<'_>,
 ) -> Result<Option<(usize, AnyRow)>, QueueError> {
@@ -46,7 +47,7 @@ async fn first_claimed(
             .bind(params.expires_at)
             .bind(params.now)
             .bind(params.material)
-            .fetch_optional(&mut **tx)
+            .fetch_optional(writer)
             .await?;
         if let Some(row) = row {
             return Ok(Some((index, row)));
@@ -108,24 +109,17 @@ impl Queue {
         let token = new_lease_token(owner, now);
         let expires_at = now.saturating_add(lease_ms);
         let params = ClaimParams { owner, token: &token, expires_at, now, material: self.material_scope.as_deref() };
-        let mut tx = self.db.begin_write().await?;
-        let row = first_claimed(&mut tx, statements, &params).await?;
-        let Some((statement, row)) = row else {
-            tx.rollback().await?;
+        let Some((statement, row)) = first_claimed(self.db.writer(), statements, &params).await? else {
             return Ok(None);
         };
         let reclaimed = statement == 0;
         let job = claimed_from_row(&row, token, expires_at)?;
-        // A read locks nothing, so it may come after the job's row is locked.
-        let status: Option<String> = sqlx::query_scalar("SELECT status FROM materials WHERE id = $1")
-            .bind(&job.material_id)
-            .fetch_optional(&mut *tx)
-            .await?;
-        tx.commit().await?;
         // Marking the material running is its own statement, after the claim's commit, and only
         // at its first claims: every transaction that locks a material and its jobs locks the
         // material first (see `super` on lock order), and a claim that held its job's row while
-        // waiting for the material would deadlock with a cancellation.
+        // waiting for the material would deadlock with a cancellation. (Reading its status in
+        // the claim locks nothing.)
+        let status: Option<String> = row.try_get("material_status")?;
         if status.as_deref() == Some("queued") {
             self.mark_running(&job.material_id, now).await;
         }

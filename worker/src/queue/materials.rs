@@ -73,7 +73,7 @@ impl Queue {
     /// if it had failed or was cancelled (see [`super::resume`]).
     pub async fn submit(&self, spec: &Value, sampling: &Value, now: i64) -> Result<Submitted, QueueError> {
         let id = material_id(spec, sampling);
-        let mut tx = self.db.begin_write().await?;
+        let mut tx = self.db.begin_durable().await?;
         let inserted = sqlx::query(
             "INSERT INTO materials (id, spec, sampling, status, stage, created_at, updated_at) \
              VALUES ($1, $2, $3, 'queued', 0, $4, $4) ON CONFLICT (id) DO NOTHING",
@@ -196,7 +196,7 @@ impl Queue {
     /// Cancels material `id`: its queued jobs are removed, its running ones abandoned (their
     /// completion will be refused). Cancelling twice is harmless.
     pub async fn cancel(&self, id: &str, now: i64) -> Result<CancelOutcome, QueueError> {
-        let mut tx = self.db.begin_write().await?;
+        let mut tx = self.db.begin_durable().await?;
         let cancelled = sqlx::query(
             "UPDATE materials SET status = 'cancelled', updated_at = $2 \
              WHERE id = $1 AND status IN ('queued', 'running')",
@@ -228,12 +228,14 @@ impl Queue {
     /// (jobs, results, artifacts, simulations over it); whether it did. A material still
     /// queued or running is left alone (cancel it first).
     pub async fn delete_finished(&self, id: &str) -> Result<bool, QueueError> {
+        let mut tx = self.db.begin_durable().await?;
         let deleted = sqlx::query("DELETE FROM materials WHERE id = $1 AND status IN ('done', 'failed', 'cancelled')")
             .bind(id)
-            .execute(self.db.writer())
+            .execute(&mut *tx)
             .await?
             .rows_affected()
             == 1;
+        tx.commit().await?;
         if deleted {
             tracing::info!(material = %id, "material deleted");
         }

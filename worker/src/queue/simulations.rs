@@ -56,7 +56,7 @@ impl Queue {
         now: i64,
     ) -> Result<SimulationSubmission, QueueError> {
         let id = content_id(&[scenario]);
-        let mut tx = self.db.begin_write().await?;
+        let mut tx = self.db.begin_durable().await?;
         // The material's lock: its simulations are numbered one at a time.
         if let Some(lock) = self.db.dialect().lock_material {
             sqlx::query(lock).bind(material_id).execute(&mut *tx).await?;
