@@ -92,8 +92,18 @@ const SQLITE_SETTINGS: &str = "PRAGMA busy_timeout = 30000; PRAGMA foreign_keys 
      PRAGMA synchronous = NORMAL; PRAGMA journal_mode = WAL;";
 const _: () = assert!(BUSY_TIMEOUT.as_millis() == 30_000, "SQLITE_SETTINGS repeats BUSY_TIMEOUT");
 
-/// A pool of SQLite connections with [`SQLITE_SETTINGS`] (`settings`: which of them).
-fn sqlite_pool(settings: &'static str) -> PoolOptions<Any> {
+/// The connection settings of PostgreSQL: the queue's own bookkeeping (claims, heartbeats,
+/// completions) commits asynchronously, without waiting for its WAL flush; what a client is
+/// told is stored opens its transaction with [`Dialect::begin_durable`] instead. A crash of
+/// the database server (not of a worker) may lose its last fraction of a second of commits,
+/// always whole transactions: a claim or a heartbeat lost so is a lease that ends early, and a
+/// lost completion leaves its job running under a lease that expires and is reclaimed, so the
+/// job runs again and its result is still stored once.
+const POSTGRES_SETTINGS: &str = "SET synchronous_commit = off";
+
+/// A pool whose every new connection first runs `settings` ([`SQLITE_SETTINGS`] or some of
+/// them, [`POSTGRES_SETTINGS`]).
+fn pool_running(settings: &'static str) -> PoolOptions<Any> {
     AnyPoolOptions::new().acquire_timeout(ACQUIRE_TIMEOUT).after_connect(move |connection, _| {
         Box::pin(async move {
             connection.execute(settings).await?;
@@ -169,33 +179,21 @@ impl Database {
         match target(url)? {
             Target::Postgres(options) => {
                 wait_for_server(url, &options, wait).await?;
-                let settings = Backend::Postgres.dialect().session_settings;
-                let pool = AnyPoolOptions::new()
-                    .max_connections(POSTGRES_CONNECTIONS)
-                    .acquire_timeout(ACQUIRE_TIMEOUT)
-                    .after_connect(move |connection, _| {
-                        Box::pin(async move {
-                            if let Some(settings) = settings {
-                                connection.execute(settings).await?;
-                            }
-                            Ok(())
-                        })
-                    })
-                    .connect_with(options)
-                    .await?;
+                let pool =
+                    pool_running(POSTGRES_SETTINGS).max_connections(POSTGRES_CONNECTIONS).connect_with(options).await?;
                 migrate(Backend::Postgres, &pool).await?;
                 Ok(Self { backend: Backend::Postgres, url: url.to_owned(), writer: pool.clone(), reader: pool })
             }
             Target::Sqlite(options) => {
                 let options = any_options(&options.create_if_missing(true))?;
-                let writer = sqlite_pool(SQLITE_SETTINGS)
+                let writer = pool_running(SQLITE_SETTINGS)
                     .max_connections(1)
                     .min_connections(1)
                     .connect_with(options.clone())
                     .await?;
                 migrate(Backend::Sqlite, &writer).await?;
                 let reader =
-                    sqlite_pool(SQLITE_SETTINGS).max_connections(READ_CONNECTIONS).connect_with(options).await?;
+                    pool_running(SQLITE_SETTINGS).max_connections(READ_CONNECTIONS).connect_with(options).await?;
                 Ok(Self { backend: Backend::Sqlite, url: url.to_owned(), writer, reader })
             }
         }
@@ -206,8 +204,10 @@ impl Database {
     pub async fn open_read_only(path: &std::path::Path) -> Result<Self, QueueError> {
         sqlx::any::install_default_drivers();
         let options = any_options(&SqliteConnectOptions::new().filename(path).read_only(true))?;
-        let reader =
-            sqlite_pool("PRAGMA busy_timeout = 30000;").max_connections(READ_CONNECTIONS).connect_with(options).await?;
+        let reader = pool_running("PRAGMA busy_timeout = 30000;")
+            .max_connections(READ_CONNECTIONS)
+            .connect_with(options)
+            .await?;
         let url = path.display().to_string();
         Ok(Self { backend: Backend::Sqlite, url, writer: reader.clone(), reader })
     }

@@ -24,16 +24,9 @@ pub(crate) struct Dialect {
     /// Opens a write transaction whose commit is on disk before it returns: for what a client
     /// is told is stored (a submission, a cancellation, a deletion). SQLite: as
     /// [`Dialect::begin_write`] (every commit is as durable as `synchronous = NORMAL` makes
-    /// it). Postgres: overrides [`Dialect::session_settings`] for this transaction.
+    /// it). Postgres: overrides, for this transaction, the asynchronous commit every
+    /// connection is opened with (`db::POSTGRES_SETTINGS`).
     pub begin_durable: &'static str,
-    /// Run on every new connection. Postgres: the queue's own bookkeeping (claims, heartbeats,
-    /// completions) commits asynchronously, without waiting for its WAL flush. A crash of the
-    /// database server (not of a worker) may lose its last fraction of a second of commits,
-    /// always whole transactions: a claim or a heartbeat lost so is a lease that ends early,
-    /// and a lost completion leaves its job running under a lease that expires and is
-    /// reclaimed, so the job runs again and its result is still stored once. SQLite: its
-    /// settings are set apart (`db::SQLITE_SETTINGS`).
-    pub session_settings: Option<&'static str>,
     /// Locks material `$1` for the rest of the transaction, so that the transactions ending
     /// its jobs take turns: each must see the others' finished jobs to make a stage transition
     /// exactly once. SQLite: nothing to do, its write lock is taken at `BEGIN`. Postgres: a row
@@ -127,7 +120,6 @@ macro_rules! select_materials {
 pub(crate) const SQLITE: Dialect = Dialect {
     begin_write: "BEGIN IMMEDIATE",
     begin_durable: "BEGIN IMMEDIATE",
-    session_settings: None,
     lock_material: None,
     // SQLite has one writer at a time: nothing to skip.
     reclaim_expired: reclaim_expired!(""),
@@ -147,7 +139,6 @@ pub(crate) const SQLITE: Dialect = Dialect {
 pub(crate) const POSTGRES: Dialect = Dialect {
     begin_write: "BEGIN",
     begin_durable: "BEGIN; SET LOCAL synchronous_commit = on",
-    session_settings: Some("SET synchronous_commit = off"),
     lock_material: Some("SELECT id FROM materials WHERE id = $1 FOR UPDATE"),
     // Concurrent claimers skip the rows another claim has locked instead of queueing behind it.
     reclaim_expired: reclaim_expired!("FOR UPDATE SKIP LOCKED"),
